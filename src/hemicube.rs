@@ -1,0 +1,369 @@
+//! Form factors by the hemi-cube (Cohen & Greenberg 1985; the paper's 3.1).
+//!
+//! A unit hemi-cube around a point's normal: a top face of `R x R` pixels and
+//! four half side faces of `R x R/2`. Each face is a frustum drawn by the
+//! [`raster`](crate::raster) item buffer; every pixel carries a *delta form
+//! factor* (precomputed, normalised so that the whole table sums to 1), and
+//! the form factor from the point to an item is the sum of the delta form
+//! factors of the pixels that see it.
+//!
+//! Invariants (tests here and in `tests/`): the delta table sums to 1 and has
+//! the hemi-cube's symmetries; a point inside a closed enclosure sees form
+//! factors that sum to 1; the factors agree with the exact point-to-polygon
+//! factor ([`exact`]) with an error that falls as the resolution grows.
+//!
+//! One-sided polygons seen from behind occlude but contribute nothing (the
+//! back of an opaque one-sided surface is black); their solid angle is
+//! reported as [`RowSums::back`], a numerical symptom of open or
+//! inconsistently oriented geometry. Two-sided polygons are meshed as two
+//! opposite faces, so the back one of the pair is skipped.
+
+pub mod exact;
+
+use std::sync::Arc;
+
+use crate::math::{Frame, Vec3};
+use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
+
+/// Item id drawn for the back of a one-sided polygon.
+pub const BACK_ITEM: u32 = u32::MAX - 1;
+
+/// The delta form factors of one resolution, normalised to sum to 1.
+#[derive(Debug, Clone)]
+pub struct DeltaFormFactors {
+    resolution: u32,
+    /// `R x R`, row-major, row 0 at the top face's +y edge.
+    top: Vec<f32>,
+    /// `R x R/2`, row 0 next to the pole, the last row at the horizon.
+    side: Vec<f32>,
+}
+
+impl DeltaFormFactors {
+    /// Builds the table for an even resolution `r >= 2`.
+    pub fn new(r: u32) -> DeltaFormFactors {
+        assert!(r >= 2 && r % 2 == 0, "hemi-cube resolution must be even");
+        let n = r as usize;
+        let d = 2.0 / r as f64;
+        let da = d * d / std::f64::consts::PI;
+        let mut top = vec![0f64; n * n];
+        for j in 0..n {
+            let y = 1.0 - (j as f64 + 0.5) * d;
+            for i in 0..n {
+                let x = -1.0 + (i as f64 + 0.5) * d;
+                let s = x * x + y * y + 1.0;
+                top[j * n + i] = da / (s * s);
+            }
+        }
+        let mut side = vec![0f64; n * n / 2];
+        for j in 0..n / 2 {
+            let z = 1.0 - (j as f64 + 0.5) * d;
+            for i in 0..n {
+                let x = -1.0 + (i as f64 + 0.5) * d;
+                let s = x * x + z * z + 1.0;
+                side[j * n + i] = z * da / (s * s);
+            }
+        }
+        let total: f64 = top.iter().sum::<f64>() + 4.0 * side.iter().sum::<f64>();
+        DeltaFormFactors {
+            resolution: r,
+            top: top.iter().map(|v| (v / total) as f32).collect(),
+            side: side.iter().map(|v| (v / total) as f32).collect(),
+        }
+    }
+
+    pub fn resolution(&self) -> u32 {
+        self.resolution
+    }
+    pub fn top(&self) -> &[f32] {
+        &self.top
+    }
+    pub fn side(&self) -> &[f32] {
+        &self.side
+    }
+}
+
+/// A polygon the hemi-cube can see: up to four corners, its front normal, the
+/// item id it reports, and whether it has a twin facing the other way.
+#[derive(Debug, Clone, Copy)]
+pub struct Occluder {
+    pub corners: [Vec3; 4],
+    pub n_corners: u8,
+    pub normal: Vec3,
+    pub item: u32,
+    /// Part of a two-sided pair: the back is skipped, the twin is drawn.
+    pub two_sided: bool,
+}
+
+/// What one hemi-cube saw, besides the per-item factors.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RowSums {
+    /// Sum of the factors to items (closure: 1 in a closed enclosure).
+    pub items: f64,
+    /// Solid angle (as a form factor) covered by the backs of one-sided
+    /// polygons.
+    pub back: f64,
+}
+
+/// An occluder in the hemi-cube's local frame (normal = +z).
+#[derive(Clone, Copy)]
+struct LocalPolygon {
+    corners: [Vec3; 4],
+    n: u8,
+    item: u32,
+}
+
+impl LocalPolygon {
+    fn corners(&self) -> &[Vec3] {
+        &self.corners[..self.n as usize]
+    }
+}
+
+/// A reusable hemi-cube: its delta table and item buffers. One per thread.
+pub struct Hemicube {
+    delta: Arc<DeltaFormFactors>,
+    top: ItemBuffer,
+    side: ItemBuffer,
+    local: Vec<LocalPolygon>,
+    accum: Vec<f64>,
+    touched: Vec<u32>,
+}
+
+impl Hemicube {
+    pub fn new(delta: Arc<DeltaFormFactors>) -> Hemicube {
+        let r = delta.resolution();
+        Hemicube {
+            top: ItemBuffer::new(r, r),
+            side: ItemBuffer::new(r, r / 2),
+            delta,
+            local: Vec::new(),
+            accum: Vec::new(),
+            touched: Vec::new(),
+        }
+    }
+
+    pub fn resolution(&self) -> u32 {
+        self.delta.resolution()
+    }
+
+    /// Form factors from the point `origin` with the frame `frame` (normal
+    /// `frame.n`) to the items of `scene`, skipping items `skip` (the point's
+    /// own patch). Appends `(item, factor)` pairs sorted by item to `out`;
+    /// items that the scene uses must be below `n_items`.
+    ///
+    /// `near` is the near-plane distance: geometry closer to the point than
+    /// that is not seen.
+    pub fn form_factors(
+        &mut self,
+        origin: Vec3,
+        frame: Frame,
+        near: f32,
+        scene: &[Occluder],
+        n_items: usize,
+        skip: u32,
+        out: &mut Vec<(u32, f32)>,
+    ) -> RowSums {
+        let r = self.resolution();
+        self.top.reset(r, r);
+        self.side.reset(r, r / 2);
+        // Local coordinates of everything facing the point and above its
+        // tangent plane.
+        self.local.clear();
+        for o in scene {
+            if o.item == skip {
+                continue;
+            }
+            let facing = o.normal.dot(origin - o.corners[0]);
+            let item = if facing > 0.0 {
+                o.item
+            } else if o.two_sided || facing == 0.0 {
+                continue;
+            } else {
+                BACK_ITEM
+            };
+            let mut l = LocalPolygon {
+                corners: [Vec3::ZERO; 4],
+                n: o.n_corners,
+                item,
+            };
+            let mut above = false;
+            for k in 0..o.n_corners as usize {
+                l.corners[k] = frame.to_local(o.corners[k] - origin);
+                above |= l.corners[k].z > 0.0;
+            }
+            if above {
+                self.local.push(l);
+            }
+        }
+        let top_window = Window {
+            left: -1.0,
+            right: 1.0,
+            bottom: -1.0,
+            top: 1.0,
+            near,
+            width: r,
+            height: r,
+        };
+        let side_window = Window {
+            bottom: 0.0,
+            height: r / 2,
+            ..top_window
+        };
+        for l in &self.local {
+            raster::draw_polygon(&top_window, &mut self.top, l.corners(), l.item);
+        }
+        let mut sums = RowSums::default();
+        if self.accum.len() < n_items {
+            self.accum.resize(n_items, 0.0);
+        }
+        accumulate(
+            self.top.items(),
+            self.delta.top(),
+            &mut self.accum,
+            &mut self.touched,
+            &mut sums,
+        );
+        // The four side faces: (horizontal, up, depth) in local coordinates.
+        let maps: [fn(Vec3) -> Vec3; 4] = [
+            |p| Vec3::new(p.y, p.z, p.x),
+            |p| Vec3::new(-p.y, p.z, -p.x),
+            |p| Vec3::new(-p.x, p.z, p.y),
+            |p| Vec3::new(p.x, p.z, -p.y),
+        ];
+        let mut v = [Vec3::ZERO; 4];
+        for map in maps {
+            self.side.reset(r, r / 2);
+            for l in &self.local {
+                let n = l.n as usize;
+                for k in 0..n {
+                    v[k] = map(l.corners[k]);
+                }
+                raster::draw_polygon(&side_window, &mut self.side, &v[..n], l.item);
+            }
+            accumulate(
+                self.side.items(),
+                self.delta.side(),
+                &mut self.accum,
+                &mut self.touched,
+                &mut sums,
+            );
+        }
+        self.touched.sort_unstable();
+        for &i in &self.touched {
+            let f = self.accum[i as usize];
+            sums.items += f;
+            out.push((i, f as f32));
+            self.accum[i as usize] = 0.0;
+        }
+        self.touched.clear();
+        sums
+    }
+}
+
+fn accumulate(
+    items: &[u32],
+    delta: &[f32],
+    accum: &mut [f64],
+    touched: &mut Vec<u32>,
+    sums: &mut RowSums,
+) {
+    for (&item, &d) in items.iter().zip(delta) {
+        if item == NO_ITEM {
+            continue;
+        }
+        if item == BACK_ITEM {
+            sums.back += d as f64;
+            continue;
+        }
+        let a = &mut accum[item as usize];
+        if *a == 0.0 {
+            touched.push(item);
+        }
+        *a += d as f64;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn delta_form_factors_sum_to_one_and_are_symmetric() {
+        for r in [4, 10, 50, 100, 150] {
+            let d = DeltaFormFactors::new(r);
+            let n = r as usize;
+            let total: f64 = d.top().iter().map(|&v| v as f64).sum::<f64>()
+                + 4.0 * d.side().iter().map(|&v| v as f64).sum::<f64>();
+            assert!((total - 1.0).abs() < 1e-5, "r = {r}: {total}");
+            for j in 0..n {
+                for i in 0..n {
+                    let v = d.top()[j * n + i];
+                    assert_eq!(v, d.top()[j * n + (n - 1 - i)]);
+                    assert_eq!(v, d.top()[(n - 1 - j) * n + i]);
+                    assert_eq!(v, d.top()[i * n + j]);
+                }
+            }
+            for j in 0..n / 2 {
+                for i in 0..n {
+                    assert_eq!(d.side()[j * n + i], d.side()[j * n + (n - 1 - i)]);
+                }
+            }
+            // Unnormalised, the table integrates cos/pi over the hemisphere,
+            // so the top face alone is the factor to a unit square at unit
+            // height seen from its centre: 4 x B-3(1, 1, 1) = 0.5541...
+            let top: f64 = d.top().iter().map(|&v| v as f64).sum();
+            if r >= 50 {
+                assert!((top - 0.554_06).abs() < 2e-3, "{top}");
+            }
+        }
+    }
+
+    fn closed_box_scene(lo: Vec3, hi: Vec3) -> Vec<Occluder> {
+        crate::scene::file::box_faces(lo, hi)
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut f)| {
+                f.reverse(); // faces point inwards
+                let n = crate::math::polygon_normal(&f).unwrap();
+                Occluder {
+                    corners: [f[0], f[1], f[2], f[3]],
+                    n_corners: 4,
+                    normal: n,
+                    item: i as u32,
+                    two_sided: false,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_point_inside_a_closed_box_sees_factors_summing_to_one() {
+        let scene = closed_box_scene(Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0));
+        let delta = Arc::new(DeltaFormFactors::new(64));
+        let mut h = Hemicube::new(delta);
+        for (k, n) in [Vec3::X, Vec3::Y, -Vec3::Z, Vec3::new(1.0, 2.0, -0.5).normalize()]
+            .iter()
+            .enumerate()
+        {
+            let mut out = Vec::new();
+            let p = Vec3::new(0.3, 0.7 + 0.1 * k as f32, 1.1);
+            let s = h.form_factors(p, Frame::from_normal(*n), 1e-4, &scene, 6, NO_ITEM, &mut out);
+            assert!((s.items - 1.0).abs() < 1e-5, "{s:?}");
+            assert_eq!(s.back, 0.0);
+            let sum: f64 = out.iter().map(|&(_, f)| f as f64).sum();
+            assert!((sum - 1.0).abs() < 1e-5);
+            assert!(out.windows(2).all(|w| w[0].0 < w[1].0));
+        }
+    }
+
+    #[test]
+    fn the_back_of_a_one_sided_polygon_occludes_and_is_reported() {
+        // From outside the box, looking at it: the box's inward faces are
+        // seen from behind.
+        let scene = closed_box_scene(Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 3.0));
+        let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(32)));
+        let mut out = Vec::new();
+        let s = h.form_factors(Vec3::ZERO, Frame::from_normal(Vec3::Z), 1e-4, &scene, 6, NO_ITEM, &mut out);
+        assert!(out.is_empty());
+        assert!(s.back > 0.2, "{s:?}");
+    }
+}

@@ -1,0 +1,9 @@
+pub mod camera;
+pub mod color;
+pub mod error;
+pub mod hemicube;
+pub mod material;
+pub mod math;
+pub mod raster;
+pub mod scene;
+pub mod settings;

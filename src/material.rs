@@ -1,0 +1,182 @@
+//! Materials, per SPEC's conventions: per band, all in [0, 1], with
+//! `kd + ks + td + tf <= 1` for a non-dielectric.
+//!
+//! | field    | meaning                                             | MTL        |
+//! |----------|-----------------------------------------------------|------------|
+//! | kd       | diffuse reflectance                                 | `Kd`       |
+//! | ks       | specular reflectance (constant over angle)          | `Ks`       |
+//! | spread   | reflection frustum's full apex angle, rad; 0 mirror | `spread`, `Ns` |
+//! | td       | diffuse transmittance (two-sided translucent sheet) | `Td`       |
+//! | tf       | specular transmittance                              | `Tf`       |
+//! | ior      | index of refraction                                 | `Ni`       |
+//! | tspread  | transmission frustum's full apex angle, rad         | `tspread`  |
+//! | emission | emitted radiance L_e, W sr^-1 m^-2, front face only | `Ke`       |
+//!
+//! The diffuse preprocess uses `kd`, `td` and `emission`; the specular terms
+//! are kept for the postprocess.
+
+use serde::{Deserialize, Serialize};
+
+use crate::color::Rgb;
+
+/// `Ns` at or above this is an ideal mirror.
+pub const MIRROR_NS: f32 = 1000.0;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    pub name: String,
+    pub kd: Rgb,
+    pub ks: Rgb,
+    pub spread: f32,
+    pub td: Rgb,
+    pub tf: Rgb,
+    pub ior: f32,
+    pub tspread: f32,
+    pub emission: Rgb,
+    /// A dielectric splits energy between reflection and transmission by
+    /// Fresnel (MTL `illum` 4, 6 or 7 with `Ni`).
+    pub dielectric: bool,
+    /// A thin sheet (window pane): rays keep their direction.
+    pub thin: bool,
+    /// Both faces are surfaces, each its own radiosity unknown.
+    pub two_sided: bool,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            name: String::new(),
+            kd: Rgb::splat(0.5),
+            ks: Rgb::BLACK,
+            spread: 0.0,
+            td: Rgb::BLACK,
+            tf: Rgb::BLACK,
+            ior: 1.5,
+            tspread: 0.0,
+            emission: Rgb::BLACK,
+            dielectric: false,
+            thin: false,
+            two_sided: false,
+        }
+    }
+}
+
+/// The documented mapping from a Phong exponent `Ns` to a spread: the full
+/// width at half maximum of the lobe cos^Ns, 2 acos(2^(-1/Ns)), capped at
+/// pi/2; `Ns >= 1000` is an ideal mirror (spread 0).
+pub fn spread_from_ns(ns: f32) -> f32 {
+    if ns >= MIRROR_NS {
+        0.0
+    } else if ns <= 0.0 {
+        std::f32::consts::FRAC_PI_2
+    } else {
+        (2.0 * (0.5f32).powf(1.0 / ns).acos()).min(std::f32::consts::FRAC_PI_2)
+    }
+}
+
+impl Material {
+    /// A plain Lambertian material.
+    pub fn diffuse(name: &str, kd: Rgb) -> Material {
+        Material {
+            name: name.to_string(),
+            kd,
+            ..Material::default()
+        }
+    }
+
+    /// Emitted radiosity (exitance) E = pi L_e of the front face.
+    pub fn emitted_radiosity(&self) -> Rgb {
+        self.emission * std::f32::consts::PI
+    }
+
+    pub fn is_emitter(&self) -> bool {
+        self.emission.max_component() > 0.0
+    }
+
+    /// Every problem with this material, as sentences (empty when valid).
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let unit = [
+            ("Kd", self.kd),
+            ("Ks", self.ks),
+            ("Td", self.td),
+            ("Tf", self.tf),
+        ];
+        for (name, v) in unit {
+            if !v.is_finite() || v.min_component() < 0.0 || v.max_component() > 1.0 {
+                out.push(format!(
+                    "material `{}`: {name} {:?} must lie in [0, 1] per band",
+                    self.name, v.0
+                ));
+            }
+        }
+        if !self.emission.is_finite() || self.emission.min_component() < 0.0 {
+            out.push(format!(
+                "material `{}`: Ke {:?} must be finite and non-negative",
+                self.name, self.emission.0
+            ));
+        } else if self.emission.max_component() > 1e12 {
+            out.push(format!(
+                "material `{}`: Ke {:?} is absurdly large",
+                self.name, self.emission.0
+            ));
+        }
+        if !self.dielectric {
+            let total = self.kd + self.ks + self.td + self.tf;
+            if total.max_component() > 1.0 + 1e-6 {
+                out.push(format!(
+                    "material `{}`: Kd + Ks + Td + Tf = {:?} exceeds 1 in some band (energy would be created)",
+                    self.name, total.0
+                ));
+            }
+        }
+        if !(self.ior.is_finite() && self.ior >= 1.0 && self.ior <= 10.0) {
+            out.push(format!(
+                "material `{}`: Ni = {} must lie in [1, 10]",
+                self.name, self.ior
+            ));
+        }
+        for (name, v) in [("spread", self.spread), ("tspread", self.tspread)] {
+            if !(v.is_finite() && (0.0..=std::f32::consts::PI).contains(&v)) {
+                out.push(format!(
+                    "material `{}`: {name} = {v} must lie in [0, pi] radians",
+                    self.name
+                ));
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ns_mapping_is_monotone_and_mirrors_at_1000() {
+        assert_eq!(spread_from_ns(1000.0), 0.0);
+        assert_eq!(spread_from_ns(5000.0), 0.0);
+        let mut last = f32::INFINITY;
+        for ns in [5.0, 10.0, 100.0, 999.0] {
+            let s = spread_from_ns(ns);
+            assert!(s < last && s > 0.0);
+            last = s;
+        }
+        // FWHM of cos^n: cos(s/2)^n = 1/2.
+        let s = spread_from_ns(50.0);
+        assert!(((s / 2.0).cos().powf(50.0) - 0.5).abs() < 1e-4);
+    }
+
+    #[test]
+    fn energy_creating_materials_are_reported() {
+        let mut m = Material::diffuse("a", Rgb::splat(0.7));
+        assert!(m.problems().is_empty());
+        m.ks = Rgb::splat(0.5);
+        assert!(m.problems()[0].contains("exceeds 1"));
+        let m = Material::diffuse("b", Rgb::new(1.2, 0.0, 0.0));
+        assert!(m.problems()[0].contains("[0, 1]"));
+        let mut m = Material::diffuse("c", Rgb::splat(0.5));
+        m.emission = Rgb::new(f32::NAN, 0.0, 0.0);
+        assert!(!m.problems().is_empty());
+    }
+}

@@ -1,0 +1,287 @@
+//! Geometry foundations shared by every module: orthonormal frames and the
+//! polygon helpers (Newell normal, area, planarity, convexity, triangulation).
+//!
+//! Geometry is `glam::Vec3` (f32); sums that decide form factors or energy use
+//! f64 where it matters.
+
+pub use glam::{DVec3, Vec3};
+
+/// An orthonormal frame `(t, b, n)`: `local_from_world` maps world directions
+/// into the frame, where `n` is +z.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    pub t: Vec3,
+    pub b: Vec3,
+    pub n: Vec3,
+}
+
+impl Frame {
+    /// A frame around a unit normal (Duff et al. 2017, "Building an
+    /// orthonormal basis, revisited": branchless and continuous almost
+    /// everywhere).
+    pub fn from_normal(n: Vec3) -> Frame {
+        let sign = 1.0f32.copysign(n.z);
+        let a = -1.0 / (sign + n.z);
+        let b = n.x * n.y * a;
+        let t = Vec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+        let bb = Vec3::new(b, sign + n.y * n.y * a, -n.y);
+        Frame { t, b: bb, n }
+    }
+
+    /// The same frame turned by `angle` radians about its normal.
+    pub fn rotated(self, angle: f32) -> Frame {
+        let (s, c) = angle.sin_cos();
+        Frame {
+            t: self.t * c + self.b * s,
+            b: self.b * c - self.t * s,
+            n: self.n,
+        }
+    }
+
+    pub fn to_local(&self, v: Vec3) -> Vec3 {
+        Vec3::new(v.dot(self.t), v.dot(self.b), v.dot(self.n))
+    }
+
+    pub fn to_world(&self, v: Vec3) -> Vec3 {
+        self.t * v.x + self.b * v.y + self.n * v.z
+    }
+}
+
+/// Newell's vector: its direction is the normal of a counter-clockwise polygon,
+/// its length twice the polygon's area (exact for planar polygons, robust for
+/// slightly non-planar ones). Computed in f64.
+pub fn newell(vertices: &[Vec3]) -> DVec3 {
+    let mut n = DVec3::ZERO;
+    for i in 0..vertices.len() {
+        let a = vertices[i].as_dvec3();
+        let b = vertices[(i + 1) % vertices.len()].as_dvec3();
+        n += DVec3::new(
+            (a.y - b.y) * (a.z + b.z),
+            (a.z - b.z) * (a.x + b.x),
+            (a.x - b.x) * (a.y + b.y),
+        );
+    }
+    n
+}
+
+/// Area of a planar polygon.
+pub fn polygon_area(vertices: &[Vec3]) -> f64 {
+    0.5 * newell(vertices).length()
+}
+
+/// Unit normal of a polygon (counter-clockwise front), or `None` when the
+/// polygon is degenerate (zero area or fewer than three vertices).
+pub fn polygon_normal(vertices: &[Vec3]) -> Option<Vec3> {
+    if vertices.len() < 3 {
+        return None;
+    }
+    let n = newell(vertices);
+    let len = n.length();
+    let scale = polygon_extent(vertices) as f64;
+    if !(len > 1e-12 * scale * scale) || !len.is_finite() {
+        return None;
+    }
+    Some((n / len).as_vec3())
+}
+
+/// Largest distance between the polygon's bounding-box corners.
+pub fn polygon_extent(vertices: &[Vec3]) -> f32 {
+    let (lo, hi) = bounds(vertices.iter().copied());
+    (hi - lo).length()
+}
+
+/// Axis-aligned bounds of a set of points.
+pub fn bounds(points: impl IntoIterator<Item = Vec3>) -> (Vec3, Vec3) {
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for p in points {
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    (lo, hi)
+}
+
+/// Centroid of a planar polygon (area-weighted, by fan triangles).
+pub fn polygon_centroid(vertices: &[Vec3]) -> Vec3 {
+    let o = vertices[0].as_dvec3();
+    let mut sum = DVec3::ZERO;
+    let mut area = 0.0;
+    for i in 1..vertices.len() - 1 {
+        let a = vertices[i].as_dvec3();
+        let b = vertices[i + 1].as_dvec3();
+        let w = (a - o).cross(b - o).length();
+        sum += (o + a + b) / 3.0 * w;
+        area += w;
+    }
+    if area > 0.0 {
+        (sum / area).as_vec3()
+    } else {
+        vertices.iter().copied().sum::<Vec3>() / vertices.len() as f32
+    }
+}
+
+/// Largest distance of a vertex from the polygon's mean plane, relative to the
+/// polygon's extent (0 for an exactly planar polygon).
+pub fn non_planarity(vertices: &[Vec3], normal: Vec3) -> f32 {
+    let c = vertices.iter().copied().sum::<Vec3>() / vertices.len() as f32;
+    let d = vertices
+        .iter()
+        .map(|v| (*v - c).dot(normal).abs())
+        .fold(0.0, f32::max);
+    d / polygon_extent(vertices).max(f32::MIN_POSITIVE)
+}
+
+/// Whether a planar polygon is convex (all turns the same way about `normal`).
+pub fn is_convex(vertices: &[Vec3], normal: Vec3) -> bool {
+    let n = vertices.len();
+    (0..n).all(|i| {
+        let a = vertices[i];
+        let b = vertices[(i + 1) % n];
+        let c = vertices[(i + 2) % n];
+        (b - a).cross(c - b).dot(normal) >= -1e-7 * (b - a).length() * (c - b).length()
+    })
+}
+
+/// Triangulates a simple planar polygon by ear clipping; returns index
+/// triples, counter-clockwise about `normal`. A convex polygon gives a fan.
+pub fn triangulate(vertices: &[Vec3], normal: Vec3) -> Vec<[usize; 3]> {
+    let n = vertices.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    if is_convex(vertices, normal) {
+        return (1..n - 1).map(|i| [0, i, i + 1]).collect();
+    }
+    let mut idx: Vec<usize> = (0..n).collect();
+    let mut out = Vec::with_capacity(n - 2);
+    let mut guard = 0;
+    while idx.len() > 3 && guard < 10 * n * n {
+        guard += 1;
+        let m = idx.len();
+        let mut clipped = false;
+        for k in 0..m {
+            let (ia, ib, ic) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+            let (a, b, c) = (vertices[ia], vertices[ib], vertices[ic]);
+            if (b - a).cross(c - b).dot(normal) <= 0.0 {
+                continue; // reflex or degenerate corner
+            }
+            let inside = idx.iter().any(|&j| {
+                j != ia && j != ib && j != ic && point_in_triangle(vertices[j], a, b, c, normal)
+            });
+            if !inside {
+                out.push([ia, ib, ic]);
+                idx.remove(k);
+                clipped = true;
+                break;
+            }
+        }
+        if !clipped {
+            break;
+        }
+    }
+    if idx.len() == 3 {
+        out.push([idx[0], idx[1], idx[2]]);
+    } else {
+        // Not simple (self-intersecting); fall back to a fan of what is left.
+        for i in 1..idx.len().saturating_sub(1) {
+            out.push([idx[0], idx[i], idx[i + 1]]);
+        }
+    }
+    out
+}
+
+fn point_in_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3, n: Vec3) -> bool {
+    let e0 = (b - a).cross(p - a).dot(n);
+    let e1 = (c - b).cross(p - b).dot(n);
+    let e2 = (a - c).cross(p - c).dot(n);
+    e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0
+}
+
+/// A SplitMix64 step: a tiny, well-mixed hash for deterministic per-item
+/// random numbers (hemi-cube rotations, sample jitter) from a seed and an
+/// index, independent of thread scheduling.
+pub fn hash_u64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// A uniform number in [0, 1) from a hash.
+pub fn hash_unit(seed: u64, index: u64) -> f32 {
+    (hash_u64(seed ^ hash_u64(index)) >> 40) as f32 / (1u64 << 24) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_is_orthonormal_for_many_normals() {
+        for i in 0..200 {
+            let a = i as f32 * 0.37;
+            let b = i as f32 * 0.11 - 1.0;
+            let n = Vec3::new(a.cos() * b.cos(), a.sin() * b.cos(), b.sin()).normalize();
+            for f in [Frame::from_normal(n), Frame::from_normal(n).rotated(a)] {
+                assert!((f.t.length() - 1.0).abs() < 1e-5);
+                assert!((f.b.length() - 1.0).abs() < 1e-5);
+                assert!(f.t.dot(f.b).abs() < 1e-5 && f.t.dot(f.n).abs() < 1e-5);
+                assert!(f.b.dot(f.n).abs() < 1e-5);
+                // right-handed: t x b = n
+                assert!((f.t.cross(f.b) - f.n).length() < 1e-4);
+            }
+        }
+        let f = Frame::from_normal(Vec3::new(0.0, 0.0, -1.0));
+        assert!((f.t.cross(f.b) - f.n).length() < 1e-5);
+    }
+
+    #[test]
+    fn newell_gives_area_and_counter_clockwise_normal() {
+        let sq = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(2.0, 3.0, 0.0),
+            Vec3::new(0.0, 3.0, 0.0),
+        ];
+        assert!((polygon_area(&sq) - 6.0).abs() < 1e-12);
+        assert_eq!(polygon_normal(&sq), Some(Vec3::Z));
+        let mut rev = sq;
+        rev.reverse();
+        assert_eq!(polygon_normal(&rev), Some(-Vec3::Z));
+        let line = [Vec3::ZERO, Vec3::X, Vec3::X * 2.0];
+        assert_eq!(polygon_normal(&line), None);
+    }
+
+    #[test]
+    fn ear_clipping_covers_a_concave_polygon_exactly() {
+        // An L shape of area 3.
+        let l = [
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(2.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(1.0, 2.0, 0.0),
+            Vec3::new(0.0, 2.0, 0.0),
+        ];
+        assert!(!is_convex(&l, Vec3::Z));
+        let tris = triangulate(&l, Vec3::Z);
+        assert_eq!(tris.len(), 4);
+        let area: f64 = tris
+            .iter()
+            .map(|t| polygon_area(&[l[t[0]], l[t[1]], l[t[2]]]))
+            .sum();
+        assert!((area - 3.0).abs() < 1e-9);
+        for t in &tris {
+            let n = polygon_normal(&[l[t[0]], l[t[1]], l[t[2]]]).unwrap();
+            assert!(n.dot(Vec3::Z) > 0.99);
+        }
+    }
+
+    #[test]
+    fn hash_unit_is_uniformish_and_deterministic() {
+        let mean: f32 = (0..10000).map(|i| hash_unit(7, i)).sum::<f32>() / 10000.0;
+        assert!((mean - 0.5).abs() < 0.02);
+        assert_eq!(hash_unit(7, 3), hash_unit(7, 3));
+        assert_ne!(hash_unit(7, 3), hash_unit(8, 3));
+    }
+}

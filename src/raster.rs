@@ -1,0 +1,477 @@
+//! A z-buffer / item-buffer rasteriser for one pinhole frustum.
+//!
+//! It knows nothing of radiosity: it takes polygons in *view space* (the eye
+//! at the origin looking down +z, x right, y up), each with an item id, and
+//! fills an [`ItemBuffer`] with the id of the nearest polygon at every pixel
+//! centre. The hemi-cube draws its five faces with it, the display draws the
+//! camera view, and a GPU back end would implement the same seam: a
+//! [`Window`] and view-space polygons in, item ids out.
+//!
+//! Invariants (tested below): polygons that share an edge cover every pixel
+//! centre along it exactly once (fixed-point edge functions with the top-left
+//! rule, intersections computed in a canonical edge direction); depth ties are
+//! broken towards the smaller item id, so the result does not depend on draw
+//! order; nothing nearer than the near plane or outside the window is drawn.
+
+use crate::math::Vec3;
+
+/// The id of a pixel that sees nothing.
+pub const NO_ITEM: u32 = u32::MAX;
+
+/// Sub-pixel precision of vertex positions: 1/256 pixel.
+const SUBPIXEL_BITS: i64 = 8;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+
+/// An off-axis view frustum: the image window spans `[left, right] x
+/// [bottom, top]` on the plane z = 1 of view space, divided into `width` x
+/// `height` pixels, row 0 at the top. Nothing nearer than `near` is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Window {
+    pub left: f32,
+    pub right: f32,
+    pub bottom: f32,
+    pub top: f32,
+    pub near: f32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Window {
+    /// The window of pixel sub-rectangle `[x0, x1) x [y0, y1)` of this one,
+    /// at `scale` samples per pixel side.
+    pub fn sub_window(&self, x0: u32, y0: u32, x1: u32, y1: u32, scale: u32) -> Window {
+        let sx = (self.right - self.left) / self.width as f32;
+        let sy = (self.top - self.bottom) / self.height as f32;
+        Window {
+            left: self.left + x0 as f32 * sx,
+            right: self.left + x1 as f32 * sx,
+            top: self.top - y0 as f32 * sy,
+            bottom: self.top - y1 as f32 * sy,
+            near: self.near,
+            width: (x1 - x0) * scale,
+            height: (y1 - y0) * scale,
+        }
+    }
+
+    /// Point on the z = 1 plane at the centre of pixel `(x, y)`.
+    pub fn pixel_centre(&self, x: u32, y: u32) -> (f32, f32) {
+        let u = self.left + (x as f32 + 0.5) / self.width as f32 * (self.right - self.left);
+        let v = self.top - (y as f32 + 0.5) / self.height as f32 * (self.top - self.bottom);
+        (u, v)
+    }
+}
+
+/// The result of rasterising: the nearest item id and its 1/depth per pixel.
+#[derive(Debug, Clone)]
+pub struct ItemBuffer {
+    width: u32,
+    height: u32,
+    inv_depth: Vec<f32>,
+    items: Vec<u32>,
+}
+
+impl ItemBuffer {
+    pub fn new(width: u32, height: u32) -> ItemBuffer {
+        let n = width as usize * height as usize;
+        ItemBuffer {
+            width,
+            height,
+            inv_depth: vec![0.0; n],
+            items: vec![NO_ITEM; n],
+        }
+    }
+
+    /// Resizes if needed and clears to "nothing seen".
+    pub fn reset(&mut self, width: u32, height: u32) {
+        let n = width as usize * height as usize;
+        self.width = width;
+        self.height = height;
+        self.inv_depth.clear();
+        self.inv_depth.resize(n, 0.0);
+        self.items.clear();
+        self.items.resize(n, NO_ITEM);
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+    /// Item ids, row-major, row 0 at the top.
+    pub fn items(&self) -> &[u32] {
+        &self.items
+    }
+    pub fn item(&self, x: u32, y: u32) -> u32 {
+        self.items[y as usize * self.width as usize + x as usize]
+    }
+    /// 1 / view depth of the nearest surface (0 where nothing is seen).
+    pub fn inv_depth(&self, x: u32, y: u32) -> f32 {
+        self.inv_depth[y as usize * self.width as usize + x as usize]
+    }
+}
+
+/// Homogeneous clip-space vertex: the window maps to -w <= x, y <= w.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Clip {
+    x: f32,
+    y: f32,
+    w: f32,
+}
+
+const MAX_CLIPPED: usize = 16;
+
+/// Draws one convex planar polygon (3 to 8 vertices, view space) with `item`.
+/// Non-convex input must be triangulated first.
+pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], item: u32) {
+    debug_assert!(polygon.len() >= 3 && polygon.len() <= 8);
+    debug_assert_eq!((target.width, target.height), (window.width, window.height));
+    let sx = 2.0 / (window.right - window.left);
+    let ox = (window.right + window.left) / (window.right - window.left);
+    let sy = 2.0 / (window.top - window.bottom);
+    let oy = (window.top + window.bottom) / (window.top - window.bottom);
+    let near = window.near;
+
+    let mut buf_a = [Clip { x: 0.0, y: 0.0, w: 0.0 }; MAX_CLIPPED];
+    let mut n = polygon.len();
+    let mut all_in = true;
+    let mut out_and = 0x1fu8;
+    for (i, v) in polygon.iter().enumerate() {
+        let c = Clip {
+            x: v.x * sx - ox * v.z,
+            y: v.y * sy - oy * v.z,
+            w: v.z,
+        };
+        let code = outcode(c, near);
+        all_in &= code == 0;
+        out_and &= code;
+        buf_a[i] = c;
+    }
+    if out_and != 0 {
+        return; // wholly outside one plane
+    }
+    let mut buf_b = [Clip { x: 0.0, y: 0.0, w: 0.0 }; MAX_CLIPPED];
+    let verts: &[Clip] = if all_in {
+        &buf_a[..n]
+    } else {
+        // Sutherland-Hodgman against the five planes.
+        let planes: [fn(Clip, f32) -> f32; 5] = [
+            |c, near| c.w - near,
+            |c, _| c.w - c.x,
+            |c, _| c.w + c.x,
+            |c, _| c.w - c.y,
+            |c, _| c.w + c.y,
+        ];
+        let (mut src, mut dst) = (&mut buf_a, &mut buf_b);
+        for plane in planes {
+            let mut m = 0;
+            for i in 0..n {
+                let a = src[i];
+                let b = src[(i + 1) % n];
+                let da = plane(a, near);
+                let db = plane(b, near);
+                if da >= 0.0 {
+                    if m < MAX_CLIPPED {
+                        dst[m] = a;
+                        m += 1;
+                    }
+                }
+                if (da >= 0.0) != (db >= 0.0) && m < MAX_CLIPPED {
+                    dst[m] = intersect(a, da, b, db);
+                    m += 1;
+                }
+            }
+            n = m;
+            if n < 3 {
+                return;
+            }
+            std::mem::swap(&mut src, &mut dst);
+        }
+        &src[..n]
+    };
+
+    // To screen space: fixed-point positions and 1/w.
+    let w = window.width as f32;
+    let h = window.height as f32;
+    let mut xs = [0i64; MAX_CLIPPED];
+    let mut ys = [0i64; MAX_CLIPPED];
+    let mut iw = [0f32; MAX_CLIPPED];
+    for (i, c) in verts.iter().enumerate() {
+        let inv = 1.0 / c.w;
+        let px = (c.x * inv + 1.0) * 0.5 * w;
+        let py = (1.0 - c.y * inv) * 0.5 * h;
+        xs[i] = (px * ONE as f32).round() as i64;
+        ys[i] = (py * ONE as f32).round() as i64;
+        iw[i] = inv;
+    }
+    for k in 1..n - 1 {
+        triangle(
+            target,
+            [(xs[0], ys[0], iw[0]), (xs[k], ys[k], iw[k]), (xs[k + 1], ys[k + 1], iw[k + 1])],
+            item,
+        );
+    }
+}
+
+fn outcode(c: Clip, near: f32) -> u8 {
+    ((c.w < near) as u8)
+        | (((c.x > c.w) as u8) << 1)
+        | (((c.x < -c.w) as u8) << 2)
+        | (((c.y > c.w) as u8) << 3)
+        | (((c.y < -c.w) as u8) << 4)
+}
+
+/// The crossing point of edge a-b with a plane, computed from the endpoint
+/// that sorts first so that both polygons sharing the edge get the same bits.
+fn intersect(a: Clip, da: f32, b: Clip, db: f32) -> Clip {
+    let (p, dp, q, dq) = if (a.x, a.y, a.w) <= (b.x, b.y, b.w) {
+        (a, da, b, db)
+    } else {
+        (b, db, a, da)
+    };
+    let t = dp / (dp - dq);
+    Clip {
+        x: p.x + (q.x - p.x) * t,
+        y: p.y + (q.y - p.y) * t,
+        w: p.w + (q.w - p.w) * t,
+    }
+}
+
+#[inline]
+fn is_top_left(dx: i64, dy: i64) -> bool {
+    dy < 0 || (dy == 0 && dx > 0)
+}
+
+fn triangle(target: &mut ItemBuffer, v: [(i64, i64, f32); 3], item: u32) {
+    let (mut v0, mut v1, v2) = (v[0], v[1], v[2]);
+    let mut area = (v1.0 - v0.0) * (v2.1 - v0.1) - (v1.1 - v0.1) * (v2.0 - v0.0);
+    if area == 0 {
+        return;
+    }
+    if area < 0 {
+        std::mem::swap(&mut v0, &mut v1);
+        area = -area;
+    }
+    let width = target.width as i64;
+    let height = target.height as i64;
+    // Pixel bounds whose centres may be inside.
+    let min_x = v0.0.min(v1.0).min(v2.0);
+    let max_x = v0.0.max(v1.0).max(v2.0);
+    let min_y = v0.1.min(v1.1).min(v2.1);
+    let max_y = v0.1.max(v1.1).max(v2.1);
+    let px0 = ((min_x - ONE / 2 + ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let px1 = ((max_x - ONE / 2) >> SUBPIXEL_BITS).min(width - 1);
+    let py0 = ((min_y - ONE / 2 + ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let py1 = ((max_y - ONE / 2) >> SUBPIXEL_BITS).min(height - 1);
+    if px0 > px1 || py0 > py1 {
+        return;
+    }
+    // Edge functions E_ab(p) = (b - a) x (p - a), positive inside.
+    let edge = |a: (i64, i64, f32), b: (i64, i64, f32)| {
+        let dx = b.0 - a.0;
+        let dy = b.1 - a.1;
+        let bias = if is_top_left(dx, dy) { 0 } else { -1 };
+        (a, dx, dy, bias)
+    };
+    let edges = [edge(v1, v2), edge(v2, v0), edge(v0, v1)];
+    let cx = (px0 << SUBPIXEL_BITS) + ONE / 2;
+    let cy = (py0 << SUBPIXEL_BITS) + ONE / 2;
+    let mut row = [0i64; 3];
+    let mut step_x = [0i64; 3];
+    let mut step_y = [0i64; 3];
+    for (k, (a, dx, dy, bias)) in edges.iter().enumerate() {
+        row[k] = dx * (cy - a.1) - dy * (cx - a.0) + bias;
+        step_x[k] = -dy * ONE;
+        step_y[k] = dx * ONE;
+    }
+    // 1/w as a plane over the screen: barycentric weights are E / area.
+    let inv_area = 1.0 / area as f64;
+    let (w0, w1, w2) = (v0.2 as f64, v1.2 as f64, v2.2 as f64);
+    let plane_at = |e: [i64; 3]| -> f32 {
+        // Remove the bias for interpolation (it is at most 1 / 65536 pixel).
+        (((e[0] - edges[0].3) as f64 * w0 + (e[1] - edges[1].3) as f64 * w1
+            + (e[2] - edges[2].3) as f64 * w2)
+            * inv_area) as f32
+    };
+    let z_row0 = plane_at(row) as f64;
+    let dz_dx = ((step_x[0] as f64 * w0 + step_x[1] as f64 * w1 + step_x[2] as f64 * w2) * inv_area) as f64;
+    let dz_dy = ((step_y[0] as f64 * w0 + step_y[1] as f64 * w1 + step_y[2] as f64 * w2) * inv_area) as f64;
+    let stride = target.width as usize;
+    for (j, py) in (py0..=py1).enumerate() {
+        let mut e = row;
+        let base = py as usize * stride;
+        let zr = z_row0 + dz_dy * j as f64;
+        for (i, px) in (px0..=px1).enumerate() {
+            if (e[0] | e[1] | e[2]) >= 0 {
+                let z = (zr + dz_dx * i as f64) as f32;
+                let idx = base + px as usize;
+                let cur = target.inv_depth[idx];
+                if z > cur || (z == cur && item < target.items[idx]) {
+                    target.inv_depth[idx] = z;
+                    target.items[idx] = item;
+                }
+            }
+            e[0] += step_x[0];
+            e[1] += step_x[1];
+            e[2] += step_x[2];
+        }
+        row[0] += step_y[0];
+        row[1] += step_y[1];
+        row[2] += step_y[2];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn window(n: u32) -> Window {
+        Window {
+            left: -1.0,
+            right: 1.0,
+            bottom: -1.0,
+            top: 1.0,
+            near: 1e-3,
+            width: n,
+            height: n,
+        }
+    }
+
+    fn count(buf: &ItemBuffer, item: u32) -> usize {
+        buf.items().iter().filter(|&&i| i == item).count()
+    }
+
+    #[test]
+    fn a_full_screen_quad_covers_every_pixel() {
+        let w = window(16);
+        let mut b = ItemBuffer::new(16, 16);
+        let q = [
+            Vec3::new(-5.0, -5.0, 2.0),
+            Vec3::new(5.0, -5.0, 2.0),
+            Vec3::new(5.0, 5.0, 2.0),
+            Vec3::new(-5.0, 5.0, 2.0),
+        ];
+        draw_polygon(&w, &mut b, &q, 7);
+        assert_eq!(count(&b, 7), 256);
+        assert!((b.inv_depth(3, 4) - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn shared_edges_cover_each_pixel_exactly_once() {
+        // A fan of triangles around an off-centre point, tiling a square
+        // exactly; with the top-left rule no pixel is missed or doubled.
+        let n = 37;
+        let w = window(n);
+        let c = Vec3::new(0.123, -0.271, 1.0);
+        let ring = [
+            Vec3::new(-0.9, -0.8, 1.0),
+            Vec3::new(0.3, -0.95, 1.0),
+            Vec3::new(0.85, -0.7, 1.0),
+            Vec3::new(0.9, 0.2, 1.0),
+            Vec3::new(0.7, 0.9, 1.0),
+            Vec3::new(-0.2, 0.75, 1.0),
+            Vec3::new(-0.95, 0.1, 1.0),
+        ];
+        let mut total = ItemBuffer::new(n, n);
+        let mut coverage = vec![0u32; (n * n) as usize];
+        for i in 0..ring.len() {
+            let mut b = ItemBuffer::new(n, n);
+            draw_polygon(&w, &mut b, &[c, ring[i], ring[(i + 1) % ring.len()]], i as u32);
+            for (k, &it) in b.items().iter().enumerate() {
+                if it != NO_ITEM {
+                    coverage[k] += 1;
+                }
+            }
+            draw_polygon(&w, &mut total, &[c, ring[i], ring[(i + 1) % ring.len()]], i as u32);
+        }
+        assert!(coverage.iter().all(|&c| c <= 1), "a pixel was drawn twice");
+        // Pixel centres inside the ring's convex hull are all covered.
+        let mut whole = ItemBuffer::new(n, n);
+        draw_polygon(&w, &mut whole, &ring, 0);
+        let covered = coverage.iter().filter(|&&c| c == 1).count();
+        assert_eq!(covered, count(&whole, 0));
+    }
+
+    #[test]
+    fn nearer_polygons_win_and_ties_go_to_the_smaller_id() {
+        let w = window(8);
+        let quad = |z: f32| {
+            [
+                Vec3::new(-z, -z, z),
+                Vec3::new(z, -z, z),
+                Vec3::new(z, z, z),
+                Vec3::new(-z, z, z),
+            ]
+        };
+        for order in [[0usize, 1], [1, 0]] {
+            let mut b = ItemBuffer::new(8, 8);
+            let polys = [(quad(2.0), 5u32), (quad(3.0), 3u32)];
+            for &k in &order {
+                draw_polygon(&w, &mut b, &polys[k].0, polys[k].1);
+            }
+            assert_eq!(count(&b, 5), 64);
+            let mut b = ItemBuffer::new(8, 8);
+            for &k in &order {
+                draw_polygon(&w, &mut b, &quad(2.0), [9, 4][k]);
+            }
+            assert_eq!(count(&b, 4), 64);
+        }
+    }
+
+    #[test]
+    fn near_plane_clipping_keeps_the_visible_part() {
+        // A floor-like quad from behind the eye to far ahead, below the eye:
+        // it covers exactly the lower half of the window.
+        let n = 32;
+        let w = window(n);
+        let mut b = ItemBuffer::new(n, n);
+        let q = [
+            Vec3::new(-100.0, -1.0, -50.0),
+            Vec3::new(100.0, -1.0, -50.0),
+            Vec3::new(100.0, -1.0, 1000.0),
+            Vec3::new(-100.0, -1.0, 1000.0),
+        ];
+        draw_polygon(&w, &mut b, &q, 1);
+        for y in 0..n {
+            for x in 0..n {
+                let expect = y >= n / 2 && {
+                    // The far edge at z = 1000 is at y = -0.001: rows strictly
+                    // below the centre line are covered.
+                    true
+                };
+                assert_eq!(b.item(x, y) == 1, expect, "pixel {x},{y}");
+            }
+        }
+        // Wholly behind the eye: nothing.
+        let mut b = ItemBuffer::new(n, n);
+        let behind: Vec<Vec3> = q.iter().map(|v| Vec3::new(v.x, v.y, -1.0 - v.z.abs())).collect();
+        draw_polygon(&w, &mut b, &behind, 2);
+        assert_eq!(count(&b, 2), 0);
+    }
+
+    #[test]
+    fn coverage_of_a_square_matches_its_area() {
+        // A square of side 0.5 (a quarter of the window's width) covers
+        // about 1/16 of the pixels, to within one pixel row per side.
+        let n = 200;
+        let w = window(n);
+        let mut b = ItemBuffer::new(n, n);
+        let s = [
+            Vec3::new(0.1, 0.1, 1.0),
+            Vec3::new(0.6, 0.1, 1.0),
+            Vec3::new(0.6, 0.6, 1.0),
+            Vec3::new(0.1, 0.6, 1.0),
+        ];
+        draw_polygon(&w, &mut b, &s, 0);
+        assert_eq!(count(&b, 0), 50 * 50);
+    }
+
+    #[test]
+    fn sub_windows_tile_the_window() {
+        let w = window(8);
+        let s = w.sub_window(2, 3, 4, 5, 4);
+        assert_eq!((s.width, s.height), (8, 8));
+        assert!((s.left - (-0.5)).abs() < 1e-6 && (s.right - 0.0).abs() < 1e-6);
+        assert!((s.top - 0.25).abs() < 1e-6 && (s.bottom - (-0.25)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,232 @@
+//! MTL materials, with SPEC's extension statements (`Td`, `Tf`, `spread`,
+//! `tspread`, `thin`).
+//!
+//! Parsed by hand, line by line, so that every error names the file and line
+//! and every unknown statement is reported as a warning.
+//!
+//! | statement | meaning |
+//! |---|---|
+//! | `Kd r g b` | diffuse reflectance |
+//! | `Ks r g b` | specular reflectance |
+//! | `Ke r g b` | emitted radiance, front face only |
+//! | `Ns n` | Phong exponent; gives the spread unless `spread` is given |
+//! | `spread rad` | reflection frustum's full apex angle (0: ideal mirror) |
+//! | `Td r g b` | diffuse transmittance: a two-sided translucent sheet |
+//! | `Tf r g b` | specular transmittance |
+//! | `Ni n` | index of refraction |
+//! | `tspread rad` | transmission spread |
+//! | `thin 0/1` | a thin sheet (window pane), two-sided |
+//! | `illum n` | 4, 6, 7 with `Ni`: a dielectric (Fresnel) |
+//! | `Ka`, `d`, `Tr`, `map_*`, ... | accepted, ignored (`map_*` warns) |
+
+use std::path::Path;
+
+use crate::color::Rgb;
+use crate::error::{Error, Location, Result};
+use crate::material::{spread_from_ns, Material};
+
+/// Materials of one MTL file, in file order, and warnings.
+pub struct MtlFile {
+    pub materials: Vec<(Material, Location)>,
+    pub warnings: Vec<String>,
+}
+
+pub fn load(path: &Path) -> Result<MtlFile> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse(&text, path)
+}
+
+struct Pending {
+    m: Material,
+    at: Location,
+    ns: Option<f32>,
+    spread: Option<f32>,
+    illum: Option<u32>,
+    has_ni: bool,
+}
+
+impl Pending {
+    fn finish(self) -> (Material, Location) {
+        let mut m = self.m;
+        m.spread = self.spread.or(self.ns.map(spread_from_ns)).unwrap_or(0.0);
+        m.dielectric = self.has_ni && matches!(self.illum, Some(4 | 6 | 7));
+        m.two_sided = m.two_sided || m.thin || m.td.max_component() > 0.0;
+        (m, self.at)
+    }
+}
+
+/// Parses MTL text; `path` is only used in messages.
+pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
+    let mut out = MtlFile {
+        materials: Vec::new(),
+        warnings: Vec::new(),
+    };
+    let mut cur: Option<Pending> = None;
+    let mut errors = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let at = Location::line(path, i + 1);
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut words = line.split_whitespace();
+        let key = words.next().unwrap_or("");
+        let args: Vec<&str> = words.collect();
+        if key == "newmtl" {
+            if let Some(p) = cur.take() {
+                out.materials.push(p.finish());
+            }
+            let name = args.join(" ");
+            if name.is_empty() {
+                errors.push(Error::parse(at, "`newmtl` needs a name"));
+                continue;
+            }
+            cur = Some(Pending {
+                m: Material {
+                    name,
+                    kd: Rgb::splat(0.8),
+                    ..Material::default()
+                },
+                at,
+                ns: None,
+                spread: None,
+                illum: None,
+                has_ni: false,
+            });
+            continue;
+        }
+        let Some(p) = cur.as_mut() else {
+            errors.push(Error::parse(
+                at,
+                format!("`{key}` before any `newmtl`"),
+            ));
+            continue;
+        };
+        let r = (|| -> Result<()> {
+            match key {
+                "Kd" => p.m.kd = rgb(&args, &at, key)?,
+                "Ks" => p.m.ks = rgb(&args, &at, key)?,
+                "Ke" => p.m.emission = rgb(&args, &at, key)?,
+                "Td" => p.m.td = rgb(&args, &at, key)?,
+                "Tf" => p.m.tf = rgb(&args, &at, key)?,
+                "Ns" => p.ns = Some(scalar(&args, &at, key)?),
+                "spread" => p.spread = Some(scalar(&args, &at, key)?),
+                "tspread" => p.m.tspread = scalar(&args, &at, key)?,
+                "Ni" => {
+                    p.m.ior = scalar(&args, &at, key)?;
+                    p.has_ni = true;
+                }
+                "thin" => p.m.thin = scalar(&args, &at, key)? != 0.0,
+                "illum" => p.illum = Some(scalar(&args, &at, key)? as u32),
+                "Ka" | "d" | "Tr" | "Pr" | "Pm" | "Ps" | "Pc" | "Pcr" | "aniso" | "anisor" => {}
+                k if k.starts_with("map_") || k == "bump" || k == "disp" || k == "refl" => {
+                    out.warnings
+                        .push(format!("{at}: `{k}` (texture maps) is not supported; ignored"));
+                }
+                k => out
+                    .warnings
+                    .push(format!("{at}: unknown MTL statement `{k}`; ignored")),
+            }
+            Ok(())
+        })();
+        if let Err(e) = r {
+            errors.push(e);
+        }
+    }
+    if let Some(p) = cur.take() {
+        out.materials.push(p.finish());
+    }
+    for (m, at) in &out.materials {
+        for problem in m.problems() {
+            errors.push(Error::invalid(at.clone(), problem));
+        }
+    }
+    match Error::collect(errors) {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
+fn numbers(args: &[&str], at: &Location, key: &str) -> Result<Vec<f32>> {
+    args.iter()
+        .map(|a| {
+            a.parse::<f32>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    Error::parse(at.clone(), format!("`{key}`: `{a}` is not a finite number"))
+                })
+        })
+        .collect()
+}
+
+fn rgb(args: &[&str], at: &Location, key: &str) -> Result<Rgb> {
+    if args.first() == Some(&"spectral") || args.first() == Some(&"xyz") {
+        return Err(Error::parse(
+            at.clone(),
+            format!("`{key}`: only linear RGB colours are supported"),
+        ));
+    }
+    let v = numbers(args, at, key)?;
+    match v.len() {
+        1 => Ok(Rgb::splat(v[0])),
+        3 => Ok(Rgb::new(v[0], v[1], v[2])),
+        n => Err(Error::parse(
+            at.clone(),
+            format!("`{key}` takes 1 or 3 numbers, got {n}"),
+        )),
+    }
+}
+
+fn scalar(args: &[&str], at: &Location, key: &str) -> Result<f32> {
+    let v = numbers(args, at, key)?;
+    if v.len() != 1 {
+        return Err(Error::parse(
+            at.clone(),
+            format!("`{key}` takes one number, got {}", v.len()),
+        ));
+    }
+    Ok(v[0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(text: &str) -> Result<MtlFile> {
+        parse(text, Path::new("m.mtl"))
+    }
+
+    #[test]
+    fn reads_the_cornell_materials_and_extensions() {
+        let f = p("newmtl light\nKd 0 0 0\nKe 17 12 4\nillum 1\n\nnewmtl glass\nKd 0 0 0\nKs 1 1 1\nTf 1 1 1\nNi 1.5\nillum 7\n\
+                   newmtl sheet\nKd 0.3 0.3 0.3\nTd 0.5 0.5 0.5\nnewmtl gloss\nKd 0.5 0.5 0.5\nKs 0.3 0.3 0.3\nNs 50\n")
+        .unwrap();
+        let m: Vec<_> = f.materials.iter().map(|(m, _)| m).collect();
+        assert_eq!(m[0].emission, Rgb::new(17.0, 12.0, 4.0));
+        assert!(m[1].dielectric && (m[1].ior - 1.5).abs() < 1e-6);
+        assert!(m[2].two_sided && !m[0].two_sided);
+        assert!((m[3].spread - spread_from_ns(50.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let e = p("newmtl a\nKd 0.5 x 0.5\n").err().unwrap().to_string();
+        assert!(e.contains("m.mtl:2"), "{e}");
+        let e = p("newmtl a\nKd 1.5 0.5 0.5\n").err().unwrap().to_string();
+        assert!(e.contains("m.mtl:1") && e.contains("[0, 1]"), "{e}");
+        let e = p("newmtl a\nKd 0.6 0.6 0.6\nKs 0.6 0.6 0.6\n").err().unwrap().to_string();
+        assert!(e.contains("exceeds 1"), "{e}");
+        let e = p("Kd 1 1 1\n").err().unwrap().to_string();
+        assert!(e.contains("before any"), "{e}");
+        let e = p("newmtl a\nKd 0.1 0.2\n").err().unwrap().to_string();
+        assert!(e.contains("1 or 3"), "{e}");
+    }
+
+    #[test]
+    fn unknown_statements_warn_but_load() {
+        let f = p("newmtl a\nKd 0.5 0.5 0.5\nfoo 1\nmap_Kd tex.png\n").unwrap();
+        assert_eq!(f.warnings.len(), 2);
+        assert!(f.warnings[0].contains("m.mtl:3"));
+    }
+}

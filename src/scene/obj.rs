@@ -1,0 +1,303 @@
+//! Wavefront OBJ, polygons only (`v`, `vn`, `vt`, `f`, `o`, `g`, `usemtl`,
+//! `mtllib`), materials from the referenced MTL files.
+//!
+//! Hand-written rather than `tobj` because every error must name the file and
+//! line, and SPEC's extension statements live in the MTL, which we parse
+//! ourselves anyway. Each `o`/`g` name becomes an [`Object`]; faces before any
+//! name belong to an object named after the file. `l`, `p` and curve
+//! statements are ignored with a warning; `s` (smoothing groups) is ignored.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use crate::color::Rgb;
+use crate::error::{Error, Location, Result};
+use crate::material::Material;
+use crate::math::Vec3;
+use crate::scene::{mtl, MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
+
+/// Loads one OBJ file and the MTL files it names.
+pub fn load(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    parse(&text, path, |name| mtl::load(&dir.join(name)))
+}
+
+/// Parses OBJ text; `load_mtl` resolves `mtllib` names.
+pub fn parse(
+    text: &str,
+    path: &Path,
+    load_mtl: impl Fn(&str) -> Result<mtl::MtlFile>,
+) -> Result<Scene> {
+    let mut scene = Scene::new();
+    let mut positions: Vec<Vec3> = Vec::new();
+    let mut normals: Vec<Vec3> = Vec::new();
+    let mut n_texcoords = 0usize;
+    let mut materials: HashMap<String, MaterialId> = HashMap::new();
+    let mut current_material: Option<MaterialId> = None;
+    let mut default_material: Option<MaterialId> = None;
+    let mut objects: HashMap<String, ObjectId> = HashMap::new();
+    let mut current_object: Option<ObjectId> = None;
+    let mut errors: Vec<Error> = Vec::new();
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "object".into());
+
+    let mut object_named = |scene: &mut Scene, name: &str, at: &Location| -> ObjectId {
+        *objects.entry(name.to_string()).or_insert_with(|| {
+            scene.add_object(Object {
+                name: name.to_string(),
+                meshing: ObjectMeshing::default(),
+                source: at.clone(),
+            })
+        })
+    };
+
+    for (i, raw) in text.lines().enumerate() {
+        let at = Location::line(path, i + 1);
+        let line = raw.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let mut words = line.split_whitespace();
+        let key = words.next().unwrap_or("");
+        let args: Vec<&str> = words.collect();
+        match key {
+            "v" => match floats(&args, 3, 4, &at, "v") {
+                Ok(v) => positions.push(Vec3::new(v[0], v[1], v[2])),
+                Err(e) => errors.push(e),
+            },
+            "vn" => match floats(&args, 3, 3, &at, "vn") {
+                Ok(v) => normals.push(Vec3::new(v[0], v[1], v[2])),
+                Err(e) => errors.push(e),
+            },
+            "vt" => match floats(&args, 1, 3, &at, "vt") {
+                Ok(_) => n_texcoords += 1,
+                Err(e) => errors.push(e),
+            },
+            "o" | "g" => {
+                let name = if args.is_empty() {
+                    stem.clone()
+                } else {
+                    args.join(" ")
+                };
+                current_object = Some(object_named(&mut scene, &name, &at));
+            }
+            "mtllib" => {
+                for name in &args {
+                    match load_mtl(name) {
+                        Ok(f) => {
+                            for w in f.warnings {
+                                scene.warn(w);
+                            }
+                            for (m, _) in f.materials {
+                                let name = m.name.clone();
+                                let id = scene.add_material(m);
+                                materials.insert(name, id);
+                            }
+                        }
+                        Err(e) => errors.push(match e {
+                            Error::Io { path: p, source } => Error::invalid(
+                                at.clone(),
+                                format!("cannot read material library {}: {source}", p.display()),
+                            ),
+                            other => other,
+                        }),
+                    }
+                }
+            }
+            "usemtl" => {
+                let name = args.join(" ");
+                match materials.get(&name) {
+                    Some(&id) => current_material = Some(id),
+                    None => errors.push(Error::invalid(
+                        at.clone(),
+                        format!("material `{name}` is not defined in any `mtllib` loaded so far"),
+                    )),
+                }
+            }
+            "f" => {
+                let face = (|| -> Result<Polygon> {
+                    if args.len() < 3 {
+                        return Err(Error::parse(
+                            at.clone(),
+                            format!("a face needs at least 3 vertices, got {}", args.len()),
+                        ));
+                    }
+                    let mut vs = Vec::with_capacity(args.len());
+                    let mut ns = Vec::with_capacity(args.len());
+                    for a in &args {
+                        let mut parts = a.split('/');
+                        let vi = index(parts.next(), positions.len(), &at, "vertex")?;
+                        let vt = parts.next().filter(|s| !s.is_empty());
+                        if let Some(t) = vt {
+                            index(Some(t), n_texcoords, &at, "texture coordinate")?;
+                        }
+                        let vn = parts.next().filter(|s| !s.is_empty());
+                        vs.push(positions[vi.expect("vertex index is required")]);
+                        if let Some(n) = vn {
+                            let ni = index(Some(n), normals.len(), &at, "normal")?
+                                .expect("present");
+                            ns.push(normals[ni]);
+                        }
+                    }
+                    let normals = if ns.len() == vs.len() { Some(ns) } else { None };
+                    Ok(Polygon {
+                        vertices: vs,
+                        normals,
+                        material: MaterialId(0),
+                        object: ObjectId(0),
+                        source: at.clone(),
+                    })
+                })();
+                match face {
+                    Ok(mut poly) => {
+                        poly.object = match current_object {
+                            Some(o) => o,
+                            None => {
+                                let o = object_named(&mut scene, &stem, &at);
+                                current_object = Some(o);
+                                o
+                            }
+                        };
+                        poly.material = match current_material {
+                            Some(m) => m,
+                            None => *default_material.get_or_insert_with(|| {
+                                scene.warn(format!(
+                                    "{at}: faces without `usemtl` get a grey diffuse material (Kd 0.5)"
+                                ));
+                                scene.add_material(Material::diffuse(
+                                    &format!("{stem}-default"),
+                                    Rgb::splat(0.5),
+                                ))
+                            }),
+                        };
+                        scene.add_polygon(poly);
+                    }
+                    Err(e) => errors.push(e),
+                }
+            }
+            "s" => {}
+            "l" | "p" | "curv" | "curv2" | "surf" | "cstype" | "deg" | "vp" => {
+                scene.warn(format!("{at}: `{key}` is not a polygon; ignored"))
+            }
+            other => scene.warn(format!("{at}: unknown OBJ statement `{other}`; ignored")),
+        }
+        if errors.len() >= 20 {
+            break;
+        }
+    }
+    if let Some(e) = Error::collect(errors) {
+        return Err(e);
+    }
+    if scene.polygons().is_empty() {
+        return Err(Error::invalid(Location::file(path), "no faces in the OBJ file"));
+    }
+    Ok(scene)
+}
+
+fn floats(args: &[&str], min: usize, max: usize, at: &Location, key: &str) -> Result<Vec<f32>> {
+    if args.len() < min || args.len() > max {
+        return Err(Error::parse(
+            at.clone(),
+            format!("`{key}` takes {min} to {max} numbers, got {}", args.len()),
+        ));
+    }
+    args.iter()
+        .map(|a| {
+            a.parse::<f32>().map_err(|_| {
+                Error::parse(at.clone(), format!("`{key}`: `{a}` is not a number"))
+            })
+        })
+        .collect()
+}
+
+/// Resolves a 1-based (or negative, relative) OBJ index.
+fn index(s: Option<&str>, len: usize, at: &Location, what: &str) -> Result<Option<usize>> {
+    let Some(s) = s else {
+        return Err(Error::parse(at.clone(), format!("missing {what} index")));
+    };
+    let i: i64 = s
+        .parse()
+        .map_err(|_| Error::parse(at.clone(), format!("`{s}` is not a {what} index")))?;
+    let r = if i > 0 {
+        i - 1
+    } else if i < 0 {
+        len as i64 + i
+    } else {
+        -1
+    };
+    if r < 0 || r >= len as i64 {
+        return Err(Error::parse(
+            at.clone(),
+            format!("{what} index {i} is out of range (1..={len} defined so far)"),
+        ));
+    }
+    Ok(Some(r as usize))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mtl_lib(text: &'static str) -> impl Fn(&str) -> Result<mtl::MtlFile> {
+        move |_| mtl::parse(text, Path::new("m.mtl"))
+    }
+
+    const MTL: &str = "newmtl white\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0 0 0\nKe 5 5 5\n";
+
+    #[test]
+    fn parses_objects_materials_and_polygons() {
+        let s = parse(
+            "mtllib m.mtl\no floor\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nvn 0 1 0\nusemtl white\nf 1//1 4//1 3//1 2//1\n\
+             o lamp\nusemtl light\nf -4 -3 -2\n",
+            Path::new("a.obj"),
+            mtl_lib(MTL),
+        )
+        .unwrap();
+        assert_eq!(s.polygons().len(), 2);
+        assert_eq!(s.objects().len(), 2);
+        assert_eq!(s.objects()[1].name, "lamp");
+        let p0 = &s.polygons()[0];
+        assert_eq!(p0.vertices.len(), 4);
+        assert!(p0.normals.is_some());
+        assert_eq!(s.material(p0.material).name, "white");
+        assert_eq!(s.material(s.polygons()[1].material).emission, Rgb::splat(5.0));
+        assert!(s.validate().is_ok());
+    }
+
+    #[test]
+    fn errors_name_file_and_line() {
+        let e = parse("v 0 0 0\nv 1 0 zz\n", Path::new("a.obj"), mtl_lib(MTL))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a.obj:2"), "{e}");
+        let e = parse("v 0 0 0\nv 1 0 0\nf 1 2 3\n", Path::new("a.obj"), mtl_lib(MTL))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a.obj:3") && e.contains("out of range"), "{e}");
+        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl nope\nf 1 2 3\n", Path::new("a.obj"), mtl_lib(MTL))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("a.obj:4") && e.contains("nope"), "{e}");
+        let e = parse("v 0 0 0\nv 1 0 0\nf 1 2\n", Path::new("a.obj"), mtl_lib(MTL))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at least 3"), "{e}");
+        let e = parse("# nothing\n", Path::new("a.obj"), mtl_lib(MTL)).unwrap_err().to_string();
+        assert!(e.contains("no faces"), "{e}");
+    }
+
+    #[test]
+    fn unknown_statements_are_warnings() {
+        let s = parse(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nfoo bar\nl 1 2\nf 1 2 3\n",
+            Path::new("a.obj"),
+            mtl_lib(MTL),
+        )
+        .unwrap();
+        assert!(s.warnings().iter().any(|w| w.contains("a.obj:4")));
+        assert!(s.warnings().iter().any(|w| w.contains("a.obj:5")));
+    }
+}

@@ -1,0 +1,231 @@
+//! Settings of both passes: plain data with documented defaults and ranges,
+//! shared by the TOML scene file, the CLI and the library API.
+//!
+//! Sizes are in scene units; where a size is left unset it is derived from the
+//! scene's bounding-box diagonal, so a scene in millimetres and the same scene
+//! in metres mesh alike.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Meshing: patches (shooters) and elements (receivers), Cohen et al. 1986.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeshSettings {
+    /// Largest patch edge, scene units. Default: diagonal / [`DEFAULT_PATCH_DIVISOR`].
+    pub max_patch_size: Option<f32>,
+    /// Largest element edge, scene units. Default: diagonal / [`DEFAULT_ELEMENT_DIVISOR`].
+    pub max_element_size: Option<f32>,
+}
+
+/// Default patch size: the scene diagonal over this.
+pub const DEFAULT_PATCH_DIVISOR: f32 = 10.0;
+/// Default element size: the scene diagonal over this.
+pub const DEFAULT_ELEMENT_DIVISOR: f32 = 45.0;
+/// Largest number of elements a scene may be meshed into.
+pub const MAX_ELEMENTS: usize = 4_000_000;
+
+impl Default for MeshSettings {
+    fn default() -> Self {
+        MeshSettings {
+            max_patch_size: None,
+            max_element_size: None,
+        }
+    }
+}
+
+impl MeshSettings {
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("max_patch_size", self.max_patch_size),
+            ("max_element_size", self.max_element_size),
+        ] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(Error::setting(name, v, "must be a positive, finite size"));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The hemi-cube (Cohen & Greenberg 1985).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HemicubeSettings {
+    /// Pixels along the top face's side (the side faces are `resolution` x
+    /// `resolution / 2`); even, 4..=4096. The paper uses 50, 150 and 200.
+    pub resolution: u32,
+    /// Turn each element's hemi-cube by a pseudo-random angle about its normal
+    /// (seeded, deterministic) so aliasing becomes unstructured noise.
+    pub rotate: bool,
+    /// Seed of the rotations.
+    pub seed: u64,
+}
+
+impl Default for HemicubeSettings {
+    fn default() -> Self {
+        HemicubeSettings {
+            resolution: 100,
+            rotate: true,
+            seed: 0,
+        }
+    }
+}
+
+impl HemicubeSettings {
+    pub fn validate(&self) -> Result<()> {
+        let r = self.resolution;
+        if !(4..=4096).contains(&r) || r % 2 != 0 {
+            return Err(Error::setting(
+                "hemicube resolution",
+                r,
+                "must be an even number in 4..=4096",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The progressive-refinement solver (Cohen, Chen, Wallace, Greenberg 1988).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    /// Stop when the unshot power over the total emitted power falls below
+    /// this (summed over the three bands). In (0, 1).
+    pub threshold: f64,
+    /// Stop after this many shots at most.
+    pub max_shots: u64,
+    /// Add the ambient term of Cohen et al. 1988 to the displayed radiosity
+    /// (for previews stopped early; it has no effect on a converged solution).
+    pub ambient: bool,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            threshold: 1e-4,
+            max_shots: 10_000_000,
+            ambient: false,
+        }
+    }
+}
+
+impl SolverSettings {
+    pub fn validate(&self) -> Result<()> {
+        if !(self.threshold > 0.0 && self.threshold < 1.0) {
+            return Err(Error::setting(
+                "solver threshold",
+                self.threshold,
+                "must lie in (0, 1)",
+            ));
+        }
+        if self.max_shots == 0 {
+            return Err(Error::setting("max_shots", 0, "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Pass 2 display of the diffuse solution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RenderSettings {
+    /// Samples per pixel on a regular n x n grid; a perfect square, 1..=1024.
+    pub spp: u32,
+    /// Samples per pixel where a pixel straddles an emitter's outline (a
+    /// perfect square, >= spp): clamped-error metrics are dominated by those
+    /// pixels, whose true value exceeds 1 as soon as ~6 % of them see the
+    /// light. 0 turns the refinement off.
+    pub edge_spp: u32,
+    /// Exposure in stops for display PNGs (the EXR stays linear radiance).
+    pub exposure: f32,
+}
+
+impl Default for RenderSettings {
+    fn default() -> Self {
+        RenderSettings {
+            spp: 16,
+            edge_spp: 256,
+            exposure: 0.0,
+        }
+    }
+}
+
+/// The side of the sample grid for `spp` samples, if it is a perfect square.
+pub fn grid_side(spp: u32) -> Option<u32> {
+    let s = (spp as f64).sqrt().round() as u32;
+    (s * s == spp && s > 0).then_some(s)
+}
+
+impl RenderSettings {
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=1024).contains(&self.spp) || grid_side(self.spp).is_none() {
+            return Err(Error::setting(
+                "spp",
+                self.spp,
+                "must be a perfect square in 1..=1024 (1, 4, 9, 16, ...)",
+            ));
+        }
+        if self.edge_spp != 0
+            && (!(1..=65536).contains(&self.edge_spp) || grid_side(self.edge_spp).is_none())
+        {
+            return Err(Error::setting(
+                "edge_spp",
+                self.edge_spp,
+                "must be 0 or a perfect square in 1..=65536",
+            ));
+        }
+        if !(self.exposure.is_finite() && self.exposure.abs() <= 64.0) {
+            return Err(Error::setting("exposure", self.exposure, "must lie in [-64, 64] stops"));
+        }
+        Ok(())
+    }
+}
+
+/// All settings of one render.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Settings {
+    pub mesh: MeshSettings,
+    pub hemicube: HemicubeSettings,
+    pub solver: SolverSettings,
+    pub render: RenderSettings,
+}
+
+impl Settings {
+    pub fn validate(&self) -> Result<()> {
+        self.mesh.validate()?;
+        self.hemicube.validate()?;
+        self.solver.validate()?;
+        self.render.validate()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_absurd_values_are_not() {
+        assert!(Settings::default().validate().is_ok());
+        let mut s = Settings::default();
+        s.hemicube.resolution = 0;
+        assert!(s.validate().is_err());
+        s.hemicube.resolution = 101;
+        assert!(s.validate().is_err());
+        let mut s = Settings::default();
+        s.render.spp = 15;
+        assert!(s.validate().unwrap_err().to_string().contains("perfect square"));
+        let mut s = Settings::default();
+        s.mesh.max_element_size = Some(-1.0);
+        assert!(s.validate().is_err());
+        let mut s = Settings::default();
+        s.solver.threshold = 0.0;
+        assert!(s.validate().is_err());
+        assert_eq!(grid_side(16), Some(4));
+        assert_eq!(grid_side(17), None);
+    }
+}
