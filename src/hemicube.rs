@@ -105,7 +105,7 @@ pub struct RowSums {
 }
 
 /// An occluder in the hemi-cube's local frame (normal = +z).
-#[derive(Clone, Copy)]
+#[derive(Debug, Clone, Copy)]
 struct LocalPolygon {
     corners: [Vec3; 4],
     n: u8,
@@ -119,6 +119,7 @@ impl LocalPolygon {
 }
 
 /// A reusable hemi-cube: its delta table and item buffers. One per thread.
+#[derive(Debug)]
 pub struct Hemicube {
     delta: Arc<DeltaFormFactors>,
     top: ItemBuffer,

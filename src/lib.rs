@@ -1,9 +1,63 @@
+//! # twopass
+//!
+//! A global-illumination renderer implementing the two-pass method of
+//! Wallace, Cohen & Greenberg, "A Two-Pass Solution to the Rendering
+//! Equation: A Synthesis of Ray Tracing and Radiosity Methods" (SIGGRAPH
+//! 1987).
+//!
+//! Data flows one way, as in the method:
+//!
+//! ```text
+//! scene -> mesh -> hemicube (-> raster) -> radiosity -> Solution
+//!       -> postprocess (-> raster) -> image
+//! ```
+//!
+//! - [`scene`]: OBJ/MTL and TOML scene files become one [`Scene`].
+//! - [`mesh`]: polygons become patches (shooters) and elements (receivers).
+//! - [`hemicube`]: form factors from a point by the hemi-cube, drawn with
+//!   the [`raster`] item buffer; [`hemicube::exact`] has the closed form.
+//! - [`radiosity`]: the preprocess, progressive refinement; its result, the
+//!   view-independent [`Solution`].
+//! - [`postprocess`]: the view-dependent image of a solution.
+//! - [`viewfactors`]: surface-to-surface view factors, as heat-transfer
+//!   engineers use them, with the same hemi-cube.
+//!
+//! ```no_run
+//! use twopass::{Camera, Scene, Settings, Solution, progress::Silent};
+//! let scene = Scene::load_obj_files(&["room.obj"])?;
+//! let settings = Settings::default();
+//! let solution = Solution::compute(&scene, &settings, &Silent)?;
+//! let camera = Camera::load("camera.json".as_ref())?;
+//! let (image, _) = twopass::postprocess::render(&solution, &camera, &settings.render, &Silent)?;
+//! image.write("room.exr".as_ref(), 0.0)?;
+//! # Ok::<(), twopass::Error>(())
+//! ```
+
+#![forbid(unsafe_code)]
+#![warn(missing_debug_implementations)]
+
 pub mod camera;
 pub mod color;
 pub mod error;
 pub mod hemicube;
+pub mod image;
 pub mod material;
 pub mod math;
+pub mod mesh;
+pub mod postprocess;
+pub mod progress;
+pub mod radiosity;
 pub mod raster;
 pub mod scene;
 pub mod settings;
+pub mod viewfactors;
+
+pub use camera::Camera;
+pub use color::Rgb;
+pub use error::{Error, Result};
+pub use image::Image;
+pub use material::Material;
+pub use mesh::Mesh;
+pub use radiosity::Solution;
+pub use scene::Scene;
+pub use settings::Settings;

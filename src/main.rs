@@ -1,1 +1,429 @@
-fn main() {}
+//! The `twopass` command line: render, view factors, scene info.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use twopass::progress::Progress;
+use twopass::scene::file::SceneFile;
+use twopass::settings::Settings;
+use twopass::viewfactors::ViewFactorSettings;
+use twopass::{Camera, Scene, Solution};
+
+/// A two-pass global-illumination renderer: hemi-cube radiosity preprocess and
+/// view-dependent postprocess (Wallace, Cohen & Greenberg 1987).
+#[derive(Parser)]
+#[command(name = "twopass", version, about, long_about = None)]
+struct Cli {
+    /// Show no progress bars and no summary.
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    /// More log output (-v info, -vv debug).
+    #[arg(long, short, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
+    /// Worker threads; 0 uses every core.
+    #[arg(long, global = true, default_value_t = 0)]
+    threads: usize,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene (a TOML scene file, or OBJ files with --camera) to EXR, PNG or PFM.
+    Render(RenderArgs),
+    /// Compute the surface-to-surface view-factor matrix between an OBJ's named objects.
+    Viewfactors(ViewFactorArgs),
+    /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
+    Info(InfoArgs),
+}
+
+/// Settings that override the scene file's (or the defaults).
+#[derive(Args, Clone)]
+struct PassArgs {
+    /// Largest patch edge in scene units [default: scene diagonal / 10].
+    #[arg(long)]
+    patch_size: Option<f32>,
+    /// Largest element edge in scene units [default: scene diagonal / 45].
+    #[arg(long)]
+    element_size: Option<f32>,
+    /// Hemi-cube resolution, even, 4..=4096 [default: 100].
+    #[arg(long)]
+    hemicube_resolution: Option<u32>,
+    /// Do not rotate each element's hemi-cube about its normal (rotation turns aliasing into noise).
+    #[arg(long)]
+    no_rotate: bool,
+    /// Seed of all pseudo-random choices (hemi-cube rotations) [default: 0].
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Stop shooting when unshot power / emitted power falls below this [default: 1e-4].
+    #[arg(long)]
+    threshold: Option<f64>,
+    /// Stop after this many shots at most [default: 10000000].
+    #[arg(long)]
+    max_shots: Option<u64>,
+    /// Add the ambient term of Cohen et al. 1988 to a solution stopped early (previews).
+    #[arg(long)]
+    ambient: bool,
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    /// A .toml scene file, or one or more .obj files.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Output image: .exr (linear radiance), .png (display, sRGB) or .pfm [default: <scene>.png].
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// Camera JSON (eye, target, up, vfov_deg, width, height); overrides the scene file's.
+    #[arg(long)]
+    camera: Option<PathBuf>,
+    /// Image width in pixels (overrides the camera's).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height in pixels (overrides the camera's).
+    #[arg(long)]
+    height: Option<u32>,
+    /// Samples per pixel, a perfect square [default: 16].
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Samples per pixel on pixels straddling an emitter's outline, a perfect square; 0 = off [default: 256].
+    #[arg(long)]
+    edge_spp: Option<u32>,
+    /// Exposure in stops for PNG output [default: 0].
+    #[arg(long)]
+    exposure: Option<f32>,
+    #[command(flatten)]
+    pass: PassArgs,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VfFormat {
+    Json,
+    Csv,
+}
+
+#[derive(Args)]
+struct ViewFactorArgs {
+    /// OBJ files; each named object or group is one surface.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = VfFormat::Json)]
+    format: VfFormat,
+    /// Write to this file instead of standard output.
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// Hemi-cube resolution (even, 4..=4096).
+    #[arg(long, default_value_t = 256)]
+    resolution: u32,
+    /// Elements along each polygon's longest side (the emitter-side average).
+    #[arg(long, default_value_t = 24)]
+    subdivisions: u32,
+    /// Seed of the hemi-cube rotations.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+#[derive(Args)]
+struct InfoArgs {
+    /// A .toml scene file, or one or more .obj files.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    #[command(flatten)]
+    pass: PassArgs,
+}
+
+/// Progress on stderr through indicatif; nothing when quiet.
+struct Bar {
+    quiet: bool,
+    bar: Mutex<Option<ProgressBar>>,
+}
+
+impl Progress for Bar {
+    fn start(&self, stage: &str, total: u64) {
+        if self.quiet {
+            return;
+        }
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template("{msg:>14} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(stage.to_string());
+        *self.bar.lock().expect("progress lock") = Some(bar);
+    }
+    fn advance(&self, n: u64) {
+        if let Some(b) = self.bar.lock().expect("progress lock").as_ref() {
+            b.inc(n);
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = self.bar.lock().expect("progress lock").take() {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let level = match cli.verbose {
+        0 => "warn",
+        1 => "info",
+        _ => "debug",
+    };
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level)).init();
+    if cli.threads > 0 {
+        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(cli.threads).build_global() {
+            eprintln!("error: cannot set up {} threads: {e}", cli.threads);
+            return ExitCode::FAILURE;
+        }
+    }
+    let progress = Bar {
+        quiet: cli.quiet,
+        bar: Mutex::new(None),
+    };
+    let result = match &cli.command {
+        Command::Render(a) => render(a, &progress, cli.quiet),
+        Command::Viewfactors(a) => viewfactors(a, &progress),
+        Command::Info(a) => info(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            progress.finish();
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// A scene from the inputs: one TOML file, or OBJ files.
+fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, String)> {
+    let is_toml = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let is_obj = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let stem = inputs[0]
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "render".into());
+    if inputs.len() == 1 && is_toml(&inputs[0]) {
+        let SceneFile {
+            scene,
+            camera,
+            settings,
+            ..
+        } = twopass::scene::file::load(&inputs[0])?;
+        return Ok((scene, camera, settings, stem));
+    }
+    if let Some(bad) = inputs.iter().find(|p| !is_obj(p)) {
+        bail!(
+            "{}: expected one .toml scene file or one or more .obj files",
+            bad.display()
+        );
+    }
+    let scene = Scene::load_obj_files(inputs)?;
+    Ok((scene, None, Settings::default(), stem))
+}
+
+fn apply(pass: &PassArgs, s: &mut Settings) {
+    if let Some(v) = pass.patch_size {
+        s.mesh.max_patch_size = Some(v);
+    }
+    if let Some(v) = pass.element_size {
+        s.mesh.max_element_size = Some(v);
+    }
+    if let Some(v) = pass.hemicube_resolution {
+        s.hemicube.resolution = v;
+    }
+    if pass.no_rotate {
+        s.hemicube.rotate = false;
+    }
+    if let Some(v) = pass.seed {
+        s.hemicube.seed = v;
+    }
+    if let Some(v) = pass.threshold {
+        s.solver.threshold = v;
+    }
+    if let Some(v) = pass.max_shots {
+        s.solver.max_shots = v;
+    }
+    if pass.ambient {
+        s.solver.ambient = true;
+    }
+}
+
+fn warn_all(scene: &Scene, quiet: bool) {
+    if quiet {
+        return;
+    }
+    for w in scene.warnings().iter().take(20) {
+        eprintln!("warning: {w}");
+    }
+    if scene.warnings().len() > 20 {
+        eprintln!("warning: ... and {} more", scene.warnings().len() - 20);
+    }
+}
+
+fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
+    let t0 = Instant::now();
+    let (scene, file_camera, mut settings, stem) = load_inputs(&a.inputs)?;
+    warn_all(&scene, quiet);
+    apply(&a.pass, &mut settings);
+    if let Some(v) = a.spp {
+        settings.render.spp = v;
+    }
+    if let Some(v) = a.edge_spp {
+        settings.render.edge_spp = v;
+    }
+    if let Some(v) = a.exposure {
+        settings.render.exposure = v;
+    }
+    settings.validate()?;
+    let mut camera = match (&a.camera, file_camera) {
+        (Some(p), _) => Camera::load(p)?,
+        (None, Some(c)) => c,
+        (None, None) => bail!("no camera: give --camera camera.json (or a [camera] table in a scene file)"),
+    };
+    if let Some(w) = a.width {
+        camera.width = w;
+    }
+    if let Some(h) = a.height {
+        camera.height = h;
+    }
+    camera
+        .validate(&twopass::error::Location::file(a.camera.clone().unwrap_or_default()))
+        .context("invalid camera")?;
+    let output = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    // Refuse a bad extension before doing any work.
+    twopass::image::Format::from_path(&output)?;
+    let t_load = t0.elapsed().as_secs_f64();
+    let solution = Solution::compute(&scene, &settings, progress)?;
+    let (image, rr) = twopass::postprocess::render(&solution, &camera, &settings.render, progress)?;
+    let t_write = Instant::now();
+    image
+        .write(&output, settings.render.exposure)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    let t_write = t_write.elapsed().as_secs_f64();
+    if !quiet {
+        let r = solution.report();
+        let s = &r.solve;
+        let ff = &r.form_factors;
+        if ff.rows_seeing_backs > 0 {
+            eprintln!(
+                "note: {} elements saw the back of one-sided surfaces (up to {:.0} % of their hemisphere): elements inside closed objects, or surfaces facing the wrong way",
+                ff.rows_seeing_backs,
+                ff.max_back_fraction * 100.0
+            );
+        }
+        if ff.rows_above_one > 0 {
+            eprintln!("note: {} form-factor rows sum above 1 (max {:.4})", ff.rows_above_one, ff.max_row_sum);
+        }
+        if s.patches_over_delivering > 0 {
+            eprintln!(
+                "note: {} patches deliver more power than they shoot (max ratio {:.3}): hemi-cube aliasing; a finer mesh or resolution reduces it",
+                s.patches_over_delivering, s.max_delivery_ratio
+            );
+        }
+        if !s.converged {
+            eprintln!(
+                "note: stopped at the shot cap ({} shots) with residual {:.2e} > threshold {:.0e}{}",
+                s.shots,
+                s.residual,
+                settings.solver.threshold,
+                if settings.solver.ambient { " (ambient term added)" } else { "" }
+            );
+        }
+        eprintln!(
+            "{}: {}x{}, {} elements, {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels), write {:.2} s; total {:.2} s",
+            output.display(),
+            rr.width,
+            rr.height,
+            r.n_elements,
+            r.n_vertices,
+            r.n_patches,
+            s.shots,
+            s.residual,
+            t_load,
+            r.seconds_mesh,
+            r.seconds_form_factors,
+            r.seconds_solve,
+            rr.seconds,
+            rr.refined_pixels,
+            t_write,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
+
+fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
+    let scene = Scene::load_obj_files(&a.inputs)?;
+    warn_all(&scene, progress.quiet);
+    let settings = ViewFactorSettings {
+        resolution: a.resolution,
+        subdivisions: a.subdivisions,
+        seed: a.seed,
+    };
+    let vf = twopass::viewfactors::compute(&scene, &settings, progress)?;
+    let text = match a.format {
+        VfFormat::Json => serde_json::to_string_pretty(&vf)? + "\n",
+        VfFormat::Csv => vf.to_csv(),
+    };
+    match &a.output {
+        Some(p) => twopass::image::atomic_write(p, |f| {
+            use std::io::Write;
+            f.write_all(text.as_bytes()).map_err(|e| twopass::Error::io(p, e))
+        })?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+fn info(a: &InfoArgs) -> Result<()> {
+    let (scene, camera, mut settings, _) = load_inputs(&a.inputs)?;
+    warn_all(&scene, false);
+    apply(&a.pass, &mut settings);
+    settings.validate()?;
+    let mesh = twopass::Mesh::build(&scene, &settings.mesh)?;
+    let (lo, hi) = scene.bounds();
+    println!("polygons   {}", scene.polygons().len());
+    println!("area       {:.6}", scene.total_area());
+    println!("bounds     {lo} .. {hi} (diagonal {})", scene.diagonal());
+    println!("objects    {}", scene.objects().len());
+    for o in scene.objects() {
+        let n = scene
+            .polygons()
+            .iter()
+            .filter(|p| scene.object(p.object).name == o.name)
+            .count();
+        println!("  {:<24} {n} polygons", o.name);
+    }
+    println!("materials  {}", scene.materials().len());
+    for m in scene.materials() {
+        println!(
+            "  {:<24} kd {:?} emission {:?}{}",
+            m.name,
+            m.kd.0,
+            m.emission.0,
+            if m.two_sided { " two-sided" } else { "" }
+        );
+    }
+    println!("surfaces   {}", mesh.surfaces().len());
+    println!("patches    {}", mesh.patches().len());
+    println!("elements   {}", mesh.elements().len());
+    println!("vertices   {}", mesh.n_vertices());
+    match camera {
+        Some(c) => println!("camera     eye {:?} target {:?} {}x{}", c.eye, c.target, c.width, c.height),
+        None => println!("camera     none (give --camera to render)"),
+    }
+    Ok(())
+}

@@ -26,6 +26,7 @@ use crate::error::{Error, Location, Result};
 use crate::material::{spread_from_ns, Material};
 
 /// Materials of one MTL file, in file order, and warnings.
+#[derive(Debug)]
 pub struct MtlFile {
     pub materials: Vec<(Material, Location)>,
     pub warnings: Vec<String>,

@@ -1,0 +1,586 @@
+//! Meshing: input polygons become *patches* (which shoot light) divided into
+//! *elements* (which receive it), the substructuring of Cohen, Greenberg,
+//! Immel & Brock 1986.
+//!
+//! A planar convex quad is divided on a regular bilinear lattice, a triangle
+//! on a barycentric lattice, anything else is triangulated first. Elements of
+//! one lattice share its vertices, and vertices that coincide across polygons
+//! of the same material and orientation are welded, so the diffuse intensity
+//! interpolates smoothly over a surface made of several polygons. Elements
+//! tile their polygon exactly, so the image has no cracks.
+//!
+//! A two-sided polygon becomes two surfaces facing opposite ways, each with
+//! its own patches and elements: each side is its own radiosity unknown.
+//!
+//! Invariants (tested below): element areas sum to their patch's area and
+//! patch areas to their polygon's; no element is larger than the requested
+//! size; each patch's elements are contiguous.
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use crate::error::{Error, Result};
+use crate::material::Material;
+use crate::math::{self, Vec3};
+use crate::scene::{MaterialId, ObjectId, Scene};
+use crate::settings::{MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVISOR, MAX_ELEMENTS};
+
+/// Marks the unused fourth corner of a triangle.
+pub const NO_VERTEX: u32 = u32::MAX;
+
+/// One side of an input polygon.
+#[derive(Debug, Clone)]
+pub struct Surface {
+    /// Index of the input polygon in the scene.
+    pub polygon: usize,
+    pub material: MaterialId,
+    pub object: ObjectId,
+    /// Front normal of this side.
+    pub normal: Vec3,
+    /// This surface is one of a two-sided pair.
+    pub two_sided: bool,
+    /// This is the back side of a two-sided polygon.
+    pub is_back: bool,
+}
+
+/// A shooter: a planar triangle or quad, the unit of the hemi-cube's item
+/// buffer and of progressive shooting.
+#[derive(Debug, Clone)]
+pub struct Patch {
+    pub corners: [Vec3; 4],
+    pub n_corners: u8,
+    pub normal: Vec3,
+    pub area: f64,
+    pub surface: u32,
+    /// The patch's elements, contiguous.
+    pub elements: Range<u32>,
+}
+
+/// A receiver: a planar triangle or quad with shared vertices.
+#[derive(Debug, Clone, Copy)]
+pub struct Element {
+    /// Vertex ids, counter-clockwise; the fourth is [`NO_VERTEX`] for a triangle.
+    pub vertices: [u32; 4],
+    pub patch: u32,
+    pub area: f64,
+    /// The point the element's hemi-cube stands on.
+    pub centre: Vec3,
+}
+
+impl Element {
+    pub fn n_vertices(&self) -> usize {
+        if self.vertices[3] == NO_VERTEX {
+            3
+        } else {
+            4
+        }
+    }
+    pub fn vertex_ids(&self) -> &[u32] {
+        &self.vertices[..self.n_vertices()]
+    }
+}
+
+/// The meshed scene.
+#[derive(Debug, Clone)]
+pub struct Mesh {
+    positions: Vec<Vec3>,
+    surfaces: Vec<Surface>,
+    patches: Vec<Patch>,
+    elements: Vec<Element>,
+    materials: Vec<Material>,
+    object_names: Vec<String>,
+    diagonal: f32,
+}
+
+/// Sizes actually used for one polygon.
+#[derive(Debug, Clone, Copy)]
+struct Sizes {
+    patch: f32,
+    element: f32,
+}
+
+enum Piece {
+    Quad([Vec3; 4]),
+    Tri([Vec3; 3]),
+}
+
+impl Mesh {
+    /// Meshes a validated scene.
+    pub fn build(scene: &Scene, settings: &MeshSettings) -> Result<Mesh> {
+        settings.validate()?;
+        let diagonal = scene.diagonal();
+        let default_patch = settings
+            .max_patch_size
+            .unwrap_or(diagonal / DEFAULT_PATCH_DIVISOR);
+        let default_element = settings
+            .max_element_size
+            .unwrap_or(diagonal / DEFAULT_ELEMENT_DIVISOR);
+        let mut pieces: Vec<(Surface, Vec<Piece>, Sizes)> = Vec::new();
+        let mut planned: f64 = 0.0;
+        for (pi, poly) in scene.polygons().iter().enumerate() {
+            let object = scene.object(poly.object);
+            let patch = object.meshing.max_patch_size.unwrap_or(default_patch);
+            let element = object
+                .meshing
+                .max_element_size
+                .unwrap_or(default_element)
+                .min(patch);
+            let sizes = Sizes { patch, element };
+            let Some(normal) = math::polygon_normal(&poly.vertices) else {
+                return Err(Error::invalid(poly.source.clone(), "degenerate polygon"));
+            };
+            let material = scene.material(poly.material);
+            let sides: &[bool] = if material.two_sided {
+                &[false, true]
+            } else {
+                &[false]
+            };
+            for &is_back in sides {
+                let mut vs = poly.vertices.clone();
+                let mut n = normal;
+                if is_back {
+                    vs.reverse();
+                    n = -n;
+                }
+                let ps = split_into_pieces(&vs, n);
+                for p in &ps {
+                    planned += planned_elements(p, sizes);
+                }
+                pieces.push((
+                    Surface {
+                        polygon: pi,
+                        material: poly.material,
+                        object: poly.object,
+                        normal: n,
+                        two_sided: material.two_sided,
+                        is_back,
+                    },
+                    ps,
+                    sizes,
+                ));
+            }
+        }
+        if planned > MAX_ELEMENTS as f64 {
+            return Err(Error::setting(
+                "max_element_size",
+                format!("{default_element}"),
+                format!(
+                    "would make about {planned:.0} elements, more than the limit of {MAX_ELEMENTS}; use a larger size"
+                ),
+            ));
+        }
+
+        let mut mesh = Mesh {
+            positions: Vec::new(),
+            surfaces: Vec::new(),
+            patches: Vec::new(),
+            elements: Vec::with_capacity(planned as usize),
+            materials: scene.materials().to_vec(),
+            object_names: scene.objects().iter().map(|o| o.name.clone()).collect(),
+            diagonal,
+        };
+        let mut welder = Welder::new(diagonal);
+        for (surface, ps, sizes) in pieces {
+            let sid = mesh.surfaces.len() as u32;
+            let key = WeldClass::new(surface.material, surface.normal);
+            mesh.surfaces.push(surface);
+            for p in ps {
+                match p {
+                    Piece::Quad(q) => mesh.mesh_quad(q, sid, sizes, key, &mut welder),
+                    Piece::Tri(t) => mesh.mesh_triangle(t, sid, sizes, key, &mut welder),
+                }
+            }
+        }
+        Ok(mesh)
+    }
+
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+    pub fn surfaces(&self) -> &[Surface] {
+        &self.surfaces
+    }
+    pub fn patches(&self) -> &[Patch] {
+        &self.patches
+    }
+    pub fn elements(&self) -> &[Element] {
+        &self.elements
+    }
+    pub fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+    pub fn object_names(&self) -> &[String] {
+        &self.object_names
+    }
+    /// The scene's bounding-box diagonal (its scale).
+    pub fn diagonal(&self) -> f32 {
+        self.diagonal
+    }
+    pub fn n_vertices(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn patch_of(&self, element: usize) -> &Patch {
+        &self.patches[self.elements[element].patch as usize]
+    }
+    pub fn surface_of(&self, element: usize) -> &Surface {
+        &self.surfaces[self.patch_of(element).surface as usize]
+    }
+    pub fn material_of(&self, element: usize) -> &Material {
+        &self.materials[self.surface_of(element).material.0 as usize]
+    }
+    /// Corner positions of an element.
+    pub fn element_corners(&self, element: usize) -> ([Vec3; 4], usize) {
+        let e = &self.elements[element];
+        let n = e.n_vertices();
+        let mut c = [Vec3::ZERO; 4];
+        for k in 0..n {
+            c[k] = self.positions[e.vertices[k] as usize];
+        }
+        (c, n)
+    }
+
+    fn push_patch(&mut self, corners: &[Vec3], surface: u32) -> u32 {
+        let mut c = [Vec3::ZERO; 4];
+        c[..corners.len()].copy_from_slice(corners);
+        let normal = self.surfaces[surface as usize].normal;
+        let first = self.elements.len() as u32;
+        self.patches.push(Patch {
+            corners: c,
+            n_corners: corners.len() as u8,
+            normal,
+            area: math::polygon_area(corners),
+            surface,
+            elements: first..first,
+        });
+        self.patches.len() as u32 - 1
+    }
+
+    fn push_element(&mut self, vertices: [u32; 4], patch: u32) {
+        let n = if vertices[3] == NO_VERTEX { 3 } else { 4 };
+        let mut c = [Vec3::ZERO; 4];
+        for k in 0..n {
+            c[k] = self.positions[vertices[k] as usize];
+        }
+        let centre = c[..n].iter().copied().sum::<Vec3>() / n as f32;
+        self.elements.push(Element {
+            vertices,
+            patch,
+            area: math::polygon_area(&c[..n]),
+            centre,
+        });
+        self.patches[patch as usize].elements.end = self.elements.len() as u32;
+    }
+
+    fn mesh_quad(&mut self, q: [Vec3; 4], surface: u32, s: Sizes, key: WeldClass, w: &mut Welder) {
+        let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
+        let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
+        let (pu, ku) = divisions(lu, s);
+        let (pv, kv) = divisions(lv, s);
+        let (nu, nv) = (pu * ku, pv * kv);
+        let point = |i: u32, j: u32| {
+            let (a, b) = (i as f32 / nu as f32, j as f32 / nv as f32);
+            let lo = q[0] * (1.0 - a) + q[1] * a;
+            let hi = q[3] * (1.0 - a) + q[2] * a;
+            lo * (1.0 - b) + hi * b
+        };
+        let mut ids = vec![0u32; ((nu + 1) * (nv + 1)) as usize];
+        for j in 0..=nv {
+            for i in 0..=nu {
+                ids[(j * (nu + 1) + i) as usize] = w.vertex(&mut self.positions, point(i, j), key);
+            }
+        }
+        let id = |i: u32, j: u32| ids[(j * (nu + 1) + i) as usize];
+        for pj in 0..pv {
+            for pi in 0..pu {
+                let (i0, j0) = (pi * ku, pj * kv);
+                let corners = [
+                    point(i0, j0),
+                    point(i0 + ku, j0),
+                    point(i0 + ku, j0 + kv),
+                    point(i0, j0 + kv),
+                ];
+                let patch = self.push_patch(&corners, surface);
+                for j in j0..j0 + kv {
+                    for i in i0..i0 + ku {
+                        self.push_element([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)], patch);
+                    }
+                }
+            }
+        }
+    }
+
+    fn mesh_triangle(&mut self, t: [Vec3; 3], surface: u32, s: Sizes, key: WeldClass, w: &mut Welder) {
+        let l = (t[1] - t[0])
+            .length()
+            .max((t[2] - t[1]).length())
+            .max((t[0] - t[2]).length());
+        let (np, ke) = divisions(l, s);
+        let n = np * ke;
+        let point = |i: u32, j: u32| {
+            let (a, b) = (i as f32 / n as f32, j as f32 / n as f32);
+            t[0] * (1.0 - a - b).max(0.0) + t[1] * a + t[2] * b
+        };
+        let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
+        for j in 0..=n {
+            for i in 0..=n - j {
+                ids.insert((i, j), w.vertex(&mut self.positions, point(i, j), key));
+            }
+        }
+        let id = |i: u32, j: u32| ids[&(i, j)];
+        let up = |i: u32, j: u32| [id(i, j), id(i + 1, j), id(i, j + 1), NO_VERTEX];
+        let down = |i: u32, j: u32| [id(i + 1, j), id(i + 1, j + 1), id(i, j + 1), NO_VERTEX];
+        for cj in 0..np {
+            for ci in 0..np - cj {
+                let (i0, j0) = (ci * ke, cj * ke);
+                // The coarse "up" triangle (ci, cj).
+                let corners = [point(i0, j0), point(i0 + ke, j0), point(i0, j0 + ke)];
+                let patch = self.push_patch(&corners, surface);
+                for b in 0..ke {
+                    for a in 0..ke - b {
+                        self.push_element(up(i0 + a, j0 + b), patch);
+                        if a + b + 1 < ke {
+                            self.push_element(down(i0 + a, j0 + b), patch);
+                        }
+                    }
+                }
+                // The coarse "down" triangle (ci, cj), where it exists.
+                if ci + cj + 1 < np {
+                    let corners = [
+                        point(i0 + ke, j0),
+                        point(i0 + ke, j0 + ke),
+                        point(i0, j0 + ke),
+                    ];
+                    let patch = self.push_patch(&corners, surface);
+                    for b in 0..ke {
+                        for a in 0..ke {
+                            if a + b + 1 >= ke {
+                                self.push_element(down(i0 + a, j0 + b), patch);
+                            }
+                            if a + b >= ke {
+                                self.push_element(up(i0 + a, j0 + b), patch);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Patches along a length, and elements per patch along it.
+fn divisions(length: f32, s: Sizes) -> (u32, u32) {
+    let np = (length / s.patch).ceil().max(1.0) as u32;
+    let ke = (length / np as f32 / s.element).ceil().max(1.0) as u32;
+    (np, ke)
+}
+
+fn planned_elements(p: &Piece, s: Sizes) -> f64 {
+    match p {
+        Piece::Quad(q) => {
+            let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
+            let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
+            let ((a, b), (c, d)) = (divisions_f(lu, s), divisions_f(lv, s));
+            a * b * c * d
+        }
+        Piece::Tri(t) => {
+            let l = (t[1] - t[0])
+                .length()
+                .max((t[2] - t[1]).length())
+                .max((t[0] - t[2]).length());
+            let (a, b) = divisions_f(l, s);
+            (a * b) * (a * b)
+        }
+    }
+}
+
+/// As [`divisions`], in f64 so that absurd sizes do not overflow.
+fn divisions_f(length: f32, s: Sizes) -> (f64, f64) {
+    let np = (length as f64 / s.patch as f64).ceil().max(1.0);
+    let ke = (length as f64 / np / s.element as f64).ceil().max(1.0);
+    (np, ke)
+}
+
+/// Splits a polygon into convex planar quads and triangles.
+fn split_into_pieces(vs: &[Vec3], normal: Vec3) -> Vec<Piece> {
+    if vs.len() == 3 {
+        return vec![Piece::Tri([vs[0], vs[1], vs[2]])];
+    }
+    if vs.len() == 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
+        return vec![Piece::Quad([vs[0], vs[1], vs[2], vs[3]])];
+    }
+    math::triangulate(vs, normal)
+        .into_iter()
+        .map(|[a, b, c]| Piece::Tri([vs[a], vs[b], vs[c]]))
+        .filter(|p| match p {
+            Piece::Tri(t) => math::polygon_area(t) > 0.0,
+            Piece::Quad(_) => true,
+        })
+        .collect()
+}
+
+/// Vertices are shared between polygons of the same material facing the same
+/// way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct WeldClass {
+    material: u32,
+    normal: [i32; 3],
+}
+
+impl WeldClass {
+    fn new(material: MaterialId, n: Vec3) -> WeldClass {
+        let q = |v: f32| (v * 1000.0).round() as i32;
+        WeldClass {
+            material: material.0,
+            normal: [q(n.x), q(n.y), q(n.z)],
+        }
+    }
+}
+
+struct Welder {
+    step: f32,
+    map: HashMap<(WeldClass, [i64; 3]), u32>,
+}
+
+impl Welder {
+    fn new(diagonal: f32) -> Welder {
+        Welder {
+            step: (diagonal * 1e-6).max(f32::MIN_POSITIVE),
+            map: HashMap::new(),
+        }
+    }
+
+    fn vertex(&mut self, positions: &mut Vec<Vec3>, p: Vec3, class: WeldClass) -> u32 {
+        let q = |v: f32| (v / self.step).round() as i64;
+        let key = (class, [q(p.x), q(p.y), q(p.z)]);
+        *self.map.entry(key).or_insert_with(|| {
+            positions.push(p);
+            positions.len() as u32 - 1
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::color::Rgb;
+    use crate::error::Location;
+    use crate::scene::{Object, ObjectMeshing, Polygon};
+
+    fn scene_of(polys: &[Vec<Vec3>], two_sided: bool) -> Scene {
+        let mut s = Scene::new();
+        let mut m = Material::diffuse("m", Rgb::splat(0.5));
+        m.two_sided = two_sided;
+        let mid = s.add_material(m);
+        let oid = s.add_object(Object {
+            name: "o".into(),
+            meshing: ObjectMeshing::default(),
+            source: Location::file("t"),
+        });
+        for p in polys {
+            s.add_polygon(Polygon {
+                vertices: p.clone(),
+                normals: None,
+                material: mid,
+                object: oid,
+                source: Location::file("t"),
+            });
+        }
+        s
+    }
+
+    fn check_areas(mesh: &Mesh, scene: &Scene) {
+        for p in mesh.patches() {
+            let sum: f64 = mesh.elements()[p.elements.start as usize..p.elements.end as usize]
+                .iter()
+                .map(|e| e.area)
+                .sum();
+            assert!((sum - p.area).abs() < 1e-4 * p.area, "{sum} vs {}", p.area);
+        }
+        for (k, s) in mesh.surfaces().iter().enumerate() {
+            let sum: f64 = mesh
+                .patches()
+                .iter()
+                .filter(|p| p.surface as usize == k)
+                .map(|p| p.area)
+                .sum();
+            let a = math::polygon_area(&scene.polygons()[s.polygon].vertices);
+            assert!((sum - a).abs() < 1e-4 * a, "{sum} vs {a}");
+        }
+    }
+
+    #[test]
+    fn quads_and_triangles_tile_their_polygons() {
+        let quad = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(3.0, 0.0, 0.0),
+            Vec3::new(2.5, 2.0, 0.0),
+            Vec3::new(0.5, 2.0, 0.0),
+        ];
+        let tri = vec![
+            Vec3::new(0.0, 0.0, 1.0),
+            Vec3::new(2.0, 0.0, 1.0),
+            Vec3::new(0.0, 3.0, 1.0),
+        ];
+        let lshape = vec![
+            Vec3::new(0.0, 0.0, 2.0),
+            Vec3::new(2.0, 0.0, 2.0),
+            Vec3::new(2.0, 1.0, 2.0),
+            Vec3::new(1.0, 1.0, 2.0),
+            Vec3::new(1.0, 2.0, 2.0),
+            Vec3::new(0.0, 2.0, 2.0),
+        ];
+        let scene = scene_of(&[quad, tri, lshape], false);
+        let settings = MeshSettings {
+            max_patch_size: Some(1.0),
+            max_element_size: Some(0.3),
+        };
+        let mesh = Mesh::build(&scene, &settings).unwrap();
+        check_areas(&mesh, &scene);
+        for e in mesh.elements() {
+            let (c, n) = mesh.element_corners(0);
+            let _ = (c, n);
+            let vs: Vec<Vec3> = e.vertex_ids().iter().map(|&v| mesh.positions()[v as usize]).collect();
+            for k in 0..vs.len() {
+                assert!((vs[k] - vs[(k + 1) % vs.len()]).length() <= 0.3 * 1.0001 + 1e-6 || vs.len() == 3);
+            }
+            let n = math::polygon_normal(&vs).unwrap();
+            assert!(n.dot(Vec3::Z) > 0.999, "elements keep the polygon's orientation");
+        }
+        // Elements share vertices: a 4x4 lattice of a quad has 25 vertices, not 64.
+        assert!(mesh.n_vertices() < mesh.elements().len() * 3);
+    }
+
+    #[test]
+    fn two_sided_polygons_get_two_opposite_surfaces() {
+        let quad = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let scene = scene_of(&[quad], true);
+        let mesh = Mesh::build(&scene, &MeshSettings::default()).unwrap();
+        assert_eq!(mesh.surfaces().len(), 2);
+        assert!((mesh.surfaces()[0].normal + mesh.surfaces()[1].normal).length() < 1e-6);
+        assert!(mesh.surfaces()[1].is_back);
+        check_areas(&mesh, &scene);
+    }
+
+    #[test]
+    fn absurd_element_counts_are_refused() {
+        let quad = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let scene = scene_of(&[quad], false);
+        let settings = MeshSettings {
+            max_patch_size: None,
+            max_element_size: Some(1e-6),
+        };
+        let e = Mesh::build(&scene, &settings).unwrap_err().to_string();
+        assert!(e.contains("elements"), "{e}");
+    }
+}

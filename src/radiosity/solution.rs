@@ -1,0 +1,267 @@
+//! The result of the preprocess: the mesh and the diffuse radiosity at every
+//! element and vertex. It is view-independent; the postprocess renders any
+//! number of views from it without seeing solver internals.
+
+use std::time::Instant;
+
+use crate::color::Rgb;
+use crate::error::Result;
+use crate::mesh::Mesh;
+use crate::progress::Progress;
+use crate::radiosity::{solve_progressive, FormFactorStats, FormFactors, SolveReport, System};
+use crate::scene::Scene;
+use crate::settings::Settings;
+
+/// How the preprocess went: sizes, timings and numerical symptoms.
+#[derive(Debug, Clone, Default)]
+pub struct PreprocessReport {
+    pub n_surfaces: usize,
+    pub n_patches: usize,
+    pub n_elements: usize,
+    pub n_vertices: usize,
+    pub hemicube_resolution: u32,
+    pub form_factors: FormFactorStats,
+    pub n_form_factors: usize,
+    pub solve: SolveReport,
+    pub seconds_mesh: f64,
+    pub seconds_form_factors: f64,
+    pub seconds_solve: f64,
+}
+
+/// The diffuse solution of a scene.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    mesh: Mesh,
+    element_radiosity: Vec<Rgb>,
+    vertex_radiosity: Vec<Rgb>,
+    report: PreprocessReport,
+}
+
+impl Solution {
+    /// Runs the whole preprocess: mesh, form factors, solve.
+    pub fn compute(scene: &Scene, settings: &Settings, progress: &dyn Progress) -> Result<Solution> {
+        settings.validate()?;
+        let t0 = Instant::now();
+        let mesh = Mesh::build(scene, &settings.mesh)?;
+        let seconds_mesh = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        let ff = FormFactors::compute(&mesh, &settings.hemicube, progress);
+        let seconds_form_factors = t1.elapsed().as_secs_f64();
+        let t2 = Instant::now();
+        let (element_radiosity, solve) = solve_mesh(&mesh, &ff, settings, progress);
+        let seconds_solve = t2.elapsed().as_secs_f64();
+        let report = PreprocessReport {
+            n_surfaces: mesh.surfaces().len(),
+            n_patches: mesh.patches().len(),
+            n_elements: mesh.elements().len(),
+            n_vertices: mesh.n_vertices(),
+            hemicube_resolution: settings.hemicube.resolution,
+            form_factors: *ff.stats(),
+            n_form_factors: ff.n_entries(),
+            solve,
+            seconds_mesh,
+            seconds_form_factors,
+            seconds_solve,
+        };
+        let buried: Vec<bool> = (0..mesh.elements().len()).map(|e| ff.is_buried(e)).collect();
+        Ok(Solution::new(mesh, element_radiosity, &buried, report))
+    }
+
+    /// A solution from element radiosities computed elsewhere; `buried`
+    /// marks elements left out of the vertex averages (empty: none).
+    pub fn new(mesh: Mesh, element_radiosity: Vec<Rgb>, buried: &[bool], report: PreprocessReport) -> Solution {
+        let vertex_radiosity = vertex_radiosity(&mesh, &element_radiosity, buried);
+        Solution {
+            mesh,
+            element_radiosity,
+            vertex_radiosity,
+            report,
+        }
+    }
+
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+    /// Radiosity B (W m^-2) of each element, emission included.
+    pub fn element_radiosity(&self) -> &[Rgb] {
+        &self.element_radiosity
+    }
+    /// Radiosity at each mesh vertex (see [`vertex_radiosity`]).
+    pub fn vertex_radiosity(&self) -> &[Rgb] {
+        &self.vertex_radiosity
+    }
+    pub fn report(&self) -> &PreprocessReport {
+        &self.report
+    }
+
+    /// Area-weighted mean radiosity of the elements of the surfaces of one
+    /// object, by name.
+    pub fn object_mean_radiosity(&self, name: &str) -> Option<Rgb> {
+        let mesh = &self.mesh;
+        let mut sum = [0f64; 3];
+        let mut area = 0.0;
+        for (e, el) in mesh.elements().iter().enumerate() {
+            let s = mesh.surface_of(e);
+            if mesh.object_names()[s.object.0 as usize] == name {
+                for c in 0..3 {
+                    sum[c] += self.element_radiosity[e][c] as f64 * el.area;
+                }
+                area += el.area;
+            }
+        }
+        (area > 0.0).then(|| {
+            Rgb::new(
+                (sum[0] / area) as f32,
+                (sum[1] / area) as f32,
+                (sum[2] / area) as f32,
+            )
+        })
+    }
+}
+
+/// Solves the mesh's system with the given factors.
+pub fn solve_mesh(mesh: &Mesh, ff: &FormFactors, settings: &Settings, progress: &dyn Progress) -> (Vec<Rgb>, SolveReport) {
+    let n = mesh.elements().len();
+    let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
+    let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
+    // A patch shoots from the part of it that is not buried.
+    let mut patch_area = vec![0f64; mesh.patches().len()];
+    for (e, el) in mesh.elements().iter().enumerate() {
+        if !ff.is_buried(e) {
+            patch_area[el.patch as usize] += el.area;
+        }
+    }
+    for (a, p) in patch_area.iter_mut().zip(mesh.patches()) {
+        if *a <= 0.0 {
+            *a = p.area; // wholly buried: it receives nothing and never shoots
+        }
+    }
+    let mut reflectance = Vec::with_capacity(n);
+    let mut emission = Vec::with_capacity(n);
+    for e in 0..n {
+        let s = mesh.surface_of(e);
+        let m = mesh.material_of(e);
+        reflectance.push(m.kd);
+        // Emission leaves the front face only.
+        emission.push(if s.is_back { Rgb::BLACK } else { m.emitted_radiosity() });
+    }
+    let sys = System {
+        element_patch: &element_patch,
+        element_area: &element_area,
+        patch_area: &patch_area,
+        reflectance: &reflectance,
+        emission: &emission,
+        form_factors: ff,
+    };
+    solve_progressive(&sys, &settings.solver, progress)
+}
+
+/// Vertex radiosity: the area-weighted average of the (unburied) elements
+/// sharing the vertex. On a surface's boundary that average is the value half
+/// an element inside, so there it is extrapolated linearly across each quad
+/// element, from its opposite interior vertex: v = 2 B_e - V_opposite
+/// (clamped at 0), which removes the O(h) bias at concave corners. Vertices
+/// that only buried elements share take the mean of their valid neighbours.
+fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
+    let n = mesh.n_vertices();
+    let is_buried = |e: usize| buried.get(e).copied().unwrap_or(false);
+    let mut sum = vec![[0f64; 3]; n];
+    let mut weight = vec![0f64; n];
+    // Boundary vertices: on an edge that only one element uses.
+    let mut edge_use: std::collections::HashMap<(u32, u32), u32> = std::collections::HashMap::new();
+    for (e, el) in mesh.elements().iter().enumerate() {
+        let ids = el.vertex_ids();
+        for k in 0..ids.len() {
+            let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+            *edge_use.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+        }
+        if is_buried(e) {
+            continue;
+        }
+        for &v in ids {
+            for c in 0..3 {
+                sum[v as usize][c] += element[e][c] as f64 * el.area;
+            }
+            weight[v as usize] += el.area;
+        }
+    }
+    let mut boundary = vec![false; n];
+    for (&(a, b), &count) in &edge_use {
+        if count == 1 {
+            boundary[a as usize] = true;
+            boundary[b as usize] = true;
+        }
+    }
+    let avg: Vec<Option<[f64; 3]>> = sum
+        .iter()
+        .zip(&weight)
+        .map(|(s, &w)| (w > 0.0).then(|| [s[0] / w, s[1] / w, s[2] / w]))
+        .collect();
+    // Extrapolate boundary vertices from quads whose opposite vertex is interior.
+    let mut ext_sum = vec![[0f64; 3]; n];
+    let mut ext_w = vec![0f64; n];
+    for (e, el) in mesh.elements().iter().enumerate() {
+        if is_buried(e) || el.n_vertices() != 4 {
+            continue;
+        }
+        for k in 0..4 {
+            let v = el.vertices[k] as usize;
+            let opp = el.vertices[(k + 2) % 4] as usize;
+            if !boundary[v] || boundary[opp] {
+                continue;
+            }
+            let Some(o) = avg[opp] else { continue };
+            for c in 0..3 {
+                ext_sum[v][c] += (2.0 * element[e][c] as f64 - o[c]).max(0.0) * el.area;
+            }
+            ext_w[v] += el.area;
+        }
+    }
+    let mut out: Vec<Option<[f64; 3]>> = (0..n)
+        .map(|v| {
+            if boundary[v] && ext_w[v] > 0.0 {
+                let w = ext_w[v];
+                Some([ext_sum[v][0] / w, ext_sum[v][1] / w, ext_sum[v][2] / w])
+            } else {
+                avg[v]
+            }
+        })
+        .collect();
+    // Vertices of buried elements only: fill from valid neighbours.
+    for _ in 0..8 {
+        let missing: Vec<usize> = (0..n).filter(|&v| out[v].is_none()).collect();
+        if missing.is_empty() {
+            break;
+        }
+        let mut fill = vec![([0f64; 3], 0u32); n];
+        for el in mesh.elements() {
+            let ids = el.vertex_ids();
+            for &a in ids {
+                if out[a as usize].is_some() {
+                    continue;
+                }
+                for &b in ids {
+                    if let Some(vb) = out[b as usize] {
+                        let f = &mut fill[a as usize];
+                        for c in 0..3 {
+                            f.0[c] += vb[c];
+                        }
+                        f.1 += 1;
+                    }
+                }
+            }
+        }
+        for v in missing {
+            let (s, k) = fill[v];
+            if k > 0 {
+                out[v] = Some([s[0] / k as f64, s[1] / k as f64, s[2] / k as f64]);
+            }
+        }
+    }
+    out.into_iter()
+        .map(|v| {
+            let v = v.unwrap_or([0.0; 3]);
+            Rgb::new(v[0] as f32, v[1] as f32, v[2] as f32)
+        })
+        .collect()
+}
