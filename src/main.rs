@@ -122,7 +122,7 @@ struct ViewFactorArgs {
     /// Hemi-cube resolution (even, 4..=4096).
     #[arg(long, default_value_t = 256)]
     resolution: u32,
-    /// Elements along each polygon's longest side (the emitter-side average).
+    /// Elements across each object's largest side (the emitter-side average).
     #[arg(long, default_value_t = 24)]
     subdivisions: u32,
     /// Seed of the hemi-cube rotations.

@@ -409,6 +409,14 @@ fn split_into_pieces(vs: &[Vec3], normal: Vec3) -> Vec<Piece> {
     if vs.len() == 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
         return vec![Piece::Quad([vs[0], vs[1], vs[2], vs[3]])];
     }
+    if vs.len() > 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
+        // A fan from the centroid keeps the triangles well shaped (a
+        // polygonal disk becomes pie slices, not slivers).
+        let c = math::polygon_centroid(vs);
+        return (0..vs.len())
+            .map(|k| Piece::Tri([c, vs[k], vs[(k + 1) % vs.len()]]))
+            .collect();
+    }
     math::triangulate(vs, normal)
         .into_iter()
         .map(|[a, b, c]| Piece::Tri([vs[a], vs[b], vs[c]]))

@@ -134,7 +134,7 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
 
     let mut buf_a = [Clip { x: 0.0, y: 0.0, w: 0.0 }; MAX_CLIPPED];
     let mut n = polygon.len();
-    let mut all_in = true;
+    let mut out_or = 0u8;
     let mut out_and = 0x1fu8;
     for (i, v) in polygon.iter().enumerate() {
         let c = Clip {
@@ -143,7 +143,7 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
             w: v.z,
         };
         let code = outcode(c, near);
-        all_in &= code == 0;
+        out_or |= code;
         out_and &= code;
         buf_a[i] = c;
     }
@@ -151,30 +151,31 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
         return; // wholly outside one plane
     }
     let mut buf_b = [Clip { x: 0.0, y: 0.0, w: 0.0 }; MAX_CLIPPED];
-    let verts: &[Clip] = if all_in {
+    let verts: &[Clip] = if out_or == 0 {
         &buf_a[..n]
     } else {
-        // Sutherland-Hodgman against the five planes.
-        let planes: [fn(Clip, f32) -> f32; 5] = [
-            |c, near| c.w - near,
-            |c, _| c.w - c.x,
-            |c, _| c.w + c.x,
-            |c, _| c.w - c.y,
-            |c, _| c.w + c.y,
-        ];
+        // Sutherland-Hodgman against the planes that some vertex is outside.
         let (mut src, mut dst) = (&mut buf_a, &mut buf_b);
-        for plane in planes {
+        for plane in 0..5u8 {
+            if out_or & (1 << plane) == 0 {
+                continue;
+            }
+            let dist = |c: Clip| match plane {
+                0 => c.w - near,
+                1 => c.w - c.x,
+                2 => c.w + c.x,
+                3 => c.w - c.y,
+                _ => c.w + c.y,
+            };
             let mut m = 0;
             for i in 0..n {
                 let a = src[i];
                 let b = src[(i + 1) % n];
-                let da = plane(a, near);
-                let db = plane(b, near);
-                if da >= 0.0 {
-                    if m < MAX_CLIPPED {
-                        dst[m] = a;
-                        m += 1;
-                    }
+                let da = dist(a);
+                let db = dist(b);
+                if da >= 0.0 && m < MAX_CLIPPED {
+                    dst[m] = a;
+                    m += 1;
                 }
                 if (da >= 0.0) != (db >= 0.0) && m < MAX_CLIPPED {
                     dst[m] = intersect(a, da, b, db);
@@ -204,13 +205,7 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
         ys[i] = (py * ONE as f32).round() as i64;
         iw[i] = inv;
     }
-    for k in 1..n - 1 {
-        triangle(
-            target,
-            [(xs[0], ys[0], iw[0]), (xs[k], ys[k], iw[k]), (xs[k + 1], ys[k + 1], iw[k + 1])],
-            item,
-        );
-    }
+    convex(target, &xs[..n], &ys[..n], &iw[..n], item);
 }
 
 fn outcode(c: Clip, near: f32) -> u8 {
@@ -242,82 +237,158 @@ fn is_top_left(dx: i64, dy: i64) -> bool {
     dy < 0 || (dy == 0 && dx > 0)
 }
 
-fn triangle(target: &mut ItemBuffer, v: [(i64, i64, f32); 3], item: u32) {
-    let (mut v0, mut v1, v2) = (v[0], v[1], v[2]);
-    let mut area = (v1.0 - v0.0) * (v2.1 - v0.1) - (v1.1 - v0.1) * (v2.0 - v0.0);
+/// floor(a / b) for b > 0.
+#[inline]
+fn floor_div(a: i64, b: i64) -> i64 {
+    a.div_euclid(b)
+}
+
+/// ceil(a / b) for b > 0.
+#[inline]
+fn ceil_div(a: i64, b: i64) -> i64 {
+    -(-a).div_euclid(b)
+}
+
+/// Scan-converts a convex polygon in fixed-point screen coordinates: for
+/// each pixel row, the span of pixel centres where every edge function is
+/// non-negative (with the top-left bias) is found exactly in integers, then
+/// depth-tested pixel by pixel.
+fn convex(target: &mut ItemBuffer, xs: &[i64], ys: &[i64], iw: &[f32], item: u32) {
+    let n = xs.len();
+    // Twice the signed area; make the winding positive.
+    let mut area = 0i64;
+    for k in 0..n {
+        let l = (k + 1) % n;
+        area += xs[k] * ys[l] - xs[l] * ys[k];
+    }
     if area == 0 {
         return;
     }
-    if area < 0 {
-        std::mem::swap(&mut v0, &mut v1);
-        area = -area;
+    // Edges (a -> b) in positive winding order.
+    let mut ex = [0i64; MAX_CLIPPED];
+    let mut ey = [0i64; MAX_CLIPPED];
+    let mut edx = [0i64; MAX_CLIPPED];
+    let mut edy = [0i64; MAX_CLIPPED];
+    let mut bias = [0i64; MAX_CLIPPED];
+    let mut m = 0;
+    for k in 0..n {
+        let (a, b) = if area > 0 {
+            (k, (k + 1) % n)
+        } else {
+            ((k + 1) % n, k)
+        };
+        // Clipping and snapping can repeat a vertex: a zero-length edge
+        // bounds nothing.
+        if xs[a] == xs[b] && ys[a] == ys[b] {
+            continue;
+        }
+        ex[m] = xs[a];
+        ey[m] = ys[a];
+        // Our y runs down, so a positive shoelace area is clockwise on
+        // screen; the edge function below is positive inside for it.
+        edx[m] = xs[b] - xs[a];
+        edy[m] = ys[b] - ys[a];
+        bias[m] = if is_top_left(edx[m], edy[m]) { 0 } else { -1 };
+        m += 1;
     }
+    let n_edges = m;
     let width = target.width as i64;
     let height = target.height as i64;
-    // Pixel bounds whose centres may be inside.
-    let min_x = v0.0.min(v1.0).min(v2.0);
-    let max_x = v0.0.max(v1.0).max(v2.0);
-    let min_y = v0.1.min(v1.1).min(v2.1);
-    let max_y = v0.1.max(v1.1).max(v2.1);
-    let px0 = ((min_x - ONE / 2 + ONE - 1) >> SUBPIXEL_BITS).max(0);
-    let px1 = ((max_x - ONE / 2) >> SUBPIXEL_BITS).min(width - 1);
-    let py0 = ((min_y - ONE / 2 + ONE - 1) >> SUBPIXEL_BITS).max(0);
-    let py1 = ((max_y - ONE / 2) >> SUBPIXEL_BITS).min(height - 1);
-    if px0 > px1 || py0 > py1 {
+    let (min_y, max_y) = ys.iter().fold((i64::MAX, i64::MIN), |(lo, hi), &y| (lo.min(y), hi.max(y)));
+    let py0 = ceil_div(min_y - ONE / 2, ONE).max(0);
+    let py1 = floor_div(max_y - ONE / 2, ONE).min(height - 1);
+    if py0 > py1 {
         return;
     }
-    // Edge functions E_ab(p) = (b - a) x (p - a), positive inside.
-    let edge = |a: (i64, i64, f32), b: (i64, i64, f32)| {
-        let dx = b.0 - a.0;
-        let dy = b.1 - a.1;
-        let bias = if is_top_left(dx, dy) { 0 } else { -1 };
-        (a, dx, dy, bias)
-    };
-    let edges = [edge(v1, v2), edge(v2, v0), edge(v0, v1)];
-    let cx = (px0 << SUBPIXEL_BITS) + ONE / 2;
-    let cy = (py0 << SUBPIXEL_BITS) + ONE / 2;
-    let mut row = [0i64; 3];
-    let mut step_x = [0i64; 3];
-    let mut step_y = [0i64; 3];
-    for (k, (a, dx, dy, bias)) in edges.iter().enumerate() {
-        row[k] = dx * (cy - a.1) - dy * (cx - a.0) + bias;
-        step_x[k] = -dy * ONE;
-        step_y[k] = dx * ONE;
-    }
-    // 1/w as a plane over the screen: barycentric weights are E / area.
-    let inv_area = 1.0 / area as f64;
-    let (w0, w1, w2) = (v0.2 as f64, v1.2 as f64, v2.2 as f64);
-    let plane_at = |e: [i64; 3]| -> f32 {
-        // Remove the bias for interpolation (it is at most 1 / 65536 pixel).
-        (((e[0] - edges[0].3) as f64 * w0 + (e[1] - edges[1].3) as f64 * w1
-            + (e[2] - edges[2].3) as f64 * w2)
-            * inv_area) as f32
-    };
-    let z_row0 = plane_at(row) as f64;
-    let dz_dx = ((step_x[0] as f64 * w0 + step_x[1] as f64 * w1 + step_x[2] as f64 * w2) * inv_area) as f64;
-    let dz_dy = ((step_y[0] as f64 * w0 + step_y[1] as f64 * w1 + step_y[2] as f64 * w2) * inv_area) as f64;
-    let stride = target.width as usize;
-    for (j, py) in (py0..=py1).enumerate() {
-        let mut e = row;
-        let base = py as usize * stride;
-        let zr = z_row0 + dz_dy * j as f64;
-        for (i, px) in (px0..=px1).enumerate() {
-            if (e[0] | e[1] | e[2]) >= 0 {
-                let z = (zr + dz_dx * i as f64) as f32;
-                let idx = base + px as usize;
-                let cur = target.inv_depth[idx];
-                if z > cur || (z == cur && item < target.items[idx]) {
-                    target.inv_depth[idx] = z;
-                    target.items[idx] = item;
-                }
-            }
-            e[0] += step_x[0];
-            e[1] += step_x[1];
-            e[2] += step_x[2];
+    // 1/w as an affine function of the screen position, from the polygon's
+    // widest-spread corner triple.
+    let (mut best, mut tri) = (0i64, (0, 1, 2));
+    for k in 1..n - 1 {
+        let a2 = ((xs[k] - xs[0]) * (ys[k + 1] - ys[0]) - (ys[k] - ys[0]) * (xs[k + 1] - xs[0])).abs();
+        if a2 > best {
+            best = a2;
+            tri = (0, k, k + 1);
         }
-        row[0] += step_y[0];
-        row[1] += step_y[1];
-        row[2] += step_y[2];
+    }
+    let (i0, i1, i2) = tri;
+    let (x0, y0, z0) = (xs[i0] as f64, ys[i0] as f64, iw[i0] as f64);
+    let (x1, y1, z1) = (xs[i1] as f64, ys[i1] as f64, iw[i1] as f64);
+    let (x2, y2, z2) = (xs[i2] as f64, ys[i2] as f64, iw[i2] as f64);
+    let det = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+    if det == 0.0 {
+        return;
+    }
+    let dzdx = ((z1 - z0) * (y2 - y0) - (z2 - z0) * (y1 - y0)) / det;
+    let dzdy = ((x1 - x0) * (z2 - z0) - (x2 - x0) * (z1 - z0)) / det;
+    let dz_px = (dzdx * ONE as f64) as f32;
+    let stride = target.width as usize;
+    // Each sloped edge bounds the span by floor(c / |dy|), where
+    // c = dx (cy - ay) + dy ax + bias grows by dx ONE per row: kept exactly
+    // as a quotient and remainder stepped per row (no division in the loop).
+    let cy0 = py0 * ONE + ONE / 2;
+    let mut q = [0i64; MAX_CLIPPED];
+    let mut r = [0i64; MAX_CLIPPED];
+    let mut dq = [0i64; MAX_CLIPPED];
+    let mut dr = [0i64; MAX_CLIPPED];
+    let mut flat_c = [0i64; MAX_CLIPPED];
+    for k in 0..n_edges {
+        let c = edx[k] * (cy0 - ey[k]) + edy[k] * ex[k] + bias[k];
+        let step = edx[k] * ONE;
+        let m = edy[k].abs();
+        if m == 0 {
+            flat_c[k] = c;
+            continue;
+        }
+        q[k] = floor_div(c, m);
+        r[k] = c - q[k] * m;
+        dq[k] = floor_div(step, m);
+        dr[k] = step - dq[k] * m;
+    }
+    for py in py0..=py1 {
+        let cy = py * ONE + ONE / 2;
+        // Span [lo, hi] of pixel columns whose centres x = px ONE + ONE/2
+        // satisfy every edge: x <= c/dy (dy > 0) or x >= -c/|dy| (dy < 0).
+        let mut lo = 0i64;
+        let mut hi = width - 1;
+        for k in 0..n_edges {
+            let dy = edy[k];
+            if dy == 0 {
+                if flat_c[k] < 0 {
+                    lo = 1;
+                    hi = 0;
+                }
+                flat_c[k] += edx[k] * ONE;
+                continue;
+            }
+            if dy > 0 {
+                let xmax = q[k];
+                hi = hi.min((xmax - ONE / 2) >> SUBPIXEL_BITS);
+            } else {
+                let xmin = -q[k];
+                lo = lo.max(-((ONE / 2 - xmin) >> SUBPIXEL_BITS));
+            }
+            q[k] += dq[k];
+            r[k] += dr[k];
+            if r[k] >= dy.abs() {
+                q[k] += 1;
+                r[k] -= dy.abs();
+            }
+        }
+        if lo > hi {
+            continue;
+        }
+        let cx = lo * ONE + ONE / 2;
+        let z_start = (z0 + dzdx * (cx as f64 - x0) + dzdy * (cy as f64 - y0)) as f32;
+        let base = py as usize * stride;
+        let depth = &mut target.inv_depth[base + lo as usize..=base + hi as usize];
+        let items = &mut target.items[base + lo as usize..=base + hi as usize];
+        for (i, (d, it)) in depth.iter_mut().zip(items.iter_mut()).enumerate() {
+            let z = z_start + dz_px * i as f32;
+            if z > *d || (z == *d && item < *it) {
+                *d = z;
+                *it = item;
+            }
+        }
     }
 }
 
@@ -473,5 +544,32 @@ mod tests {
         assert_eq!((s.width, s.height), (8, 8));
         assert!((s.left - (-0.5)).abs() < 1e-6 && (s.right - 0.0).abs() < 1e-6);
         assert!((s.top - 0.25).abs() < 1e-6 && (s.bottom - (-0.25)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn repeated_vertices_after_clipping_do_not_empty_a_polygon() {
+        // A hemi-cube side face: the polygon touches the eye's plane (depth
+        // 0), so clipping at the near and top planes repeats a vertex.
+        let w = Window {
+            left: -1.0,
+            right: 1.0,
+            bottom: 0.0,
+            top: 1.0,
+            near: 1e-6,
+            width: 16,
+            height: 8,
+        };
+        let mut b = ItemBuffer::new(16, 8);
+        let q = [
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 2.0),
+            Vec3::new(0.0, 1.0, 2.0),
+        ];
+        draw_polygon(&w, &mut b, &q, 3);
+        // Visible where up/depth <= 1 and x/depth in [0, 1/2]: rows 0..4
+        // (up/depth from 1 down to 1/2), a triangle-ish wedge on the right.
+        assert!(count(&b, 3) > 10, "{}", count(&b, 3));
+        assert!((0..16).all(|x| b.item(x, 7) != 3));
     }
 }

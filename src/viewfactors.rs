@@ -25,7 +25,8 @@ use crate::settings::{HemicubeSettings, MeshSettings};
 pub struct ViewFactorSettings {
     /// Hemi-cube resolution (even, 4..=4096). Default 256.
     pub resolution: u32,
-    /// Elements along each polygon's longest side (1..=1024). Default 24.
+    /// Elements across each object's largest bounding-box side (1..=1024).
+    /// Default 24.
     pub subdivisions: u32,
     /// Seed of the hemi-cube rotations.
     pub seed: u64,
@@ -108,14 +109,21 @@ pub fn compute(scene: &Scene, settings: &ViewFactorSettings, progress: &dyn Prog
         seed: settings.seed,
     };
     hemicube.validate()?;
-    // One patch per polygon; each object's polygons divided so that the
-    // longest one has `subdivisions` elements along its longest side.
+    // One patch per polygon; elements of each object sized so that
+    // `subdivisions` of them span the object's largest bounding-box side
+    // (a tessellated sphere's facets are divided by the sphere's size, not
+    // each by its own).
     let mut scene = scene.clone();
-    let mut longest = vec![0f32; scene.objects().len()];
+    let n_objects = scene.objects().len();
+    let mut lo = vec![math::Vec3::splat(f32::INFINITY); n_objects];
+    let mut hi = vec![math::Vec3::splat(f32::NEG_INFINITY); n_objects];
     for p in scene.polygons() {
-        let e = &mut longest[p.object.0 as usize];
-        *e = e.max(math::polygon_extent(&p.vertices));
+        let (a, b) = math::bounds(p.vertices.iter().copied());
+        let o = p.object.0 as usize;
+        lo[o] = lo[o].min(a);
+        hi[o] = hi[o].max(b);
     }
+    let longest: Vec<f32> = lo.iter().zip(&hi).map(|(a, b)| (*b - *a).max_element()).collect();
     for (i, l) in longest.iter().enumerate() {
         let m = &mut scene.object_mut(ObjectId(i as u32)).meshing;
         m.max_patch_size = Some(f32::MAX);

@@ -1,0 +1,228 @@
+//! Hemi-cube form factors against the closed forms of
+//! `tests/data/formfactors.json` (Howell's catalogue, Siegel & Howell),
+//! against Lambert's exact point-to-polygon formula, and the closure and
+//! reciprocity of enclosures.
+//!
+//! Tolerances. A point factor from one hemi-cube has a pixel-quantisation
+//! error of about the number of pixels on the projected outline over the
+//! number inside: at resolution 512 a few 1e-4 absolute. Area factors average
+//! point factors at element centres over the emitter (`viewfactors`, 24
+//! elements along a side by default): far-field and moderate cases come
+//! within 1 %, while cases with a common edge or a small gap converge more
+//! slowly (the integrand is singular at the edge: O(h log h)) and get the
+//! larger tolerance stated in each case. Spheres are tessellated UV spheres,
+//! which converge to the true sphere as O(h^2).
+
+mod common;
+
+use std::sync::Arc;
+
+use common::*;
+use twopass::hemicube::{exact, DeltaFormFactors, Hemicube};
+use twopass::math::{Frame, Vec3};
+use twopass::progress::Silent;
+use twopass::radiosity::occluders;
+use twopass::raster::NO_ITEM;
+use twopass::settings::MeshSettings;
+use twopass::viewfactors::{self, ViewFactorSettings};
+use twopass::Mesh;
+
+fn f32v(v: [f64; 3]) -> Vec3 {
+    Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
+}
+
+/// Point factors from a differential element to every object of `scene`.
+fn point_factors(scene: &twopass::Scene, p: Vec3, n: Vec3, resolution: u32) -> Vec<f64> {
+    let settings = MeshSettings {
+        max_patch_size: Some(f32::MAX),
+        max_element_size: Some(f32::MAX),
+    };
+    let mesh = Mesh::build(scene, &settings).unwrap();
+    let occ = occluders(&mesh);
+    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(resolution)));
+    let mut row = Vec::new();
+    h.form_factors(p, Frame::from_normal(n.normalize()), 1e-6, &occ, occ.len(), NO_ITEM, &mut row);
+    let mut out = vec![0.0; scene.objects().len()];
+    for (patch, f) in row {
+        let s = &mesh.surfaces()[mesh.patches()[patch as usize].surface as usize];
+        out[s.object.0 as usize] += f as f64;
+    }
+    out
+}
+
+/// The tolerance (absolute on F) for a case, with the reason.
+fn tolerance(id: &str) -> f64 {
+    match id {
+        // Near field (gap 0.1, 48 elements a side): the point-collocation
+        // error of elements near the rims; measured 1.0e-3.
+        "C11_rect_2x1_near_field_d0.1" => 3e-3,
+        // A shared edge or a small gap: the integrand is singular at the
+        // edge; measured below 1.2e-4.
+        "C14_unit_squares_common_edge" | "C14_algebra_perpendicular_gap" => 1e-3,
+        // Tessellated spheres (12 x 24 facets) against the true sphere:
+        // the facets' O(h^2) error; measured up to 1.1e-3.
+        "concentric_spheres" | "sphere_to_coaxial_disk" => 2.5e-3,
+        // Everything else: within 1 % of F, or 2e-4 absolute for small F.
+        _ => 0.0,
+    }
+}
+
+#[test]
+fn every_closed_form_case_agrees_with_the_hemicube() {
+    let cases = json("formfactors.json");
+    // Coarser than the CLI's defaults (256, 24) to keep the suite fast; the
+    // tolerances below hold at these settings.
+    let settings = ViewFactorSettings {
+        resolution: 128,
+        subdivisions: 12,
+        seed: 0,
+    };
+    let mut report = String::new();
+    for case in cases["cases"].as_array().unwrap() {
+        let id = case["id"].as_str().unwrap();
+        let surfaces = case["surfaces"].as_array().unwrap();
+        let polys: Vec<(String, Vec<Vec<[f64; 3]>>)> = surfaces
+            .iter()
+            .filter_map(|s| Some((s["name"].as_str().unwrap().to_string(), surface_polygons(s, 12)?)))
+            .collect();
+        let scene = scene_of(&polys);
+        // The near-field case needs elements small against its 0.1 gap.
+        let settings = if id == "C11_rect_2x1_near_field_d0.1" {
+            ViewFactorSettings { subdivisions: 48, ..settings }
+        } else {
+            settings
+        };
+        let vf = viewfactors::compute(&scene, &settings, &Silent).unwrap();
+        for f in case["factors"].as_array().unwrap() {
+            let (from, to) = (f["from"].as_str().unwrap(), f["to"].as_str().unwrap());
+            // Disks are meshed as their 64-gons: compare with the 64-gon's factor.
+            let expect = f["polygon_approximation"]["F"].as_f64().unwrap_or(f["analytic"].as_f64().unwrap());
+            let from_surface = surfaces.iter().find(|s| s["name"] == from).unwrap();
+            let got = if from_surface["type"] == "differential_element" {
+                let k = vf.index(to).unwrap();
+                point_factors(&scene, f32v(v3(&from_surface["point"])), f32v(v3(&from_surface["normal"])), 512)[k]
+            } else {
+                vf.get(from, to).unwrap()
+            };
+            let tol = match tolerance(id) {
+                0.0 => (0.01 * expect).max(2e-4),
+                t => t,
+            };
+            writeln!(report, "{id:40} {from:>16} -> {to:<12} F = {expect:.6} got {got:.6} err {:+.2e} tol {tol:.1e}", got - expect).unwrap();
+            assert!((got - expect).abs() <= tol, "{report}");
+        }
+    }
+    println!("{report}");
+}
+use std::fmt::Write as _;
+
+#[test]
+fn point_factor_error_falls_as_resolution_grows() {
+    // B-3: element to a 2 x 1 rectangle at height 1, corner above.
+    let rect = vec![vec![[0.0, 0.0, 1.0], [0.0, 1.0, 1.0], [2.0, 1.0, 1.0], [2.0, 0.0, 1.0]]];
+    let scene = scene_of(&[("A2".into(), rect)]);
+    let exact_f = 0.167_375_009_914_383_75;
+    let errs: Vec<f64> = [16, 64, 256]
+        .iter()
+        .map(|&r| (point_factors(&scene, Vec3::new(0.0, 0.0, 0.0), Vec3::Z, r)[0] - exact_f).abs())
+        .collect();
+    assert!(errs[2] < errs[0] && errs[2] < 5e-4, "{errs:?}");
+}
+
+#[test]
+fn area_factor_error_falls_as_subdivision_grows() {
+    // C-14 common edge, the hardest case: refine elements and resolution together.
+    let cases = json("formfactors.json");
+    let case = cases["cases"].as_array().unwrap().iter().find(|c| c["id"] == "C14_unit_squares_common_edge").unwrap();
+    let polys: Vec<_> = case["surfaces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| (s["name"].as_str().unwrap().to_string(), surface_polygons(s, 8).unwrap()))
+        .collect();
+    let scene = scene_of(&polys);
+    let expect = case["analytic_summary"]["A1->A2"].as_f64().unwrap();
+    let errs: Vec<f64> = [(2, 32), (6, 64), (16, 128)]
+        .iter()
+        .map(|&(sub, res)| {
+            let s = ViewFactorSettings { resolution: res, subdivisions: sub, seed: 0 };
+            (viewfactors::compute(&scene, &s, &Silent).unwrap().get("A1", "A2").unwrap() - expect).abs()
+        })
+        .collect();
+    assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
+}
+
+#[test]
+fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
+    // Random quads in front of random points, unoccluded: the hemi-cube at
+    // resolution 256 agrees with the exact contour integral to 2e-3
+    // absolute (pixel quantisation of the outline).
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = twopass::math::hash_u64(seed);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let delta = Arc::new(DeltaFormFactors::new(256));
+    let mut h = Hemicube::new(delta);
+    let mut worst: f64 = 0.0;
+    for _ in 0..200 {
+        let p = Vec3::new(rnd() as f32, rnd() as f32, rnd() as f32) * 2.0;
+        let n = Vec3::new(rnd() as f32 - 0.5, rnd() as f32 - 0.5, rnd() as f32 - 0.5).normalize();
+        let frame = Frame::from_normal(n);
+        // A quad 0.3..3 away along a random upward direction, random size.
+        let d = frame.to_world(Vec3::new(rnd() as f32 - 0.5, rnd() as f32 - 0.5, 0.2 + rnd() as f32).normalize());
+        let c = p + d * (0.3 + 2.7 * rnd() as f32);
+        let qn = -d;
+        let qf = Frame::from_normal(qn).rotated(rnd() as f32 * 6.0);
+        let (a, b) = (0.1 + rnd() as f32, 0.1 + rnd() as f32);
+        let corners = [
+            c - qf.t * a - qf.b * b,
+            c + qf.t * a - qf.b * b,
+            c + qf.t * a + qf.b * b,
+            c - qf.t * a + qf.b * b,
+        ];
+        let occ = [twopass::hemicube::Occluder { corners, n_corners: 4, normal: qn, item: 0, two_sided: false }];
+        let mut row = Vec::new();
+        h.form_factors(p, frame, 1e-6, &occ, 1, NO_ITEM, &mut row);
+        let got: f64 = row.iter().map(|&(_, f)| f as f64).sum();
+        let want = exact::point_to_polygon(p, n, &corners);
+        worst = worst.max((got - want).abs());
+        assert!((got - want).abs() < 2e-3, "hemi-cube {got} exact {want}");
+    }
+    assert!(worst > 0.0, "the comparison ran");
+}
+
+#[test]
+fn enclosure_rows_close_and_factors_are_reciprocal() {
+    // A 2 x 1 x 1 box (inward faces): every row sums to 1 within 1e-3, and
+    // A_i F_ij = A_j F_ji within 2 % of the larger side.
+    let lo = [0.0, 0.0, 0.0];
+    let hi = [2.0, 1.0, 1.0];
+    let faces = twopass::scene::file::box_faces(f32v(lo), f32v(hi));
+    let names = ["x0", "x1", "y0", "y1", "z0", "z1"];
+    let polys: Vec<_> = faces
+        .into_iter()
+        .zip(names)
+        .map(|(mut f, n)| {
+            f.reverse();
+            (n.to_string(), vec![f.iter().map(|v| [v.x as f64, v.y as f64, v.z as f64]).collect()])
+        })
+        .collect();
+    let scene = scene_of(&polys);
+    let s = ViewFactorSettings {
+        resolution: 128,
+        subdivisions: 12,
+        seed: 0,
+    };
+    let vf = viewfactors::compute(&scene, &s, &Silent).unwrap();
+    for (i, row) in vf.f.iter().enumerate() {
+        let sum: f64 = row.iter().sum();
+        assert!((sum - 1.0).abs() < 1e-3, "row {i} sums to {sum}");
+        for j in 0..row.len() {
+            let a = vf.surfaces[i].area * vf.f[i][j];
+            let b = vf.surfaces[j].area * vf.f[j][i];
+            assert!((a - b).abs() <= 0.02 * a.max(b) + 1e-9, "A{i} F{i}{j} = {a}, A{j} F{j}{i} = {b}");
+        }
+    }
+}
+
