@@ -36,6 +36,10 @@ pub struct DeltaFormFactors {
     top: Vec<f32>,
     /// `R x R/2`, row 0 next to the pole, the last row at the horizon.
     side: Vec<f32>,
+    /// Running sums of each row (`R + 1` per row, starting at 0), in f64, so
+    /// a run of pixels seeing one item costs one subtraction.
+    top_prefix: Vec<f64>,
+    side_prefix: Vec<f64>,
 }
 
 impl DeltaFormFactors {
@@ -64,10 +68,26 @@ impl DeltaFormFactors {
             }
         }
         let total: f64 = top.iter().sum::<f64>() + 4.0 * side.iter().sum::<f64>();
+        let top: Vec<f32> = top.iter().map(|v| (v / total) as f32).collect();
+        let side: Vec<f32> = side.iter().map(|v| (v / total) as f32).collect();
+        let prefix = |t: &[f32]| {
+            let mut out = Vec::with_capacity(t.len() + t.len() / n);
+            for row in t.chunks(n) {
+                let mut acc = 0.0;
+                out.push(0.0);
+                for &v in row {
+                    acc += v as f64;
+                    out.push(acc);
+                }
+            }
+            out
+        };
         DeltaFormFactors {
             resolution: r,
-            top: top.iter().map(|v| (v / total) as f32).collect(),
-            side: side.iter().map(|v| (v / total) as f32).collect(),
+            top_prefix: prefix(&top),
+            side_prefix: prefix(&side),
+            top,
+            side,
         }
     }
 
@@ -110,6 +130,20 @@ struct LocalPolygon {
     corners: [Vec3; 4],
     n: u8,
     item: u32,
+    /// Bit f: the polygon may be seen by face f (0 top, 1..=4 sides).
+    faces: u8,
+}
+
+/// Which frustum planes a view-space point `(h, u, d)` (horizontal, up,
+/// depth) is outside of; `up_z` is the height above the tangent plane, which
+/// bounds the side faces from below.
+#[inline]
+fn plane_bits(h: f32, u: f32, d: f32, up_z: f32, near: f32) -> u8 {
+    ((d < near) as u8)
+        | (((h > d) as u8) << 1)
+        | (((h < -d) as u8) << 2)
+        | (((u > d) as u8) << 3)
+        | (((up_z < 0.0) as u8 | (u < -d) as u8) << 4)
 }
 
 impl LocalPolygon {
@@ -185,13 +219,22 @@ impl Hemicube {
                 corners: [Vec3::ZERO; 4],
                 n: o.n_corners,
                 item,
+                faces: 0,
             };
-            let mut above = false;
+            // Faces the polygon may touch: a face is skipped when every
+            // corner is outside one of its frustum planes.
+            let mut out = [0x1fu8; 5];
             for k in 0..o.n_corners as usize {
-                l.corners[k] = frame.to_local(o.corners[k] - origin);
-                above |= l.corners[k].z > 0.0;
+                let p = frame.to_local(o.corners[k] - origin);
+                l.corners[k] = p;
+                out[0] &= plane_bits(p.x, p.y, p.z, p.z, near);
+                out[1] &= plane_bits(p.y, p.z, p.x, p.z, near);
+                out[2] &= plane_bits(-p.y, p.z, -p.x, p.z, near);
+                out[3] &= plane_bits(-p.x, p.z, p.y, p.z, near);
+                out[4] &= plane_bits(p.x, p.z, -p.y, p.z, near);
             }
-            if above {
+            l.faces = out.iter().enumerate().fold(0u8, |m, (f, &o)| m | (((o == 0) as u8) << f));
+            if l.faces != 0 {
                 self.local.push(l);
             }
         }
@@ -209,7 +252,7 @@ impl Hemicube {
             height: r / 2,
             ..top_window
         };
-        for l in &self.local {
+        for l in self.local.iter().filter(|l| l.faces & 1 != 0) {
             raster::draw_polygon(&top_window, &mut self.top, l.corners(), l.item);
         }
         let mut sums = RowSums::default();
@@ -218,7 +261,8 @@ impl Hemicube {
         }
         accumulate(
             self.top.items(),
-            self.delta.top(),
+            &self.delta.top_prefix,
+            r as usize,
             &mut self.accum,
             &mut self.touched,
             &mut sums,
@@ -231,9 +275,9 @@ impl Hemicube {
             |p| Vec3::new(p.x, p.z, -p.y),
         ];
         let mut v = [Vec3::ZERO; 4];
-        for map in maps {
+        for (f, map) in maps.iter().enumerate() {
             self.side.reset(r, r / 2);
-            for l in &self.local {
+            for l in self.local.iter().filter(|l| l.faces & (2 << f) != 0) {
                 let n = l.n as usize;
                 for k in 0..n {
                     v[k] = map(l.corners[k]);
@@ -242,7 +286,8 @@ impl Hemicube {
             }
             accumulate(
                 self.side.items(),
-                self.delta.side(),
+                &self.delta.side_prefix,
+                r as usize,
                 &mut self.accum,
                 &mut self.touched,
                 &mut sums,
@@ -260,26 +305,39 @@ impl Hemicube {
     }
 }
 
+/// Adds each pixel's delta form factor to the item it sees, a run of equal
+/// items at a time (row prefix sums), and the backs' to `sums.back`.
 fn accumulate(
     items: &[u32],
-    delta: &[f32],
+    prefix: &[f64],
+    width: usize,
     accum: &mut [f64],
     touched: &mut Vec<u32>,
     sums: &mut RowSums,
 ) {
-    for (&item, &d) in items.iter().zip(delta) {
-        if item == NO_ITEM {
-            continue;
+    for (row, p) in items.chunks(width).zip(prefix.chunks(width + 1)) {
+        let mut i = 0;
+        while i < width {
+            let item = row[i];
+            let start = i;
+            i += 1;
+            while i < width && row[i] == item {
+                i += 1;
+            }
+            if item == NO_ITEM {
+                continue;
+            }
+            let f = p[i] - p[start];
+            if item == BACK_ITEM {
+                sums.back += f;
+                continue;
+            }
+            let a = &mut accum[item as usize];
+            if *a == 0.0 {
+                touched.push(item);
+            }
+            *a += f;
         }
-        if item == BACK_ITEM {
-            sums.back += d as f64;
-            continue;
-        }
-        let a = &mut accum[item as usize];
-        if *a == 0.0 {
-            touched.push(item);
-        }
-        *a += d as f64;
     }
 }
 
