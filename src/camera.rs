@@ -155,7 +155,11 @@ mod tests {
         let at = Location::file("cam.json");
         let mut c = cornell();
         c.target = c.eye;
-        assert!(c.validate(&at).unwrap_err().to_string().contains("coincide"));
+        assert!(c
+            .validate(&at)
+            .unwrap_err()
+            .to_string()
+            .contains("coincide"));
         let mut c = cornell();
         c.up = [0.0, 0.0, 1.0];
         assert!(c.validate(&at).is_err());

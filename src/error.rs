@@ -98,7 +98,11 @@ impl Error {
             message: message.into(),
         }
     }
-    pub fn setting(name: &'static str, value: impl fmt::Display, message: impl Into<String>) -> Self {
+    pub fn setting(
+        name: &'static str,
+        value: impl fmt::Display,
+        message: impl Into<String>,
+    ) -> Self {
         Error::Setting {
             name,
             value: value.to_string(),

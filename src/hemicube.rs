@@ -114,6 +114,15 @@ pub struct Occluder {
     pub two_sided: bool,
 }
 
+/// Where a hemi-cube stands: a point, a frame whose normal is the hemi-cube's
+/// axis, and the near-plane distance (geometry closer than that is not seen).
+#[derive(Debug, Clone, Copy)]
+pub struct Viewpoint {
+    pub origin: Vec3,
+    pub frame: Frame,
+    pub near: f32,
+}
+
 /// What one hemi-cube saw, besides the per-item factors.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RowSums {
@@ -180,23 +189,22 @@ impl Hemicube {
         self.delta.resolution()
     }
 
-    /// Form factors from the point `origin` with the frame `frame` (normal
-    /// `frame.n`) to the items of `scene`, skipping items `skip` (the point's
-    /// own patch). Appends `(item, factor)` pairs sorted by item to `out`;
-    /// items that the scene uses must be below `n_items`.
-    ///
-    /// `near` is the near-plane distance: geometry closer to the point than
-    /// that is not seen.
+    /// Form factors from the viewpoint `at` to the items of `scene`,
+    /// skipping item `skip` (the point's own patch). Appends `(item, factor)`
+    /// pairs sorted by item to `out`; items must be below `n_items`.
     pub fn form_factors(
         &mut self,
-        origin: Vec3,
-        frame: Frame,
-        near: f32,
+        at: &Viewpoint,
         scene: &[Occluder],
         n_items: usize,
         skip: u32,
         out: &mut Vec<(u32, f32)>,
     ) -> RowSums {
+        let Viewpoint {
+            origin,
+            frame,
+            near,
+        } = *at;
         let r = self.resolution();
         self.top.reset(r, r);
         self.side.reset(r, r / 2);
@@ -233,7 +241,10 @@ impl Hemicube {
                 out[3] &= plane_bits(-p.x, p.z, p.y, p.z, near);
                 out[4] &= plane_bits(p.x, p.z, -p.y, p.z, near);
             }
-            l.faces = out.iter().enumerate().fold(0u8, |m, (f, &o)| m | (((o == 0) as u8) << f));
+            l.faces = out
+                .iter()
+                .enumerate()
+                .fold(0u8, |m, (f, &o)| m | (((o == 0) as u8) << f));
             if l.faces != 0 {
                 self.local.push(l);
             }
@@ -399,13 +410,28 @@ mod tests {
         let scene = closed_box_scene(Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0));
         let delta = Arc::new(DeltaFormFactors::new(64));
         let mut h = Hemicube::new(delta);
-        for (k, n) in [Vec3::X, Vec3::Y, -Vec3::Z, Vec3::new(1.0, 2.0, -0.5).normalize()]
-            .iter()
-            .enumerate()
+        for (k, n) in [
+            Vec3::X,
+            Vec3::Y,
+            -Vec3::Z,
+            Vec3::new(1.0, 2.0, -0.5).normalize(),
+        ]
+        .iter()
+        .enumerate()
         {
             let mut out = Vec::new();
             let p = Vec3::new(0.3, 0.7 + 0.1 * k as f32, 1.1);
-            let s = h.form_factors(p, Frame::from_normal(*n), 1e-4, &scene, 6, NO_ITEM, &mut out);
+            let s = h.form_factors(
+                &Viewpoint {
+                    origin: p,
+                    frame: Frame::from_normal(*n),
+                    near: 1e-4,
+                },
+                &scene,
+                6,
+                NO_ITEM,
+                &mut out,
+            );
             assert!((s.items - 1.0).abs() < 1e-5, "{s:?}");
             assert_eq!(s.back, 0.0);
             let sum: f64 = out.iter().map(|&(_, f)| f as f64).sum();
@@ -421,7 +447,17 @@ mod tests {
         let scene = closed_box_scene(Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 3.0));
         let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(32)));
         let mut out = Vec::new();
-        let s = h.form_factors(Vec3::ZERO, Frame::from_normal(Vec3::Z), 1e-4, &scene, 6, NO_ITEM, &mut out);
+        let s = h.form_factors(
+            &Viewpoint {
+                origin: Vec3::ZERO,
+                frame: Frame::from_normal(Vec3::Z),
+                near: 1e-4,
+            },
+            &scene,
+            6,
+            NO_ITEM,
+            &mut out,
+        );
         assert!(out.is_empty());
         assert!(s.back > 0.2, "{s:?}");
     }

@@ -42,7 +42,8 @@ impl Format {
             Some("png") => Ok(Format::Png),
             _ => Err(Error::Image {
                 path: path.to_path_buf(),
-                message: "unknown image format: use .exr (linear), .pfm (linear) or .png (display)".into(),
+                message: "unknown image format: use .exr (linear), .pfm (linear) or .png (display)"
+                    .into(),
             }),
         }
     }
@@ -117,10 +118,13 @@ impl Image {
             Encoding::FAST_LOSSLESS,
             channels,
         );
-        image.write().to_buffered(BufWriter::new(w)).map_err(|e| Error::Image {
-            path: path.to_path_buf(),
-            message: format!("EXR encoding failed: {e}"),
-        })
+        image
+            .write()
+            .to_buffered(BufWriter::new(w))
+            .map_err(|e| Error::Image {
+                path: path.to_path_buf(),
+                message: format!("EXR encoding failed: {e}"),
+            })
     }
 
     fn encode_pfm(&self, w: &mut std::fs::File, path: &Path) -> Result<()> {
@@ -151,7 +155,12 @@ impl Image {
         use image::ImageEncoder;
         let bytes = self.to_srgb8(exposure);
         image::codecs::png::PngEncoder::new(BufWriter::new(w))
-            .write_image(&bytes, self.width, self.height, image::ExtendedColorType::Rgb8)
+            .write_image(
+                &bytes,
+                self.width,
+                self.height,
+                image::ExtendedColorType::Rgb8,
+            )
             .map_err(|e| Error::Image {
                 path: path.to_path_buf(),
                 message: format!("PNG encoding failed: {e}"),
@@ -251,7 +260,10 @@ fn read_pfm(path: &Path) -> Result<Image> {
 
 /// Writes a file atomically: `write` fills a temporary file in the same
 /// folder, which is renamed to `path` only if it succeeds.
-pub fn atomic_write(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> Result<()> {
+pub fn atomic_write(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> Result<()>,
+) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
@@ -262,7 +274,9 @@ pub fn atomic_write(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Resul
         .tempfile_in(dir)
         .map_err(|e| Error::io(dir, e))?;
     write(tmp.as_file_mut())?;
-    tmp.as_file_mut().sync_all().map_err(|e| Error::io(path, e))?;
+    tmp.as_file_mut()
+        .sync_all()
+        .map_err(|e| Error::io(path, e))?;
     tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
 }
@@ -336,7 +350,8 @@ pub fn compare(test: &Image, reference: &Image, reference_noise: f64) -> Option<
     Some(Metrics {
         rel_rmse: mse.sqrt() / mean,
         rel_rmse_clamped: mse_c.sqrt() / mean_c,
-        rel_rmse_clamped_debiased: (mse_c - reference_noise * reference_noise).max(0.0).sqrt() / mean_c,
+        rel_rmse_clamped_debiased: (mse_c - reference_noise * reference_noise).max(0.0).sqrt()
+            / mean_c,
         mean_test: test.mean(),
         mean_reference: reference.mean(),
     })
@@ -365,7 +380,11 @@ mod tests {
         let mut img = Image::new(7, 5);
         for y in 0..5 {
             for x in 0..7 {
-                img.set(x, y, Rgb::new(x as f32 * 0.5, y as f32 * 0.25, (x + y) as f32 * 3.0));
+                img.set(
+                    x,
+                    y,
+                    Rgb::new(x as f32 * 0.5, y as f32 * 0.25, (x + y) as f32 * 3.0),
+                );
             }
         }
         img
@@ -398,7 +417,9 @@ mod tests {
         assert!(r.is_err());
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
         assert!(gradient().write(&dir.path().join("x.jpg"), 0.0).is_err());
-        assert!(gradient().write(&dir.path().join("no/such/dir/x.exr"), 0.0).is_err());
+        assert!(gradient()
+            .write(&dir.path().join("no/such/dir/x.exr"), 0.0)
+            .is_err());
     }
 
     #[test]

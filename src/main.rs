@@ -152,9 +152,11 @@ impl Progress for Bar {
         }
         let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template("{msg:>14} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}")
-                .expect("valid template")
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{msg:>14} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
         );
         bar.set_message(stage.to_string());
         *self.bar.lock().expect("progress lock") = Some(bar);
@@ -180,7 +182,10 @@ fn main() -> ExitCode {
     };
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(level)).init();
     if cli.threads > 0 {
-        if let Err(e) = rayon::ThreadPoolBuilder::new().num_threads(cli.threads).build_global() {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(cli.threads)
+            .build_global()
+        {
             eprintln!("error: cannot set up {} threads: {e}", cli.threads);
             return ExitCode::FAILURE;
         }
@@ -209,7 +214,10 @@ fn main() -> ExitCode {
 
 /// A scene from the inputs: one TOML file, or OBJ files.
 fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, String)> {
-    let is_toml = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    let is_toml = |p: &Path| {
+        p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+    };
     let is_obj = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
     let stem = inputs[0]
         .file_stem()
@@ -291,7 +299,9 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let mut camera = match (&a.camera, file_camera) {
         (Some(p), _) => Camera::load(p)?,
         (None, Some(c)) => c,
-        (None, None) => bail!("no camera: give --camera camera.json (or a [camera] table in a scene file)"),
+        (None, None) => {
+            bail!("no camera: give --camera camera.json (or a [camera] table in a scene file)")
+        }
     };
     if let Some(w) = a.width {
         camera.width = w;
@@ -300,9 +310,14 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         camera.height = h;
     }
     camera
-        .validate(&twopass::error::Location::file(a.camera.clone().unwrap_or_default()))
+        .validate(&twopass::error::Location::file(
+            a.camera.clone().unwrap_or_default(),
+        ))
         .context("invalid camera")?;
-    let output = a.output.clone().unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     // Refuse a bad extension before doing any work.
     twopass::image::Format::from_path(&output)?;
     let t_load = t0.elapsed().as_secs_f64();
@@ -317,25 +332,30 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         let r = solution.report();
         let s = &r.solve;
         let ff = &r.form_factors;
-        if ff.rows_seeing_backs > 0 {
-            eprintln!(
-                "note: {} elements saw the back of one-sided surfaces (up to {:.0} % of their hemisphere): elements inside closed objects, or surfaces facing the wrong way",
+        if ff.rows_seeing_backs > ff.buried {
+            log::info!(
+                "{} elements saw the back of one-sided surfaces (up to {:.0} % of their hemisphere); {} of them lie inside closed objects and are left out",
                 ff.rows_seeing_backs,
-                ff.max_back_fraction * 100.0
+                ff.max_back_fraction * 100.0,
+                ff.buried
             );
         }
         if ff.rows_above_one > 0 {
-            eprintln!("note: {} form-factor rows sum above 1 (max {:.4})", ff.rows_above_one, ff.max_row_sum);
+            eprintln!(
+                "warning: {} form-factor rows sum above 1 (max {:.4})",
+                ff.rows_above_one, ff.max_row_sum
+            );
         }
         if s.patches_over_delivering > 0 {
-            eprintln!(
-                "note: {} patches deliver more power than they shoot (max ratio {:.3}): hemi-cube aliasing; a finer mesh or resolution reduces it",
-                s.patches_over_delivering, s.max_delivery_ratio
+            log::info!(
+                "{} patches deliver more power than they shoot (max ratio {:.3}): hemi-cube aliasing; a finer mesh or resolution reduces it",
+                s.patches_over_delivering,
+                s.max_delivery_ratio
             );
         }
         if !s.converged {
             eprintln!(
-                "note: stopped at the shot cap ({} shots) with residual {:.2e} > threshold {:.0e}{}",
+                "warning: stopped at the shot cap ({} shots) with residual {:.2e} > threshold {:.0e}{}",
                 s.shots,
                 s.residual,
                 settings.solver.threshold,
@@ -343,11 +363,12 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             );
         }
         eprintln!(
-            "{}: {}x{}, {} elements, {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels), write {:.2} s; total {:.2} s",
+            "{}: {}x{}, {} elements ({} buried), {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels), write {:.2} s; total {:.2} s",
             output.display(),
             rr.width,
             rr.height,
             r.n_elements,
+            ff.buried,
             r.n_vertices,
             r.n_patches,
             s.shots,
@@ -381,7 +402,8 @@ fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
     match &a.output {
         Some(p) => twopass::image::atomic_write(p, |f| {
             use std::io::Write;
-            f.write_all(text.as_bytes()).map_err(|e| twopass::Error::io(p, e))
+            f.write_all(text.as_bytes())
+                .map_err(|e| twopass::Error::io(p, e))
         })?,
         None => print!("{text}"),
     }
@@ -422,7 +444,10 @@ fn info(a: &InfoArgs) -> Result<()> {
     println!("elements   {}", mesh.elements().len());
     println!("vertices   {}", mesh.n_vertices());
     match camera {
-        Some(c) => println!("camera     eye {:?} target {:?} {}x{}", c.eye, c.target, c.width, c.height),
+        Some(c) => println!(
+            "camera     eye {:?} target {:?} {}x{}",
+            c.eye, c.target, c.width, c.height
+        ),
         None => println!("camera     none (give --camera to render)"),
     }
     Ok(())

@@ -78,7 +78,8 @@ pub fn polygon_normal(vertices: &[Vec3]) -> Option<Vec3> {
     let n = newell(vertices);
     let len = n.length();
     let scale = polygon_extent(vertices) as f64;
-    if !(len > 1e-12 * scale * scale) || !len.is_finite() {
+    let usable = len.is_finite() && len > 1e-12 * scale * scale;
+    if !usable {
         return None;
     }
     Some((n / len).as_vec3())

@@ -303,14 +303,24 @@ impl Mesh {
                 let patch = self.push_patch(&corners, surface);
                 for j in j0..j0 + kv {
                     for i in i0..i0 + ku {
-                        self.push_element([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)], patch);
+                        self.push_element(
+                            [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)],
+                            patch,
+                        );
                     }
                 }
             }
         }
     }
 
-    fn mesh_triangle(&mut self, t: [Vec3; 3], surface: u32, s: Sizes, key: WeldClass, w: &mut Welder) {
+    fn mesh_triangle(
+        &mut self,
+        t: [Vec3; 3],
+        surface: u32,
+        s: Sizes,
+        key: WeldClass,
+        w: &mut Welder,
+    ) {
         let l = (t[1] - t[0])
             .length()
             .max((t[2] - t[1]).length())
@@ -548,12 +558,22 @@ mod tests {
         for e in mesh.elements() {
             let (c, n) = mesh.element_corners(0);
             let _ = (c, n);
-            let vs: Vec<Vec3> = e.vertex_ids().iter().map(|&v| mesh.positions()[v as usize]).collect();
+            let vs: Vec<Vec3> = e
+                .vertex_ids()
+                .iter()
+                .map(|&v| mesh.positions()[v as usize])
+                .collect();
             for k in 0..vs.len() {
-                assert!((vs[k] - vs[(k + 1) % vs.len()]).length() <= 0.3 * 1.0001 + 1e-6 || vs.len() == 3);
+                assert!(
+                    (vs[k] - vs[(k + 1) % vs.len()]).length() <= 0.3 * 1.0001 + 1e-6
+                        || vs.len() == 3
+                );
             }
             let n = math::polygon_normal(&vs).unwrap();
-            assert!(n.dot(Vec3::Z) > 0.999, "elements keep the polygon's orientation");
+            assert!(
+                n.dot(Vec3::Z) > 0.999,
+                "elements keep the polygon's orientation"
+            );
         }
         // Elements share vertices: a 4x4 lattice of a quad has 25 vertices, not 64.
         assert!(mesh.n_vertices() < mesh.elements().len() * 3);

@@ -133,7 +133,9 @@ pub fn render(
                 || (c == Coverage::None && {
                     let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
                     let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
-                    (y0..=y1).any(|yy| (x0..=x1).any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None))
+                    (y0..=y1).any(|yy| {
+                        (x0..=x1).any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None)
+                    })
                 });
             if near_emitter {
                 refine.push((x, y));
@@ -269,7 +271,14 @@ impl<'a> Renderer<'a> {
 
     /// Sum of the radiance of the `s x s` samples at `(x0, y0)` in `buf`, the
     /// number of those that see an emitter, and the sample count.
-    fn shade_block(&self, win: &Window, buf: &ItemBuffer, x0: u32, y0: u32, s: u32) -> (Rgb, u32, u32) {
+    fn shade_block(
+        &self,
+        win: &Window,
+        buf: &ItemBuffer,
+        x0: u32,
+        y0: u32,
+        s: u32,
+    ) -> (Rgb, u32, u32) {
         let mut sum = Rgb::BLACK;
         let mut emitters = 0;
         for y in y0..y0 + s {
@@ -305,7 +314,10 @@ impl<'a> Renderer<'a> {
         let at = |k: usize| b[el.vertices[k] as usize];
         let bsum = if el.quad {
             let (u, v) = inverse_bilinear(p, &el.corners);
-            at(0) * ((1.0 - u) * (1.0 - v)) + at(1) * (u * (1.0 - v)) + at(2) * (u * v) + at(3) * ((1.0 - u) * v)
+            at(0) * ((1.0 - u) * (1.0 - v))
+                + at(1) * (u * (1.0 - v))
+                + at(2) * (u * v)
+                + at(3) * ((1.0 - u) * v)
         } else {
             let w = barycentric(p, &el.corners);
             at(0) * w[0] + at(1) * w[1] + at(2) * w[2]
@@ -342,7 +354,12 @@ impl<'a> Renderer<'a> {
                     continue;
                 }
                 let c = |v: f32, n: u32| ((v.max(0.0) as u32) / TILE).min(n - 1);
-                (c(lo[0] - 1.0, tx), c(hi[0] + 1.0, tx), c(lo[1] - 1.0, ty), c(hi[1] + 1.0, ty))
+                (
+                    c(lo[0] - 1.0, tx),
+                    c(hi[0] + 1.0, tx),
+                    c(lo[1] - 1.0, ty),
+                    c(hi[1] + 1.0, ty),
+                )
             } else {
                 (0, tx - 1, 0, ty - 1)
             };
@@ -377,7 +394,10 @@ fn inverse_bilinear(p: [f32; 2], c: &[[f32; 2]; 4]) -> (f32, f32) {
     let cross = |a: [f32; 2], b: [f32; 2]| a[0] * b[1] - a[1] * b[0];
     let e = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
     let f = [c[3][0] - c[0][0], c[3][1] - c[0][1]];
-    let g = [c[0][0] - c[1][0] + c[2][0] - c[3][0], c[0][1] - c[1][1] + c[2][1] - c[3][1]];
+    let g = [
+        c[0][0] - c[1][0] + c[2][0] - c[3][0],
+        c[0][1] - c[1][1] + c[2][1] - c[3][1],
+    ];
     let h = [p[0] - c[0][0], p[1] - c[0][1]];
     let k2 = cross(g, f);
     let k1 = cross(e, f) + cross(h, g);
@@ -427,11 +447,20 @@ mod tests {
                 for j in 0..=10 {
                     let (u, v) = (i as f32 / 10.0, j as f32 / 10.0);
                     let p = [
-                        c[0][0] * (1.0 - u) * (1.0 - v) + c[1][0] * u * (1.0 - v) + c[2][0] * u * v + c[3][0] * (1.0 - u) * v,
-                        c[0][1] * (1.0 - u) * (1.0 - v) + c[1][1] * u * (1.0 - v) + c[2][1] * u * v + c[3][1] * (1.0 - u) * v,
+                        c[0][0] * (1.0 - u) * (1.0 - v)
+                            + c[1][0] * u * (1.0 - v)
+                            + c[2][0] * u * v
+                            + c[3][0] * (1.0 - u) * v,
+                        c[0][1] * (1.0 - u) * (1.0 - v)
+                            + c[1][1] * u * (1.0 - v)
+                            + c[2][1] * u * v
+                            + c[3][1] * (1.0 - u) * v,
                     ];
                     let (a, b) = inverse_bilinear(p, c);
-                    assert!((a - u).abs() < 1e-4 && (b - v).abs() < 1e-4, "{c:?} {u} {v} -> {a} {b}");
+                    assert!(
+                        (a - u).abs() < 1e-4 && (b - v).abs() < 1e-4,
+                        "{c:?} {u} {v} -> {a} {b}"
+                    );
                 }
             }
         }

@@ -25,7 +25,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::color::Rgb;
-use crate::hemicube::{DeltaFormFactors, Hemicube, Occluder};
+use crate::hemicube::{DeltaFormFactors, Hemicube, Occluder, Viewpoint};
 use crate::math::{hash_unit, Frame};
 use crate::mesh::Mesh;
 use crate::progress::Progress;
@@ -124,14 +124,20 @@ impl FormFactors {
 
     /// Hemi-cubes at every element's centre (in parallel), each seeing every
     /// patch of the mesh.
-    pub fn compute(mesh: &Mesh, settings: &HemicubeSettings, progress: &dyn Progress) -> FormFactors {
+    pub fn compute(
+        mesh: &Mesh,
+        settings: &HemicubeSettings,
+        progress: &dyn Progress,
+    ) -> FormFactors {
         let occluders = occluders(mesh);
         let delta = Arc::new(DeltaFormFactors::new(settings.resolution));
         let near = mesh.diagonal() * 1e-5;
         let n = mesh.elements().len();
         progress.start("form factors", n as u64);
         let chunk = 64;
-        let results: Vec<Vec<(Vec<(u32, f32)>, (f64, f64))>> = (0..n.div_ceil(chunk))
+        // Per element: its row and (row sum, back-face fraction).
+        type Row = (Vec<(u32, f32)>, (f64, f64));
+        let results: Vec<Vec<Row>> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
                 let mut hemicube = Hemicube::new(delta.clone());
@@ -147,10 +153,13 @@ impl FormFactors {
                             frame = frame.rotated(a);
                         }
                         let mut row = Vec::new();
-                        let s = hemicube.form_factors(
-                            el.centre,
+                        let at = Viewpoint {
+                            origin: el.centre,
                             frame,
                             near,
+                        };
+                        let s = hemicube.form_factors(
+                            &at,
                             &occluders,
                             mesh.patches().len(),
                             el.patch,
@@ -324,7 +333,8 @@ pub fn solve_progressive(
         report.unshot_power = total;
         if emitted > 0.0 {
             // Progress in decades of the residual, towards the threshold.
-            let done = ((report.residual.max(settings.threshold).ln() / settings.threshold.ln()) * 100.0)
+            let done = ((report.residual.max(settings.threshold).ln() / settings.threshold.ln())
+                * 100.0)
                 .clamp(0.0, 100.0) as u64;
             if done > last_pct {
                 progress.advance(done - last_pct);
@@ -374,7 +384,10 @@ pub fn solve_progressive(
                 .map(|e| sys.reflectance[e][c] as f64 * sys.element_area[e])
                 .sum::<f64>()
                 / area;
-            let u: f64 = (0..n_p).map(|j| unshot[j][c] * sys.patch_area[j]).sum::<f64>() / area;
+            let u: f64 = (0..n_p)
+                .map(|j| unshot[j][c] * sys.patch_area[j])
+                .sum::<f64>()
+                / area;
             report.ambient[c] = u / (1.0 - rho_avg).max(1e-3);
         }
         for e in 0..n_e {
@@ -451,7 +464,14 @@ mod tests {
         assert!(!r.converged && r.residual > 1e-3);
         // With the ambient term, the total power is already near the answer
         // sum A B = sum A E / (1 - rho) = 2.
-        let (b, _) = solve_progressive(&sys, &SolverSettings { ambient: true, ..capped }, &Silent);
+        let (b, _) = solve_progressive(
+            &sys,
+            &SolverSettings {
+                ambient: true,
+                ..capped
+            },
+            &Silent,
+        );
         let total: f32 = b.iter().map(|v| v.r()).sum();
         assert!((total - 2.0).abs() < 0.1, "{total}");
         let (b, _) = solve_progressive(&sys, &SolverSettings::default(), &Silent);

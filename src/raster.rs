@@ -132,7 +132,11 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
     let oy = (window.top + window.bottom) / (window.top - window.bottom);
     let near = window.near;
 
-    let mut buf_a = [Clip { x: 0.0, y: 0.0, w: 0.0 }; MAX_CLIPPED];
+    let mut buf_a = [Clip {
+        x: 0.0,
+        y: 0.0,
+        w: 0.0,
+    }; MAX_CLIPPED];
     let mut n = polygon.len();
     let mut out_or = 0u8;
     let mut out_and = 0x1fu8;
@@ -150,7 +154,11 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
     if out_and != 0 {
         return; // wholly outside one plane
     }
-    let mut buf_b = [Clip { x: 0.0, y: 0.0, w: 0.0 }; MAX_CLIPPED];
+    let mut buf_b = [Clip {
+        x: 0.0,
+        y: 0.0,
+        w: 0.0,
+    }; MAX_CLIPPED];
     let verts: &[Clip] = if out_or == 0 {
         &buf_a[..n]
     } else {
@@ -294,7 +302,9 @@ fn convex(target: &mut ItemBuffer, xs: &[i64], ys: &[i64], iw: &[f32], item: u32
     let n_edges = m;
     let width = target.width as i64;
     let height = target.height as i64;
-    let (min_y, max_y) = ys.iter().fold((i64::MAX, i64::MIN), |(lo, hi), &y| (lo.min(y), hi.max(y)));
+    let (min_y, max_y) = ys
+        .iter()
+        .fold((i64::MAX, i64::MIN), |(lo, hi), &y| (lo.min(y), hi.max(y)));
     let py0 = ceil_div(min_y - ONE / 2, ONE).max(0);
     let py1 = floor_div(max_y - ONE / 2, ONE).min(height - 1);
     if py0 > py1 {
@@ -304,7 +314,8 @@ fn convex(target: &mut ItemBuffer, xs: &[i64], ys: &[i64], iw: &[f32], item: u32
     // widest-spread corner triple.
     let (mut best, mut tri) = (0i64, (0, 1, 2));
     for k in 1..n - 1 {
-        let a2 = ((xs[k] - xs[0]) * (ys[k + 1] - ys[0]) - (ys[k] - ys[0]) * (xs[k + 1] - xs[0])).abs();
+        let a2 =
+            ((xs[k] - xs[0]) * (ys[k + 1] - ys[0]) - (ys[k] - ys[0]) * (xs[k + 1] - xs[0])).abs();
         if a2 > best {
             best = a2;
             tri = (0, k, k + 1);
@@ -447,13 +458,23 @@ mod tests {
         let mut coverage = vec![0u32; (n * n) as usize];
         for i in 0..ring.len() {
             let mut b = ItemBuffer::new(n, n);
-            draw_polygon(&w, &mut b, &[c, ring[i], ring[(i + 1) % ring.len()]], i as u32);
+            draw_polygon(
+                &w,
+                &mut b,
+                &[c, ring[i], ring[(i + 1) % ring.len()]],
+                i as u32,
+            );
             for (k, &it) in b.items().iter().enumerate() {
                 if it != NO_ITEM {
                     coverage[k] += 1;
                 }
             }
-            draw_polygon(&w, &mut total, &[c, ring[i], ring[(i + 1) % ring.len()]], i as u32);
+            draw_polygon(
+                &w,
+                &mut total,
+                &[c, ring[i], ring[(i + 1) % ring.len()]],
+                i as u32,
+            );
         }
         assert!(coverage.iter().all(|&c| c <= 1), "a pixel was drawn twice");
         // Pixel centres inside the ring's convex hull are all covered.
@@ -515,7 +536,10 @@ mod tests {
         }
         // Wholly behind the eye: nothing.
         let mut b = ItemBuffer::new(n, n);
-        let behind: Vec<Vec3> = q.iter().map(|v| Vec3::new(v.x, v.y, -1.0 - v.z.abs())).collect();
+        let behind: Vec<Vec3> = q
+            .iter()
+            .map(|v| Vec3::new(v.x, v.y, -1.0 - v.z.abs()))
+            .collect();
         draw_polygon(&w, &mut b, &behind, 2);
         assert_eq!(count(&b, 2), 0);
     }

@@ -151,7 +151,11 @@ impl Scene {
 
     /// Axis-aligned bounds of all polygons.
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        math::bounds(self.polygons.iter().flat_map(|p| p.vertices.iter().copied()))
+        math::bounds(
+            self.polygons
+                .iter()
+                .flat_map(|p| p.vertices.iter().copied()),
+        )
     }
 
     /// Length of the bounding box's diagonal (the scene's scale).
@@ -217,7 +221,11 @@ fn polygon_problem(p: &Polygon) -> Option<String> {
     if let Some(v) = p.vertices.iter().find(|v| !v.is_finite()) {
         return Some(format!("vertex {v} is not a finite number"));
     }
-    if let Some(v) = p.vertices.iter().find(|v| v.abs().max_element() > MAX_COORDINATE) {
+    if let Some(v) = p
+        .vertices
+        .iter()
+        .find(|v| v.abs().max_element() > MAX_COORDINATE)
+    {
         return Some(format!(
             "vertex {v} is absurdly large (|coordinate| > {MAX_COORDINATE:e})"
         ));

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 
 /// Meshing: patches (shooters) and elements (receivers), Cohen et al. 1986.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshSettings {
     /// Largest patch edge, scene units. Default: diagonal / [`DEFAULT_PATCH_DIVISOR`].
@@ -25,15 +25,6 @@ pub const DEFAULT_PATCH_DIVISOR: f32 = 10.0;
 pub const DEFAULT_ELEMENT_DIVISOR: f32 = 45.0;
 /// Largest number of elements a scene may be meshed into.
 pub const MAX_ELEMENTS: usize = 4_000_000;
-
-impl Default for MeshSettings {
-    fn default() -> Self {
-        MeshSettings {
-            max_patch_size: None,
-            max_element_size: None,
-        }
-    }
-}
 
 impl MeshSettings {
     pub fn validate(&self) -> Result<()> {
@@ -179,7 +170,11 @@ impl RenderSettings {
             ));
         }
         if !(self.exposure.is_finite() && self.exposure.abs() <= 64.0) {
-            return Err(Error::setting("exposure", self.exposure, "must lie in [-64, 64] stops"));
+            return Err(Error::setting(
+                "exposure",
+                self.exposure,
+                "must lie in [-64, 64] stops",
+            ));
         }
         Ok(())
     }
@@ -218,7 +213,11 @@ mod tests {
         assert!(s.validate().is_err());
         let mut s = Settings::default();
         s.render.spp = 15;
-        assert!(s.validate().unwrap_err().to_string().contains("perfect square"));
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("perfect square"));
         let mut s = Settings::default();
         s.mesh.max_element_size = Some(-1.0);
         assert!(s.validate().is_err());

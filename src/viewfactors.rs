@@ -95,7 +95,11 @@ impl ViewFactors {
 }
 
 /// Computes the view factors between the scene's objects.
-pub fn compute(scene: &Scene, settings: &ViewFactorSettings, progress: &dyn Progress) -> Result<ViewFactors> {
+pub fn compute(
+    scene: &Scene,
+    settings: &ViewFactorSettings,
+    progress: &dyn Progress,
+) -> Result<ViewFactors> {
     if !(1..=1024).contains(&settings.subdivisions) {
         return Err(Error::setting(
             "subdivisions",
@@ -123,7 +127,11 @@ pub fn compute(scene: &Scene, settings: &ViewFactorSettings, progress: &dyn Prog
         lo[o] = lo[o].min(a);
         hi[o] = hi[o].max(b);
     }
-    let longest: Vec<f32> = lo.iter().zip(&hi).map(|(a, b)| (*b - *a).max_element()).collect();
+    let longest: Vec<f32> = lo
+        .iter()
+        .zip(&hi)
+        .map(|(a, b)| (*b - *a).max_element())
+        .collect();
     for (i, l) in longest.iter().enumerate() {
         let m = &mut scene.object_mut(ObjectId(i as u32)).meshing;
         m.max_patch_size = Some(f32::MAX);

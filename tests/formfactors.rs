@@ -18,7 +18,7 @@ mod common;
 use std::sync::Arc;
 
 use common::*;
-use twopass::hemicube::{exact, DeltaFormFactors, Hemicube};
+use twopass::hemicube::{exact, DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::math::{Frame, Vec3};
 use twopass::progress::Silent;
 use twopass::radiosity::occluders;
@@ -41,7 +41,17 @@ fn point_factors(scene: &twopass::Scene, p: Vec3, n: Vec3, resolution: u32) -> V
     let occ = occluders(&mesh);
     let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(resolution)));
     let mut row = Vec::new();
-    h.form_factors(p, Frame::from_normal(n.normalize()), 1e-6, &occ, occ.len(), NO_ITEM, &mut row);
+    h.form_factors(
+        &Viewpoint {
+            origin: p,
+            frame: Frame::from_normal(n.normalize()),
+            near: 1e-6,
+        },
+        &occ,
+        occ.len(),
+        NO_ITEM,
+        &mut row,
+    );
     let mut out = vec![0.0; scene.objects().len()];
     for (patch, f) in row {
         let s = &mesh.surfaces()[mesh.patches()[patch as usize].surface as usize];
@@ -83,12 +93,20 @@ fn every_closed_form_case_agrees_with_the_hemicube() {
         let surfaces = case["surfaces"].as_array().unwrap();
         let polys: Vec<(String, Vec<Vec<[f64; 3]>>)> = surfaces
             .iter()
-            .filter_map(|s| Some((s["name"].as_str().unwrap().to_string(), surface_polygons(s, 12)?)))
+            .filter_map(|s| {
+                Some((
+                    s["name"].as_str().unwrap().to_string(),
+                    surface_polygons(s, 12)?,
+                ))
+            })
             .collect();
         let scene = scene_of(&polys);
         // The near-field case needs elements small against its 0.1 gap.
         let settings = if id == "C11_rect_2x1_near_field_d0.1" {
-            ViewFactorSettings { subdivisions: 48, ..settings }
+            ViewFactorSettings {
+                subdivisions: 48,
+                ..settings
+            }
         } else {
             settings
         };
@@ -96,11 +114,18 @@ fn every_closed_form_case_agrees_with_the_hemicube() {
         for f in case["factors"].as_array().unwrap() {
             let (from, to) = (f["from"].as_str().unwrap(), f["to"].as_str().unwrap());
             // Disks are meshed as their 64-gons: compare with the 64-gon's factor.
-            let expect = f["polygon_approximation"]["F"].as_f64().unwrap_or(f["analytic"].as_f64().unwrap());
+            let expect = f["polygon_approximation"]["F"]
+                .as_f64()
+                .unwrap_or(f["analytic"].as_f64().unwrap());
             let from_surface = surfaces.iter().find(|s| s["name"] == from).unwrap();
             let got = if from_surface["type"] == "differential_element" {
                 let k = vf.index(to).unwrap();
-                point_factors(&scene, f32v(v3(&from_surface["point"])), f32v(v3(&from_surface["normal"])), 512)[k]
+                point_factors(
+                    &scene,
+                    f32v(v3(&from_surface["point"])),
+                    f32v(v3(&from_surface["normal"])),
+                    512,
+                )[k]
             } else {
                 vf.get(from, to).unwrap()
             };
@@ -119,7 +144,12 @@ use std::fmt::Write as _;
 #[test]
 fn point_factor_error_falls_as_resolution_grows() {
     // B-3: element to a 2 x 1 rectangle at height 1, corner above.
-    let rect = vec![vec![[0.0, 0.0, 1.0], [0.0, 1.0, 1.0], [2.0, 1.0, 1.0], [2.0, 0.0, 1.0]]];
+    let rect = vec![vec![
+        [0.0, 0.0, 1.0],
+        [0.0, 1.0, 1.0],
+        [2.0, 1.0, 1.0],
+        [2.0, 0.0, 1.0],
+    ]];
     let scene = scene_of(&[("A2".into(), rect)]);
     let exact_f = 0.167_375_009_914_383_75;
     let errs: Vec<f64> = [16, 64, 256]
@@ -133,20 +163,39 @@ fn point_factor_error_falls_as_resolution_grows() {
 fn area_factor_error_falls_as_subdivision_grows() {
     // C-14 common edge, the hardest case: refine elements and resolution together.
     let cases = json("formfactors.json");
-    let case = cases["cases"].as_array().unwrap().iter().find(|c| c["id"] == "C14_unit_squares_common_edge").unwrap();
+    let case = cases["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == "C14_unit_squares_common_edge")
+        .unwrap();
     let polys: Vec<_> = case["surfaces"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|s| (s["name"].as_str().unwrap().to_string(), surface_polygons(s, 8).unwrap()))
+        .map(|s| {
+            (
+                s["name"].as_str().unwrap().to_string(),
+                surface_polygons(s, 8).unwrap(),
+            )
+        })
         .collect();
     let scene = scene_of(&polys);
     let expect = case["analytic_summary"]["A1->A2"].as_f64().unwrap();
     let errs: Vec<f64> = [(2, 32), (6, 64), (16, 128)]
         .iter()
         .map(|&(sub, res)| {
-            let s = ViewFactorSettings { resolution: res, subdivisions: sub, seed: 0 };
-            (viewfactors::compute(&scene, &s, &Silent).unwrap().get("A1", "A2").unwrap() - expect).abs()
+            let s = ViewFactorSettings {
+                resolution: res,
+                subdivisions: sub,
+                seed: 0,
+            };
+            (viewfactors::compute(&scene, &s, &Silent)
+                .unwrap()
+                .get("A1", "A2")
+                .unwrap()
+                - expect)
+                .abs()
         })
         .collect();
     assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
@@ -170,7 +219,9 @@ fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
         let n = Vec3::new(rnd() as f32 - 0.5, rnd() as f32 - 0.5, rnd() as f32 - 0.5).normalize();
         let frame = Frame::from_normal(n);
         // A quad 0.3..3 away along a random upward direction, random size.
-        let d = frame.to_world(Vec3::new(rnd() as f32 - 0.5, rnd() as f32 - 0.5, 0.2 + rnd() as f32).normalize());
+        let d = frame.to_world(
+            Vec3::new(rnd() as f32 - 0.5, rnd() as f32 - 0.5, 0.2 + rnd() as f32).normalize(),
+        );
         let c = p + d * (0.3 + 2.7 * rnd() as f32);
         let qn = -d;
         let qf = Frame::from_normal(qn).rotated(rnd() as f32 * 6.0);
@@ -181,9 +232,25 @@ fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
             c + qf.t * a + qf.b * b,
             c - qf.t * a + qf.b * b,
         ];
-        let occ = [twopass::hemicube::Occluder { corners, n_corners: 4, normal: qn, item: 0, two_sided: false }];
+        let occ = [twopass::hemicube::Occluder {
+            corners,
+            n_corners: 4,
+            normal: qn,
+            item: 0,
+            two_sided: false,
+        }];
         let mut row = Vec::new();
-        h.form_factors(p, frame, 1e-6, &occ, 1, NO_ITEM, &mut row);
+        h.form_factors(
+            &Viewpoint {
+                origin: p,
+                frame,
+                near: 1e-6,
+            },
+            &occ,
+            1,
+            NO_ITEM,
+            &mut row,
+        );
         let got: f64 = row.iter().map(|&(_, f)| f as f64).sum();
         let want = exact::point_to_polygon(p, n, &corners);
         worst = worst.max((got - want).abs());
@@ -205,7 +272,13 @@ fn enclosure_rows_close_and_factors_are_reciprocal() {
         .zip(names)
         .map(|(mut f, n)| {
             f.reverse();
-            (n.to_string(), vec![f.iter().map(|v| [v.x as f64, v.y as f64, v.z as f64]).collect()])
+            (
+                n.to_string(),
+                vec![f
+                    .iter()
+                    .map(|v| [v.x as f64, v.y as f64, v.z as f64])
+                    .collect()],
+            )
         })
         .collect();
     let scene = scene_of(&polys);
@@ -221,8 +294,10 @@ fn enclosure_rows_close_and_factors_are_reciprocal() {
         for j in 0..row.len() {
             let a = vf.surfaces[i].area * vf.f[i][j];
             let b = vf.surfaces[j].area * vf.f[j][i];
-            assert!((a - b).abs() <= 0.02 * a.max(b) + 1e-9, "A{i} F{i}{j} = {a}, A{j} F{j}{i} = {b}");
+            assert!(
+                (a - b).abs() <= 0.02 * a.max(b) + 1e-9,
+                "A{i} F{i}{j} = {a}, A{j} F{j}{i} = {b}"
+            );
         }
     }
 }
-

@@ -34,7 +34,13 @@ fn rgb_values(v: &Value) -> Vec<[f64; 3]> {
         .as_array()
         .unwrap()
         .iter()
-        .map(|x| if grey { [x.as_f64().unwrap(); 3] } else { v3(x) })
+        .map(|x| {
+            if grey {
+                [x.as_f64().unwrap(); 3]
+            } else {
+                v3(x)
+            }
+        })
         .collect()
 }
 
@@ -43,7 +49,13 @@ fn solution_b(case: &Value, key: &str) -> Vec<[f64; 3]> {
         .as_array()
         .unwrap()
         .iter()
-        .map(|x| if x.is_array() { v3(x) } else { [x.as_f64().unwrap(); 3] })
+        .map(|x| {
+            if x.is_array() {
+                v3(x)
+            } else {
+                [x.as_f64().unwrap(); 3]
+            }
+        })
         .collect()
 }
 
@@ -56,11 +68,22 @@ fn solver_alone_reproduces_the_direct_solutions() {
             .as_array()
             .unwrap()
             .iter()
-            .map(|r| r.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect())
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect()
+            })
             .collect();
         let n = rows.len();
         let ff = FormFactors::from_dense(&rows);
-        let areas: Vec<f64> = case["patches"].as_array().unwrap().iter().map(|p| p["area"].as_f64().unwrap()).collect();
+        let areas: Vec<f64> = case["patches"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["area"].as_f64().unwrap())
+            .collect();
         let e = rgb_values(&case["emission"]);
         let rho = rgb_values(&case["reflectance"]);
         let to_rgb = |v: &[f64; 3]| Rgb::new(v[0] as f32, v[1] as f32, v[2] as f32);
@@ -83,15 +106,38 @@ fn solver_alone_reproduces_the_direct_solutions() {
         for i in 0..n {
             for c in 0..3 {
                 let (got, w) = (b[i][c] as f64, want[i][c]);
-                assert!((got - w).abs() <= 1e-5 * w.abs().max(1e-3), "{id} patch {i} band {c}: {got} vs {w}");
+                assert!(
+                    (got - w).abs() <= 1e-5 * w.abs().max(1e-3),
+                    "{id} patch {i} band {c}: {got} vs {w}"
+                );
             }
         }
         // Energy bookkeeping: emitted = absorbed + escaped + unshot.
-        let closing = report.emitted_power - report.absorbed_power - report.escaped_power - report.unshot_power;
-        assert!(closing.abs() < 1e-6 * report.emitted_power, "{id}: {report:?}");
-        let escaped = case["checks"]["escaped_power_W"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).sum::<f64>();
-        let scale = if case["emission"]["channels"].as_array().unwrap().len() == 1 { 3.0 } else { 1.0 };
-        assert!((report.escaped_power - scale * escaped).abs() < 1e-4 * report.emitted_power, "{id}: escaped {} vs {}", report.escaped_power, scale * escaped);
+        let closing = report.emitted_power
+            - report.absorbed_power
+            - report.escaped_power
+            - report.unshot_power;
+        assert!(
+            closing.abs() < 1e-6 * report.emitted_power,
+            "{id}: {report:?}"
+        );
+        let escaped = case["checks"]["escaped_power_W"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .sum::<f64>();
+        let scale = if case["emission"]["channels"].as_array().unwrap().len() == 1 {
+            3.0
+        } else {
+            1.0
+        };
+        assert!(
+            (report.escaped_power - scale * escaped).abs() < 1e-4 * report.emitted_power,
+            "{id}: escaped {} vs {}",
+            report.escaped_power,
+            scale * escaped
+        );
     }
 }
 
@@ -105,17 +151,38 @@ fn case_scene(case: &Value) -> twopass::Scene {
     let mut n = 0;
     for (i, p) in case["patches"].as_array().unwrap().iter().enumerate() {
         let name = p["name"].as_str().unwrap();
-        writeln!(mtltext, "newmtl m{i}\nKd {} {} {}\nKe {} {} {}", rho[i][0], rho[i][1], rho[i][2], e[i][0] / PI, e[i][1] / PI, e[i][2] / PI).unwrap();
+        writeln!(
+            mtltext,
+            "newmtl m{i}\nKd {} {} {}\nKe {} {} {}",
+            rho[i][0],
+            rho[i][1],
+            rho[i][2],
+            e[i][0] / PI,
+            e[i][1] / PI,
+            e[i][2] / PI
+        )
+        .unwrap();
         writeln!(objtext, "o {name}\nusemtl m{i}").unwrap();
         let vs = p["vertices"].as_array().unwrap();
         for v in vs {
             let v = v3(v);
             writeln!(objtext, "v {} {} {}", v[0], v[1], v[2]).unwrap();
         }
-        writeln!(objtext, "f {}", (1..=vs.len()).map(|k| (n + k).to_string()).collect::<Vec<_>>().join(" ")).unwrap();
+        writeln!(
+            objtext,
+            "f {}",
+            (1..=vs.len())
+                .map(|k| (n + k).to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        )
+        .unwrap();
         n += vs.len();
     }
-    let s = obj::parse(&objtext, Path::new("case.obj"), |_| mtl::parse(&mtltext, Path::new("m.mtl"))).unwrap();
+    let s = obj::parse(&objtext, Path::new("case.obj"), |_| {
+        mtl::parse(&mtltext, Path::new("m.mtl"))
+    })
+    .unwrap();
     s.validate().unwrap();
     s
 }
@@ -130,7 +197,9 @@ fn solve_case(case: &Value, elements_per_side: f32) -> (Solution, Vec<[f64; 3]>,
     let mut avgs = Vec::new();
     let mut areas = Vec::new();
     for p in case["patches"].as_array().unwrap() {
-        let b = sol.object_mean_radiosity(p["name"].as_str().unwrap()).unwrap();
+        let b = sol
+            .object_mean_radiosity(p["name"].as_str().unwrap())
+            .unwrap();
         avgs.push([b[0] as f64, b[1] as f64, b[2] as f64]);
         areas.push(p["area"].as_f64().unwrap());
     }
@@ -140,22 +209,39 @@ fn solve_case(case: &Value, elements_per_side: f32) -> (Solution, Vec<[f64; 3]>,
 #[test]
 fn white_furnaces_give_e_over_one_minus_rho_on_any_mesh() {
     let cases = json("radiosity_cases.json");
-    for id in ["a1_white_furnace_cube_grey", "a2_white_furnace_cube_rgb", "a3_generalised_furnace_cube"] {
-        let case = cases["cases"].as_array().unwrap().iter().find(|c| c["id"] == id).unwrap();
+    for id in [
+        "a1_white_furnace_cube_grey",
+        "a2_white_furnace_cube_rgb",
+        "a3_generalised_furnace_cube",
+    ] {
+        let case = cases["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == id)
+            .unwrap();
         let want = solution_b(&case["solution"], "B");
         for per_side in [1.0, 3.0, 8.0] {
             let (sol, avgs, _) = solve_case(case, per_side);
             for (i, b) in avgs.iter().enumerate() {
                 for c in 0..3 {
                     let rel = (b[c] - want[i][c]).abs() / want[i][c];
-                    assert!(rel < 0.005, "{id} at {per_side}/side, face {i} band {c}: {} vs {}", b[c], want[i][c]);
+                    assert!(
+                        rel < 0.005,
+                        "{id} at {per_side}/side, face {i} band {c}: {} vs {}",
+                        b[c],
+                        want[i][c]
+                    );
                 }
             }
             // Every element, not just the averages.
             for (e, b) in sol.element_radiosity().iter().enumerate() {
                 let i = sol.mesh().surface_of(e).object.0 as usize;
                 for c in 0..3 {
-                    assert!((b[c] as f64 - want[i][c]).abs() < 0.005 * want[i][c], "{id}: element {e}");
+                    assert!(
+                        (b[c] as f64 - want[i][c]).abs() < 0.005 * want[i][c],
+                        "{id}: element {e}"
+                    );
                 }
             }
         }
@@ -165,8 +251,18 @@ fn white_furnaces_give_e_over_one_minus_rho_on_any_mesh() {
 #[test]
 fn subdivided_solutions_approach_the_continuous_limit() {
     let cases = json("radiosity_cases.json");
-    for id in ["b1_cube_floor_emitter_grey", "b2_cube_floor_emitter_rgb", "d1_box_2x1x1_floor_emitter", "c1_two_parallel_squares_open"] {
-        let case = cases["cases"].as_array().unwrap().iter().find(|c| c["id"] == id).unwrap();
+    for id in [
+        "b1_cube_floor_emitter_grey",
+        "b2_cube_floor_emitter_rgb",
+        "d1_box_2x1x1_floor_emitter",
+        "c1_two_parallel_squares_open",
+    ] {
+        let case = cases["cases"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["id"] == id)
+            .unwrap();
         let want = solution_b(&case["continuous_limit_numeric"], "B_extrapolated");
         let (_, avgs, areas) = solve_case(case, 8.0);
         let mut report = String::new();
@@ -174,7 +270,14 @@ fn subdivided_solutions_approach_the_continuous_limit() {
             for c in 0..3 {
                 let rel = (b[c] - want[i][c]).abs() / want[i][c];
                 let tol = if i == 0 { 0.005 } else { 0.01 };
-                writeln!(report, "{id} face {i} band {c}: {:.5} vs {:.5} ({:+.2} %)", b[c], want[i][c], 100.0 * (b[c] / want[i][c] - 1.0)).unwrap();
+                writeln!(
+                    report,
+                    "{id} face {i} band {c}: {:.5} vs {:.5} ({:+.2} %)",
+                    b[c],
+                    want[i][c],
+                    100.0 * (b[c] / want[i][c] - 1.0)
+                )
+                .unwrap();
                 assert!(rel < tol, "{report}");
             }
         }
@@ -184,8 +287,12 @@ fn subdivided_solutions_approach_the_continuous_limit() {
             let rho = rgb_values(&case["reflectance"]);
             for c in 0..3 {
                 let lhs: f64 = avgs.iter().zip(&areas).map(|(b, a)| b[c] * a).sum();
-                let rhs: f64 = e.iter().zip(&areas).map(|(e, a)| e[c] * a).sum::<f64>() / (1.0 - rho[0][c]);
-                assert!((lhs - rhs).abs() < 0.005 * rhs, "{id} band {c}: {lhs} vs {rhs}");
+                let rhs: f64 =
+                    e.iter().zip(&areas).map(|(e, a)| e[c] * a).sum::<f64>() / (1.0 - rho[0][c]);
+                assert!(
+                    (lhs - rhs).abs() < 0.005 * rhs,
+                    "{id} band {c}: {lhs} vs {rhs}"
+                );
             }
         }
         println!("{report}");

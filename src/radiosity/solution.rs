@@ -39,7 +39,11 @@ pub struct Solution {
 
 impl Solution {
     /// Runs the whole preprocess: mesh, form factors, solve.
-    pub fn compute(scene: &Scene, settings: &Settings, progress: &dyn Progress) -> Result<Solution> {
+    pub fn compute(
+        scene: &Scene,
+        settings: &Settings,
+        progress: &dyn Progress,
+    ) -> Result<Solution> {
         settings.validate()?;
         let t0 = Instant::now();
         let mesh = Mesh::build(scene, &settings.mesh)?;
@@ -63,13 +67,20 @@ impl Solution {
             seconds_form_factors,
             seconds_solve,
         };
-        let buried: Vec<bool> = (0..mesh.elements().len()).map(|e| ff.is_buried(e)).collect();
+        let buried: Vec<bool> = (0..mesh.elements().len())
+            .map(|e| ff.is_buried(e))
+            .collect();
         Ok(Solution::new(mesh, element_radiosity, &buried, report))
     }
 
     /// A solution from element radiosities computed elsewhere; `buried`
     /// marks elements left out of the vertex averages (empty: none).
-    pub fn new(mesh: Mesh, element_radiosity: Vec<Rgb>, buried: &[bool], report: PreprocessReport) -> Solution {
+    pub fn new(
+        mesh: Mesh,
+        element_radiosity: Vec<Rgb>,
+        buried: &[bool],
+        report: PreprocessReport,
+    ) -> Solution {
         let vertex_radiosity = vertex_radiosity(&mesh, &element_radiosity, buried);
         Solution {
             mesh,
@@ -120,7 +131,12 @@ impl Solution {
 }
 
 /// Solves the mesh's system with the given factors.
-pub fn solve_mesh(mesh: &Mesh, ff: &FormFactors, settings: &Settings, progress: &dyn Progress) -> (Vec<Rgb>, SolveReport) {
+pub fn solve_mesh(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    settings: &Settings,
+    progress: &dyn Progress,
+) -> (Vec<Rgb>, SolveReport) {
     let n = mesh.elements().len();
     let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
     let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
@@ -143,7 +159,11 @@ pub fn solve_mesh(mesh: &Mesh, ff: &FormFactors, settings: &Settings, progress: 
         let m = mesh.material_of(e);
         reflectance.push(m.kd);
         // Emission leaves the front face only.
-        emission.push(if s.is_back { Rgb::BLACK } else { m.emitted_radiosity() });
+        emission.push(if s.is_back {
+            Rgb::BLACK
+        } else {
+            m.emitted_radiosity()
+        });
     }
     let sys = System {
         element_patch: &element_patch,

@@ -154,7 +154,10 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             max_patch_size: o.max_patch_size,
             max_element_size: o.max_element_size,
         };
-        for (n, v) in [("max_patch_size", o.max_patch_size), ("max_element_size", o.max_element_size)] {
+        for (n, v) in [
+            ("max_patch_size", o.max_patch_size),
+            ("max_element_size", o.max_element_size),
+        ] {
             if let Some(v) = v {
                 if !(v.is_finite() && v > 0.0) {
                     errors.push(Error::invalid(
@@ -170,21 +173,30 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
                 None => {
                     errors.push(Error::invalid(
                         at.clone(),
-                        format!("object `{label}`: material `{name}` is not defined in [materials]"),
+                        format!(
+                            "object `{label}`: material `{name}` is not defined in [materials]"
+                        ),
                     ));
                     continue;
                 }
             },
             None => None,
         };
-        let kinds = [o.obj.is_some(), o.polygon.is_some(), o.quad.is_some(), o.cuboid.is_some()]
-            .iter()
-            .filter(|&&b| b)
-            .count();
+        let kinds = [
+            o.obj.is_some(),
+            o.polygon.is_some(),
+            o.quad.is_some(),
+            o.cuboid.is_some(),
+        ]
+        .iter()
+        .filter(|&&b| b)
+        .count();
         if kinds != 1 {
             errors.push(Error::invalid(
                 at.clone(),
-                format!("object `{label}` must have exactly one of `obj`, `polygon`, `quad`, `box`"),
+                format!(
+                    "object `{label}` must have exactly one of `obj`, `polygon`, `quad`, `box`"
+                ),
             ));
             continue;
         }
@@ -255,7 +267,9 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
         solver: def.solver,
         render: def.render,
     };
-    settings.validate().map_err(|e| Error::invalid(at.clone(), e.to_string()))?;
+    settings
+        .validate()
+        .map_err(|e| Error::invalid(at.clone(), e.to_string()))?;
     if let Some(c) = &def.camera {
         c.validate(&at)?;
     }
@@ -378,9 +392,17 @@ material = "lamp"
         assert!(e.contains("lmap"), "{e}");
         let bad = GOOD.replace("kd = [0.7, 0.7, 0.7]", "kd = [1.7, 0.7, 0.7]");
         assert!(parse(&bad, Path::new("s.toml")).is_err());
-        let bad = GOOD.replace("[[objects]]\nname = \"lamp\"", "[[objects]]\nname = \"lamp\"\nobj = \"x.obj\"");
-        assert!(parse(&bad, Path::new("s.toml")).unwrap_err().to_string().contains("exactly one"));
-        let e = parse("[camera\n", Path::new("s.toml")).unwrap_err().to_string();
+        let bad = GOOD.replace(
+            "[[objects]]\nname = \"lamp\"",
+            "[[objects]]\nname = \"lamp\"\nobj = \"x.obj\"",
+        );
+        assert!(parse(&bad, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string()
+            .contains("exactly one"));
+        let e = parse("[camera\n", Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("s.toml:1"), "{e}");
         let bad = GOOD.replace("max = [1, 2, 1]", "max = [1, -2, 1]");
         assert!(parse(&bad, Path::new("s.toml")).is_err());
@@ -389,7 +411,9 @@ material = "lamp"
     #[test]
     fn missing_obj_files_name_the_path() {
         let text = "[materials.w]\nkd = 0.5\n[[objects]]\nobj = \"nope/missing.obj\"\n";
-        let e = parse(text, Path::new("dir/s.toml")).unwrap_err().to_string();
+        let e = parse(text, Path::new("dir/s.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("missing.obj"), "{e}");
     }
 }

@@ -97,10 +97,7 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
             continue;
         }
         let Some(p) = cur.as_mut() else {
-            errors.push(Error::parse(
-                at,
-                format!("`{key}` before any `newmtl`"),
-            ));
+            errors.push(Error::parse(at, format!("`{key}` before any `newmtl`")));
             continue;
         };
         let r = (|| -> Result<()> {
@@ -121,8 +118,9 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
                 "illum" => p.illum = Some(scalar(&args, &at, key)? as u32),
                 "Ka" | "d" | "Tr" | "Pr" | "Pm" | "Ps" | "Pc" | "Pcr" | "aniso" | "anisor" => {}
                 k if k.starts_with("map_") || k == "bump" || k == "disp" || k == "refl" => {
-                    out.warnings
-                        .push(format!("{at}: `{k}` (texture maps) is not supported; ignored"));
+                    out.warnings.push(format!(
+                        "{at}: `{k}` (texture maps) is not supported; ignored"
+                    ));
                 }
                 k => out
                     .warnings
@@ -216,7 +214,10 @@ mod tests {
         assert!(e.contains("m.mtl:2"), "{e}");
         let e = p("newmtl a\nKd 1.5 0.5 0.5\n").err().unwrap().to_string();
         assert!(e.contains("m.mtl:1") && e.contains("[0, 1]"), "{e}");
-        let e = p("newmtl a\nKd 0.6 0.6 0.6\nKs 0.6 0.6 0.6\n").err().unwrap().to_string();
+        let e = p("newmtl a\nKd 0.6 0.6 0.6\nKs 0.6 0.6 0.6\n")
+            .err()
+            .unwrap()
+            .to_string();
         assert!(e.contains("exceeds 1"), "{e}");
         let e = p("Kd 1 1 1\n").err().unwrap().to_string();
         assert!(e.contains("before any"), "{e}");

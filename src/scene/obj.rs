@@ -137,8 +137,8 @@ pub fn parse(
                         let vn = parts.next().filter(|s| !s.is_empty());
                         vs.push(positions[vi.expect("vertex index is required")]);
                         if let Some(n) = vn {
-                            let ni = index(Some(n), normals.len(), &at, "normal")?
-                                .expect("present");
+                            let ni =
+                                index(Some(n), normals.len(), &at, "normal")?.expect("present");
                             ns.push(normals[ni]);
                         }
                     }
@@ -192,7 +192,10 @@ pub fn parse(
         return Err(e);
     }
     if scene.polygons().is_empty() {
-        return Err(Error::invalid(Location::file(path), "no faces in the OBJ file"));
+        return Err(Error::invalid(
+            Location::file(path),
+            "no faces in the OBJ file",
+        ));
     }
     Ok(scene)
 }
@@ -206,9 +209,8 @@ fn floats(args: &[&str], min: usize, max: usize, at: &Location, key: &str) -> Re
     }
     args.iter()
         .map(|a| {
-            a.parse::<f32>().map_err(|_| {
-                Error::parse(at.clone(), format!("`{key}`: `{a}` is not a number"))
-            })
+            a.parse::<f32>()
+                .map_err(|_| Error::parse(at.clone(), format!("`{key}`: `{a}` is not a number")))
         })
         .collect()
 }
@@ -263,7 +265,10 @@ mod tests {
         assert_eq!(p0.vertices.len(), 4);
         assert!(p0.normals.is_some());
         assert_eq!(s.material(p0.material).name, "white");
-        assert_eq!(s.material(s.polygons()[1].material).emission, Rgb::splat(5.0));
+        assert_eq!(
+            s.material(s.polygons()[1].material).emission,
+            Rgb::splat(5.0)
+        );
         assert!(s.validate().is_ok());
     }
 
@@ -273,19 +278,33 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("a.obj:2"), "{e}");
-        let e = parse("v 0 0 0\nv 1 0 0\nf 1 2 3\n", Path::new("a.obj"), mtl_lib(MTL))
-            .unwrap_err()
-            .to_string();
+        let e = parse(
+            "v 0 0 0\nv 1 0 0\nf 1 2 3\n",
+            Path::new("a.obj"),
+            mtl_lib(MTL),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("a.obj:3") && e.contains("out of range"), "{e}");
-        let e = parse("v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl nope\nf 1 2 3\n", Path::new("a.obj"), mtl_lib(MTL))
-            .unwrap_err()
-            .to_string();
+        let e = parse(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl nope\nf 1 2 3\n",
+            Path::new("a.obj"),
+            mtl_lib(MTL),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("a.obj:4") && e.contains("nope"), "{e}");
-        let e = parse("v 0 0 0\nv 1 0 0\nf 1 2\n", Path::new("a.obj"), mtl_lib(MTL))
+        let e = parse(
+            "v 0 0 0\nv 1 0 0\nf 1 2\n",
+            Path::new("a.obj"),
+            mtl_lib(MTL),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("at least 3"), "{e}");
+        let e = parse("# nothing\n", Path::new("a.obj"), mtl_lib(MTL))
             .unwrap_err()
             .to_string();
-        assert!(e.contains("at least 3"), "{e}");
-        let e = parse("# nothing\n", Path::new("a.obj"), mtl_lib(MTL)).unwrap_err().to_string();
         assert!(e.contains("no faces"), "{e}");
     }
 

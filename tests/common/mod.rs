@@ -11,7 +11,9 @@ use twopass::scene::{mtl, obj};
 use twopass::Scene;
 
 pub fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(name)
 }
 
 pub fn json(name: &str) -> Value {
@@ -20,12 +22,22 @@ pub fn json(name: &str) -> Value {
 }
 
 pub fn v3(v: &Value) -> [f64; 3] {
-    [v[0].as_f64().unwrap(), v[1].as_f64().unwrap(), v[2].as_f64().unwrap()]
+    [
+        v[0].as_f64().unwrap(),
+        v[1].as_f64().unwrap(),
+        v[2].as_f64().unwrap(),
+    ]
 }
 
 /// A UV sphere: quads between latitudes (planar trapezoids), triangles at the
 /// poles; counter-clockwise seen from outside unless `inward`.
-pub fn sphere_polygons(c: [f64; 3], r: f64, n_lat: usize, n_lon: usize, inward: bool) -> Vec<Vec<[f64; 3]>> {
+pub fn sphere_polygons(
+    c: [f64; 3],
+    r: f64,
+    n_lat: usize,
+    n_lon: usize,
+    inward: bool,
+) -> Vec<Vec<[f64; 3]>> {
     let p = |i: usize, j: usize| {
         let th = PI * i as f64 / n_lat as f64;
         let ph = 2.0 * PI * j as f64 / n_lon as f64;

@@ -1,0 +1,337 @@
+//! The `twopass` binary as a user meets it: help, bad input, determinism.
+//!
+//! Every bad input must give exit code 1 (not a panic's 101), a message
+//! naming the file (and line where known), and leave no output file, not
+//! even a temporary one.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::data;
+
+fn twopass(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_twopass"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A scratch folder holding a copy of the Cornell box.
+fn cornell_copy() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for e in std::fs::read_dir(data("cornell")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension()
+            .is_some_and(|x| x == "obj" || x == "mtl" || x == "json")
+        {
+            std::fs::copy(&p, dir.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    dir
+}
+
+fn objs(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "obj"))
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs a render expected to fail; checks the exit code, that the message
+/// contains every `needles`, and that the output folder holds no image.
+fn fails(args: &[&str], out_dir: &Path, needles: &[&str]) {
+    let o = twopass(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "args {args:?}\nstderr: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "expected `{n}` in: {err}");
+    }
+    let leftovers: Vec<PathBuf> = std::fs::read_dir(out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy();
+            name.ends_with(".exr") || name.ends_with(".png") || name.starts_with(".twopass-")
+        })
+        .collect();
+    assert!(leftovers.is_empty(), "left behind: {leftovers:?}");
+}
+
+#[test]
+fn help_documents_every_subcommand_and_default() {
+    for sub in ["render", "viewfactors", "info"] {
+        let o = twopass(&[sub, "--help"]);
+        assert!(o.status.success());
+        let text = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            text.contains("--quiet") && text.contains("--threads"),
+            "{text}"
+        );
+        if sub == "render" {
+            for flag in [
+                "--spp",
+                "--edge-spp",
+                "--camera",
+                "--hemicube-resolution",
+                "--element-size",
+                "--patch-size",
+                "--threshold",
+                "--exposure",
+            ] {
+                assert!(text.contains(flag), "{flag} missing from render --help");
+            }
+            assert!(text.matches("[default").count() >= 8, "{text}");
+        }
+    }
+}
+
+#[test]
+fn bad_scene_files_are_reported_with_file_and_line() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let out = d.join("out.exr");
+    let out_s = out.to_str().unwrap();
+    let cam = d.join("camera.json");
+    let cam_s = cam.to_str().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    // Malformed TOML, and an unknown key.
+    let t = write("bad.toml", "[camera\neye = 1\n");
+    fails(&["render", &t, "-o", out_s], d, &["bad.toml:1"]);
+    let t = write(
+        "typo.toml",
+        "[hemicube]\nresolutoin = 50\n[[objects]]\nobj = \"light.obj\"\n",
+    );
+    fails(
+        &["render", &t, "-o", out_s],
+        d,
+        &["typo.toml:2", "resolutoin"],
+    );
+    // A missing OBJ named by a scene file.
+    let t = write("missing.toml", "[[objects]]\nobj = \"nowhere.obj\"\n");
+    fails(&["render", &t, "-o", out_s], d, &["nowhere.obj"]);
+    // Malformed OBJ.
+    let o = write("bad.obj", "v 0 0 0\nv 1 0 x\nv 0 1 0\nf 1 2 3\n");
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["bad.obj:2"],
+    );
+    // A face index out of range.
+    let o = write("range.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n");
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["range.obj:3", "out of range"],
+    );
+    // Malformed MTL: a reflectance above 1.
+    write("hot.mtl", "newmtl hot\nKd 1.5 0.5 0.5\n");
+    let o = write(
+        "hot.obj",
+        "mtllib hot.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl hot\nf 1 2 3\n",
+    );
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["hot.mtl:1", "[0, 1]"],
+    );
+    // A missing MTL.
+    let o = write(
+        "nomtl.obj",
+        "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["nomtl.obj:1", "gone.mtl"],
+    );
+    // Malformed camera JSON, and a camera with a missing field.
+    let c = write(
+        "cam_bad.json",
+        "{\"eye\": [0, 0, 0],\n \"target\": [0, 0, 1] \n",
+    );
+    let light = d.join("light.obj");
+    let light = light.to_str().unwrap();
+    fails(
+        &["render", light, "--camera", &c, "-o", out_s],
+        d,
+        &["cam_bad.json"],
+    );
+    let c = write("cam_short.json", "{\"eye\": [0, 0, 0], \"target\": [0, 0, 1], \"up\": [0, 1, 0], \"vfov_deg\": 40, \"width\": 8}");
+    fails(
+        &["render", light, "--camera", &c, "-o", out_s],
+        d,
+        &["cam_short.json", "height"],
+    );
+    // Missing files.
+    fails(
+        &[
+            "render",
+            "/no/such/scene.obj",
+            "--camera",
+            cam_s,
+            "-o",
+            out_s,
+        ],
+        d,
+        &["/no/such/scene.obj"],
+    );
+    fails(
+        &[
+            "render",
+            light,
+            "--camera",
+            "/no/such/camera.json",
+            "-o",
+            out_s,
+        ],
+        d,
+        &["/no/such/camera.json"],
+    );
+}
+
+#[test]
+fn bad_geometry_and_absurd_settings_are_refused() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let out = d.join("out.exr");
+    let out_s = out.to_str().unwrap();
+    let cam = d.join("camera.json");
+    let cam_s = cam.to_str().unwrap();
+    let write = |name: &str, text: &str| {
+        let p = d.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_string_lossy().into_owned()
+    };
+    let o = write("degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["degenerate.obj:4", "degenerate"],
+    );
+    let o = write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["nan.obj:4", "finite"],
+    );
+    let o = write("huge.obj", "v 0 0 0\nv 1e30 0 0\nv 0 1 0\nf 1 2 3\n");
+    fails(
+        &["render", &o, "--camera", cam_s, "-o", out_s],
+        d,
+        &["huge.obj:4", "absurd"],
+    );
+    let scene = objs(d)
+        .into_iter()
+        .filter(|p| !p.contains("degenerate") && !p.contains("nan") && !p.contains("huge"))
+        .collect::<Vec<_>>();
+    let run = |extra: &[&str], needle: &str| {
+        let mut args = vec!["render"];
+        args.extend(scene.iter().map(|s| s.as_str()));
+        args.extend(["--camera", cam_s, "-o", out_s]);
+        args.extend(extra);
+        fails(&args, d, &[needle]);
+    };
+    run(&["--hemicube-resolution", "0"], "resolution");
+    run(&["--hemicube-resolution", "100000"], "resolution");
+    run(&["--spp", "0"], "spp");
+    run(&["--spp", "15"], "perfect square");
+    run(&["--width", "0"], "width");
+    run(&["--height", "100000"], "height");
+    run(&["--element-size", "0.0001"], "elements");
+    run(&["--element-size=-3"], "max_element_size");
+    run(&["--threshold", "2"], "threshold");
+    // An output format we cannot write, checked before any work.
+    let mut args = vec!["render"];
+    args.extend(scene.iter().map(|s| s.as_str()));
+    let bad_out = d.join("out.jpg");
+    args.extend(["--camera", cam_s, "-o", bad_out.to_str().unwrap()]);
+    fails(&args, d, &["out.jpg"]);
+}
+
+#[test]
+fn renders_are_bitwise_identical_on_one_and_two_threads() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let cam = d.join("camera.json");
+    let scene = objs(d);
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = d.join(format!("t{threads}.exr"));
+        let mut args: Vec<&str> = vec!["render", "--quiet", "--threads", threads];
+        args.extend(scene.iter().map(|s| s.as_str()));
+        args.extend([
+            "--camera",
+            cam.to_str().unwrap(),
+            "--width",
+            "96",
+            "--height",
+            "96",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let o = twopass(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        outs.push(std::fs::read(&out).unwrap());
+    }
+    assert!(outs[0].len() > 1000);
+    assert!(outs[0] == outs[1], "1 and 2 threads differ");
+}
+
+#[test]
+fn scene_files_render_and_viewfactors_print_json() {
+    let toml = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/cornell-box/scene.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("c.png");
+    let o = twopass(&[
+        "render",
+        toml.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "64",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("elements"),
+        "the summary line is printed"
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+
+    let obj = dir.path().join("two.obj");
+    std::fs::write(&obj, "o A1\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\no A2\nv 0 0 1\nv 0 1 1\nv 1 1 1\nv 1 0 1\nf 5 6 7 8\n").unwrap();
+    let o = twopass(&["viewfactors", obj.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["surfaces"][0]["name"], "A1");
+    assert!((v["surfaces"][1]["area"].as_f64().unwrap() - 1.0).abs() < 1e-6);
+    let f = v["F"][0][1].as_f64().unwrap();
+    assert!((f - 0.199_825).abs() < 0.002, "{f}");
+    assert_eq!(v["F"][0][0].as_f64().unwrap(), 0.0);
+    let o = twopass(&[
+        "viewfactors",
+        obj.to_str().unwrap(),
+        "--format",
+        "csv",
+        "--quiet",
+    ]);
+    let csv = String::from_utf8_lossy(&o.stdout);
+    assert!(csv.starts_with("from\\to,area,A1,A2\n"), "{csv}");
+}
