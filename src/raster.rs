@@ -209,8 +209,10 @@ pub fn draw_polygon(window: &Window, target: &mut ItemBuffer, polygon: &[Vec3], 
         let inv = 1.0 / c.w;
         let px = (c.x * inv + 1.0) * 0.5 * w;
         let py = (1.0 - c.y * inv) * 0.5 * h;
-        xs[i] = (px * ONE as f32).round() as i64;
-        ys[i] = (py * ONE as f32).round() as i64;
+        // Round to the sub-pixel grid (the window keeps px, py >= 0 up to
+        // rounding; the same input always snaps to the same point).
+        xs[i] = (px * ONE as f32 + 0.5) as i64;
+        ys[i] = (py * ONE as f32 + 0.5) as i64;
         iw[i] = inv;
     }
     convex(target, &xs[..n], &ys[..n], &iw[..n], item);
@@ -355,35 +357,54 @@ fn convex(target: &mut ItemBuffer, xs: &[i64], ys: &[i64], iw: &[f32], item: u32
         dq[k] = floor_div(step, m);
         dr[k] = step - dq[k] * m;
     }
+    // Split the edges by the side of the span they bound.
+    let mut left = [0usize; MAX_CLIPPED];
+    let mut right = [0usize; MAX_CLIPPED];
+    let mut flat = [0usize; MAX_CLIPPED];
+    let (mut nl, mut nr, mut nf) = (0, 0, 0);
+    for k in 0..n_edges {
+        match edy[k].signum() {
+            1 => {
+                right[nr] = k;
+                nr += 1;
+            }
+            -1 => {
+                left[nl] = k;
+                nl += 1;
+            }
+            _ => {
+                flat[nf] = k;
+                nf += 1;
+            }
+        }
+    }
+    let step = |q: &mut i64, r: &mut i64, dq: i64, dr: i64, m: i64| {
+        *q += dq;
+        *r += dr;
+        if *r >= m {
+            *q += 1;
+            *r -= m;
+        }
+    };
     for py in py0..=py1 {
         let cy = py * ONE + ONE / 2;
         // Span [lo, hi] of pixel columns whose centres x = px ONE + ONE/2
         // satisfy every edge: x <= c/dy (dy > 0) or x >= -c/|dy| (dy < 0).
         let mut lo = 0i64;
         let mut hi = width - 1;
-        for k in 0..n_edges {
-            let dy = edy[k];
-            if dy == 0 {
-                if flat_c[k] < 0 {
-                    lo = 1;
-                    hi = 0;
-                }
-                flat_c[k] += edx[k] * ONE;
-                continue;
+        for &k in &right[..nr] {
+            hi = hi.min((q[k] - ONE / 2) >> SUBPIXEL_BITS);
+            step(&mut q[k], &mut r[k], dq[k], dr[k], edy[k]);
+        }
+        for &k in &left[..nl] {
+            lo = lo.max(-((ONE / 2 + q[k]) >> SUBPIXEL_BITS));
+            step(&mut q[k], &mut r[k], dq[k], dr[k], -edy[k]);
+        }
+        for &k in &flat[..nf] {
+            if flat_c[k] < 0 {
+                hi = -1;
             }
-            if dy > 0 {
-                let xmax = q[k];
-                hi = hi.min((xmax - ONE / 2) >> SUBPIXEL_BITS);
-            } else {
-                let xmin = -q[k];
-                lo = lo.max(-((ONE / 2 - xmin) >> SUBPIXEL_BITS));
-            }
-            q[k] += dq[k];
-            r[k] += dr[k];
-            if r[k] >= dy.abs() {
-                q[k] += 1;
-                r[k] -= dy.abs();
-            }
+            flat_c[k] += edx[k] * ONE;
         }
         if lo > hi {
             continue;
