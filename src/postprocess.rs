@@ -84,14 +84,16 @@ pub fn render(
     let s = grid_side(settings.spp).unwrap_or(1);
     let (w, h) = (camera.width, camera.height);
     let window = r.window();
-    let n_bands = h.div_ceil(BAND_ROWS);
+    // Bands of at most ~4M samples each (and at most BAND_ROWS rows).
+    let band_rows = ((4 << 20) / (w as u64 * (s * s) as u64)).clamp(1, BAND_ROWS as u64) as u32;
+    let n_bands = h.div_ceil(band_rows);
     progress.start("render", n_bands as u64);
     // Pass 1: every pixel at spp.
     let bands: Vec<(Vec<Rgb>, Vec<Coverage>)> = (0..n_bands)
         .into_par_iter()
         .map(|band| {
-            let y0 = band * BAND_ROWS;
-            let y1 = (y0 + BAND_ROWS).min(h);
+            let y0 = band * band_rows;
+            let y1 = (y0 + band_rows).min(h);
             let win = window.sub_window(0, y0, w, y1, s);
             let mut buf = ItemBuffer::new(win.width, win.height);
             r.draw_all(&win, &mut buf, None);
@@ -116,7 +118,7 @@ pub fn render(
     let mut image = Image::new(w, h);
     let mut coverage = Vec::with_capacity((w * h) as usize);
     for (band, (pixels, cov)) in bands.into_iter().enumerate() {
-        let y0 = band as u32 * BAND_ROWS;
+        let y0 = band as u32 * band_rows;
         for (k, p) in pixels.into_iter().enumerate() {
             image.set(k as u32 % w, y0 + k as u32 / w, p);
         }

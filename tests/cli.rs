@@ -255,6 +255,10 @@ fn bad_geometry_and_absurd_settings_are_refused() {
     run(&["--element-size", "0.0001"], "elements");
     run(&["--element-size=-3"], "max_element_size");
     run(&["--threshold", "2"], "threshold");
+    run(
+        &["--element-size", "2", "--patch-size", "5"],
+        "form factors",
+    );
     // An output format we cannot write, checked before any work.
     let mut args = vec!["render"];
     args.extend(scene.iter().map(|s| s.as_str()));

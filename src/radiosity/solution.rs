@@ -5,7 +5,11 @@
 use std::time::Instant;
 
 use crate::color::Rgb;
-use crate::error::Result;
+use crate::error::{Error, Result};
+
+/// Most element-to-patch pairs a mesh may have (each stored factor takes 8
+/// bytes, twice during the solve): about 16 GB in the worst case.
+pub const MAX_FORM_FACTORS: f64 = 1e9;
 use crate::mesh::Mesh;
 use crate::progress::Progress;
 use crate::radiosity::{solve_progressive, FormFactorStats, FormFactors, SolveReport, System};
@@ -48,6 +52,21 @@ impl Solution {
         let t0 = Instant::now();
         let mesh = Mesh::build(scene, &settings.mesh)?;
         let seconds_mesh = t0.elapsed().as_secs_f64();
+        // Each element stores a factor for every patch it sees: refuse
+        // meshes whose worst case would not fit in memory.
+        let worst = mesh.elements().len() as f64 * mesh.patches().len() as f64;
+        if worst > MAX_FORM_FACTORS {
+            return Err(Error::setting(
+                "max_patch_size",
+                format!("{:?}", settings.mesh.max_patch_size),
+                format!(
+                    "{} elements x {} patches could need {:.0} GB of form factors; use larger patches or elements",
+                    mesh.elements().len(),
+                    mesh.patches().len(),
+                    worst * 16.0 / 1e9
+                ),
+            ));
+        }
         let t1 = Instant::now();
         let ff = FormFactors::compute(&mesh, &settings.hemicube, progress);
         let seconds_form_factors = t1.elapsed().as_secs_f64();

@@ -135,11 +135,9 @@ pub fn parse(
                             index(Some(t), n_texcoords, &at, "texture coordinate")?;
                         }
                         let vn = parts.next().filter(|s| !s.is_empty());
-                        vs.push(positions[vi.expect("vertex index is required")]);
+                        vs.push(positions[vi]);
                         if let Some(n) = vn {
-                            let ni =
-                                index(Some(n), normals.len(), &at, "normal")?.expect("present");
-                            ns.push(normals[ni]);
+                            ns.push(normals[index(Some(n), normals.len(), &at, "normal")?]);
                         }
                     }
                     let normals = if ns.len() == vs.len() { Some(ns) } else { None };
@@ -216,7 +214,7 @@ fn floats(args: &[&str], min: usize, max: usize, at: &Location, key: &str) -> Re
 }
 
 /// Resolves a 1-based (or negative, relative) OBJ index.
-fn index(s: Option<&str>, len: usize, at: &Location, what: &str) -> Result<Option<usize>> {
+fn index(s: Option<&str>, len: usize, at: &Location, what: &str) -> Result<usize> {
     let Some(s) = s else {
         return Err(Error::parse(at.clone(), format!("missing {what} index")));
     };
@@ -236,7 +234,7 @@ fn index(s: Option<&str>, len: usize, at: &Location, what: &str) -> Result<Optio
             format!("{what} index {i} is out of range (1..={len} defined so far)"),
         ));
     }
-    Ok(Some(r as usize))
+    Ok(r as usize)
 }
 
 #[cfg(test)]
