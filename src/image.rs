@@ -201,12 +201,10 @@ fn read_exr(path: &Path) -> Result<Image> {
     Ok(img.layer_data.channel_data.pixels)
 }
 
-fn read_pfm(path: &Path) -> Result<Image> {
-    let data = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let bad = |m: &str| Error::Image {
-        path: path.to_path_buf(),
-        message: format!("bad PFM: {m}"),
-    };
+/// The four whitespace-separated header fields of a PFM or PGM file (magic,
+/// width, height, scale or maximum) and the offset of the pixel data, which
+/// follows a single whitespace byte.
+fn netpbm_header(data: &[u8]) -> (Vec<String>, usize) {
     let mut fields = Vec::new();
     let mut pos = 0;
     while fields.len() < 4 && pos < data.len() {
@@ -219,7 +217,16 @@ fn read_pfm(path: &Path) -> Result<Image> {
         }
         fields.push(String::from_utf8_lossy(&data[start..pos]).into_owned());
     }
-    pos += 1; // the single whitespace after the scale
+    (fields, pos + 1)
+}
+
+fn read_pfm(path: &Path) -> Result<Image> {
+    let data = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bad = |m: &str| Error::Image {
+        path: path.to_path_buf(),
+        message: format!("bad PFM: {m}"),
+    };
+    let (fields, pos) = netpbm_header(&data);
     if fields.len() < 4 {
         return Err(bad("truncated header"));
     }
@@ -297,19 +304,7 @@ pub fn read_pgm_mask(path: &Path) -> Result<(u32, u32, Vec<bool>)> {
         path: path.to_path_buf(),
         message: format!("bad PGM: {m}"),
     };
-    let mut fields = Vec::new();
-    let mut pos = 0;
-    while fields.len() < 4 && pos < data.len() {
-        while pos < data.len() && data[pos].is_ascii_whitespace() {
-            pos += 1;
-        }
-        let start = pos;
-        while pos < data.len() && !data[pos].is_ascii_whitespace() {
-            pos += 1;
-        }
-        fields.push(String::from_utf8_lossy(&data[start..pos]).into_owned());
-    }
-    pos += 1;
+    let (fields, pos) = netpbm_header(&data);
     if fields.len() < 4 || fields[0] != "P5" {
         return Err(bad("not a binary (P5) PGM"));
     }

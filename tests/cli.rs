@@ -36,6 +36,13 @@ fn cornell_copy() -> tempfile::TempDir {
     dir
 }
 
+/// Writes `text` to `dir/name`; returns the path as a string.
+fn write_file(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_string_lossy().into_owned()
+}
+
 fn objs(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -104,11 +111,7 @@ fn bad_scene_files_are_reported_with_file_and_line() {
     let out_s = out.to_str().unwrap();
     let cam = d.join("camera.json");
     let cam_s = cam.to_str().unwrap();
-    let write = |name: &str, text: &str| {
-        let p = d.join(name);
-        std::fs::write(&p, text).unwrap();
-        p.to_string_lossy().into_owned()
-    };
+    let write = |name: &str, text: &str| write_file(d, name, text);
     // Malformed TOML, and an unknown key.
     let t = write("bad.toml", "[camera\neye = 1\n");
     fails(&["render", &t, "-o", out_s], d, &["bad.toml:1"]);
@@ -212,11 +215,7 @@ fn bad_geometry_and_absurd_settings_are_refused() {
     let out_s = out.to_str().unwrap();
     let cam = d.join("camera.json");
     let cam_s = cam.to_str().unwrap();
-    let write = |name: &str, text: &str| {
-        let p = d.join(name);
-        std::fs::write(&p, text).unwrap();
-        p.to_string_lossy().into_owned()
-    };
+    let write = |name: &str, text: &str| write_file(d, name, text);
     let o = write("degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
     fails(
         &["render", &o, "--camera", cam_s, "-o", out_s],
