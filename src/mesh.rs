@@ -65,7 +65,13 @@ pub struct Element {
     pub area: f64,
     /// The point the element's hemi-cube stands on.
     pub centre: Vec3,
+    /// The element on the other face of a two-sided polygon (same place,
+    /// opposite normal), or [`NO_TWIN`].
+    pub twin: u32,
 }
+
+/// Marks an element without a twin.
+pub const NO_TWIN: u32 = u32::MAX;
 
 impl Element {
     pub fn n_vertices(&self) -> usize {
@@ -130,35 +136,23 @@ impl Mesh {
                 return Err(Error::invalid(poly.source.clone(), "degenerate polygon"));
             };
             let material = scene.material(poly.material);
-            let sides: &[bool] = if material.two_sided {
-                &[false, true]
-            } else {
-                &[false]
-            };
-            for &is_back in sides {
-                let mut vs = poly.vertices.clone();
-                let mut n = normal;
-                if is_back {
-                    vs.reverse();
-                    n = -n;
-                }
-                let ps = split_into_pieces(&vs, n);
-                for p in &ps {
-                    planned += planned_elements(p, sizes);
-                }
-                pieces.push((
-                    Surface {
-                        polygon: pi,
-                        material: poly.material,
-                        object: poly.object,
-                        normal: n,
-                        two_sided: material.two_sided,
-                        is_back,
-                    },
-                    ps,
-                    sizes,
-                ));
+            let ps = split_into_pieces(&poly.vertices, normal);
+            let sides = if material.two_sided { 2.0 } else { 1.0 };
+            for p in &ps {
+                planned += sides * planned_elements(p, sizes);
             }
+            pieces.push((
+                Surface {
+                    polygon: pi,
+                    material: poly.material,
+                    object: poly.object,
+                    normal,
+                    two_sided: material.two_sided,
+                    is_back: false,
+                },
+                ps,
+                sizes,
+            ));
         }
         if planned > MAX_ELEMENTS as f64 {
             return Err(Error::setting(
@@ -183,12 +177,17 @@ impl Mesh {
         for (surface, ps, sizes) in pieces {
             let sid = mesh.surfaces.len() as u32;
             let key = WeldClass::new(surface.material, surface.normal);
+            let two_sided = surface.two_sided;
             mesh.surfaces.push(surface);
+            let (p0, e0) = (mesh.patches.len(), mesh.elements.len());
             for p in ps {
                 match p {
                     Piece::Quad(q) => mesh.mesh_quad(q, sid, sizes, key, &mut welder),
                     Piece::Tri(t) => mesh.mesh_triangle(t, sid, sizes, key, &mut welder),
                 }
+            }
+            if two_sided {
+                mesh.add_back_twin(sid, p0, e0, &mut welder);
             }
         }
         Ok(mesh)
@@ -240,6 +239,40 @@ impl Mesh {
         (c, n)
     }
 
+    /// The back face of surface `front`, whose patches and elements start at
+    /// `p0` and `e0`: the same patches and elements with the winding
+    /// reversed and vertices of their own, each element the twin of its
+    /// front one.
+    fn add_back_twin(&mut self, front: u32, p0: usize, e0: usize, w: &mut Welder) {
+        let mut back = self.surfaces[front as usize].clone();
+        back.normal = -back.normal;
+        back.is_back = true;
+        let bid = self.surfaces.len() as u32;
+        let key = WeldClass::new(back.material, back.normal);
+        self.surfaces.push(back);
+        let (p1, e1) = (self.patches.len(), self.elements.len());
+        for p in p0..p1 {
+            let src = self.patches[p].clone();
+            let mut c: Vec<Vec3> = src.corners[..src.n_corners as usize].to_vec();
+            c.reverse();
+            let patch = self.push_patch(&c, bid);
+            for e in src.elements.start..src.elements.end {
+                let el = self.elements[e as usize];
+                let mut vs = [NO_VERTEX; 4];
+                let n = el.n_vertices();
+                for k in 0..n {
+                    let pos = self.positions[el.vertices[n - 1 - k] as usize];
+                    vs[k] = w.vertex(&mut self.positions, pos, key);
+                }
+                self.push_element(vs, patch);
+                let b = self.elements.len() - 1;
+                self.elements[b].twin = e;
+                self.elements[e as usize].twin = b as u32;
+            }
+        }
+        debug_assert_eq!(self.elements.len() - e1, e1 - e0);
+    }
+
     fn push_patch(&mut self, corners: &[Vec3], surface: u32) -> u32 {
         let mut c = [Vec3::ZERO; 4];
         c[..corners.len()].copy_from_slice(corners);
@@ -268,6 +301,7 @@ impl Mesh {
             patch,
             area: math::polygon_area(&c[..n]),
             centre,
+            twin: NO_TWIN,
         });
         self.patches[patch as usize].elements.end = self.elements.len() as u32;
     }
@@ -593,6 +627,15 @@ mod tests {
         assert!((mesh.surfaces()[0].normal + mesh.surfaces()[1].normal).length() < 1e-6);
         assert!(mesh.surfaces()[1].is_back);
         check_areas(&mesh, &scene);
+        // Every element has a twin on the other face, at the same place.
+        for (e, el) in mesh.elements().iter().enumerate() {
+            let t = &mesh.elements()[el.twin as usize];
+            assert_eq!(t.twin as usize, e);
+            assert!((t.centre - el.centre).length() < 1e-6);
+            assert!((t.area - el.area).abs() < 1e-9);
+            let n = mesh.surface_of(e).normal;
+            assert!((mesh.surface_of(el.twin as usize).normal + n).length() < 1e-6);
+        }
     }
 
     #[test]

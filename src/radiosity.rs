@@ -249,6 +249,14 @@ pub struct System<'a> {
     pub patch_area: &'a [f64],
     /// Diffuse reflectance of each element.
     pub reflectance: &'a [Rgb],
+    /// Diffuse transmittance of each element: light arriving at an element
+    /// leaves its twin (the other face) with this fraction (the paper's
+    /// 3.11: the twin's hemi-cube is the "hemi-cube on the back"). Empty
+    /// when nothing transmits.
+    pub transmittance: &'a [Rgb],
+    /// The twin of each element ([`crate::mesh::NO_TWIN`] if none); empty
+    /// when nothing transmits.
+    pub twin: &'a [u32],
     /// Emitted radiosity E (W m^-2) of each element.
     pub emission: &'a [Rgb],
     pub form_factors: &'a FormFactors,
@@ -369,6 +377,20 @@ pub fn solve_progressive(
                 absorbed += (1.0 - rho[c] as f64) * h * sys.element_area[e];
             }
             received += inc * sys.element_area[e];
+            // Diffuse transmission: the other face re-emits td of it.
+            if let (Some(&t), Some(&td)) = (sys.twin.get(e), sys.transmittance.get(e)) {
+                if t != crate::mesh::NO_TWIN {
+                    let t = t as usize;
+                    let pt = sys.element_patch[t] as usize;
+                    let wt = sys.element_area[t] / sys.patch_area[pt];
+                    for c in 0..3 {
+                        let gain = td[c] as f64 * db[c] * f;
+                        b[t][c] += gain;
+                        unshot[pt][c] += gain * wt;
+                        absorbed -= gain * sys.element_area[e];
+                    }
+                }
+            }
         }
         escaped += shot_power - received;
     }
@@ -420,6 +442,8 @@ mod tests {
             element_area: &[1.0, 1.0],
             patch_area: &[1.0, 1.0],
             reflectance: &[Rgb::splat(0.3), Rgb::splat(0.6)],
+            transmittance: &[],
+            twin: &[],
             emission: &[Rgb::splat(1.0), Rgb::BLACK],
             form_factors: &ff,
         };
@@ -452,6 +476,8 @@ mod tests {
             element_area: &ones,
             patch_area: &ones,
             reflectance: &refl,
+            transmittance: &[],
+            twin: &[],
             emission: &em,
             form_factors: &ff,
         };

@@ -93,6 +93,8 @@ fn solver_alone_reproduces_the_direct_solutions() {
             element_area: &areas,
             patch_area: &areas,
             reflectance: &rho.iter().map(to_rgb).collect::<Vec<_>>(),
+            transmittance: &[],
+            twin: &[],
             emission: &e.iter().map(to_rgb).collect::<Vec<_>>(),
             form_factors: &ff,
         };

@@ -172,11 +172,14 @@ pub fn solve_mesh(
         }
     }
     let mut reflectance = Vec::with_capacity(n);
+    let mut transmittance = Vec::with_capacity(n);
     let mut emission = Vec::with_capacity(n);
+    let twin: Vec<u32> = mesh.elements().iter().map(|e| e.twin).collect();
     for e in 0..n {
         let s = mesh.surface_of(e);
         let m = mesh.material_of(e);
         reflectance.push(m.kd);
+        transmittance.push(m.td);
         // Emission leaves the front face only.
         emission.push(if s.is_back {
             Rgb::BLACK
@@ -189,6 +192,8 @@ pub fn solve_mesh(
         element_area: &element_area,
         patch_area: &patch_area,
         reflectance: &reflectance,
+        transmittance: &transmittance,
+        twin: &twin,
         emission: &emission,
         form_factors: ff,
     };
@@ -303,4 +308,81 @@ fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
             Rgb::new(v[0] as f32, v[1] as f32, v[2] as f32)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::progress::Silent;
+    use crate::scene::file;
+
+    #[test]
+    fn zero_transmittance_is_bitwise_the_opaque_solver() {
+        let text = r#"
+[materials.wall]
+kd = 0.6
+[materials.lamp]
+kd = 0.5
+emission = 1.0
+[materials.sheet]
+kd = 0.3
+two_sided = true
+[[objects]]
+box = { min = [0, 0, 0], max = [2, 1, 1], inward = true }
+material = "wall"
+[[objects]]
+quad = { corner = [0.2, 0.001, 0.2], u = [0, 0, 0.6], v = [0.6, 0, 0] }
+material = "lamp"
+[[objects]]
+polygon = [[1, 0.2, 0.2], [1, 0.8, 0.2], [1, 0.8, 0.8], [1, 0.2, 0.8]]
+material = "sheet"
+"#;
+        let f = file::parse(text, std::path::Path::new("t.toml")).unwrap();
+        let mut settings = Settings::default();
+        settings.mesh.max_element_size = Some(0.15);
+        let mesh = Mesh::build(&f.scene, &settings.mesh).unwrap();
+        let ff = FormFactors::compute(&mesh, &settings.hemicube, &Silent);
+        let (with_path, _) = solve_mesh(&mesh, &ff, &settings, &Silent);
+        // The same system without any transmission data.
+        let n = mesh.elements().len();
+        let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
+        let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
+        let mut patch_area = vec![0f64; mesh.patches().len()];
+        for (e, el) in mesh.elements().iter().enumerate() {
+            if !ff.is_buried(e) {
+                patch_area[el.patch as usize] += el.area;
+            }
+        }
+        for (a, p) in patch_area.iter_mut().zip(mesh.patches()) {
+            if *a <= 0.0 {
+                *a = p.area;
+            }
+        }
+        let reflectance: Vec<Rgb> = (0..n).map(|e| mesh.material_of(e).kd).collect();
+        let emission: Vec<Rgb> = (0..n)
+            .map(|e| {
+                if mesh.surface_of(e).is_back {
+                    Rgb::BLACK
+                } else {
+                    mesh.material_of(e).emitted_radiosity()
+                }
+            })
+            .collect();
+        let sys = System {
+            element_patch: &element_patch,
+            element_area: &element_area,
+            patch_area: &patch_area,
+            reflectance: &reflectance,
+            transmittance: &[],
+            twin: &[],
+            emission: &emission,
+            form_factors: &ff,
+        };
+        let (opaque, _) = solve_progressive(&sys, &settings.solver, &Silent);
+        assert!(mesh
+            .elements()
+            .iter()
+            .any(|e| e.twin != crate::mesh::NO_TWIN));
+        assert_eq!(with_path, opaque);
+    }
 }
