@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use twopass::progress::Progress;
 use twopass::scene::file::SceneFile;
-use twopass::settings::Settings;
+use twopass::settings::{Mode, Settings};
 use twopass::viewfactors::ViewFactorSettings;
 use twopass::{Camera, Scene, Solution};
 
@@ -70,6 +70,19 @@ struct PassArgs {
     /// Add the ambient term of Cohen et al. 1988 to a solution stopped early (previews).
     #[arg(long)]
     ambient: bool,
+    /// Transfers to include: direct (light straight from emitters), diffuse (radiosity without specular-to-diffuse), full [default: full].
+    #[arg(long, value_enum)]
+    mode: Option<ModeArg>,
+    /// Mirrors (and filters) followed by the preprocess, 0..=2 deep [default: 1].
+    #[arg(long)]
+    mirror_depth: Option<u32>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModeArg {
+    Direct,
+    Diffuse,
+    Full,
 }
 
 #[derive(Args)]
@@ -266,6 +279,16 @@ fn apply(pass: &PassArgs, s: &mut Settings) {
     }
     if pass.ambient {
         s.solver.ambient = true;
+    }
+    if let Some(m) = pass.mode {
+        s.solver.mode = match m {
+            ModeArg::Direct => Mode::Direct,
+            ModeArg::Diffuse => Mode::Diffuse,
+            ModeArg::Full => Mode::Full,
+        };
+    }
+    if let Some(d) = pass.mirror_depth {
+        s.hemicube.mirror_depth = d;
     }
 }
 

@@ -41,6 +41,22 @@ pub struct Surface {
     pub two_sided: bool,
     /// This is the back side of a two-sided polygon.
     pub is_back: bool,
+    /// A point of the surface's plane.
+    pub point: Vec3,
+    /// The surface's patches, contiguous.
+    pub patches: Range<u32>,
+}
+
+/// A planar specular surface seen as a window into a virtual world.
+#[derive(Debug, Clone)]
+pub struct MirrorSurface {
+    pub surface: u32,
+    pub point: Vec3,
+    pub normal: Vec3,
+    pub patches: Range<u32>,
+    /// A mirror (the world reflected through its plane) rather than a
+    /// filter (the world behind it, as it is).
+    pub reflect: bool,
 }
 
 /// A shooter: a planar triangle or quad, the unit of the hemi-cube's item
@@ -149,6 +165,8 @@ impl Mesh {
                     normal,
                     two_sided: material.two_sided,
                     is_back: false,
+                    point: poly.vertices[0],
+                    patches: 0..0,
                 },
                 ps,
                 sizes,
@@ -186,6 +204,7 @@ impl Mesh {
                     Piece::Tri(t) => mesh.mesh_triangle(t, sid, sizes, key, &mut welder),
                 }
             }
+            mesh.surfaces[sid as usize].patches = p0 as u32..mesh.patches.len() as u32;
             if two_sided {
                 mesh.add_back_twin(sid, p0, e0, &mut welder);
             }
@@ -271,6 +290,39 @@ impl Mesh {
             }
         }
         debug_assert_eq!(self.elements.len() - e1, e1 - e0);
+        self.surfaces[bid as usize].patches = p1 as u32..self.patches.len() as u32;
+    }
+
+    /// Planar specular surfaces that act as windows into a virtual world
+    /// for the preprocess (the paper's 3.12): mirrors (specular
+    /// reflectance with a spread at most `max_spread`; both faces of a
+    /// two-sided one) and
+    /// filters (specular transmittance on a thin sheet: the world behind,
+    /// unreflected).
+    pub fn mirror_surfaces(&self, max_spread: f32) -> Vec<MirrorSurface> {
+        let mut out = Vec::new();
+        for (i, s) in self.surfaces.iter().enumerate() {
+            let m = &self.materials[s.material.0 as usize];
+            if m.ks.max_component() > 0.0 && m.spread <= max_spread {
+                out.push(MirrorSurface {
+                    surface: i as u32,
+                    point: s.point,
+                    normal: s.normal,
+                    patches: s.patches.clone(),
+                    reflect: true,
+                });
+            }
+            if m.tf.max_component() > 0.0 && m.thin && m.tspread <= max_spread {
+                out.push(MirrorSurface {
+                    surface: i as u32,
+                    point: s.point,
+                    normal: s.normal,
+                    patches: s.patches.clone(),
+                    reflect: false,
+                });
+            }
+        }
+        out
     }
 
     fn push_patch(&mut self, corners: &[Vec3], surface: u32) -> u32 {

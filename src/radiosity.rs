@@ -25,11 +25,12 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::color::Rgb;
-use crate::hemicube::{DeltaFormFactors, Hemicube, Occluder, Viewpoint};
+use crate::hemicube::{DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows};
 use crate::math::{hash_unit, Frame};
 use crate::mesh::Mesh;
+use crate::mesh::MirrorSurface;
 use crate::progress::Progress;
-use crate::settings::{HemicubeSettings, SolverSettings};
+use crate::settings::{HemicubeSettings, Mode, SolverSettings};
 
 /// Element-to-patch form factors, one sparse row per element (CSR).
 #[derive(Debug, Clone, Default)]
@@ -39,6 +40,12 @@ pub struct FormFactors {
     /// Fraction of each element's hemisphere covered by the backs of
     /// one-sided polygons.
     back: Vec<f32>,
+    /// Factors on paths through mirror and filter windows: per element,
+    /// `(chain, patch, F)` (see [`crate::hemicube::mirror_chain`]).
+    through_start: Vec<usize>,
+    through: Vec<(u32, u32, f32)>,
+    /// The window surfaces the chains refer to.
+    windows: Vec<MirrorSurface>,
     n_patches: usize,
     stats: FormFactorStats,
 }
@@ -117,26 +124,55 @@ impl FormFactors {
             row_start,
             entries,
             back: sums.iter().map(|&(_, b)| b as f32).collect(),
+            through_start: vec![0; sums.len() + 1],
+            through: Vec::new(),
+            windows: Vec::new(),
             n_patches,
             stats,
         }
     }
 
     /// Hemi-cubes at every element's centre (in parallel), each seeing every
-    /// patch of the mesh.
+    /// patch of the mesh, and through mirrors and filters as `settings`
+    /// and `mode` ask.
     pub fn compute(
         mesh: &Mesh,
         settings: &HemicubeSettings,
+        mode: Mode,
         progress: &dyn Progress,
     ) -> FormFactors {
         let occluders = occluders(mesh);
         let delta = Arc::new(DeltaFormFactors::new(settings.resolution));
         let near = mesh.diagonal() * 1e-5;
+        let depth = if mode == Mode::Full {
+            settings.mirror_depth
+        } else {
+            0
+        };
+        let mirrors = if depth > 0 {
+            mesh.mirror_surfaces(settings.mirror_spread)
+        } else {
+            Vec::new()
+        };
+        let window_list: Vec<MirrorWindow> = mirrors
+            .iter()
+            .map(|m| MirrorWindow {
+                point: m.point,
+                normal: m.normal,
+                items: m.patches.clone(),
+                reflect: m.reflect,
+            })
+            .collect();
+        let windows = Windows {
+            list: &window_list,
+            depth,
+        };
         let n = mesh.elements().len();
         progress.start("form factors", n as u64);
         let chunk = 64;
-        // Per element: its row and (row sum, back-face fraction).
-        type Row = (Vec<(u32, f32)>, (f64, f64));
+        // Per element: its row, its rows through windows, and (row sum,
+        // back-face fraction).
+        type Row = (Vec<(u32, f32)>, Vec<(u32, u32, f32)>, (f64, f64));
         let results: Vec<Vec<Row>> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
@@ -153,19 +189,22 @@ impl FormFactors {
                             frame = frame.rotated(a);
                         }
                         let mut row = Vec::new();
+                        let mut through = Vec::new();
                         let at = Viewpoint {
                             origin: el.centre,
                             frame,
                             near,
                         };
-                        let s = hemicube.form_factors(
+                        let s = hemicube.form_factors_through(
                             &at,
                             &occluders,
+                            &windows,
                             mesh.patches().len(),
                             el.patch,
                             &mut row,
+                            &mut through,
                         );
-                        (row, (s.items, s.back))
+                        (row, through, (s.items, s.back))
                     })
                     .collect();
                 progress.advance((hi - lo) as u64);
@@ -173,8 +212,32 @@ impl FormFactors {
             })
             .collect();
         progress.finish();
-        let (rows, sums): (Vec<_>, Vec<_>) = results.into_iter().flatten().unzip();
-        FormFactors::from_rows(rows, &sums, mesh.patches().len())
+        let mut rows = Vec::with_capacity(n);
+        let mut sums = Vec::with_capacity(n);
+        let mut through_start = Vec::with_capacity(n + 1);
+        let mut through = Vec::new();
+        through_start.push(0);
+        for (r, t, s) in results.into_iter().flatten() {
+            rows.push(r);
+            sums.push(s);
+            through.extend(t);
+            through_start.push(through.len());
+        }
+        let mut ff = FormFactors::from_rows(rows, &sums, mesh.patches().len());
+        ff.through_start = through_start;
+        ff.through = through;
+        ff.windows = mirrors;
+        ff
+    }
+
+    /// `(chain, patch, F)` factors of element `e` through windows.
+    pub fn through_row(&self, e: usize) -> &[(u32, u32, f32)] {
+        &self.through[self.through_start[e]..self.through_start[e + 1]]
+    }
+
+    /// The mirror and filter surfaces that chains pass through.
+    pub fn windows(&self) -> &[MirrorSurface] {
+        &self.windows
     }
 
     pub fn n_rows(&self) -> usize {
@@ -201,6 +264,27 @@ impl FormFactors {
     /// Number of non-zero factors.
     pub fn n_entries(&self) -> usize {
         self.entries.len()
+    }
+
+    /// The window factors by patch: for each patch `j`, `(element, chain,
+    /// F)`.
+    fn through_columns(&self) -> (Vec<usize>, Vec<(u32, u32, f32)>) {
+        let mut count = vec![0usize; self.n_patches + 1];
+        for &(_, j, _) in &self.through {
+            count[j as usize + 1] += 1;
+        }
+        for j in 0..self.n_patches {
+            count[j + 1] += count[j];
+        }
+        let mut fill = count.clone();
+        let mut out = vec![(0u32, 0u32, 0f32); self.through.len()];
+        for e in 0..self.n_rows() {
+            for &(chain, j, f) in self.through_row(e) {
+                out[fill[j as usize]] = (e as u32, chain, f);
+                fill[j as usize] += 1;
+            }
+        }
+        (count, out)
     }
 
     /// The same factors by patch: for each patch `j`, the `(element, F_ej)`
@@ -260,6 +344,11 @@ pub struct System<'a> {
     /// Emitted radiosity E (W m^-2) of each element.
     pub emission: &'a [Rgb],
     pub form_factors: &'a FormFactors,
+    /// Attenuation of each window chain of the form factors' paths.
+    pub chain_attenuation: &'a std::collections::HashMap<u32, Rgb>,
+    /// Per element, the fraction of arriving light a window surface passes
+    /// on along window paths (not absorbed there); empty if none.
+    pub forward: &'a [Rgb],
 }
 
 /// What the solver did.
@@ -294,6 +383,10 @@ pub fn solve_progressive(
     let n_e = sys.element_patch.len();
     let n_p = sys.patch_area.len();
     let (col_start, col) = sys.form_factors.columns();
+    let (tcol_start, tcol) = sys.form_factors.through_columns();
+    // Direct light only: emitted power is shot once, and what it lights
+    // is not shot again.
+    let direct_only = settings.mode == Mode::Direct;
     let mut b = vec![[0f64; 3]; n_e];
     let mut unshot = vec![[0f64; 3]; n_p];
     let mut emitted = 0.0;
@@ -323,6 +416,9 @@ pub fn solve_progressive(
     }
     let mut absorbed = 0.0;
     let mut escaped = 0.0;
+    // Light windows pass on, and light that arrived along window paths.
+    let mut forwarded = 0.0;
+    let mut through_received = 0.0;
     progress.start("solve", 100);
     let mut last_pct = 0u64;
     loop {
@@ -372,9 +468,13 @@ pub fn solve_progressive(
                 let h = db[c] * f; // irradiance gain, W m^-2
                 let gain = rho[c] as f64 * h;
                 b[e][c] += gain;
-                unshot[p][c] += gain * w;
+                if !direct_only {
+                    unshot[p][c] += gain * w;
+                }
                 inc += h;
-                absorbed += (1.0 - rho[c] as f64) * h * sys.element_area[e];
+                let fwd = sys.forward.get(e).map_or(0.0, |v| v[c] as f64);
+                absorbed += (1.0 - rho[c] as f64 - fwd) * h * sys.element_area[e];
+                forwarded += fwd * h * sys.element_area[e];
             }
             received += inc * sys.element_area[e];
             // Diffuse transmission: the other face re-emits td of it.
@@ -386,17 +486,42 @@ pub fn solve_progressive(
                     for c in 0..3 {
                         let gain = td[c] as f64 * db[c] * f;
                         b[t][c] += gain;
-                        unshot[pt][c] += gain * wt;
+                        if !direct_only {
+                            unshot[pt][c] += gain * wt;
+                        }
                         absorbed -= gain * sys.element_area[e];
                     }
                 }
+            }
+        }
+        // Paths through mirrors and filters (specular-to-diffuse).
+        for &(e, chain, f) in &tcol[tcol_start[best]..tcol_start[best + 1]] {
+            let e = e as usize;
+            let f = f as f64;
+            let att = sys
+                .chain_attenuation
+                .get(&chain)
+                .copied()
+                .unwrap_or(Rgb::BLACK);
+            let rho = sys.reflectance[e];
+            let p = sys.element_patch[e] as usize;
+            let w = sys.element_area[e] / sys.patch_area[p];
+            for c in 0..3 {
+                let h = db[c] * att[c] as f64 * f;
+                let gain = rho[c] as f64 * h;
+                b[e][c] += gain;
+                if !direct_only {
+                    unshot[p][c] += gain * w;
+                }
+                absorbed += (1.0 - rho[c] as f64) * h * sys.element_area[e];
+                through_received += h * sys.element_area[e];
             }
         }
         escaped += shot_power - received;
     }
     progress.finish();
     report.absorbed_power = absorbed;
-    report.escaped_power = escaped;
+    report.escaped_power = escaped + forwarded - through_received;
     if settings.ambient && !report.converged {
         // Cohen et al. 1988: ambient = R * (sum unshot A) / (sum A),
         // R = 1 / (1 - average reflectance).
@@ -446,6 +571,8 @@ mod tests {
             twin: &[],
             emission: &[Rgb::splat(1.0), Rgb::BLACK],
             form_factors: &ff,
+            chain_attenuation: &Default::default(),
+            forward: &[],
         };
         let settings = SolverSettings {
             threshold: 1e-9,
@@ -480,6 +607,8 @@ mod tests {
             twin: &[],
             emission: &em,
             form_factors: &ff,
+            chain_attenuation: &Default::default(),
+            forward: &[],
         };
         let capped = SolverSettings {
             max_shots: 3,

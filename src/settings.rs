@@ -54,6 +54,13 @@ pub struct HemicubeSettings {
     pub rotate: bool,
     /// Seed of the rotations.
     pub seed: u64,
+    /// How many mirror or filter windows deep the preprocess follows light
+    /// (the paper's 3.12): 0 turns specular-to-diffuse transfer off, 1 sees
+    /// through one mirror, 2 through a mirror seen in a mirror.
+    pub mirror_depth: u32,
+    /// Planar specular surfaces with a spread up to this (radians) act as
+    /// mirrors in the preprocess; the default, 0, takes ideal mirrors only.
+    pub mirror_spread: f32,
 }
 
 impl Default for HemicubeSettings {
@@ -62,6 +69,8 @@ impl Default for HemicubeSettings {
             resolution: 100,
             rotate: true,
             seed: 0,
+            mirror_depth: 1,
+            mirror_spread: 0.0,
         }
     }
 }
@@ -76,8 +85,36 @@ impl HemicubeSettings {
                 "must be an even number in 4..=4096",
             ));
         }
+        if self.mirror_depth > 2 {
+            return Err(Error::setting(
+                "mirror_depth",
+                self.mirror_depth,
+                "must be 0, 1 or 2",
+            ));
+        }
+        if !(self.mirror_spread.is_finite() && (0.0..=1.0).contains(&self.mirror_spread)) {
+            return Err(Error::setting(
+                "mirror_spread",
+                self.mirror_spread,
+                "must lie in [0, 1] radians",
+            ));
+        }
         Ok(())
     }
+}
+
+/// Which transfers the preprocess includes: the paper's Figure 10 compares
+/// them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Light straight from the emitters only (Figure 10a).
+    Direct,
+    /// Full radiosity without specular-to-diffuse transfer (Figure 10b).
+    Diffuse,
+    /// Everything, mirrors and filters included (Figure 10c).
+    #[default]
+    Full,
 }
 
 /// The progressive-refinement solver (Cohen, Chen, Wallace, Greenberg 1988).
@@ -92,6 +129,8 @@ pub struct SolverSettings {
     /// Add the ambient term of Cohen et al. 1988 to the displayed radiosity
     /// (for previews stopped early; it has no effect on a converged solution).
     pub ambient: bool,
+    /// Which transfers to include.
+    pub mode: Mode,
 }
 
 impl Default for SolverSettings {
@@ -100,6 +139,7 @@ impl Default for SolverSettings {
             threshold: 1e-4,
             max_shots: 10_000_000,
             ambient: false,
+            mode: Mode::Full,
         }
     }
 }

@@ -18,7 +18,7 @@ use crate::mesh::Mesh;
 use crate::progress::Progress;
 use crate::radiosity::FormFactors;
 use crate::scene::{ObjectId, Scene};
-use crate::settings::{HemicubeSettings, MeshSettings};
+use crate::settings::{HemicubeSettings, MeshSettings, Mode};
 
 /// Accuracy settings of a view-factor computation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,10 +107,13 @@ pub fn compute(
             "must lie in 1..=1024",
         ));
     }
+    // View factors are direct: no paths through mirrors.
     let hemicube = HemicubeSettings {
         resolution: settings.resolution,
         rotate: true,
         seed: settings.seed,
+        mirror_depth: 0,
+        mirror_spread: 0.0,
     };
     hemicube.validate()?;
     // One patch per polygon; elements of each object sized so that
@@ -138,7 +141,7 @@ pub fn compute(
         m.max_element_size = Some((l / settings.subdivisions as f32).max(f32::MIN_POSITIVE));
     }
     let mesh = Mesh::build(&scene, &MeshSettings::default())?;
-    let ff = FormFactors::compute(&mesh, &hemicube, progress);
+    let ff = FormFactors::compute(&mesh, &hemicube, Mode::Diffuse, progress);
     let n = scene.objects().len();
     let mut f = vec![vec![0f64; n]; n];
     let mut area = vec![0f64; n];

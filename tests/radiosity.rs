@@ -97,6 +97,8 @@ fn solver_alone_reproduces_the_direct_solutions() {
             twin: &[],
             emission: &e.iter().map(to_rgb).collect::<Vec<_>>(),
             form_factors: &ff,
+            chain_attenuation: &Default::default(),
+            forward: &[],
         };
         let settings = SolverSettings {
             threshold: 1e-10,

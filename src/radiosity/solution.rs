@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use crate::color::Rgb;
 use crate::error::{Error, Result};
+use crate::hemicube::decode_mirror_chain;
 
 /// Most element-to-patch pairs a mesh may have (each stored factor takes 8
 /// bytes, twice during the solve): about 16 GB in the worst case.
@@ -68,7 +69,7 @@ impl Solution {
             ));
         }
         let t1 = Instant::now();
-        let ff = FormFactors::compute(&mesh, &settings.hemicube, progress);
+        let ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, progress);
         let seconds_form_factors = t1.elapsed().as_secs_f64();
         let t2 = Instant::now();
         let (element_radiosity, solve) = solve_mesh(&mesh, &ff, settings, progress);
@@ -187,6 +188,33 @@ pub fn solve_mesh(
             m.emitted_radiosity()
         });
     }
+    // Each path through windows is attenuated by the product of the
+    // windows' specular reflectance (mirrors) or transmittance (filters).
+    let windows = ff.windows();
+    let mut chain_attenuation = std::collections::HashMap::new();
+    for e in 0..n {
+        for &(chain, _, _) in ff.through_row(e) {
+            chain_attenuation.entry(chain).or_insert_with(|| {
+                decode_mirror_chain(chain, windows.len())
+                    .into_iter()
+                    .fold(Rgb::WHITE, |acc, w| {
+                        let m = &mesh.materials()
+                            [mesh.surfaces()[windows[w].surface as usize].material.0 as usize];
+                        acc * if windows[w].reflect { m.ks } else { m.tf }
+                    })
+            });
+        }
+    }
+    // What a window element passes on specularly is not absorbed there.
+    let mut forward = vec![Rgb::BLACK; if windows.is_empty() { 0 } else { n }];
+    for w in windows {
+        let m = &mesh.materials()[mesh.surfaces()[w.surface as usize].material.0 as usize];
+        for p in w.patches.clone() {
+            for e in mesh.patches()[p as usize].elements.clone() {
+                forward[e as usize] += if w.reflect { m.ks } else { m.tf };
+            }
+        }
+    }
     let sys = System {
         element_patch: &element_patch,
         element_area: &element_area,
@@ -196,6 +224,8 @@ pub fn solve_mesh(
         twin: &twin,
         emission: &emission,
         form_factors: ff,
+        chain_attenuation: &chain_attenuation,
+        forward: &forward,
     };
     solve_progressive(&sys, &settings.solver, progress)
 }
@@ -341,7 +371,7 @@ material = "sheet"
         let mut settings = Settings::default();
         settings.mesh.max_element_size = Some(0.15);
         let mesh = Mesh::build(&f.scene, &settings.mesh).unwrap();
-        let ff = FormFactors::compute(&mesh, &settings.hemicube, &Silent);
+        let ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, &Silent);
         let (with_path, _) = solve_mesh(&mesh, &ff, &settings, &Silent);
         // The same system without any transmission data.
         let n = mesh.elements().len();
@@ -377,6 +407,8 @@ material = "sheet"
             twin: &[],
             emission: &emission,
             form_factors: &ff,
+            chain_attenuation: &Default::default(),
+            forward: &[],
         };
         let (opaque, _) = solve_progressive(&sys, &settings.solver, &Silent);
         assert!(mesh

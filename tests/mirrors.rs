@@ -1,0 +1,224 @@
+//! Specular-to-diffuse transfer through planar mirrors (the paper's 3.12,
+//! Figure 3): a mirror is a window into the scene reflected in its plane.
+//!
+//! - Point factors through an ideal mirror equal the exact (Lambert) factor
+//!   to the mirror image of the target, for a mirror larger than the view
+//!   and for a finite mirror whose window clips the image (to 3e-3, the
+//!   hemi-cube's pixel quantisation at resolution 256).
+//! - A lamp facing a mirror lights the floor the mirror faces, by
+//!   kd ks E F(to the lamp's image), within 2 % after the lamp's one shot;
+//!   without the mechanism (mode diffuse) that floor stays black.
+//! - A scene without mirrors is bitwise the same in modes diffuse and full.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use twopass::hemicube::{
+    exact, mirror_chain, DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows,
+};
+use twopass::math::{Frame, Vec3};
+use twopass::progress::Silent;
+use twopass::raster::NO_ITEM;
+use twopass::scene::file;
+use twopass::settings::{Mode, Settings};
+use twopass::Solution;
+
+fn quad(corners: [Vec3; 4], item: u32) -> Occluder {
+    let normal = twopass::math::polygon_normal(&corners).unwrap();
+    Occluder {
+        corners,
+        n_corners: 4,
+        normal,
+        item,
+        two_sided: false,
+    }
+}
+
+/// A square in the plane z = `z`, [lo, hi]^2, facing `up` or down.
+fn square(lo: f32, hi: f32, z: f32, up: bool) -> [Vec3; 4] {
+    let mut c = [
+        Vec3::new(lo, lo, z),
+        Vec3::new(hi, lo, z),
+        Vec3::new(hi, hi, z),
+        Vec3::new(lo, hi, z),
+    ];
+    if !up {
+        c.reverse();
+    }
+    c
+}
+
+#[test]
+fn point_factors_through_a_mirror_equal_the_factor_to_the_mirror_image() {
+    // The point looks down at a mirror (z = 0, facing up); the target is a
+    // square above the point (z = 1.5, facing down), invisible directly.
+    let p = Vec3::new(0.5, 0.5, 1.0);
+    let n = -Vec3::Z;
+    let target = square(-3.0, 4.0, 1.5, false);
+    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(256)));
+    let at = Viewpoint {
+        origin: p,
+        frame: Frame::from_normal(n),
+        near: 1e-6,
+    };
+    for (mirror, image) in [
+        // Larger than the view: the whole image of the target.
+        (
+            square(-100.0, 100.0, 0.0, true),
+            square(-3.0, 4.0, -1.5, true),
+        ),
+        // The unit window, seen from 1 above, shows the image through a cone:
+        // at depth 2.5 it spans [0.5 - 1.25, 0.5 + 1.25]^2.
+        (square(0.0, 1.0, 0.0, true), square(-0.75, 1.75, -1.5, true)),
+    ] {
+        let scene = [quad(mirror, 0), quad(target, 1)];
+        let windows = [MirrorWindow {
+            point: Vec3::ZERO,
+            normal: Vec3::Z,
+            items: 0..1,
+            reflect: true,
+        }];
+        let mut row = Vec::new();
+        let mut through = Vec::new();
+        h.form_factors_through(
+            &at,
+            &scene,
+            &Windows {
+                list: &windows,
+                depth: 1,
+            },
+            2,
+            NO_ITEM,
+            &mut row,
+            &mut through,
+        );
+        // Directly: only the mirror (the target is behind the point).
+        assert!(row.iter().all(|&(i, _)| i == 0));
+        let got: f64 = through
+            .iter()
+            .filter(|t| t.1 == 1)
+            .map(|t| t.2 as f64)
+            .sum();
+        assert!(through.iter().all(|t| t.0 == mirror_chain(0, None, 1)));
+        let want = exact::point_to_polygon(p, n, &image);
+        assert!(
+            (got - want).abs() < 3e-3,
+            "through the mirror {got}, image {want}"
+        );
+        // With the mechanism off nothing comes through.
+        let mut none = Vec::new();
+        h.form_factors_through(
+            &at,
+            &scene,
+            &Windows {
+                list: &windows,
+                depth: 0,
+            },
+            2,
+            NO_ITEM,
+            &mut row,
+            &mut none,
+        );
+        assert!(none.is_empty());
+    }
+}
+
+const ROOM: &str = r#"
+[materials.black]
+kd = 0
+[materials.floor]
+kd = 0.5
+[materials.lamp]
+kd = 0
+emission = 1.0
+[materials.mirror]
+kd = 0
+ks = 0.9
+spread = 0
+
+[[objects]]
+name = "walls"
+box = { min = [0, 0, 0], max = [2, 1, 1], inward = true }
+material = "black"
+[[objects]]
+name = "floor"
+quad = { corner = [0, 0.0005, 0], u = [0, 0, 1], v = [2, 0, 0] }
+material = "floor"
+[[objects]]
+name = "lamp"
+quad = { corner = [0.2, 0.001, 0.3], u = [0, 0, 0.4], v = [0.4, 0, 0] }
+material = "lamp"
+max_patch_size = 1.0
+[[objects]]
+name = "mirror"
+quad = { corner = [0, 0.9995, 0], u = [2, 0, 0], v = [0, 0, 1] }
+material = "mirror"
+"#;
+
+fn solve(text: &str, mode: Mode, shots: u64) -> Solution {
+    let f = file::parse(text, Path::new("room.toml")).unwrap();
+    let mut s = Settings::default();
+    s.mesh.max_element_size = Some(0.1);
+    s.mesh.max_patch_size = Some(0.25);
+    s.hemicube.resolution = 256;
+    s.solver.mode = mode;
+    s.solver.max_shots = shots;
+    Solution::compute(&f.scene, &s, &Silent).unwrap()
+}
+
+#[test]
+fn a_lamp_facing_a_mirror_lights_what_the_mirror_faces() {
+    // The lamp (y = 0.001, facing up) is one patch: the first shot is all
+    // of its light, before any of it bounces.
+    let full = solve(ROOM, Mode::Full, 1);
+    let off = solve(ROOM, Mode::Diffuse, 1);
+    let mesh = full.mesh();
+    let lamp_image = [
+        Vec3::new(0.2, 1.998, 0.3),
+        Vec3::new(0.6, 1.998, 0.3),
+        Vec3::new(0.6, 1.998, 0.7),
+        Vec3::new(0.2, 1.998, 0.7),
+    ];
+    let (mut got, mut want, mut area) = (0.0, 0.0, 0.0);
+    for (e, el) in mesh.elements().iter().enumerate() {
+        let name = &mesh.object_names()[mesh.surface_of(e).object.0 as usize];
+        if name != "floor" || el.centre.x < 1.0 {
+            continue; // far from the lamp: the floor the mirror lights
+        }
+        assert_eq!(
+            off.element_radiosity()[e].g(),
+            0.0,
+            "no light without the mirror"
+        );
+        let e_lamp = std::f64::consts::PI; // E = pi L_e
+        got += full.element_radiosity()[e].g() as f64 * el.area;
+        want +=
+            0.5 * 0.9 * e_lamp * exact::point_to_polygon(el.centre, Vec3::Y, &lamp_image) * el.area;
+        area += el.area;
+    }
+    assert!(area > 0.5);
+    assert!(want > 0.0);
+    assert!(
+        (got - want).abs() < 0.02 * want,
+        "floor via the mirror {} vs {}",
+        got / area,
+        want / area
+    );
+}
+
+#[test]
+fn without_mirrors_diffuse_and_full_are_identical() {
+    let text = ROOM.replace("ks = 0.9", "ks = 0.0");
+    let a = solve(&text, Mode::Full, 1000);
+    let b = solve(&text, Mode::Diffuse, 1000);
+    assert_eq!(a.element_radiosity(), b.element_radiosity());
+    // And direct light only is less.
+    let d = solve(&text, Mode::Direct, 1000);
+    let sum = |s: &Solution| {
+        s.element_radiosity()
+            .iter()
+            .map(|v| v.g() as f64)
+            .sum::<f64>()
+    };
+    assert!(sum(&d) <= sum(&a));
+}
