@@ -8,6 +8,8 @@
 //! - A lamp facing a mirror lights the floor the mirror faces, by
 //!   kd ks E F(to the lamp's image), within 2 % after the lamp's one shot;
 //!   without the mechanism (mode diffuse) that floor stays black.
+//! - Nested mirrors: the image of an image appears on the two-window chain
+//!   only, within 3 % of its exact factor (resolution 512).
 //! - A scene without mirrors is bitwise the same in modes diffuse and full.
 
 use std::path::Path;
@@ -221,4 +223,112 @@ fn without_mirrors_diffuse_and_full_are_identical() {
             .sum::<f64>()
     };
     assert!(sum(&d) <= sum(&a));
+}
+
+#[test]
+fn nested_mirrors_show_the_image_of_an_image() {
+    // The point faces +x toward mirror M1 (x = 1); mirror M2 (x = -1) is
+    // behind it, and so is the target T (x = -0.1, facing -x, towards M2).
+    // Seen in M1, T's image (x = 2.1) faces away, but in M1's image of M2
+    // the doubly reflected T (x = 3.9, clear of the first image) faces the
+    // point: its factor, and only on the chain M1 then M2, is the exact
+    // factor to that polygon.
+    let p = Vec3::ZERO;
+    let n = Vec3::X;
+    let big = 100.0;
+    let m1 = [
+        Vec3::new(1.0, -big, -big),
+        Vec3::new(1.0, -big, big),
+        Vec3::new(1.0, big, big),
+        Vec3::new(1.0, big, -big),
+    ];
+    let m2 = [
+        Vec3::new(-1.0, -big, -big),
+        Vec3::new(-1.0, big, -big),
+        Vec3::new(-1.0, big, big),
+        Vec3::new(-1.0, -big, big),
+    ];
+    let t = |x: f32, facing_neg_x: bool| {
+        let mut c = [
+            Vec3::new(x, 0.6, -0.4),
+            Vec3::new(x, 1.1, -0.4),
+            Vec3::new(x, 1.1, 0.4),
+            Vec3::new(x, 0.6, 0.4),
+        ];
+        if facing_neg_x {
+            c.reverse();
+        }
+        c
+    };
+    let target = t(-0.1, true);
+    assert!(twopass::math::polygon_normal(&target).unwrap().x < 0.0);
+    let scene = [quad(m1, 0), quad(m2, 1), quad(target, 2)];
+    let windows = [
+        MirrorWindow {
+            point: Vec3::new(1.0, 0.0, 0.0),
+            normal: -Vec3::X,
+            items: 0..1,
+            reflect: true,
+        },
+        MirrorWindow {
+            point: Vec3::new(-1.0, 0.0, 0.0),
+            normal: Vec3::X,
+            items: 1..2,
+            reflect: true,
+        },
+    ];
+    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
+    let at = Viewpoint {
+        origin: p,
+        frame: Frame::from_normal(n),
+        near: 1e-6,
+    };
+    let (mut row, mut through) = (Vec::new(), Vec::new());
+    h.form_factors_through(
+        &at,
+        &scene,
+        &Windows {
+            list: &windows,
+            depth: 2,
+        },
+        3,
+        NO_ITEM,
+        &mut row,
+        &mut through,
+    );
+    let on = |chain: u32| -> f64 {
+        through
+            .iter()
+            .filter(|e| e.0 == chain && e.1 == 2)
+            .map(|e| e.2 as f64)
+            .sum()
+    };
+    let image = t(3.9, true);
+    let want = exact::point_to_polygon(p, n, &image);
+    assert!(want > 1e-3);
+    assert_eq!(
+        on(mirror_chain(0, None, 2)),
+        0.0,
+        "the single image faces away"
+    );
+    let got = on(mirror_chain(0, Some(1), 2));
+    assert!(
+        (got - want).abs() < 0.03 * want,
+        "doubly reflected {got} vs {want}"
+    );
+    // Depth 1 stops there.
+    let mut one = Vec::new();
+    h.form_factors_through(
+        &at,
+        &scene,
+        &Windows {
+            list: &windows,
+            depth: 1,
+        },
+        3,
+        NO_ITEM,
+        &mut row,
+        &mut one,
+    );
+    assert!(one.iter().all(|e| e.0 != mirror_chain(0, Some(1), 2)));
 }
