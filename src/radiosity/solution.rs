@@ -27,6 +27,8 @@ pub struct PreprocessReport {
     pub hemicube_resolution: u32,
     pub form_factors: FormFactorStats,
     pub n_form_factors: usize,
+    /// Factors stored for paths through mirror and filter windows.
+    pub n_window_factors: usize,
     pub solve: SolveReport,
     pub seconds_mesh: f64,
     pub seconds_form_factors: f64,
@@ -82,6 +84,9 @@ impl Solution {
             hemicube_resolution: settings.hemicube.resolution,
             form_factors: *ff.stats(),
             n_form_factors: ff.n_entries(),
+            n_window_factors: (0..mesh.elements().len())
+                .map(|e| ff.through_row(e).len())
+                .sum(),
             solve,
             seconds_mesh,
             seconds_form_factors,

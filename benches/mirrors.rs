@@ -1,0 +1,52 @@
+//! The cost of specular-to-diffuse transfer: the mirror room
+//! (`examples/mirror-room`, the Cornell box with a mirror on the back wall)
+//! solved with 0, 1 and 2 mirror bounces. Each hemi-cube that sees a mirror
+//! draws the scene once more per window on the path.
+//!
+//!     cargo bench --bench mirrors
+
+use std::path::Path;
+
+use twopass::progress::Silent;
+use twopass::scene::file;
+use twopass::Solution;
+
+fn main() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/mirror-room/scene.toml");
+    let f = file::load(&path).unwrap();
+    println!(
+        "{:>6} {:>9} {:>8} {:>16} {:>8} {:>7} {:>22}",
+        "depth",
+        "elements",
+        "patches",
+        "form factors s",
+        "solve s",
+        "shots",
+        "window factors stored"
+    );
+    for depth in 0..=2 {
+        let mut s = f.settings;
+        s.hemicube.mirror_depth = depth;
+        let mut best: Option<Solution> = None;
+        for _ in 0..3 {
+            let sol = Solution::compute(&f.scene, &s, &Silent).unwrap();
+            if best
+                .as_ref()
+                .is_none_or(|b| sol.report().seconds_form_factors < b.report().seconds_form_factors)
+            {
+                best = Some(sol);
+            }
+        }
+        let r = best.unwrap().report().clone();
+        println!(
+            "{:>6} {:>9} {:>8} {:>16.3} {:>8.3} {:>7} {:>22}",
+            depth,
+            r.n_elements,
+            r.n_patches,
+            r.seconds_form_factors,
+            r.seconds_solve,
+            r.solve.shots,
+            r.n_window_factors
+        );
+    }
+}
