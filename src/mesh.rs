@@ -106,6 +106,8 @@ impl Element {
 #[derive(Debug, Clone)]
 pub struct Mesh {
     positions: Vec<Vec3>,
+    /// Shading normal of each vertex (smooth on curved surfaces).
+    normals: Vec<Vec3>,
     surfaces: Vec<Surface>,
     patches: Vec<Patch>,
     elements: Vec<Element>,
@@ -121,9 +123,10 @@ struct Sizes {
     element: f32,
 }
 
+/// A convex planar piece of a polygon with its corners' shading normals.
 enum Piece {
-    Quad([Vec3; 4]),
-    Tri([Vec3; 3]),
+    Quad([Vec3; 4], [Vec3; 4]),
+    Tri([Vec3; 3], [Vec3; 3]),
 }
 
 impl Mesh {
@@ -152,7 +155,22 @@ impl Mesh {
                 return Err(Error::invalid(poly.source.clone(), "degenerate polygon"));
             };
             let material = scene.material(poly.material);
-            let ps = split_into_pieces(&poly.vertices, normal);
+            // Shading normals: the file's, turned to the front side, else the plane's.
+            let corner_normals: Vec<Vec3> = match &poly.normals {
+                Some(ns) => ns
+                    .iter()
+                    .map(|n| {
+                        let n = n.normalize_or(normal);
+                        if n.dot(normal) < 0.0 {
+                            -n
+                        } else {
+                            n
+                        }
+                    })
+                    .collect(),
+                None => vec![normal; poly.vertices.len()],
+            };
+            let ps = split_into_pieces(&poly.vertices, &corner_normals, normal);
             let sides = if material.two_sided { 2.0 } else { 1.0 };
             for p in &ps {
                 planned += sides * planned_elements(p, sizes);
@@ -184,6 +202,7 @@ impl Mesh {
 
         let mut mesh = Mesh {
             positions: Vec::new(),
+            normals: Vec::new(),
             surfaces: Vec::new(),
             patches: Vec::new(),
             elements: Vec::with_capacity(planned as usize),
@@ -194,14 +213,14 @@ impl Mesh {
         let mut welder = Welder::new(diagonal);
         for (surface, ps, sizes) in pieces {
             let sid = mesh.surfaces.len() as u32;
-            let key = WeldClass::new(surface.material, surface.normal);
+            let material = surface.material;
             let two_sided = surface.two_sided;
             mesh.surfaces.push(surface);
             let (p0, e0) = (mesh.patches.len(), mesh.elements.len());
             for p in ps {
                 match p {
-                    Piece::Quad(q) => mesh.mesh_quad(q, sid, sizes, key, &mut welder),
-                    Piece::Tri(t) => mesh.mesh_triangle(t, sid, sizes, key, &mut welder),
+                    Piece::Quad(q, n) => mesh.mesh_quad(q, n, sid, sizes, material, &mut welder),
+                    Piece::Tri(t, n) => mesh.mesh_triangle(t, n, sid, sizes, material, &mut welder),
                 }
             }
             mesh.surfaces[sid as usize].patches = p0 as u32..mesh.patches.len() as u32;
@@ -214,6 +233,12 @@ impl Mesh {
 
     pub fn positions(&self) -> &[Vec3] {
         &self.positions
+    }
+    /// Shading normals of the vertices: interpolated from the file's vertex
+    /// normals (or a primitive's exact ones), so curved surfaces shade
+    /// smoothly; the plane normal on flat ones.
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
     }
     pub fn surfaces(&self) -> &[Surface] {
         &self.surfaces
@@ -267,7 +292,7 @@ impl Mesh {
         back.normal = -back.normal;
         back.is_back = true;
         let bid = self.surfaces.len() as u32;
-        let key = WeldClass::new(back.material, back.normal);
+        let material = back.material;
         self.surfaces.push(back);
         let (p1, e1) = (self.patches.len(), self.elements.len());
         for p in p0..p1 {
@@ -280,8 +305,9 @@ impl Mesh {
                 let mut vs = [NO_VERTEX; 4];
                 let n = el.n_vertices();
                 for k in 0..n {
-                    let pos = self.positions[el.vertices[n - 1 - k] as usize];
-                    vs[k] = w.vertex(&mut self.positions, pos, key);
+                    let src = el.vertices[n - 1 - k] as usize;
+                    let (pos, nrm) = (self.positions[src], -self.normals[src]);
+                    vs[k] = self.vertex(w, pos, nrm, material);
                 }
                 self.push_element(vs, patch);
                 let b = self.elements.len() - 1;
@@ -325,6 +351,17 @@ impl Mesh {
         out
     }
 
+    /// The vertex at `p` with shading normal `n`, shared with any earlier
+    /// one of the same material and (nearly) the same normal there.
+    fn vertex(&mut self, w: &mut Welder, p: Vec3, n: Vec3, material: MaterialId) -> u32 {
+        let before = self.positions.len();
+        let id = w.vertex(&mut self.positions, p, WeldClass::new(material, n));
+        if self.positions.len() > before {
+            self.normals.push(n);
+        }
+        id
+    }
+
     fn push_patch(&mut self, corners: &[Vec3], surface: u32) -> u32 {
         let mut c = [Vec3::ZERO; 4];
         c[..corners.len()].copy_from_slice(corners);
@@ -358,7 +395,15 @@ impl Mesh {
         self.patches[patch as usize].elements.end = self.elements.len() as u32;
     }
 
-    fn mesh_quad(&mut self, q: [Vec3; 4], surface: u32, s: Sizes, key: WeldClass, w: &mut Welder) {
+    fn mesh_quad(
+        &mut self,
+        q: [Vec3; 4],
+        qn: [Vec3; 4],
+        surface: u32,
+        s: Sizes,
+        material: MaterialId,
+        w: &mut Welder,
+    ) {
         let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
         let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
         let (pu, ku) = divisions(lu, s);
@@ -370,10 +415,17 @@ impl Mesh {
             let hi = q[3] * (1.0 - a) + q[2] * a;
             lo * (1.0 - b) + hi * b
         };
+        let normal_at = |i: u32, j: u32| {
+            let (a, b) = (i as f32 / nu as f32, j as f32 / nv as f32);
+            let lo = qn[0] * (1.0 - a) + qn[1] * a;
+            let hi = qn[3] * (1.0 - a) + qn[2] * a;
+            (lo * (1.0 - b) + hi * b).normalize_or(qn[0])
+        };
         let mut ids = vec![0u32; ((nu + 1) * (nv + 1)) as usize];
         for j in 0..=nv {
             for i in 0..=nu {
-                ids[(j * (nu + 1) + i) as usize] = w.vertex(&mut self.positions, point(i, j), key);
+                ids[(j * (nu + 1) + i) as usize] =
+                    self.vertex(w, point(i, j), normal_at(i, j), material);
             }
         }
         let id = |i: u32, j: u32| ids[(j * (nu + 1) + i) as usize];
@@ -402,9 +454,10 @@ impl Mesh {
     fn mesh_triangle(
         &mut self,
         t: [Vec3; 3],
+        tn: [Vec3; 3],
         surface: u32,
         s: Sizes,
-        key: WeldClass,
+        material: MaterialId,
         w: &mut Welder,
     ) {
         let l = (t[1] - t[0])
@@ -417,10 +470,15 @@ impl Mesh {
             let (a, b) = (i as f32 / n as f32, j as f32 / n as f32);
             t[0] * (1.0 - a - b).max(0.0) + t[1] * a + t[2] * b
         };
+        let normal_at = |i: u32, j: u32| {
+            let (a, b) = (i as f32 / n as f32, j as f32 / n as f32);
+            (tn[0] * (1.0 - a - b).max(0.0) + tn[1] * a + tn[2] * b).normalize_or(tn[0])
+        };
         let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
         for j in 0..=n {
             for i in 0..=n - j {
-                ids.insert((i, j), w.vertex(&mut self.positions, point(i, j), key));
+                let v = self.vertex(w, point(i, j), normal_at(i, j), material);
+                ids.insert((i, j), v);
             }
         }
         let id = |i: u32, j: u32| ids[&(i, j)];
@@ -473,13 +531,13 @@ fn divisions(length: f32, s: Sizes) -> (u32, u32) {
 
 fn planned_elements(p: &Piece, s: Sizes) -> f64 {
     match p {
-        Piece::Quad(q) => {
+        Piece::Quad(q, _) => {
             let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
             let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
             let ((a, b), (c, d)) = (divisions_f(lu, s), divisions_f(lv, s));
             a * b * c * d
         }
-        Piece::Tri(t) => {
+        Piece::Tri(t, _) => {
             let l = (t[1] - t[0])
                 .length()
                 .max((t[2] - t[1]).length())
@@ -498,28 +556,30 @@ fn divisions_f(length: f32, s: Sizes) -> (f64, f64) {
 }
 
 /// Splits a polygon into convex planar quads and triangles.
-fn split_into_pieces(vs: &[Vec3], normal: Vec3) -> Vec<Piece> {
+fn split_into_pieces(vs: &[Vec3], ns: &[Vec3], normal: Vec3) -> Vec<Piece> {
     if vs.len() == 3 {
-        return vec![Piece::Tri([vs[0], vs[1], vs[2]])];
+        return vec![Piece::Tri([vs[0], vs[1], vs[2]], [ns[0], ns[1], ns[2]])];
     }
     if vs.len() == 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
-        return vec![Piece::Quad([vs[0], vs[1], vs[2], vs[3]])];
+        return vec![Piece::Quad(
+            [vs[0], vs[1], vs[2], vs[3]],
+            [ns[0], ns[1], ns[2], ns[3]],
+        )];
     }
     if vs.len() > 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
         // A fan from the centroid keeps the triangles well shaped (a
         // polygonal disk becomes pie slices, not slivers).
         let c = math::polygon_centroid(vs);
-        return (0..vs.len())
-            .map(|k| Piece::Tri([c, vs[k], vs[(k + 1) % vs.len()]]))
+        let nc = ns.iter().copied().sum::<Vec3>().normalize_or(normal);
+        let m = vs.len();
+        return (0..m)
+            .map(|k| Piece::Tri([c, vs[k], vs[(k + 1) % m]], [nc, ns[k], ns[(k + 1) % m]]))
             .collect();
     }
     math::triangulate(vs, normal)
         .into_iter()
-        .map(|[a, b, c]| Piece::Tri([vs[a], vs[b], vs[c]]))
-        .filter(|p| match p {
-            Piece::Tri(t) => math::polygon_area(t) > 0.0,
-            Piece::Quad(_) => true,
-        })
+        .filter(|&[a, b, c]| math::polygon_area(&[vs[a], vs[b], vs[c]]) > 0.0)
+        .map(|[a, b, c]| Piece::Tri([vs[a], vs[b], vs[c]], [ns[a], ns[b], ns[c]]))
         .collect()
 }
 

@@ -101,11 +101,54 @@ struct ObjectDef {
     quad: Option<QuadDef>,
     #[serde(rename = "box")]
     cuboid: Option<BoxDef>,
+    sphere: Option<SphereDef>,
+    cylinder: Option<CylinderDef>,
     /// Material name from `[materials]` (primitives: required; OBJ:
     /// overrides the MTL materials).
     material: Option<String>,
     max_patch_size: Option<f32>,
     max_element_size: Option<f32>,
+}
+
+fn default_stacks() -> u32 {
+    8
+}
+fn default_slices() -> u32 {
+    12
+}
+fn yes() -> bool {
+    true
+}
+
+/// A sphere faceted into `stacks x slices` patches (the paper's Figure 7
+/// uses 96: 8 x 12), with exact normals for smooth shading.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereDef {
+    center: [f32; 3],
+    radius: f32,
+    #[serde(default = "default_stacks")]
+    stacks: u32,
+    #[serde(default = "default_slices")]
+    slices: u32,
+    /// Faces point to the centre (a dome or an enclosing sphere).
+    #[serde(default)]
+    inward: bool,
+}
+
+/// A cylinder from `base` to `top`, faceted into `slices`, with caps.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CylinderDef {
+    base: [f32; 3],
+    top: [f32; 3],
+    radius: f32,
+    #[serde(default = "default_slices")]
+    slices: u32,
+    #[serde(default = "yes")]
+    caps: bool,
+    #[serde(default)]
+    inward: bool,
 }
 
 #[derive(Deserialize)]
@@ -187,6 +230,8 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             o.polygon.is_some(),
             o.quad.is_some(),
             o.cuboid.is_some(),
+            o.sphere.is_some(),
+            o.cylinder.is_some(),
         ]
         .iter()
         .filter(|&&b| b)
@@ -195,7 +240,7 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             errors.push(Error::invalid(
                 at.clone(),
                 format!(
-                    "object `{label}` must have exactly one of `obj`, `polygon`, `quad`, `box`"
+                    "object `{label}` must have exactly one of `obj`, `polygon`, `quad`, `box`, `sphere`, `cylinder`"
                 ),
             ));
             continue;
@@ -227,15 +272,56 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             meshing,
             source: at.clone(),
         });
-        let mut add = |vs: Vec<Vec3>| {
+        let mut add_smooth = |vs: Vec<Vec3>, normals: Option<Vec<Vec3>>| {
             scene.add_polygon(Polygon {
                 vertices: vs,
-                normals: None,
+                normals,
                 material: mid,
                 object: oid,
                 source: at.clone(),
             })
         };
+        let bad_count = |n: u32, lo: u32| !(lo..=1024).contains(&n);
+        if let Some(sp) = &o.sphere {
+            if !(sp.radius.is_finite() && sp.radius > 0.0)
+                || bad_count(sp.stacks, 2)
+                || bad_count(sp.slices, 3)
+            {
+                errors.push(Error::invalid(
+                    at.clone(),
+                    format!("object `{label}`: sphere needs radius > 0, stacks in 2..=1024, slices in 3..=1024"),
+                ));
+                continue;
+            }
+            for (vs, ns) in sphere_faces(
+                Vec3::from(sp.center),
+                sp.radius,
+                sp.stacks,
+                sp.slices,
+                sp.inward,
+            ) {
+                add_smooth(vs, Some(ns));
+            }
+            continue;
+        }
+        if let Some(cy) = &o.cylinder {
+            let (b, t) = (Vec3::from(cy.base), Vec3::from(cy.top));
+            if !(cy.radius.is_finite() && cy.radius > 0.0)
+                || bad_count(cy.slices, 3)
+                || (t - b).length() == 0.0
+            {
+                errors.push(Error::invalid(
+                    at.clone(),
+                    format!("object `{label}`: cylinder needs radius > 0, slices in 3..=1024 and base != top"),
+                ));
+                continue;
+            }
+            for (vs, ns) in cylinder_faces(b, t, cy.radius, cy.slices, cy.caps, cy.inward) {
+                add_smooth(vs, ns);
+            }
+            continue;
+        }
+        let mut add = |vs: Vec<Vec3>| add_smooth(vs, None);
         if let Some(vs) = &o.polygon {
             add(vs.iter().map(|v| Vec3::from(*v)).collect());
         } else if let Some(q) = &o.quad {
@@ -302,6 +388,90 @@ fn material_from_def(name: &str, m: &MaterialDef) -> Material {
     mat
 }
 
+/// A UV sphere: quads between latitudes (planar trapezoids), triangles at
+/// the poles, each corner with the sphere's exact normal; counter-clockwise
+/// seen from outside unless `inward`.
+pub fn sphere_faces(
+    c: Vec3,
+    r: f32,
+    stacks: u32,
+    slices: u32,
+    inward: bool,
+) -> Vec<(Vec<Vec3>, Vec<Vec3>)> {
+    let dir = |i: u32, j: u32| {
+        let th = std::f32::consts::PI * i as f32 / stacks as f32;
+        let ph = std::f32::consts::TAU * (j % slices) as f32 / slices as f32;
+        Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin())
+    };
+    let mut out = Vec::new();
+    for i in 0..stacks {
+        for j in 0..slices {
+            // Counter-clockwise from outside, +y the pole.
+            let ring: Vec<Vec3> = if i == 0 {
+                vec![dir(0, 0), dir(1, j + 1), dir(1, j)]
+            } else if i == stacks - 1 {
+                vec![dir(i, j), dir(i, j + 1), dir(stacks, 0)]
+            } else {
+                vec![dir(i, j), dir(i, j + 1), dir(i + 1, j + 1), dir(i + 1, j)]
+            };
+            let mut vs: Vec<Vec3> = ring.iter().map(|d| c + *d * r).collect();
+            let mut ns = ring;
+            if inward {
+                vs.reverse();
+                ns.reverse();
+                ns.iter_mut().for_each(|n| *n = -*n);
+            }
+            out.push((vs, ns));
+        }
+    }
+    out
+}
+
+/// A cylinder's side quads (exact normals) and, with `caps`, its two end
+/// polygons (flat); counter-clockwise seen from outside unless `inward`.
+pub fn cylinder_faces(
+    base: Vec3,
+    top: Vec3,
+    r: f32,
+    slices: u32,
+    caps: bool,
+    inward: bool,
+) -> Vec<(Vec<Vec3>, Option<Vec<Vec3>>)> {
+    let axis = (top - base).normalize();
+    let f = crate::math::Frame::from_normal(axis);
+    let radial = |j: u32| {
+        let ph = std::f32::consts::TAU * (j % slices) as f32 / slices as f32;
+        f.t * ph.cos() + f.b * ph.sin()
+    };
+    let mut out = Vec::new();
+    let fix = |mut vs: Vec<Vec3>, ns: Option<Vec<Vec3>>| {
+        if inward {
+            vs.reverse();
+            let ns = ns.map(|mut n| {
+                n.reverse();
+                n.iter_mut().for_each(|v| *v = -*v);
+                n
+            });
+            (vs, ns)
+        } else {
+            (vs, ns)
+        }
+    };
+    for j in 0..slices {
+        let (a, b) = (radial(j), radial(j + 1));
+        let vs = vec![base + a * r, base + b * r, top + b * r, top + a * r];
+        out.push(fix(vs, Some(vec![a, b, b, a])));
+    }
+    if caps {
+        let top_cap: Vec<Vec3> = (0..slices).map(|j| top + radial(j) * r).collect();
+        let mut bottom_cap: Vec<Vec3> = (0..slices).map(|j| base + radial(j) * r).collect();
+        bottom_cap.reverse();
+        out.push(fix(top_cap, None));
+        out.push(fix(bottom_cap, None));
+    }
+    out
+}
+
 /// The six faces of an axis-aligned box, counter-clockwise seen from outside.
 pub fn box_faces(lo: Vec3, hi: Vec3) -> Vec<Vec<Vec3>> {
     let p = |x: bool, y: bool, z: bool| {
@@ -334,6 +504,36 @@ mod tests {
         for f in box_faces(lo, hi) {
             let n = polygon_normal(&f).unwrap();
             assert!(n.dot(polygon_centroid(&f) - c) > 0.0);
+        }
+    }
+
+    #[test]
+    fn sphere_and_cylinder_faces_point_outwards_with_matching_normals() {
+        let c = Vec3::new(1.0, 2.0, 3.0);
+        let faces = sphere_faces(c, 0.5, 8, 12, false);
+        assert_eq!(faces.len(), 96);
+        let area: f64 = faces
+            .iter()
+            .map(|(v, _)| crate::math::polygon_area(v))
+            .sum();
+        // Inscribed: a little below 4 pi r^2.
+        let sphere = 4.0 * std::f64::consts::PI * 0.25;
+        assert!(area < sphere && area > 0.95 * sphere, "{area}");
+        for (vs, ns) in &faces {
+            let n = polygon_normal(vs).unwrap();
+            assert!(n.dot(polygon_centroid(vs) - c) > 0.0);
+            for (v, vn) in vs.iter().zip(ns) {
+                assert!(((*v - c).normalize() - *vn).length() < 1e-5);
+            }
+        }
+        let (b, t) = (Vec3::ZERO, Vec3::new(0.0, 0.0, 2.0));
+        for (vs, _) in cylinder_faces(b, t, 1.0, 16, true, false) {
+            let n = polygon_normal(&vs).unwrap();
+            let cen = polygon_centroid(&vs);
+            assert!(
+                n.dot(cen - Vec3::new(0.0, 0.0, cen.z.clamp(0.1, 1.9))) > 0.0 || n.z.abs() > 0.99
+            );
+            assert!(n.z.abs() < 1e-5 || n.z.signum() == (cen.z - 1.0).signum());
         }
     }
 
