@@ -54,7 +54,7 @@ fn point_to_sphere(stacks: u32, slices: u32) -> f64 {
 
 #[test]
 fn point_to_sphere_factor_converges_to_r_over_d_squared() {
-    let d2 = (0.3f64 * 0.3 + 1.4 * 1.4 + 1.3 * 1.3) as f64;
+    let d2 = 0.3f64 * 0.3 + 1.4 * 1.4 + 1.3 * 1.3;
     let exact = 0.25 / d2;
     let coarse = (point_to_sphere(8, 12) - exact).abs() / exact;
     let fine = (point_to_sphere(16, 32) - exact).abs() / exact;
