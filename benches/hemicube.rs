@@ -49,6 +49,7 @@ fn main() {
                 &MeshSettings {
                     max_patch_size: if fixed { None } else { Some(4.0 * element) },
                     max_element_size: Some(element),
+                    ..Default::default()
                 },
             )
             .unwrap();

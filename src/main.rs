@@ -76,6 +76,12 @@ struct PassArgs {
     /// Mirrors (and filters) followed by the preprocess, 0..=2 deep [default: 1].
     #[arg(long)]
     mirror_depth: Option<u32>,
+    /// Passes of adaptive subdivision where the radiosity varies across an element, 0..=8 [default: 0].
+    #[arg(long)]
+    adaptive: Option<u32>,
+    /// Relative radiosity difference across an element that splits it [default: 0.25].
+    #[arg(long)]
+    adaptive_threshold: Option<f32>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -102,7 +108,7 @@ struct RenderArgs {
     /// Image height in pixels (overrides the camera's).
     #[arg(long)]
     height: Option<u32>,
-    /// Samples per pixel, a perfect square [default: 16].
+    /// Samples per pixel, a perfect square [default: 64].
     #[arg(long)]
     spp: Option<u32>,
     /// Samples per pixel on pixels straddling an emitter's outline, a perfect square; 0 = off [default: 256].
@@ -289,6 +295,12 @@ fn apply(pass: &PassArgs, s: &mut Settings) {
     }
     if let Some(d) = pass.mirror_depth {
         s.hemicube.mirror_depth = d;
+    }
+    if let Some(n) = pass.adaptive {
+        s.mesh.adaptive_passes = n;
+    }
+    if let Some(t) = pass.adaptive_threshold {
+        s.mesh.adaptive_threshold = t;
     }
 }
 

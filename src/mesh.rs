@@ -16,6 +16,8 @@
 //! patch areas to their polygon's; no element is larger than the requested
 //! size; each patch's elements are contiguous.
 
+pub mod subdivide;
+
 use std::collections::HashMap;
 use std::ops::Range;
 
@@ -114,6 +116,13 @@ pub struct Mesh {
     materials: Vec<Material>,
     object_names: Vec<String>,
     diagonal: f32,
+    /// Shares vertices by position, material and normal (kept for
+    /// refinement).
+    welder: Welder,
+    /// T-vertices left by adaptive subdivision: `(m, a, b)`, vertex `m` lies
+    /// at the midpoint of a coarser element's edge `a`-`b`; longest edges
+    /// first.
+    hanging: Vec<(u32, u32, u32)>,
 }
 
 /// Sizes actually used for one polygon.
@@ -209,6 +218,8 @@ impl Mesh {
             materials: scene.materials().to_vec(),
             object_names: scene.objects().iter().map(|o| o.name.clone()).collect(),
             diagonal,
+            welder: Welder::new(diagonal),
+            hanging: Vec::new(),
         };
         let mut welder = Welder::new(diagonal);
         for (surface, ps, sizes) in pieces {
@@ -228,6 +239,7 @@ impl Mesh {
                 mesh.add_back_twin(sid, p0, e0, &mut welder);
             }
         }
+        mesh.welder = welder;
         Ok(mesh)
     }
 
@@ -255,6 +267,13 @@ impl Mesh {
     pub fn object_names(&self) -> &[String] {
         &self.object_names
     }
+    /// T-vertices `(m, a, b)`: vertex `m` sits at the midpoint of the edge
+    /// `a`-`b` of a coarser element; its displayed value must be the mean of
+    /// `a`'s and `b`'s so the image has no seams. Longest edges first.
+    pub fn hanging_vertices(&self) -> &[(u32, u32, u32)] {
+        &self.hanging
+    }
+
     /// The scene's bounding-box diagonal (its scale).
     pub fn diagonal(&self) -> f32 {
         self.diagonal
@@ -601,6 +620,7 @@ impl WeldClass {
     }
 }
 
+#[derive(Debug, Clone)]
 struct Welder {
     step: f32,
     map: HashMap<(WeldClass, [i64; 3]), u32>,
@@ -614,9 +634,18 @@ impl Welder {
         }
     }
 
-    fn vertex(&mut self, positions: &mut Vec<Vec3>, p: Vec3, class: WeldClass) -> u32 {
+    fn key(&self, p: Vec3, class: WeldClass) -> (WeldClass, [i64; 3]) {
         let q = |v: f32| (v / self.step).round() as i64;
-        let key = (class, [q(p.x), q(p.y), q(p.z)]);
+        (class, [q(p.x), q(p.y), q(p.z)])
+    }
+
+    /// The vertex already at `p`, if any.
+    fn find(&self, p: Vec3, class: WeldClass) -> Option<u32> {
+        self.map.get(&self.key(p, class)).copied()
+    }
+
+    fn vertex(&mut self, positions: &mut Vec<Vec3>, p: Vec3, class: WeldClass) -> u32 {
+        let key = self.key(p, class);
         *self.map.entry(key).or_insert_with(|| {
             positions.push(p);
             positions.len() as u32 - 1
@@ -698,6 +727,7 @@ mod tests {
         let settings = MeshSettings {
             max_patch_size: Some(1.0),
             max_element_size: Some(0.3),
+            ..Default::default()
         };
         let mesh = Mesh::build(&scene, &settings).unwrap();
         check_areas(&mesh, &scene);
@@ -762,6 +792,7 @@ mod tests {
         let settings = MeshSettings {
             max_patch_size: None,
             max_element_size: Some(1e-6),
+            ..Default::default()
         };
         let e = Mesh::build(&scene, &settings).unwrap_err().to_string();
         assert!(e.contains("elements"), "{e}");

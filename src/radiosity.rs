@@ -40,6 +40,8 @@ pub struct FormFactors {
     /// Fraction of each element's hemisphere covered by the backs of
     /// one-sided polygons.
     back: Vec<f32>,
+    /// Each element's row sum (closure).
+    row_sum: Vec<f32>,
     /// Factors on paths through mirror and filter windows: per element,
     /// `(chain, patch, F)` (see [`crate::hemicube::mirror_chain`]).
     through_start: Vec<usize>,
@@ -124,6 +126,7 @@ impl FormFactors {
             row_start,
             entries,
             back: sums.iter().map(|&(_, b)| b as f32).collect(),
+            row_sum: sums.iter().map(|&(s, _)| s as f32).collect(),
             through_start: vec![0; sums.len() + 1],
             through: Vec::new(),
             windows: Vec::new(),
@@ -139,6 +142,19 @@ impl FormFactors {
         mesh: &Mesh,
         settings: &HemicubeSettings,
         mode: Mode,
+        progress: &dyn Progress,
+    ) -> FormFactors {
+        FormFactors::compute_reusing(mesh, settings, mode, None, progress)
+    }
+
+    /// As [`compute`](Self::compute), copying the rows of elements that a
+    /// refinement left unchanged: `previous` is the old factors and, per new
+    /// element, the old element it is (see [`Mesh::refine`]).
+    pub fn compute_reusing(
+        mesh: &Mesh,
+        settings: &HemicubeSettings,
+        mode: Mode,
+        previous: Option<(&FormFactors, &[Option<u32>])>,
         progress: &dyn Progress,
     ) -> FormFactors {
         let occluders = occluders(mesh);
@@ -168,6 +184,8 @@ impl FormFactors {
             depth,
         };
         let n = mesh.elements().len();
+        let reused =
+            |e: usize| previous.and_then(|(ff, origin)| origin[e].map(|o| (ff, o as usize)));
         progress.start("form factors", n as u64);
         let chunk = 64;
         // Per element: its row, its rows through windows, and (row sum,
@@ -181,6 +199,10 @@ impl FormFactors {
                 let hi = (lo + chunk).min(n);
                 let rows = (lo..hi)
                     .map(|e| {
+                        if let Some((ff, o)) = reused(e) {
+                            let sums = (ff.row_sum[o] as f64, ff.back[o] as f64);
+                            return (ff.row(o).to_vec(), ff.through_row(o).to_vec(), sums);
+                        }
                         let el = &mesh.elements()[e];
                         let patch = &mesh.patches()[el.patch as usize];
                         let mut frame = Frame::from_normal(patch.normal);

@@ -10,13 +10,25 @@ use serde::{Deserialize, Serialize};
 use crate::error::{Error, Result};
 
 /// Meshing: patches (shooters) and elements (receivers), Cohen et al. 1986.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeshSettings {
     /// Largest patch edge, scene units. Default: diagonal / [`DEFAULT_PATCH_DIVISOR`].
     pub max_patch_size: Option<f32>,
     /// Largest element edge, scene units. Default: diagonal / [`DEFAULT_ELEMENT_DIVISOR`].
     pub max_element_size: Option<f32>,
+    /// Passes of adaptive subdivision (0: off): after each solve, elements
+    /// whose vertex radiosities differ by more than `adaptive_threshold`
+    /// (relative) are split in four and the scene is solved again.
+    pub adaptive_passes: u32,
+    /// Relative radiosity difference across an element that splits it.
+    pub adaptive_threshold: f32,
+    /// Elements are not split below this edge length. Default: the element
+    /// size / 8.
+    pub adaptive_min_size: Option<f32>,
+    /// Subdivision stops before the mesh would exceed this many elements
+    /// (0: four times the initial count).
+    pub adaptive_max_elements: usize,
 }
 
 /// Default patch size: the scene diagonal over this.
@@ -26,8 +38,44 @@ pub const DEFAULT_ELEMENT_DIVISOR: f32 = 45.0;
 /// Largest number of elements a scene may be meshed into.
 pub const MAX_ELEMENTS: usize = 4_000_000;
 
+impl Default for MeshSettings {
+    fn default() -> Self {
+        MeshSettings {
+            max_patch_size: None,
+            max_element_size: None,
+            adaptive_passes: 0,
+            adaptive_threshold: 0.25,
+            adaptive_min_size: None,
+            adaptive_max_elements: 0,
+        }
+    }
+}
+
 impl MeshSettings {
     pub fn validate(&self) -> Result<()> {
+        if self.adaptive_passes > 8 {
+            return Err(Error::setting(
+                "adaptive_passes",
+                self.adaptive_passes,
+                "must lie in 0..=8",
+            ));
+        }
+        if !(self.adaptive_threshold.is_finite() && self.adaptive_threshold > 0.0) {
+            return Err(Error::setting(
+                "adaptive_threshold",
+                self.adaptive_threshold,
+                "must be positive",
+            ));
+        }
+        if let Some(v) = self.adaptive_min_size {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::setting(
+                    "adaptive_min_size",
+                    v,
+                    "must be a positive, finite size",
+                ));
+            }
+        }
         for (name, v) in [
             ("max_patch_size", self.max_patch_size),
             ("max_element_size", self.max_element_size),
@@ -178,7 +226,7 @@ pub struct RenderSettings {
 impl Default for RenderSettings {
     fn default() -> Self {
         RenderSettings {
-            spp: 16,
+            spp: 64,
             edge_spp: 256,
             exposure: 0.0,
         }

@@ -36,6 +36,7 @@ fn point_to_sphere(stacks: u32, slices: u32) -> f64 {
         &MeshSettings {
             max_patch_size: Some(100.0),
             max_element_size: Some(100.0),
+            ..Default::default()
         },
     )
     .unwrap();

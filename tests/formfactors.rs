@@ -36,6 +36,7 @@ fn point_factors(scene: &twopass::Scene, p: Vec3, n: Vec3, resolution: u32) -> V
     let settings = MeshSettings {
         max_patch_size: Some(f32::MAX),
         max_element_size: Some(f32::MAX),
+        ..Default::default()
     };
     let mesh = Mesh::build(scene, &settings).unwrap();
     let occ = occluders(&mesh);

@@ -71,11 +71,61 @@ impl Solution {
             ));
         }
         let t1 = Instant::now();
-        let ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, progress);
-        let seconds_form_factors = t1.elapsed().as_secs_f64();
+        let mut ff =
+            FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, progress);
+        let mut seconds_form_factors = t1.elapsed().as_secs_f64();
         let t2 = Instant::now();
-        let (element_radiosity, solve) = solve_mesh(&mesh, &ff, settings, progress);
-        let seconds_solve = t2.elapsed().as_secs_f64();
+        let (mut element_radiosity, mut solve) = solve_mesh(&mesh, &ff, settings, progress);
+        let mut seconds_solve = t2.elapsed().as_secs_f64();
+        // Adaptive subdivision: split where the radiosity varies too much,
+        // compute hemi-cubes for the new elements only, solve again.
+        let mut mesh = mesh;
+        let mut refinements = 0;
+        let budget = match settings.mesh.adaptive_max_elements {
+            0 => 4 * mesh.elements().len(),
+            n => n,
+        };
+        for _ in 0..settings.mesh.adaptive_passes {
+            let buried: Vec<bool> = (0..mesh.elements().len())
+                .map(|e| ff.is_buried(e))
+                .collect();
+            let vertex = vertex_values(&mesh, &element_radiosity, &buried, true);
+            let min_size = settings.mesh.adaptive_min_size.unwrap_or_else(|| {
+                settings
+                    .mesh
+                    .max_element_size
+                    .unwrap_or(mesh.diagonal() / crate::settings::DEFAULT_ELEMENT_DIVISOR)
+                    / 8.0
+            });
+            let split = marks(
+                &mesh,
+                &element_radiosity,
+                &vertex,
+                &buried,
+                settings.mesh.adaptive_threshold,
+                min_size,
+            );
+            let n_split = split.iter().filter(|&&b| b).count();
+            if n_split == 0 || mesh.elements().len() + 3 * n_split > budget {
+                break;
+            }
+            let (fine, origin) = mesh.refine(&split);
+            let t = Instant::now();
+            ff = FormFactors::compute_reusing(
+                &fine,
+                &settings.hemicube,
+                settings.solver.mode,
+                Some((&ff, &origin)),
+                progress,
+            );
+            seconds_form_factors += t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            (element_radiosity, solve) = solve_mesh(&fine, &ff, settings, progress);
+            seconds_solve += t.elapsed().as_secs_f64();
+            mesh = fine;
+            refinements += 1;
+        }
+        let _ = refinements;
         let report = PreprocessReport {
             n_surfaces: mesh.surfaces().len(),
             n_patches: mesh.patches().len(),
@@ -235,6 +285,59 @@ pub fn solve_mesh(
     solve_progressive(&sys, &settings.solver, progress)
 }
 
+/// Elements to split: visible, not emitting, larger than `min_size`, and
+/// whose own radiosity (gathered at its centre) differs from what the
+/// display interpolates there (the mean of its vertices) by more than
+/// `threshold`, relative to the element's value or to 5 % of the scene's
+/// mean where that is larger. That is the interpolation error itself: a
+/// linear gradient, which Gouraud shading reproduces, is left alone;
+/// shadow edges and corners, where it is not linear, are refined.
+fn marks(
+    mesh: &Mesh,
+    element: &[Rgb],
+    vertex: &[Rgb],
+    buried: &[bool],
+    threshold: f32,
+    min_size: f32,
+) -> Vec<bool> {
+    let mean = element.iter().map(|v| v.sum() as f64).sum::<f64>() / element.len().max(1) as f64;
+    let floor = (0.05 * mean) as f32;
+    mesh.elements()
+        .iter()
+        .enumerate()
+        .map(|(e, el)| {
+            if buried[e] || mesh.material_of(e).is_emitter() {
+                return false;
+            }
+            let ids = el.vertex_ids();
+            let (c, n) = mesh.element_corners(e);
+            let longest = (0..n)
+                .map(|k| (c[k] - c[(k + 1) % n]).length())
+                .fold(0.0, f32::max);
+            if longest * 0.5 < min_size {
+                return false;
+            }
+            let interpolated =
+                ids.iter().map(|&v| vertex[v as usize].sum()).sum::<f32>() / ids.len() as f32;
+            let own = element[e].sum();
+            (own - interpolated).abs() > threshold * own.max(floor)
+        })
+        .collect()
+}
+
+/// Sets each T-vertex to the mean of its coarse edge's ends, coarse to fine.
+fn pin_hanging(mesh: &Mesh, values: &mut [Option<[f64; 3]>]) {
+    for &(m, a, b) in mesh.hanging_vertices() {
+        if let (Some(va), Some(vb)) = (values[a as usize], values[b as usize]) {
+            values[m as usize] = Some([
+                0.5 * (va[0] + vb[0]),
+                0.5 * (va[1] + vb[1]),
+                0.5 * (va[2] + vb[2]),
+            ]);
+        }
+    }
+}
+
 /// Vertex radiosity: the area-weighted average of the (unburied) elements
 /// sharing the vertex. On a surface's boundary that average is the value half
 /// an element inside, so there it is extrapolated linearly across each quad
@@ -242,6 +345,11 @@ pub fn solve_mesh(
 /// (clamped at 0), which removes the O(h) bias at concave corners. Vertices
 /// that only buried elements share take the mean of their valid neighbours.
 fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
+    vertex_values(mesh, element, buried, true)
+}
+
+/// Vertex values, with or without the boundary extrapolation.
+fn vertex_values(mesh: &Mesh, element: &[Rgb], buried: &[bool], extrapolate: bool) -> Vec<Rgb> {
     let n = mesh.n_vertices();
     let is_buried = |e: usize| buried.get(e).copied().unwrap_or(false);
     let mut sum = vec![[0f64; 3]; n];
@@ -264,6 +372,12 @@ fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
             weight[v as usize] += el.area;
         }
     }
+    // Edges along T-vertices are interior: the coarse edge and its halves.
+    for &(m, a, b) in mesh.hanging_vertices() {
+        for (x, y) in [(a, b), (a, m), (m, b)] {
+            *edge_use.entry((x.min(y), x.max(y))).or_insert(0) += 1;
+        }
+    }
     let mut boundary = vec![false; n];
     for (&(a, b), &count) in &edge_use {
         if count == 1 {
@@ -271,16 +385,19 @@ fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
             boundary[b as usize] = true;
         }
     }
-    let avg: Vec<Option<[f64; 3]>> = sum
+    let mut avg: Vec<Option<[f64; 3]>> = sum
         .iter()
         .zip(&weight)
         .map(|(s, &w)| (w > 0.0).then(|| [s[0] / w, s[1] / w, s[2] / w]))
         .collect();
+    // A T-vertex's own average sees only the finer side: pin it to its
+    // coarse edge before anything extrapolates from it.
+    pin_hanging(mesh, &mut avg);
     // Extrapolate boundary vertices from quads whose opposite vertex is interior.
     let mut ext_sum = vec![[0f64; 3]; n];
     let mut ext_w = vec![0f64; n];
     for (e, el) in mesh.elements().iter().enumerate() {
-        if is_buried(e) || el.n_vertices() != 4 {
+        if !extrapolate || is_buried(e) || el.n_vertices() != 4 {
             continue;
         }
         for k in 0..4 {
@@ -337,6 +454,8 @@ fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
             }
         }
     }
+    // Pin T-vertices to their coarse edge, coarse to fine: no seams.
+    pin_hanging(mesh, &mut out);
     out.into_iter()
         .map(|v| {
             let v = v.unwrap_or([0.0; 3]);

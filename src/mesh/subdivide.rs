@@ -1,0 +1,248 @@
+//! Adaptive subdivision of elements (Cohen et al. 1986): an element is split
+//! into four (quads at their edge midpoints and centre, triangles at their
+//! edge midpoints) where the radiosity varies too much across it. Patches do
+//! not change, so the form factors of the elements that stay remain valid
+//! and only the new elements need hemi-cubes.
+//!
+//! Neighbours at different levels meet at T-vertices; they are recorded
+//! ([`Mesh::hanging_vertices`]) so the display can pin each one to the mean
+//! of the coarser edge's ends: the image has no cracks and no seams.
+
+use std::collections::HashMap;
+
+use crate::math::{self, Vec3};
+use crate::mesh::{Element, Mesh, WeldClass, NO_TWIN, NO_VERTEX};
+
+impl Mesh {
+    /// Splits the elements marked in `split` (and their twins) into four.
+    /// Returns the refined mesh and, for each of its elements, the element
+    /// of `self` it is (unchanged), or `None` for a new child.
+    pub fn refine(&self, split: &[bool]) -> (Mesh, Vec<Option<u32>>) {
+        let mut split = split.to_vec();
+        for (e, el) in self.elements.iter().enumerate() {
+            if split[e] && el.twin != NO_TWIN {
+                split[el.twin as usize] = true;
+            }
+        }
+        let mut out = self.clone();
+        out.elements.clear();
+        let mut origin = Vec::with_capacity(self.elements.len());
+        for p in 0..self.patches.len() {
+            let range = self.patches[p].elements.clone();
+            let first = out.elements.len() as u32;
+            let material = self.surfaces[self.patches[p].surface as usize].material;
+            for e in range {
+                let el = self.elements[e as usize];
+                if !split[e as usize] {
+                    out.elements.push(Element {
+                        twin: NO_TWIN,
+                        ..el
+                    });
+                    origin.push(Some(e));
+                    continue;
+                }
+                let n = el.n_vertices();
+                let v: Vec<u32> = el.vertex_ids().to_vec();
+                let mid = |a: u32, b: u32, out: &mut Mesh| {
+                    let pos = (out.positions[a as usize] + out.positions[b as usize]) * 0.5;
+                    let nrm = (out.normals[a as usize] + out.normals[b as usize])
+                        .normalize_or(out.normals[a as usize]);
+                    out.vertex_at(pos, nrm, material)
+                };
+                let children: Vec<[u32; 4]> = if n == 4 {
+                    let (ab, bc, cd, da) = (
+                        mid(v[0], v[1], &mut out),
+                        mid(v[1], v[2], &mut out),
+                        mid(v[2], v[3], &mut out),
+                        mid(v[3], v[0], &mut out),
+                    );
+                    let o = mid(ab, cd, &mut out);
+                    vec![
+                        [v[0], ab, o, da],
+                        [ab, v[1], bc, o],
+                        [o, bc, v[2], cd],
+                        [da, o, cd, v[3]],
+                    ]
+                } else {
+                    let (ab, bc, ca) = (
+                        mid(v[0], v[1], &mut out),
+                        mid(v[1], v[2], &mut out),
+                        mid(v[2], v[0], &mut out),
+                    );
+                    vec![
+                        [v[0], ab, ca, NO_VERTEX],
+                        [ab, v[1], bc, NO_VERTEX],
+                        [ca, bc, v[2], NO_VERTEX],
+                        [ab, bc, ca, NO_VERTEX],
+                    ]
+                };
+                for c in children {
+                    let k = if c[3] == NO_VERTEX { 3 } else { 4 };
+                    let corners: Vec<Vec3> =
+                        c[..k].iter().map(|&i| out.positions[i as usize]).collect();
+                    out.elements.push(Element {
+                        vertices: c,
+                        patch: el.patch,
+                        area: math::polygon_area(&corners),
+                        centre: corners.iter().copied().sum::<Vec3>() / k as f32,
+                        twin: NO_TWIN,
+                    });
+                    origin.push(None);
+                }
+            }
+            out.patches[p].elements = first..out.elements.len() as u32;
+        }
+        out.pair_twins();
+        out.find_hanging();
+        (out, origin)
+    }
+
+    /// The vertex at `p` (shared if one of the same class is there).
+    fn vertex_at(&mut self, p: Vec3, n: Vec3, material: crate::scene::MaterialId) -> u32 {
+        let before = self.positions.len();
+        let id = self
+            .welder
+            .vertex(&mut self.positions, p, WeldClass::new(material, n));
+        if self.positions.len() > before {
+            self.normals.push(n);
+        }
+        id
+    }
+
+    /// Pairs the elements of two-sided polygons with their twins again, by
+    /// place.
+    fn pair_twins(&mut self) {
+        let step = self.diagonal * 1e-6;
+        let key = |c: Vec3, poly: usize| {
+            let q = |v: f32| (v / step).round() as i64;
+            (poly, q(c.x), q(c.y), q(c.z))
+        };
+        let mut fronts = HashMap::new();
+        for (e, el) in self.elements.iter().enumerate() {
+            let s = &self.surfaces[self.patches[el.patch as usize].surface as usize];
+            if s.two_sided && !s.is_back {
+                fronts.insert(key(el.centre, s.polygon), e as u32);
+            }
+        }
+        for e in 0..self.elements.len() {
+            let el = self.elements[e];
+            let s = &self.surfaces[self.patches[el.patch as usize].surface as usize];
+            if s.two_sided && s.is_back {
+                if let Some(&f) = fronts.get(&key(el.centre, s.polygon)) {
+                    self.elements[e].twin = f;
+                    self.elements[f as usize].twin = e as u32;
+                }
+            }
+        }
+    }
+
+    /// Records the T-vertices: a vertex at the midpoint of an element's
+    /// edge that is not one of the element's vertices.
+    fn find_hanging(&mut self) {
+        let mut found: Vec<(f32, (u32, u32, u32))> = Vec::new();
+        for el in &self.elements {
+            let material = self.surfaces[self.patches[el.patch as usize].surface as usize].material;
+            let ids = el.vertex_ids();
+            for k in 0..ids.len() {
+                let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+                let (pa, pb) = (self.positions[a as usize], self.positions[b as usize]);
+                let n = (self.normals[a as usize] + self.normals[b as usize])
+                    .normalize_or(self.normals[a as usize]);
+                if let Some(m) = self
+                    .welder
+                    .find((pa + pb) * 0.5, WeldClass::new(material, n))
+                {
+                    if m != a && m != b {
+                        found.push(((pa - pb).length(), (m, a.min(b), a.max(b))));
+                    }
+                }
+            }
+        }
+        found.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+        found.dedup_by(|x, y| x.1 == y.1);
+        self.hanging = found.into_iter().map(|(_, h)| h).collect();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::color::Rgb;
+    use crate::error::Location;
+    use crate::material::Material;
+    use crate::math::{self, Vec3};
+    use crate::mesh::Mesh;
+    use crate::scene::{Object, ObjectMeshing, Polygon, Scene};
+    use crate::settings::MeshSettings;
+
+    fn square_scene() -> Scene {
+        let mut s = Scene::new();
+        let m = s.add_material(Material::diffuse("m", Rgb::splat(0.5)));
+        let o = s.add_object(Object {
+            name: "o".into(),
+            meshing: ObjectMeshing::default(),
+            source: Location::file("t"),
+        });
+        s.add_polygon(Polygon {
+            vertices: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+            normals: None,
+            material: m,
+            object: o,
+            source: Location::file("t"),
+        });
+        s
+    }
+
+    #[test]
+    fn refining_keeps_areas_and_records_t_vertices() {
+        let mesh = Mesh::build(
+            &square_scene(),
+            &MeshSettings {
+                max_patch_size: Some(0.5),
+                max_element_size: Some(0.25),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let n = mesh.elements().len();
+        assert_eq!(n, 16);
+        let mut split = vec![false; n];
+        split[0] = true;
+        let (fine, origin) = mesh.refine(&split);
+        assert_eq!(fine.elements().len(), 19);
+        assert_eq!(origin.iter().filter(|o| o.is_none()).count(), 4);
+        let area: f64 = fine.elements().iter().map(|e| e.area).sum();
+        assert!((area - 1.0).abs() < 1e-6);
+        for p in fine.patches() {
+            let s: f64 = fine.elements()[p.elements.start as usize..p.elements.end as usize]
+                .iter()
+                .map(|e| e.area)
+                .sum();
+            assert!((s - p.area).abs() < 1e-6);
+        }
+        // Element 0's two inner edges now carry midpoints of its neighbours'
+        // edges: two T-vertices.
+        assert_eq!(
+            fine.hanging_vertices().len(),
+            2,
+            "{:?}",
+            fine.hanging_vertices()
+        );
+        for &(m, a, b) in fine.hanging_vertices() {
+            let mid = (fine.positions()[a as usize] + fine.positions()[b as usize]) * 0.5;
+            assert!((fine.positions()[m as usize] - mid).length() < 1e-6);
+        }
+        // Refining again, deeper, orders the constraints coarse to fine.
+        let mut split = vec![false; fine.elements().len()];
+        let child = origin.iter().position(|o| o.is_none()).unwrap();
+        split[child] = true;
+        let (finer, _) = fine.refine(&split);
+        let len = |h: &(u32, u32, u32)| {
+            (finer.positions()[h.1 as usize] - finer.positions()[h.2 as usize]).length()
+        };
+        assert!(finer
+            .hanging_vertices()
+            .windows(2)
+            .all(|w| len(&w[0]) >= len(&w[1])));
+        assert!(math::polygon_area(&[Vec3::ZERO, Vec3::X, Vec3::Y]) > 0.0);
+    }
+}
