@@ -20,6 +20,8 @@ struct Setting {
     patch: Option<f32>,
     element: Option<f32>,
     resolution: u32,
+    adaptive: u32,
+    threshold: f32,
 }
 
 fn main() {
@@ -35,37 +37,22 @@ fn main() {
     let (_, _, mask) = read_pgm_mask(&dir.join("floor_mask.pgm")).unwrap();
     let floor_ref = masked_mean(&reference, &mask);
     let out = std::env::temp_dir().join("twopass-bench-cornell.exr");
+    let s = |name, patch, element, resolution, adaptive, threshold| Setting {
+        name,
+        patch,
+        element,
+        resolution,
+        adaptive,
+        threshold,
+    };
     let settings = [
-        Setting {
-            name: "coarse",
-            patch: None,
-            element: Some(40.0),
-            resolution: 64,
-        },
-        Setting {
-            name: "default",
-            patch: None,
-            element: None,
-            resolution: 100,
-        },
-        Setting {
-            name: "fine",
-            patch: Some(50.0),
-            element: None,
-            resolution: 100,
-        },
-        Setting {
-            name: "finer",
-            patch: Some(40.0),
-            element: Some(15.0),
-            resolution: 100,
-        },
-        Setting {
-            name: "finest",
-            patch: Some(30.0),
-            element: Some(10.0),
-            resolution: 150,
-        },
+        s("coarse", None, Some(40.0), 64, 0, 0.25),
+        s("default", None, None, 100, 0, 0.25),
+        s("fine", Some(50.0), None, 100, 0, 0.25),
+        s("finer", Some(40.0), Some(15.0), 100, 0, 0.25),
+        s("adapt", Some(50.0), Some(42.0), 100, 3, 0.05),
+        s("adapt-2", Some(40.0), Some(30.0), 100, 3, 0.04),
+        s("finest", Some(30.0), Some(10.0), 150, 0, 0.25),
     ];
     println!(
         "{:<8} {:>8} {:>8} {:>5} {:>7} {:>8} {:>7} {:>7} {:>7} {:>8} {:>9} {:>7}",
@@ -92,6 +79,8 @@ fn main() {
             cfg.mesh.max_patch_size = s.patch;
             cfg.mesh.max_element_size = s.element;
             cfg.hemicube.resolution = s.resolution;
+            cfg.mesh.adaptive_passes = s.adaptive;
+            cfg.mesh.adaptive_threshold = s.threshold;
             let sol = Solution::compute(&scene, &cfg, &Silent).unwrap();
             let (img, rr) =
                 twopass::postprocess::render(&sol, &camera, &cfg.render, &Silent).unwrap();

@@ -4,7 +4,7 @@
 //! explains).
 //!
 //! Bounds, at the default settings: clamped relative RMSE against the truth
-//! below 4 % (measured 3.3 %; converged mesh radiosity with exact factors
+//! below 4 % (measured 3.2 %; converged mesh radiosity with exact factors
 //! reaches 3.7 % at this element count by the README's table), and the mean
 //! radiance of the floor region within 2 % of the reference in every band
 //! (measured +0.4 %). On failure the image is kept in
