@@ -1,6 +1,7 @@
 //! The cost of specular-to-diffuse transfer: the mirror room
 //! (`examples/mirror-room`, the Cornell box with a mirror on the back wall)
-//! solved with 0, 1 and 2 mirror bounces. Each hemi-cube that sees a mirror
+//! with a second mirror on the right wall, solved with 0, 1 and 2 mirror
+//! bounces. Each hemi-cube that sees a mirror
 //! draws the scene once more per window on the path.
 //!
 //!     cargo bench --bench mirrors
@@ -13,7 +14,11 @@ use twopass::Solution;
 
 fn main() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/mirror-room/scene.toml");
-    let f = file::load(&path).unwrap();
+    // A second mirror on the right (green) wall, facing the first, so depth
+    // 2 has mirrors in mirrors to follow.
+    let text = std::fs::read_to_string(&path).unwrap()
+        + "\n[[objects]]\nname = \"mirror2\"\nquad = { corner = [1.5, 60, 100], u = [0, 380, 0], v = [0, 0, 380] }\nmaterial = \"mirror\"\n";
+    let f = file::parse(&text, &path).unwrap();
     println!(
         "{:>6} {:>9} {:>8} {:>16} {:>8} {:>7} {:>22}",
         "depth",

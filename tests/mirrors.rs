@@ -5,6 +5,10 @@
 //!   to the mirror image of the target, for a mirror larger than the view
 //!   and for a finite mirror whose window clips the image (to 3e-3, the
 //!   hemi-cube's pixel quantisation at resolution 256).
+//! - A target seen both directly and in a mirror floor gets both factors,
+//!   each the exact factor to its polygon or to its image (2e-3).
+//! - A thin filter shows the world behind it unreflected, clipped to its
+//!   window, while what lies around it is seen directly (2e-3).
 //! - A lamp facing a mirror lights the floor the mirror faces, by
 //!   kd ks E F(to the lamp's image), within 2 % after the lamp's one shot;
 //!   without the mechanism (mode diffuse) that floor stays black.
@@ -331,4 +335,124 @@ fn nested_mirrors_show_the_image_of_an_image() {
         &mut one,
     );
     assert!(one.iter().all(|e| e.0 != mirror_chain(0, Some(1), 2)));
+}
+
+#[test]
+fn a_patch_sees_a_target_directly_and_again_in_the_mirror() {
+    // The point faces +x above an infinite mirror floor; the target square
+    // (x = 2, facing -x, z in [0.5, 1.5]) is seen directly and, below the
+    // floor, as its image (z in [-1.5, -0.5]): two factors, each the exact
+    // factor to its polygon.
+    let p = Vec3::new(0.0, 0.0, 1.0);
+    let n = Vec3::X;
+    let wall = |z0: f32, z1: f32| {
+        [
+            Vec3::new(2.0, -0.5, z0),
+            Vec3::new(2.0, -0.5, z1),
+            Vec3::new(2.0, 0.5, z1),
+            Vec3::new(2.0, 0.5, z0),
+        ]
+    };
+    let target = wall(0.5, 1.5);
+    assert!(twopass::math::polygon_normal(&target).unwrap().x < 0.0);
+    let floor = square(-100.0, 100.0, 0.0, true);
+    let scene = [quad(floor, 0), quad(target, 1)];
+    let windows = [MirrorWindow {
+        point: Vec3::ZERO,
+        normal: Vec3::Z,
+        items: 0..1,
+        reflect: true,
+    }];
+    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
+    let at = Viewpoint {
+        origin: p,
+        frame: Frame::from_normal(n),
+        near: 1e-6,
+    };
+    let (mut row, mut through) = (Vec::new(), Vec::new());
+    h.form_factors_through(
+        &at,
+        &scene,
+        &Windows {
+            list: &windows,
+            depth: 1,
+        },
+        2,
+        NO_ITEM,
+        &mut row,
+        &mut through,
+    );
+    let direct: f64 = row.iter().filter(|e| e.0 == 1).map(|e| e.1 as f64).sum();
+    let mirrored: f64 = through
+        .iter()
+        .filter(|e| e.1 == 1)
+        .map(|e| e.2 as f64)
+        .sum();
+    let want_direct = exact::point_to_polygon(p, n, &target);
+    let want_image = exact::point_to_polygon(p, n, &wall(-1.5, -0.5));
+    assert!(
+        (direct - want_direct).abs() < 2e-3,
+        "direct {direct} vs {want_direct}"
+    );
+    assert!(
+        (mirrored - want_image).abs() < 2e-3,
+        "mirrored {mirrored} vs {want_image}"
+    );
+}
+
+#[test]
+fn a_filter_shows_the_world_behind_it_unreflected() {
+    // A thin filter (two-sided, so it occludes from both faces) stands
+    // between the point and a target; through it the target is seen as it
+    // is, clipped to the filter's window: a 1 x 1 window at distance 1
+    // shows, at distance 2, the part of the target within [-1, 1]^2.
+    let p = Vec3::ZERO;
+    let n = Vec3::Z;
+    let mut filter = quad(square(-0.5, 0.5, 1.0, false), 0);
+    filter.two_sided = true;
+    let mut back = quad(square(-0.5, 0.5, 1.0, true), 1);
+    back.two_sided = true;
+    let target = quad(square(-3.0, 3.0, 2.0, false), 2);
+    let scene = [filter, back, target];
+    let windows = [MirrorWindow {
+        point: Vec3::new(0.0, 0.0, 1.0),
+        normal: -Vec3::Z,
+        items: 0..1,
+        reflect: false,
+    }];
+    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
+    let at = Viewpoint {
+        origin: p,
+        frame: Frame::from_normal(n),
+        near: 1e-6,
+    };
+    let (mut row, mut through) = (Vec::new(), Vec::new());
+    h.form_factors_through(
+        &at,
+        &scene,
+        &Windows {
+            list: &windows,
+            depth: 1,
+        },
+        3,
+        NO_ITEM,
+        &mut row,
+        &mut through,
+    );
+    let got: f64 = through
+        .iter()
+        .filter(|e| e.1 == 2)
+        .map(|e| e.2 as f64)
+        .sum();
+    let want = exact::point_to_polygon(p, n, &square(-1.0, 1.0, 2.0, false));
+    assert!(
+        (got - want).abs() < 2e-3,
+        "through the filter {got} vs {want}"
+    );
+    let direct: f64 = row.iter().filter(|e| e.0 == 2).map(|e| e.1 as f64).sum();
+    let outside = exact::point_to_polygon(p, n, &square(-3.0, 3.0, 2.0, false)) - want;
+    assert!(
+        (direct - outside).abs() < 2e-3,
+        "around the filter {direct} vs {outside}"
+    );
 }
