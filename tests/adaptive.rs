@@ -13,22 +13,16 @@ mod common;
 
 use std::path::Path;
 
-use common::data;
+use common::{cornell_scene, data};
 use twopass::image::compare;
 use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::Settings;
-use twopass::{Camera, Image, Scene, Solution};
+use twopass::{Camera, Image, Solution};
 
 fn cornell_error(settings: &Settings) -> (f64, usize) {
     let dir = data("cornell");
-    let mut objs: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    objs.sort();
-    let scene = Scene::load_obj_files(&objs).unwrap();
+    let scene = cornell_scene();
     let camera = Camera::load(&dir.join("camera.json")).unwrap();
     let sol = Solution::compute(&scene, settings, &Silent).unwrap();
     let (img, _) = twopass::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();

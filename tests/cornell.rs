@@ -12,23 +12,16 @@
 
 mod common;
 
-use common::data;
+use common::{cornell_scene, data};
 use twopass::image::{compare, masked_mean, read_pgm_mask};
 use twopass::progress::Silent;
 use twopass::settings::Settings;
-use twopass::{Camera, Image, Scene, Solution};
+use twopass::{Camera, Image, Solution};
 
 #[test]
 fn cornell_box_matches_the_path_traced_reference() {
     let dir = data("cornell");
-    let mut objs: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    objs.sort();
-    assert_eq!(objs.len(), 6);
-    let scene = Scene::load_obj_files(&objs).unwrap();
+    let scene = cornell_scene();
     let camera = Camera::load(&dir.join("camera.json")).unwrap();
     let settings = Settings::default();
     let solution = Solution::compute(&scene, &settings, &Silent).unwrap();

@@ -205,6 +205,23 @@ impl Solution {
     }
 }
 
+/// The area each patch shoots from: the part of it that is not buried (a
+/// wholly buried patch keeps its area; it receives nothing and never shoots).
+fn shooting_areas(mesh: &Mesh, ff: &FormFactors) -> Vec<f64> {
+    let mut area = vec![0f64; mesh.patches().len()];
+    for (e, el) in mesh.elements().iter().enumerate() {
+        if !ff.is_buried(e) {
+            area[el.patch as usize] += el.area;
+        }
+    }
+    for (a, p) in area.iter_mut().zip(mesh.patches()) {
+        if *a <= 0.0 {
+            *a = p.area;
+        }
+    }
+    area
+}
+
 /// Solves the mesh's system with the given factors.
 pub fn solve_mesh(
     mesh: &Mesh,
@@ -215,18 +232,7 @@ pub fn solve_mesh(
     let n = mesh.elements().len();
     let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
     let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
-    // A patch shoots from the part of it that is not buried.
-    let mut patch_area = vec![0f64; mesh.patches().len()];
-    for (e, el) in mesh.elements().iter().enumerate() {
-        if !ff.is_buried(e) {
-            patch_area[el.patch as usize] += el.area;
-        }
-    }
-    for (a, p) in patch_area.iter_mut().zip(mesh.patches()) {
-        if *a <= 0.0 {
-            *a = p.area; // wholly buried: it receives nothing and never shoots
-        }
-    }
+    let patch_area = shooting_areas(mesh, ff);
     let mut reflectance = Vec::with_capacity(n);
     let mut transmittance = Vec::with_capacity(n);
     let mut emission = Vec::with_capacity(n);
@@ -501,17 +507,7 @@ material = "sheet"
         let n = mesh.elements().len();
         let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
         let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
-        let mut patch_area = vec![0f64; mesh.patches().len()];
-        for (e, el) in mesh.elements().iter().enumerate() {
-            if !ff.is_buried(e) {
-                patch_area[el.patch as usize] += el.area;
-            }
-        }
-        for (a, p) in patch_area.iter_mut().zip(mesh.patches()) {
-            if *a <= 0.0 {
-                *a = p.area;
-            }
-        }
+        let patch_area = shooting_areas(&mesh, &ff);
         let reflectance: Vec<Rgb> = (0..n).map(|e| mesh.material_of(e).kd).collect();
         let emission: Vec<Rgb> = (0..n)
             .map(|e| {
