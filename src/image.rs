@@ -318,10 +318,16 @@ pub fn read_pgm_mask(path: &Path) -> Result<(u32, u32, Vec<bool>)> {
 }
 
 /// Image-comparison figures (the definitions of `shared/tools/metric.py`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Metrics {
+    /// Every test pixel is finite (non-finite ones count as 1e3 below).
+    pub finite: bool,
+    /// RMSE over pixels and bands.
+    pub rmse: f64,
     /// RMSE over pixels and bands / mean of the reference.
     pub rel_rmse: f64,
+    /// RMSE of values clamped to [0, 1].
+    pub rmse_clamped: f64,
     /// The same on values clamped to [0, 1].
     pub rel_rmse_clamped: f64,
     /// Clamped RMSE with the reference's own noise removed in quadrature.
@@ -352,6 +358,9 @@ pub fn compare(test: &Image, reference: &Image, reference_noise: f64) -> Option<
     let (mse, mse_c) = (se / n, se_c / n);
     let (mean, mean_c) = (ref_sum / n, ref_sum_c / n);
     Some(Metrics {
+        finite: test.pixels.iter().all(|p| p.is_finite()),
+        rmse: mse.sqrt(),
+        rmse_clamped: mse_c.sqrt(),
         rel_rmse: mse.sqrt() / mean,
         rel_rmse_clamped: mse_c.sqrt() / mean_c,
         rel_rmse_clamped_debiased: (mse_c - reference_noise * reference_noise).max(0.0).sqrt()
@@ -359,6 +368,36 @@ pub fn compare(test: &Image, reference: &Image, reference_noise: f64) -> Option<
         mean_test: test.mean(),
         mean_reference: reference.mean(),
     })
+}
+
+/// A false-colour picture of `test - reference` on values clamped to
+/// [0, 1]: red where the test is brighter, blue where it is darker, full
+/// intensity at a difference of `scale` (grey where the reference is, at a
+/// quarter of its brightness, for orientation).
+pub fn difference_image(test: &Image, reference: &Image, scale: f32) -> Option<Image> {
+    if (test.width, test.height) != (reference.width, reference.height) {
+        return None;
+    }
+    let pixels = test
+        .pixels
+        .iter()
+        .zip(&reference.pixels)
+        .map(|(t, r)| {
+            let d: f32 = (0..3)
+                .map(|c| t[c].clamp(0.0, 1.0) - r[c].clamp(0.0, 1.0))
+                .sum::<f32>()
+                / 3.0;
+            let d = if t.is_finite() { d } else { 1.0 };
+            let base = 0.25 * (r.0.iter().map(|v| v.clamp(0.0, 1.0)).sum::<f32>() / 3.0);
+            let k = (d.abs() / scale).min(1.0);
+            if d > 0.0 {
+                Rgb::new(base + (1.0 - base) * k, base * (1.0 - k), base * (1.0 - k))
+            } else {
+                Rgb::new(base * (1.0 - k), base * (1.0 - k), base + (1.0 - base) * k)
+            }
+        })
+        .collect();
+    Some(Image::from_pixels(test.width, test.height, pixels))
 }
 
 /// Mean of each band over the pixels where `mask` is true.
@@ -440,11 +479,19 @@ mod tests {
         let r = Image::from_pixels(2, 1, vec![Rgb::splat(0.5), Rgb::splat(2.0)]);
         let t = Image::from_pixels(2, 1, vec![Rgb::splat(0.6), Rgb::splat(3.0)]);
         let m = compare(&t, &r, 0.0).unwrap();
+        assert!(m.finite);
+        assert!((m.rmse_clamped - (0.01f64 / 2.0).sqrt()).abs() < 1e-6);
         // Clamped: errors 0.1 and 0; clamped reference mean 0.75.
         let expect = (0.01f64 / 2.0).sqrt() / 0.75;
         assert!((m.rel_rmse_clamped - expect).abs() < 1e-6);
         let expect = ((0.01 + 1.0) / 2.0f64).sqrt() / 1.25;
         assert!((m.rel_rmse - expect).abs() < 1e-6);
         assert_eq!(compare(&r, &r, 0.0).unwrap().rel_rmse, 0.0);
+        let d = difference_image(&t, &r, 0.1).unwrap();
+        assert!(
+            d.get(0, 0).r() > 0.99 && d.get(0, 0).b() < 0.01,
+            "brighter is red"
+        );
+        assert!(compare(&t, &Image::new(3, 1), 0.0).is_none());
     }
 }

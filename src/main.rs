@@ -41,6 +41,31 @@ enum Command {
     Viewfactors(ViewFactorArgs),
     /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
     Info(InfoArgs),
+    /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
+    Compare(CompareArgs),
+}
+
+#[derive(Args)]
+struct CompareArgs {
+    /// The image to judge (.exr or .pfm).
+    test: PathBuf,
+    /// The reference (.exr or .pfm), same size.
+    reference: PathBuf,
+    /// Write a false-colour difference picture (red: brighter, blue: darker) here (.png).
+    #[arg(long)]
+    diff: Option<PathBuf>,
+    /// Clamped difference shown at full colour in --diff [default: 0.1].
+    #[arg(long, default_value_t = 0.1)]
+    diff_scale: f32,
+    /// The reference's own clamped RMSE against the truth, removed in quadrature (0.00053 for the shared Cornell reference).
+    #[arg(long, default_value_t = 0.0)]
+    noise: f64,
+    /// Binary PGM mask: also report the masked region's mean over the reference's.
+    #[arg(long)]
+    mask: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
 }
 
 /// Settings that override the scene file's (or the defaults).
@@ -217,6 +242,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render(a, &progress, cli.quiet),
         Command::Viewfactors(a) => viewfactors(a, &progress),
         Command::Info(a) => info(a),
+        Command::Compare(a) => compare(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -484,6 +510,86 @@ fn info(a: &InfoArgs) -> Result<()> {
             c.eye, c.target, c.width, c.height
         ),
         None => println!("camera     none (give --camera to render)"),
+    }
+    Ok(())
+}
+
+fn compare(a: &CompareArgs) -> Result<()> {
+    let test = twopass::Image::read(&a.test)?;
+    let reference = twopass::Image::read(&a.reference)?;
+    let Some(m) = twopass::image::compare(&test, &reference, a.noise) else {
+        bail!(
+            "{} is {}x{} but {} is {}x{}",
+            a.test.display(),
+            test.width(),
+            test.height(),
+            a.reference.display(),
+            reference.width(),
+            reference.height()
+        );
+    };
+    if !(a.diff_scale.is_finite() && a.diff_scale > 0.0) {
+        bail!("--diff-scale must be positive, got {}", a.diff_scale);
+    }
+    let mask_ratio = match &a.mask {
+        Some(p) => {
+            let (w, h, mask) = twopass::image::read_pgm_mask(p)?;
+            if (w, h) != (test.width(), test.height()) {
+                bail!(
+                    "{}: the mask is {w}x{h}, the images {}x{}",
+                    p.display(),
+                    test.width(),
+                    test.height()
+                );
+            }
+            let (t, r) = (
+                twopass::image::masked_mean(&test, &mask),
+                twopass::image::masked_mean(&reference, &mask),
+            );
+            Some([t[0] / r[0], t[1] / r[1], t[2] / r[2]])
+        }
+        None => None,
+    };
+    if let Some(p) = &a.diff {
+        let d =
+            twopass::image::difference_image(&test, &reference, a.diff_scale).expect("same size");
+        d.write(p, 0.0)?;
+    }
+    if a.json {
+        let mut v = serde_json::to_value(m)?;
+        if let Some(r) = mask_ratio {
+            v["mask_mean_ratio"] = serde_json::json!(r);
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("finite                     {}", m.finite);
+        println!("rmse                       {:.6}", m.rmse);
+        println!("relative rmse              {:.4} %", 100.0 * m.rel_rmse);
+        println!("clamped rmse               {:.6}", m.rmse_clamped);
+        println!(
+            "clamped relative rmse      {:.4} %",
+            100.0 * m.rel_rmse_clamped
+        );
+        if a.noise > 0.0 {
+            println!(
+                "  reference noise removed  {:.4} %",
+                100.0 * m.rel_rmse_clamped_debiased
+            );
+        }
+        println!(
+            "mean test                  {:.6} {:.6} {:.6}",
+            m.mean_test[0], m.mean_test[1], m.mean_test[2]
+        );
+        println!(
+            "mean reference             {:.6} {:.6} {:.6}",
+            m.mean_reference[0], m.mean_reference[1], m.mean_reference[2]
+        );
+        if let Some(r) = mask_ratio {
+            println!(
+                "masked mean ratio          {:.4} {:.4} {:.4}",
+                r[0], r[1], r[2]
+            );
+        }
     }
     Ok(())
 }

@@ -77,7 +77,7 @@ fn fails(args: &[&str], out_dir: &Path, needles: &[&str]) {
 
 #[test]
 fn help_documents_every_subcommand_and_default() {
-    for sub in ["render", "viewfactors", "info"] {
+    for sub in ["render", "viewfactors", "info", "compare"] {
         let o = twopass(&[sub, "--help"]);
         assert!(o.status.success());
         let text = String::from_utf8_lossy(&o.stdout);
@@ -337,4 +337,69 @@ fn scene_files_render_and_viewfactors_print_json() {
     ]);
     let csv = String::from_utf8_lossy(&o.stdout);
     assert!(csv.starts_with("from\\to,area,A1,A2\n"), "{csv}");
+}
+
+#[test]
+fn compare_reports_known_figures_and_refuses_bad_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let a = twopass::Image::from_pixels(
+        2,
+        1,
+        vec![twopass::Rgb::splat(0.5), twopass::Rgb::splat(2.0)],
+    );
+    let b = twopass::Image::from_pixels(
+        2,
+        1,
+        vec![twopass::Rgb::splat(0.6), twopass::Rgb::splat(3.0)],
+    );
+    let (pa, pb) = (d.join("a.exr"), d.join("b.pfm"));
+    a.write(&pa, 0.0).unwrap();
+    b.write(&pb, 0.0).unwrap();
+    let json = |args: &[&str]| -> serde_json::Value {
+        let o = twopass(args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let same = json(&[
+        "compare",
+        pa.to_str().unwrap(),
+        pa.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(same["rmse"].as_f64(), Some(0.0));
+    assert_eq!(same["rel_rmse_clamped"].as_f64(), Some(0.0));
+    // b against a: clamped errors 0.1 and 0 over a clamped mean of 0.75;
+    // unclamped errors 0.1 and 1 over a mean of 1.25.
+    let diff = d.join("diff.png");
+    let m = json(&[
+        "compare",
+        pb.to_str().unwrap(),
+        pa.to_str().unwrap(),
+        "--json",
+        "--diff",
+        diff.to_str().unwrap(),
+    ]);
+    let close =
+        |k: &str, v: f64| assert!((m[k].as_f64().unwrap() - v).abs() < 1e-6, "{k}: {}", m[k]);
+    close("rmse_clamped", (0.01f64 / 2.0).sqrt());
+    close("rel_rmse_clamped", (0.01f64 / 2.0).sqrt() / 0.75);
+    close("rel_rmse", ((0.01 + 1.0) / 2.0f64).sqrt() / 1.25);
+    assert!(std::fs::metadata(&diff).unwrap().len() > 0);
+    // Bad files: missing, different size, not an image.
+    let small = d.join("small.exr");
+    twopass::Image::new(1, 1).write(&small, 0.0).unwrap();
+    let junk = write_file(d, "junk.exr", "not an image");
+    for (args, needle) in [
+        (vec![pa.to_str().unwrap(), "/no/such.exr"], "/no/such.exr"),
+        (vec![pa.to_str().unwrap(), small.to_str().unwrap()], "1x1"),
+        (vec![junk.as_str(), pa.to_str().unwrap()], "junk.exr"),
+        (vec![pa.to_str().unwrap(), "x.png"], "x.png"),
+    ] {
+        let mut all = vec!["compare"];
+        all.extend(args);
+        let o = twopass(&all);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{needle}: {}", stderr(&o));
+    }
 }
