@@ -35,8 +35,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene (a TOML scene file, or OBJ files with --camera) to EXR, PNG or PFM.
+    /// Render a scene (a TOML scene file, OBJ files with --camera, or a saved .tpsol solution) to EXR, PNG or PFM.
     Render(RenderArgs),
+    /// Run the view-independent preprocess only and save the solution (.tpsol) for rendering any number of views.
+    Solve(SolveArgs),
     /// Compute the surface-to-surface view-factor matrix between an OBJ's named objects.
     Viewfactors(ViewFactorArgs),
     /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
@@ -175,6 +177,18 @@ struct ViewFactorArgs {
 }
 
 #[derive(Args)]
+struct SolveArgs {
+    /// A .toml scene file, or one or more .obj files.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The solution file to write (.tpsol).
+    #[arg(long, short, required = true)]
+    output: PathBuf,
+    #[command(flatten)]
+    pass: PassArgs,
+}
+
+#[derive(Args)]
 struct InfoArgs {
     /// A .toml scene file, or one or more .obj files.
     #[arg(required = true)]
@@ -242,6 +256,7 @@ fn main() -> ExitCode {
         Command::Render(a) => render(a, &progress, cli.quiet),
         Command::Viewfactors(a) => viewfactors(a, &progress),
         Command::Info(a) => info(a),
+        Command::Solve(a) => solve(a, &progress, cli.quiet),
         Command::Compare(a) => compare(a),
     };
     match result {
@@ -255,6 +270,42 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn is_solution(p: &Path) -> bool {
+    p.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("tpsol"))
+}
+
+fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
+    let t0 = Instant::now();
+    if !is_solution(&a.output) {
+        bail!("{}: a solution file must end in .tpsol", a.output.display());
+    }
+    let (scene, _, mut settings, _) = load_inputs(&a.inputs)?;
+    warn_all(&scene, quiet);
+    apply(&a.pass, &mut settings);
+    settings.validate()?;
+    let solution = Solution::compute(&scene, &settings, progress)?;
+    solution
+        .save(&a.output)
+        .with_context(|| format!("cannot write {}", a.output.display()))?;
+    if !quiet {
+        let r = solution.report();
+        eprintln!(
+            "{}: {} elements, {} vertices, {} patches, {} shots, residual {:.1e}; form factors {:.2} s, solve {:.2} s; total {:.2} s",
+            a.output.display(),
+            r.n_elements,
+            r.n_vertices,
+            r.n_patches,
+            r.solve.shots,
+            r.solve.residual,
+            r.seconds_form_factors,
+            r.seconds_solve,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
 }
 
 /// A scene from the inputs: one TOML file, or OBJ files.
@@ -344,7 +395,17 @@ fn warn_all(scene: &Scene, quiet: bool) {
 
 fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let t0 = Instant::now();
-    let (scene, file_camera, mut settings, stem) = load_inputs(&a.inputs)?;
+    // A saved solution renders without a preprocess.
+    let saved = a.inputs.len() == 1 && is_solution(&a.inputs[0]);
+    let (scene, file_camera, mut settings, stem) = if saved {
+        let stem = a.inputs[0]
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        (Scene::new(), None, Settings::default(), stem)
+    } else {
+        load_inputs(&a.inputs)?
+    };
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
     if let Some(v) = a.spp {
@@ -381,8 +442,16 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     // Refuse a bad extension before doing any work.
     twopass::image::Format::from_path(&output)?;
-    let t_load = t0.elapsed().as_secs_f64();
-    let solution = Solution::compute(&scene, &settings, progress)?;
+    let solution = if saved {
+        Solution::load(&a.inputs[0])?
+    } else {
+        Solution::compute(&scene, &settings, progress)?
+    };
+    let t_load = if saved {
+        t0.elapsed().as_secs_f64()
+    } else {
+        0.0
+    };
     let (image, rr) = twopass::postprocess::render(&solution, &camera, &settings.render, progress)?;
     let t_write = Instant::now();
     image

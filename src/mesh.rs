@@ -21,6 +21,8 @@ pub mod subdivide;
 use std::collections::HashMap;
 use std::ops::Range;
 
+use serde::{Deserialize, Serialize};
+
 use crate::error::{Error, Result};
 use crate::material::Material;
 use crate::math::{self, Vec3};
@@ -31,7 +33,7 @@ use crate::settings::{MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVIS
 pub const NO_VERTEX: u32 = u32::MAX;
 
 /// One side of an input polygon.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Surface {
     /// Index of the input polygon in the scene.
     pub polygon: usize,
@@ -50,7 +52,7 @@ pub struct Surface {
 }
 
 /// A planar specular surface seen as a window into a virtual world.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MirrorSurface {
     pub surface: u32,
     pub point: Vec3,
@@ -63,7 +65,7 @@ pub struct MirrorSurface {
 
 /// A shooter: a planar triangle or quad, the unit of the hemi-cube's item
 /// buffer and of progressive shooting.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Patch {
     pub corners: [Vec3; 4],
     pub n_corners: u8,
@@ -75,7 +77,7 @@ pub struct Patch {
 }
 
 /// A receiver: a planar triangle or quad with shared vertices.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 pub struct Element {
     /// Vertex ids, counter-clockwise; the fourth is [`NO_VERTEX`] for a triangle.
     pub vertices: [u32; 4],
@@ -105,7 +107,7 @@ impl Element {
 }
 
 /// The meshed scene.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Mesh {
     positions: Vec<Vec3>,
     /// Shading normal of each vertex (smooth on curved surfaces).
@@ -117,7 +119,8 @@ pub struct Mesh {
     object_names: Vec<String>,
     diagonal: f32,
     /// Shares vertices by position, material and normal (kept for
-    /// refinement).
+    /// refinement; rebuilt empty when a saved mesh is read).
+    #[serde(skip, default = "Welder::empty")]
     welder: Welder,
     /// T-vertices left by adaptive subdivision: `(m, a, b)`, vertex `m` lies
     /// at the midpoint of a coarser element's edge `a`-`b`; longest edges
@@ -267,6 +270,34 @@ impl Mesh {
     pub fn object_names(&self) -> &[String] {
         &self.object_names
     }
+    /// Whether every index in the mesh points at something that exists (a
+    /// check for meshes read from files).
+    pub fn is_consistent(&self) -> bool {
+        let nv = self.positions.len() as u32;
+        let (np, ne, ns) = (
+            self.patches.len() as u32,
+            self.elements.len() as u32,
+            self.surfaces.len() as u32,
+        );
+        self.normals.len() == self.positions.len()
+            && self.elements.iter().all(|e| {
+                e.patch < np
+                    && e.vertex_ids().iter().all(|&v| v < nv)
+                    && (e.twin == NO_TWIN || e.twin < ne)
+            })
+            && self.patches.iter().all(|p| {
+                p.surface < ns && p.elements.end <= ne && p.elements.start <= p.elements.end
+            })
+            && self.surfaces.iter().all(|s| {
+                (s.material.0 as usize) < self.materials.len()
+                    && (s.object.0 as usize) < self.object_names.len()
+            })
+            && self
+                .hanging
+                .iter()
+                .all(|&(m, a, b)| m < nv && a < nv && b < nv)
+    }
+
     /// T-vertices `(m, a, b)`: vertex `m` sits at the midpoint of the edge
     /// `a`-`b` of a coarser element; its displayed value must be the mean of
     /// `a`'s and `b`'s so the image has no seams. Longest edges first.
@@ -627,6 +658,10 @@ struct Welder {
 }
 
 impl Welder {
+    fn empty() -> Welder {
+        Welder::new(1.0)
+    }
+
     fn new(diagonal: f32) -> Welder {
         Welder {
             step: (diagonal * 1e-6).max(f32::MIN_POSITIVE),

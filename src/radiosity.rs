@@ -59,7 +59,7 @@ pub struct FormFactors {
 pub const BURIED_BACK_FRACTION: f32 = 0.5;
 
 /// Numerical symptoms of the form factors, counted rather than corrected.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FormFactorStats {
     pub n_rows: usize,
     /// Smallest and largest row sum (closure: 1 for a closed scene).
@@ -374,7 +374,7 @@ pub struct System<'a> {
 }
 
 /// What the solver did.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolveReport {
     pub shots: u64,
     /// Unshot power over emitted power when it stopped.

@@ -77,7 +77,7 @@ fn fails(args: &[&str], out_dir: &Path, needles: &[&str]) {
 
 #[test]
 fn help_documents_every_subcommand_and_default() {
-    for sub in ["render", "viewfactors", "info", "compare"] {
+    for sub in ["render", "solve", "viewfactors", "info", "compare"] {
         let o = twopass(&[sub, "--help"]);
         assert!(o.status.success());
         let text = String::from_utf8_lossy(&o.stdout);
@@ -402,4 +402,62 @@ fn compare_reports_known_figures_and_refuses_bad_files() {
         assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
         assert!(stderr(&o).contains(needle), "{needle}: {}", stderr(&o));
     }
+}
+
+#[test]
+fn a_saved_solution_renders_the_same_image_and_bad_ones_are_refused() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let cam = d.join("camera.json");
+    let scene = objs(d);
+    let sol = d.join("box.tpsol");
+    let mut args: Vec<&str> = vec!["solve", "--quiet"];
+    args.extend(scene.iter().map(|s| s.as_str()));
+    args.extend(["-o", sol.to_str().unwrap(), "--element-size", "40"]);
+    let o = twopass(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let size = ["--width", "64", "--height", "64"];
+    let (a, b) = (d.join("a.exr"), d.join("b.exr"));
+    let o = twopass(
+        &[
+            &[
+                "render",
+                "-q",
+                sol.to_str().unwrap(),
+                "--camera",
+                cam.to_str().unwrap(),
+                "-o",
+                a.to_str().unwrap(),
+            ][..],
+            &size[..],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut direct: Vec<&str> = vec!["render", "-q", "--element-size", "40"];
+    direct.extend(scene.iter().map(|s| s.as_str()));
+    direct.extend(["--camera", cam.to_str().unwrap(), "-o", b.to_str().unwrap()]);
+    direct.extend(size);
+    let o = twopass(&direct);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+        "saved and direct renders differ"
+    );
+    // A damaged or foreign file.
+    let bad = write_file(d, "bad.tpsol", "twopass-solution 1\n{\"mesh\": 3}");
+    let foreign = write_file(d, "foreign.tpsol", "hello\n");
+    for f in [&bad, &foreign] {
+        let o = twopass(&[
+            "render",
+            f,
+            "--camera",
+            cam.to_str().unwrap(),
+            "-o",
+            d.join("x.exr").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1));
+        assert!(stderr(&o).contains(".tpsol"), "{}", stderr(&o));
+    }
+    assert!(!d.join("x.exr").exists());
 }

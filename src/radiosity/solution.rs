@@ -18,7 +18,7 @@ use crate::scene::Scene;
 use crate::settings::Settings;
 
 /// How the preprocess went: sizes, timings and numerical symptoms.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct PreprocessReport {
     pub n_surfaces: usize,
     pub n_patches: usize,
@@ -35,14 +35,18 @@ pub struct PreprocessReport {
     pub seconds_solve: f64,
 }
 
-/// The diffuse solution of a scene.
-#[derive(Debug, Clone)]
+/// The diffuse solution of a scene: view-independent, it can be saved
+/// ([`Solution::save`]) and rendered from any number of views.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Solution {
     mesh: Mesh,
     element_radiosity: Vec<Rgb>,
     vertex_radiosity: Vec<Rgb>,
     report: PreprocessReport,
 }
+
+/// The first line of a saved solution.
+const SOLUTION_MAGIC: &str = "twopass-solution 1";
 
 impl Solution {
     /// Runs the whole preprocess: mesh, form factors, solve.
@@ -167,6 +171,49 @@ impl Solution {
 
     pub fn mesh(&self) -> &Mesh {
         &self.mesh
+    }
+
+    /// Writes the solution (mesh, radiosities, report) to `path`,
+    /// atomically: a header line, then JSON.
+    pub fn save(&self, path: &std::path::Path) -> Result<()> {
+        crate::image::atomic_write(path, |f| {
+            use std::io::Write;
+            let mut w = std::io::BufWriter::new(f);
+            writeln!(w, "{SOLUTION_MAGIC}").map_err(|e| Error::io(path, e))?;
+            serde_json::to_writer(&mut w, self).map_err(|e| Error::io(path, e.into()))?;
+            w.flush().map_err(|e| Error::io(path, e))
+        })
+    }
+
+    /// Reads a solution written by [`save`](Self::save).
+    pub fn load(path: &std::path::Path) -> Result<Solution> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let Some(body) = text
+            .strip_prefix(SOLUTION_MAGIC)
+            .and_then(|t| t.strip_prefix('\n'))
+        else {
+            return Err(Error::parse(
+                crate::error::Location::line(path, 1),
+                format!("not a twopass solution (the first line must be `{SOLUTION_MAGIC}`)"),
+            ));
+        };
+        let sol: Solution = serde_json::from_str(body).map_err(|e| {
+            Error::parse(
+                crate::error::Location::line(path, e.line() + 1),
+                format!("solution: {e}"),
+            )
+        })?;
+        let n = sol.mesh.elements().len();
+        let consistent = sol.element_radiosity.len() == n
+            && sol.vertex_radiosity.len() == sol.mesh.n_vertices()
+            && sol.mesh.is_consistent();
+        if !consistent {
+            return Err(Error::invalid(
+                crate::error::Location::file(path),
+                "solution: inconsistent sizes or indices",
+            ));
+        }
+        Ok(sol)
     }
     /// Radiosity B (W m^-2) of each element, emission included.
     pub fn element_radiosity(&self) -> &[Rgb] {
