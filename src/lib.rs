@@ -36,6 +36,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_debug_implementations)]
 
+pub mod accel;
 pub mod camera;
 pub mod color;
 pub mod error;
