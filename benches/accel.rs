@@ -15,13 +15,7 @@ use twopass::{Camera, Mesh, Scene};
 
 fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cornell");
-    let mut objs: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    objs.sort();
-    let scene = Scene::load_obj_files(&objs).unwrap();
+    let scene = Scene::load_obj_dir(&dir).unwrap();
     let view = Camera::load(&dir.join("camera.json")).unwrap().view();
     println!(
         "{:>10} {:>8} {:>10} {:>12} {:>10}",
@@ -37,15 +31,7 @@ fn main() {
             },
         )
         .unwrap();
-        let mut tris = Vec::new();
-        let mut ids = Vec::new();
-        for e in 0..mesh.elements().len() {
-            let (c, n) = mesh.element_corners(e);
-            for k in 1..n - 1 {
-                tris.push([c[0], c[k], c[k + 1]]);
-                ids.push(e as u32);
-            }
-        }
+        let (tris, ids) = mesh.element_triangles();
         let t = Instant::now();
         let bvh = Bvh::build(&tris, &ids);
         let build = t.elapsed().as_secs_f64();

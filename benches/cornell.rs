@@ -26,12 +26,6 @@ struct Setting {
 
 fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cornell");
-    let mut objs: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    objs.sort();
     let camera = Camera::load(&dir.join("camera.json")).unwrap();
     let reference = Image::read(&dir.join("reference.exr")).unwrap();
     let (_, _, mask) = read_pgm_mask(&dir.join("floor_mask.pgm")).unwrap();
@@ -74,7 +68,7 @@ fn main() {
         let mut best: Option<(f64, String)> = None;
         for _ in 0..3 {
             let t0 = Instant::now();
-            let scene = Scene::load_obj_files(&objs).unwrap();
+            let scene = Scene::load_obj_dir(&dir).unwrap();
             let mut cfg = Settings::default();
             cfg.mesh.max_patch_size = s.patch;
             cfg.mesh.max_element_size = s.element;

@@ -22,13 +22,7 @@ use twopass::{Mesh, Scene};
 
 fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/cornell");
-    let mut objs: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    objs.sort();
-    let scene = Scene::load_obj_files(&objs).unwrap();
+    let scene = Scene::load_obj_dir(&dir).unwrap();
     let delta = Arc::new(DeltaFormFactors::new(100));
     let threads = rayon::current_num_threads();
     println!("resolution 100, {threads} threads");

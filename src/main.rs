@@ -120,7 +120,7 @@ enum ModeArg {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// A .toml scene file, or one or more .obj files.
+    /// A .toml scene file, one or more .obj files, a folder of .obj files, or a saved .tpsol solution.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// Output image: .exr (linear radiance), .png (display, sRGB) or .pfm [default: <scene>.png].
@@ -327,6 +327,10 @@ fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, S
             ..
         } = twopass::scene::file::load(&inputs[0])?;
         return Ok((scene, camera, settings, stem));
+    }
+    if inputs.len() == 1 && inputs[0].is_dir() {
+        let scene = Scene::load_obj_dir(&inputs[0])?;
+        return Ok((scene, None, Settings::default(), stem));
     }
     if let Some(bad) = inputs.iter().find(|p| !is_obj(p)) {
         bail!(

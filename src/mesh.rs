@@ -270,6 +270,21 @@ impl Mesh {
     pub fn object_names(&self) -> &[String] {
         &self.object_names
     }
+    /// Every element as triangles (quads split at their first vertex), with
+    /// the element's id: the input of a ray-casting hierarchy.
+    pub fn element_triangles(&self) -> (Vec<[Vec3; 3]>, Vec<u32>) {
+        let mut tris = Vec::with_capacity(2 * self.elements.len());
+        let mut ids = Vec::with_capacity(2 * self.elements.len());
+        for e in 0..self.elements.len() {
+            let (c, n) = self.element_corners(e);
+            for k in 1..n - 1 {
+                tris.push([c[0], c[k], c[k + 1]]);
+                ids.push(e as u32);
+            }
+        }
+        (tris, ids)
+    }
+
     /// Whether every index in the mesh points at something that exists (a
     /// check for meshes read from files).
     pub fn is_consistent(&self) -> bool {

@@ -153,6 +153,27 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Loads every `.obj` file of a folder, in name order (a scene split
+    /// into one OBJ per object, as `shared/scenes/cornell`).
+    pub fn load_obj_dir(dir: &Path) -> Result<Scene> {
+        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+        let mut objs = Vec::new();
+        for e in entries {
+            let p = e.map_err(|e| Error::io(dir, e))?.path();
+            if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")) {
+                objs.push(p);
+            }
+        }
+        if objs.is_empty() {
+            return Err(Error::invalid(
+                Location::file(dir),
+                "no .obj files in this folder",
+            ));
+        }
+        objs.sort();
+        Scene::load_obj_files(&objs)
+    }
+
     /// Axis-aligned bounds of all polygons.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         math::bounds(

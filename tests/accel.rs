@@ -21,15 +21,7 @@ fn ray_casting_and_rasterising_see_the_same_elements() {
     camera.height = 128;
     let view = camera.view();
     // Triangles of every element, id = element.
-    let mut tris = Vec::new();
-    let mut ids = Vec::new();
-    for e in 0..mesh.elements().len() {
-        let (c, n) = mesh.element_corners(e);
-        for k in 1..n - 1 {
-            tris.push([c[0], c[k], c[k + 1]]);
-            ids.push(e as u32);
-        }
-    }
+    let (tris, ids) = mesh.element_triangles();
     let bvh = Bvh::build(&tris, &ids);
     let window = Window {
         left: -view.half_width,

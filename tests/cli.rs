@@ -320,6 +320,36 @@ fn scene_files_render_and_viewfactors_print_json() {
 
     let obj = dir.path().join("two.obj");
     std::fs::write(&obj, "o A1\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\no A2\nv 0 0 1\nv 0 1 1\nv 1 1 1\nv 1 0 1\nf 5 6 7 8\n").unwrap();
+    // A folder of OBJ files renders as they are.
+    let folder = cornell_copy();
+    let out = dir.path().join("folder.png");
+    let cam = folder.path().join("camera.json");
+    let o = twopass(&[
+        "render",
+        "-q",
+        folder.path().to_str().unwrap(),
+        "--camera",
+        cam.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "32",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let empty = tempfile::tempdir().unwrap();
+    let o = twopass(&[
+        "render",
+        empty.path().to_str().unwrap(),
+        "--camera",
+        cam.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no .obj files"), "{}", stderr(&o));
+
     let o = twopass(&["viewfactors", obj.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -112,13 +112,7 @@ pub fn scene_of(surfaces: &[(String, Vec<Vec<[f64; 3]>>)]) -> Scene {
 
 /// The Cornell box of `tests/data/cornell` (its OBJ files in name order).
 pub fn cornell_scene() -> Scene {
-    let dir = data("cornell");
-    let mut objs: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "obj"))
-        .collect();
-    objs.sort();
-    assert_eq!(objs.len(), 6);
-    Scene::load_obj_files(&objs).unwrap()
+    let s = Scene::load_obj_dir(&data("cornell")).unwrap();
+    assert_eq!(s.objects().len(), 6);
+    s
 }
