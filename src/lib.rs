@@ -45,6 +45,7 @@ pub mod image;
 pub mod material;
 pub mod math;
 pub mod mesh;
+pub mod pathtrace;
 pub mod postprocess;
 pub mod progress;
 pub mod radiosity;

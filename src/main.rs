@@ -111,6 +111,12 @@ struct PassArgs {
     adaptive_threshold: Option<f32>,
 }
 
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum MethodArg {
+    Twopass,
+    Pathtrace,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ModeArg {
     Direct,
@@ -144,6 +150,12 @@ struct RenderArgs {
     /// Exposure in stops for PNG output [default: 0].
     #[arg(long)]
     exposure: Option<f32>,
+    /// Rendering method: the two-pass method, or the reference path tracer (diffuse, translucent, mirror and emitting materials so far).
+    #[arg(long, value_enum, default_value_t = MethodArg::Twopass)]
+    method: MethodArg,
+    /// Path tracer only: stop after the pass that crosses this many seconds.
+    #[arg(long)]
+    time_limit: Option<f64>,
     #[command(flatten)]
     pass: PassArgs,
 }
@@ -446,6 +458,39 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     // Refuse a bad extension before doing any work.
     twopass::image::Format::from_path(&output)?;
+    if a.method == MethodArg::Pathtrace {
+        if saved {
+            bail!("the path tracer needs the scene, not a saved solution");
+        }
+        if let Some(t) = a.time_limit {
+            if !(t.is_finite() && t > 0.0) {
+                bail!("--time-limit must be a positive number of seconds, got {t}");
+            }
+        }
+        let ps = twopass::pathtrace::PathSettings {
+            spp: a.spp.unwrap_or(64),
+            seed: a.pass.seed.unwrap_or(0),
+            time_limit: a.time_limit,
+            ..Default::default()
+        };
+        let (image, rep) = twopass::pathtrace::render(&scene, &camera, &ps, progress)?;
+        image
+            .write(&output, settings.render.exposure)
+            .with_context(|| format!("cannot write {}", output.display()))?;
+        if !quiet {
+            eprintln!(
+                "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
+                output.display(),
+                camera.width,
+                camera.height,
+                rep.spp,
+                rep.seconds,
+                (camera.width * camera.height) as f64 * rep.spp as f64 / rep.seconds / 1e6,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        return Ok(());
+    }
     let solution = if saved {
         Solution::load(&a.inputs[0])?
     } else {

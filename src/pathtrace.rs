@@ -1,0 +1,335 @@
+//! A reference path tracer (Kajiya 1986), the paper's point of comparison:
+//! unidirectional paths from the camera with next-event estimation on area
+//! emitters and multiple importance sampling (power heuristic, Veach 1995)
+//! of the diffuse lobes, Russian roulette, on the same scene (polygons and
+//! materials) as the two-pass renderer and the same [`Bvh`].
+//!
+//! Materials so far: emission (front face), diffuse reflection `kd`,
+//! diffuse transmission `td` (two-sided sheets), ideal mirrors (`ks` with
+//! spread 0). Glossy lobes and refraction come with the postprocess's lobe.
+//!
+//! Deterministic: every sample's random numbers come from a hash of the
+//! seed, the pixel and the sample index, whatever the threads do.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::accel::Bvh;
+use crate::camera::Camera;
+use crate::color::Rgb;
+use crate::error::{Error, Result};
+use crate::image::Image;
+use crate::material::Material;
+use crate::math::{self, hash_u64, Frame, Vec3};
+use crate::progress::Progress;
+use crate::scene::Scene;
+
+/// Settings of a path-traced render.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathSettings {
+    /// Samples per pixel (1..=1_000_000).
+    pub spp: u32,
+    /// Longest path, in bounces.
+    pub max_depth: u32,
+    /// Russian roulette from this bounce on.
+    pub rr_depth: u32,
+    pub seed: u64,
+    /// Stop after the pass that crosses this many seconds, if set.
+    pub time_limit: Option<f64>,
+}
+
+impl Default for PathSettings {
+    fn default() -> Self {
+        PathSettings {
+            spp: 64,
+            max_depth: 64,
+            rr_depth: 5,
+            seed: 0,
+            time_limit: None,
+        }
+    }
+}
+
+/// What a path-traced render did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathReport {
+    /// Samples per pixel actually taken (fewer under a time limit).
+    pub spp: u32,
+    pub seconds: f64,
+}
+
+struct Tri {
+    normal: Vec3,
+    area: f32,
+    corners: [Vec3; 3],
+    material: u32,
+}
+
+struct Tracer<'a> {
+    bvh: Bvh,
+    tris: Vec<Tri>,
+    materials: &'a [Material],
+    /// Emitting triangles and the cumulative distribution of their power.
+    lights: Vec<u32>,
+    light_cdf: Vec<f32>,
+    light_total: f32,
+    eps: f32,
+}
+
+/// A stream of uniform numbers in [0, 1) for one sample.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0 = hash_u64(self.0);
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 > 0.0 {
+        a2 / (a2 + b2)
+    } else {
+        0.0
+    }
+}
+
+impl<'a> Tracer<'a> {
+    fn new(scene: &'a Scene) -> Tracer<'a> {
+        let mut tris = Vec::new();
+        for p in scene.polygons() {
+            let Some(n) = math::polygon_normal(&p.vertices) else {
+                continue;
+            };
+            for [a, b, c] in math::triangulate(&p.vertices, n) {
+                let corners = [p.vertices[a], p.vertices[b], p.vertices[c]];
+                let area = math::polygon_area(&corners) as f32;
+                if area > 0.0 {
+                    tris.push(Tri {
+                        normal: n,
+                        area,
+                        corners,
+                        material: p.material.0,
+                    });
+                }
+            }
+        }
+        let soup: Vec<[Vec3; 3]> = tris.iter().map(|t| t.corners).collect();
+        let ids: Vec<u32> = (0..tris.len() as u32).collect();
+        let bvh = Bvh::build(&soup, &ids);
+        let materials = scene.materials();
+        let mut lights = Vec::new();
+        let mut light_cdf = Vec::new();
+        let mut total = 0.0;
+        for (i, t) in tris.iter().enumerate() {
+            let e = materials[t.material as usize].emission.sum();
+            if e > 0.0 {
+                total += e * t.area;
+                lights.push(i as u32);
+                light_cdf.push(total);
+            }
+        }
+        Tracer {
+            bvh,
+            tris,
+            materials,
+            lights,
+            light_cdf,
+            light_total: total,
+            eps: scene.diagonal() * 1e-5,
+        }
+    }
+
+    /// A point on an emitter, its triangle and the area density of picking it.
+    fn sample_light(&self, rng: &mut Rng) -> Option<(Vec3, u32, f32)> {
+        if self.lights.is_empty() {
+            return None;
+        }
+        let x = rng.next() * self.light_total;
+        let k = self
+            .light_cdf
+            .partition_point(|&c| c <= x)
+            .min(self.lights.len() - 1);
+        let id = self.lights[k];
+        let t = &self.tris[id as usize];
+        let (mut u, mut v) = (rng.next(), rng.next());
+        if u + v > 1.0 {
+            (u, v) = (1.0 - u, 1.0 - v);
+        }
+        let p =
+            t.corners[0] + (t.corners[1] - t.corners[0]) * u + (t.corners[2] - t.corners[0]) * v;
+        Some((p, id, self.light_pdf_area(id)))
+    }
+
+    /// Area density of the light sampler at a point of triangle `id`.
+    fn light_pdf_area(&self, id: u32) -> f32 {
+        let t = &self.tris[id as usize];
+        self.materials[t.material as usize].emission.sum() / self.light_total
+    }
+
+    /// Radiance along one camera ray.
+    fn radiance(&self, mut o: Vec3, mut d: Vec3, s: &PathSettings, rng: &mut Rng) -> Rgb {
+        let mut l = Rgb::BLACK;
+        let mut throughput = Rgb::WHITE;
+        // Solid-angle density of the last diffuse bounce (0: a specular one
+        // or the camera, whose emitter hits are not light-sampled).
+        let mut last_pdf = 0.0f32;
+        for depth in 0..s.max_depth {
+            let Some(hit) = self.bvh.intersect(o, d, self.eps, f32::INFINITY) else {
+                break;
+            };
+            let t = &self.tris[hit.id as usize];
+            let m = &self.materials[t.material as usize];
+            let p = o + d * hit.t;
+            let front = t.normal.dot(d) < 0.0;
+            if front && m.is_emitter() {
+                let w = if last_pdf > 0.0 {
+                    let dist2 = (hit.t * d.length()).powi(2);
+                    let cos_l = -t.normal.dot(d.normalize());
+                    let light_pdf = self.light_pdf_area(hit.id) * dist2 / cos_l.max(1e-8);
+                    power_heuristic(last_pdf, light_pdf)
+                } else {
+                    1.0
+                };
+                l += throughput * m.emission * w;
+            }
+            if !front && !m.two_sided {
+                break; // the back of a one-sided surface is black
+            }
+            let n = if front { t.normal } else { -t.normal };
+            // Pick a lobe by its mean albedo.
+            let mirror = if m.spread == 0.0 { m.ks } else { Rgb::BLACK };
+            let albedo = [m.kd.sum() / 3.0, m.td.sum() / 3.0, mirror.sum() / 3.0];
+            let total: f32 = albedo.iter().sum();
+            if total <= 0.0 {
+                break;
+            }
+            let x = rng.next() * total;
+            let (lobe, k) = if x < albedo[0] {
+                (0, m.kd)
+            } else if x < albedo[0] + albedo[1] {
+                (1, m.td)
+            } else {
+                (2, mirror)
+            };
+            let p_lobe = albedo[lobe] / total;
+            if lobe == 2 {
+                d = d - n * (2.0 * d.dot(n));
+                o = p;
+                throughput = throughput * k / p_lobe;
+                last_pdf = 0.0;
+            } else {
+                // Diffuse reflection (lobe 0) or transmission (lobe 1) about
+                // the side normal `side`.
+                let side = if lobe == 0 { n } else { -n };
+                if let Some((q, id, pdf_area)) = self.sample_light(rng) {
+                    let to = q - p;
+                    let dist2 = to.length_squared();
+                    let wi = to / dist2.sqrt();
+                    let lt = &self.tris[id as usize];
+                    let cos = wi.dot(side);
+                    let cos_l = -lt.normal.dot(wi);
+                    if cos > 0.0
+                        && cos_l > 0.0
+                        && !self.bvh.occluded(
+                            p + side * self.eps,
+                            to,
+                            self.eps / dist2.sqrt(),
+                            1.0 - 1e-4,
+                        )
+                    {
+                        let light_pdf = pdf_area * dist2 / cos_l;
+                        let bsdf_pdf = p_lobe * cos * std::f32::consts::FRAC_1_PI;
+                        let w = power_heuristic(light_pdf, bsdf_pdf);
+                        let le = self.materials[lt.material as usize].emission;
+                        l += throughput
+                            * k
+                            * le
+                            * (std::f32::consts::FRAC_1_PI * cos / light_pdf * w / p_lobe);
+                    }
+                }
+                // Cosine-weighted direction on that side.
+                let (u1, u2) = (rng.next(), rng.next());
+                let r = u1.sqrt();
+                let phi = std::f32::consts::TAU * u2;
+                let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt());
+                d = Frame::from_normal(side).to_world(local);
+                o = p;
+                throughput = throughput * k / p_lobe;
+                last_pdf = p_lobe * local.z * std::f32::consts::FRAC_1_PI;
+            }
+            if depth + 1 >= s.rr_depth {
+                let q = throughput.max_component().min(0.95);
+                if q <= 0.0 || rng.next() >= q {
+                    break;
+                }
+                throughput = throughput / q;
+            }
+        }
+        l
+    }
+}
+
+/// Path-traces `scene` as seen by `camera`: box-filtered pixels, linear
+/// radiance.
+pub fn render(
+    scene: &Scene,
+    camera: &Camera,
+    settings: &PathSettings,
+    progress: &dyn Progress,
+) -> Result<(Image, PathReport)> {
+    camera.validate(&crate::error::Location::file(""))?;
+    if !(1..=1_000_000).contains(&settings.spp) || settings.max_depth == 0 {
+        return Err(Error::setting(
+            "spp",
+            settings.spp,
+            "must lie in 1..=1000000, with max_depth >= 1",
+        ));
+    }
+    let t0 = Instant::now();
+    let tracer = Tracer::new(scene);
+    let view = camera.view();
+    let (w, h) = (camera.width, camera.height);
+    let mut sum = vec![Rgb::BLACK; (w * h) as usize];
+    // Passes of up to 4 samples per pixel, so a time limit can stop early.
+    let pass = 4.min(settings.spp);
+    let mut done = 0;
+    progress.start("path trace", settings.spp as u64);
+    while done < settings.spp {
+        let n = pass.min(settings.spp - done);
+        sum.par_chunks_mut(w as usize)
+            .enumerate()
+            .for_each(|(y, row)| {
+                for (x, px) in row.iter_mut().enumerate() {
+                    let pixel = (y as u64) * w as u64 + x as u64;
+                    for k in done..done + n {
+                        let mut rng = Rng(hash_u64(
+                            settings.seed ^ hash_u64(pixel ^ ((k as u64) << 32)),
+                        ));
+                        let (sx, sy) = (x as f32 + rng.next(), y as f32 + rng.next());
+                        *px +=
+                            tracer.radiance(view.eye, view.direction(sx, sy), settings, &mut rng);
+                    }
+                }
+            });
+        done += n;
+        progress.advance(n as u64);
+        if settings
+            .time_limit
+            .is_some_and(|l| t0.elapsed().as_secs_f64() >= l)
+        {
+            break;
+        }
+    }
+    progress.finish();
+    let pixels = sum.into_iter().map(|v| v / done as f32).collect();
+    Ok((
+        Image::from_pixels(w, h, pixels),
+        PathReport {
+            spp: done,
+            seconds: t0.elapsed().as_secs_f64(),
+        },
+    ))
+}
