@@ -22,7 +22,9 @@ fn main() {
         "{:<10} {:<36} {:>9} {:>10}",
         "method", "setting", "seconds", "error %"
     );
-    let twopass_settings: [(&str, Option<f32>, Option<f32>, u32, f32); 5] = [
+    // (name, patch size, element size, adaptive passes, threshold)
+    type Setting = (&'static str, Option<f32>, Option<f32>, u32, f32);
+    let twopass_settings: [Setting; 5] = [
         ("coarse", None, Some(40.0), 0, 0.25),
         ("default", None, None, 0, 0.25),
         ("patch 50", Some(50.0), None, 0, 0.25),
