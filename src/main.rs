@@ -542,12 +542,13 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             );
         }
         eprintln!(
-            "{}: {}x{}, {} elements ({} buried), {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels), write {:.2} s; total {:.2} s",
+            "{}: {}x{}, {} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels), write {:.2} s; total {:.2} s",
             output.display(),
             rr.width,
             rr.height,
             r.n_elements,
             ff.buried,
+            if r.refinement_passes > 0 { format!(", {} refinement passes", r.refinement_passes) } else { String::new() },
             r.n_vertices,
             r.n_patches,
             s.shots,

@@ -782,8 +782,6 @@ mod tests {
         let mesh = Mesh::build(&scene, &settings).unwrap();
         check_areas(&mesh, &scene);
         for e in mesh.elements() {
-            let (c, n) = mesh.element_corners(0);
-            let _ = (c, n);
             let vs: Vec<Vec3> = e
                 .vertex_ids()
                 .iter()

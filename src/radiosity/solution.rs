@@ -33,6 +33,8 @@ pub struct PreprocessReport {
     pub seconds_mesh: f64,
     pub seconds_form_factors: f64,
     pub seconds_solve: f64,
+    /// Adaptive subdivision passes that split elements.
+    pub refinement_passes: u32,
 }
 
 /// The diffuse solution of a scene: view-independent, it can be saved
@@ -129,7 +131,7 @@ impl Solution {
             mesh = fine;
             refinements += 1;
         }
-        let _ = refinements;
+
         let report = PreprocessReport {
             n_surfaces: mesh.surfaces().len(),
             n_patches: mesh.patches().len(),
@@ -145,6 +147,7 @@ impl Solution {
             seconds_mesh,
             seconds_form_factors,
             seconds_solve,
+            refinement_passes: refinements,
         };
         let buried: Vec<bool> = (0..mesh.elements().len())
             .map(|e| ff.is_buried(e))
