@@ -85,7 +85,7 @@ struct PassArgs {
     /// Do not rotate each element's hemi-cube about its normal (rotation turns aliasing into noise).
     #[arg(long)]
     no_rotate: bool,
-    /// Seed of all pseudo-random choices (hemi-cube rotations) [default: 0].
+    /// Seed of all pseudo-random choices (hemi-cube rotations, path-tracer samples) [default: 0].
     #[arg(long)]
     seed: Option<u64>,
     /// Stop shooting when unshot power / emitted power falls below this [default: 1e-4].
@@ -106,7 +106,7 @@ struct PassArgs {
     /// Passes of adaptive subdivision where the radiosity varies across an element, 0..=8 [default: 0].
     #[arg(long)]
     adaptive: Option<u32>,
-    /// Relative radiosity difference across an element that splits it [default: 0.25].
+    /// Relative difference between an element's radiosity and the value interpolated at its centre that splits it [default: 0.25].
     #[arg(long)]
     adaptive_threshold: Option<f32>,
 }
