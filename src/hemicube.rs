@@ -195,6 +195,20 @@ enum FaceTable {
     Side,
 }
 
+/// The item an occluder shows to a viewer on the side `facing` (the normal
+/// dotted with the direction to the viewer): its own id from the front,
+/// [`BACK_ITEM`] from behind if one-sided, nothing if two-sided (its twin
+/// shows) or seen edge-on.
+fn seen_as(o: &Occluder, facing: f32) -> Option<u32> {
+    if facing > 0.0 {
+        Some(o.item)
+    } else if o.two_sided || facing == 0.0 {
+        None
+    } else {
+        Some(BACK_ITEM)
+    }
+}
+
 /// Draws the virtual world `transform(scene)`, cut to the half-spaces
 /// behind `planes` (point, normal: kept where (q - point) . normal <= 0),
 /// without the window's own items, into a fresh buffer of one face.
@@ -244,13 +258,8 @@ fn render_virtual(
         if poly.len() < 3 || poly.len() > 8 {
             continue;
         }
-        let facing = normal.dot(at.origin - poly[0]);
-        let item = if facing > 0.0 {
-            o.item
-        } else if o.two_sided || facing == 0.0 {
+        let Some(item) = seen_as(o, normal.dot(at.origin - poly[0])) else {
             continue;
-        } else {
-            BACK_ITEM
         };
         let mut v = [Vec3::ZERO; 8];
         let mut above = false;
@@ -378,13 +387,8 @@ impl Hemicube {
             if o.item == skip {
                 continue;
             }
-            let facing = o.normal.dot(origin - o.corners[0]);
-            let item = if facing > 0.0 {
-                o.item
-            } else if o.two_sided || facing == 0.0 {
+            let Some(item) = seen_as(o, o.normal.dot(origin - o.corners[0])) else {
                 continue;
-            } else {
-                BACK_ITEM
             };
             let mut l = LocalPolygon {
                 corners: [Vec3::ZERO; 4],

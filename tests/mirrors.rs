@@ -29,6 +29,27 @@ use twopass::scene::file;
 use twopass::settings::{Mode, Settings};
 use twopass::Solution;
 
+/// A hemi-cube's direct row and its rows through windows.
+type Rows = (Vec<(u32, f32)>, Vec<(u32, u32, f32)>);
+
+/// One hemi-cube (resolution 512) at `p` facing `n`: its direct row and its
+/// rows through the windows, followed `depth` deep.
+fn look(p: Vec3, n: Vec3, scene: &[Occluder], windows: &[MirrorWindow], depth: u32) -> Rows {
+    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
+    let at = Viewpoint {
+        origin: p,
+        frame: Frame::from_normal(n),
+        near: 1e-6,
+    };
+    let (mut row, mut through) = (Vec::new(), Vec::new());
+    let w = Windows {
+        list: windows,
+        depth,
+    };
+    h.form_factors_through(&at, scene, &w, scene.len(), NO_ITEM, &mut row, &mut through);
+    (row, through)
+}
+
 fn quad(corners: [Vec3; 4], item: u32) -> Occluder {
     let normal = twopass::math::polygon_normal(&corners).unwrap();
     Occluder {
@@ -281,25 +302,7 @@ fn nested_mirrors_show_the_image_of_an_image() {
             reflect: true,
         },
     ];
-    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
-    let at = Viewpoint {
-        origin: p,
-        frame: Frame::from_normal(n),
-        near: 1e-6,
-    };
-    let (mut row, mut through) = (Vec::new(), Vec::new());
-    h.form_factors_through(
-        &at,
-        &scene,
-        &Windows {
-            list: &windows,
-            depth: 2,
-        },
-        3,
-        NO_ITEM,
-        &mut row,
-        &mut through,
-    );
+    let (_, through) = look(p, n, &scene, &windows, 2);
     let on = |chain: u32| -> f64 {
         through
             .iter()
@@ -321,19 +324,7 @@ fn nested_mirrors_show_the_image_of_an_image() {
         "doubly reflected {got} vs {want}"
     );
     // Depth 1 stops there.
-    let mut one = Vec::new();
-    h.form_factors_through(
-        &at,
-        &scene,
-        &Windows {
-            list: &windows,
-            depth: 1,
-        },
-        3,
-        NO_ITEM,
-        &mut row,
-        &mut one,
-    );
+    let (_, one) = look(p, n, &scene, &windows, 1);
     assert!(one.iter().all(|e| e.0 != mirror_chain(0, Some(1), 2)));
 }
 
@@ -363,25 +354,7 @@ fn a_patch_sees_a_target_directly_and_again_in_the_mirror() {
         items: 0..1,
         reflect: true,
     }];
-    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
-    let at = Viewpoint {
-        origin: p,
-        frame: Frame::from_normal(n),
-        near: 1e-6,
-    };
-    let (mut row, mut through) = (Vec::new(), Vec::new());
-    h.form_factors_through(
-        &at,
-        &scene,
-        &Windows {
-            list: &windows,
-            depth: 1,
-        },
-        2,
-        NO_ITEM,
-        &mut row,
-        &mut through,
-    );
+    let (row, through) = look(p, n, &scene, &windows, 1);
     let direct: f64 = row.iter().filter(|e| e.0 == 1).map(|e| e.1 as f64).sum();
     let mirrored: f64 = through
         .iter()
@@ -420,25 +393,7 @@ fn a_filter_shows_the_world_behind_it_unreflected() {
         items: 0..1,
         reflect: false,
     }];
-    let mut h = Hemicube::new(Arc::new(DeltaFormFactors::new(512)));
-    let at = Viewpoint {
-        origin: p,
-        frame: Frame::from_normal(n),
-        near: 1e-6,
-    };
-    let (mut row, mut through) = (Vec::new(), Vec::new());
-    h.form_factors_through(
-        &at,
-        &scene,
-        &Windows {
-            list: &windows,
-            depth: 1,
-        },
-        3,
-        NO_ITEM,
-        &mut row,
-        &mut through,
-    );
+    let (row, through) = look(p, n, &scene, &windows, 1);
     let got: f64 = through
         .iter()
         .filter(|e| e.1 == 2)
