@@ -8,6 +8,7 @@
 //! same element as the rasteriser's item buffer.
 
 use crate::math::Vec3;
+use glam::Vec4;
 
 /// Triangles per leaf at most.
 const LEAF_SIZE: usize = 4;
@@ -121,6 +122,43 @@ impl Bvh {
         self.traverse(origin, dir, t_min, t_max, false)
     }
 
+    /// Appends to `out` the ids of the triangles whose bounds are not wholly
+    /// outside the convex volume `{p : n . p + d >= 0}` of `planes` (each
+    /// `(n, d)`): the scene culled to a view frustum before z-buffering.
+    /// Conservative (bounds, not exact shapes); ids repeat where several
+    /// triangles share one.
+    pub fn cull(&self, planes: &[Vec4], out: &mut Vec<u32>) {
+        if self.tris.is_empty() {
+            return;
+        }
+        let outside = |lo: Vec3, hi: Vec3| {
+            planes.iter().any(|pl| {
+                let n = pl.truncate();
+                // The box corner farthest along n.
+                let far = Vec3::select(n.cmpge(Vec3::ZERO), hi, lo);
+                n.dot(far) + pl.w < 0.0
+            })
+        };
+        let mut stack = vec![0u32];
+        while let Some(i) = stack.pop() {
+            let n = &self.nodes[i as usize];
+            if outside(n.lo, n.hi) {
+                continue;
+            }
+            if n.count > 0 {
+                for t in &self.tris[n.start as usize..(n.start + n.count) as usize] {
+                    let (p1, p2) = (t.v0 + t.e1, t.v0 + t.e2);
+                    if !outside(t.v0.min(p1).min(p2), t.v0.max(p1).max(p2)) {
+                        out.push(t.id);
+                    }
+                }
+            } else {
+                stack.push(n.start);
+                stack.push(n.start + 1);
+            }
+        }
+    }
+
     /// Whether anything is hit with `t_min < t < t_max`.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_min: f32, t_max: f32) -> bool {
         self.traverse(origin, dir, t_min, t_max, true).is_some()
@@ -130,7 +168,17 @@ impl Bvh {
         if self.tris.is_empty() {
             return None;
         }
-        let inv = Vec3::ONE / d;
+        // A zero direction component would give 0 * inf = NaN in the slab
+        // test for a ray lying in a node's boundary plane (and miss it);
+        // a tiny finite component keeps that plane inside.
+        let inv = Vec3::ONE
+            / d.map(|c| {
+                if c.abs() < 1e-30 {
+                    1e-30f32.copysign(c)
+                } else {
+                    c
+                }
+            });
         let mut best: Option<Hit> = None;
         let mut far = t_max;
         let mut stack = [0u32; 64];

@@ -42,6 +42,7 @@ pub mod color;
 pub mod error;
 pub mod hemicube;
 pub mod image;
+pub mod lobe;
 pub mod material;
 pub mod math;
 pub mod mesh;

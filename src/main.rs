@@ -85,7 +85,7 @@ struct PassArgs {
     /// Do not rotate each element's hemi-cube about its normal (rotation turns aliasing into noise).
     #[arg(long)]
     no_rotate: bool,
-    /// Seed of all pseudo-random choices (hemi-cube rotations, path-tracer samples) [default: 0].
+    /// Seed of all pseudo-random choices (hemi-cube and frustum rotations, path-tracer samples) [default: 0].
     #[arg(long)]
     seed: Option<u64>,
     /// Stop shooting when unshot power / emitted power falls below this [default: 1e-4].
@@ -150,12 +150,27 @@ struct RenderArgs {
     /// Exposure in stops for PNG output [default: 0].
     #[arg(long)]
     exposure: Option<f32>,
-    /// Rendering method: the two-pass method, or the reference path tracer (diffuse, translucent, mirror and emitting materials so far).
+    /// Rendering method: the two-pass method, or the reference path tracer.
     #[arg(long, value_enum, default_value_t = MethodArg::Twopass)]
     method: MethodArg,
     /// Path tracer only: stop after the pass that crosses this many seconds.
     #[arg(long)]
     time_limit: Option<f64>,
+    /// Specular bounces the postprocess follows; beyond them specular surfaces count as diffuse; 0 = diffuse only [default: 2].
+    #[arg(long)]
+    specular_depth: Option<u32>,
+    /// Frustum resolution on the first bounce and after it, e.g. `15,10` (one number: both) [default: 15,10].
+    #[arg(long, value_delimiter = ',', num_args = 1..=2)]
+    frustum: Option<Vec<u32>>,
+    /// Frusta per image pixel on glossy surfaces [default: 1].
+    #[arg(long)]
+    frusta_per_pixel: Option<u32>,
+    /// Do not rotate the frusta per pixel (shows the paper's Figure 6a plaid aliasing).
+    #[arg(long)]
+    no_frustum_rotation: bool,
+    /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
+    #[arg(long, value_delimiter = ',')]
+    hide: Vec<String>,
     #[command(flatten)]
     pass: PassArgs,
 }
@@ -433,6 +448,21 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if let Some(v) = a.exposure {
         settings.render.exposure = v;
     }
+    if let Some(v) = a.specular_depth {
+        settings.render.specular_depth = v;
+    }
+    if let Some(v) = &a.frustum {
+        settings.render.frustum = [v[0], *v.get(1).unwrap_or(&v[0])];
+    }
+    if let Some(v) = a.frusta_per_pixel {
+        settings.render.frusta_per_pixel = v;
+    }
+    if a.no_frustum_rotation {
+        settings.render.rotate_frusta = false;
+    }
+    if let Some(v) = a.pass.seed {
+        settings.render.seed = v;
+    }
     settings.validate()?;
     let mut camera = match (&a.camera, file_camera) {
         (Some(p), _) => Camera::load(p)?,
@@ -501,7 +531,10 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     } else {
         0.0
     };
-    let (image, rr) = twopass::postprocess::render(&solution, &camera, &settings.render, progress)?;
+    let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
+    let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
+    post.hide_objects(&hidden)?;
+    let (image, rr) = post.render(&camera, progress)?;
     let t_write = Instant::now();
     image
         .write(&output, settings.render.exposure)
@@ -542,7 +575,7 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             );
         }
         eprintln!(
-            "{}: {}x{}, {} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels), write {:.2} s; total {:.2} s",
+            "{}: {}x{}, {} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s",
             output.display(),
             rr.width,
             rr.height,
@@ -559,6 +592,14 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             r.seconds_solve,
             rr.seconds,
             rr.refined_pixels,
+            if rr.frusta > 0 {
+                format!(
+                    ", {} frusta of {} rays, specular {:.2} s of thread time",
+                    rr.frusta, rr.frustum_rays, rr.specular_seconds
+                )
+            } else {
+                String::new()
+            },
             t_write,
             t0.elapsed().as_secs_f64()
         );

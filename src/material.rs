@@ -12,8 +12,11 @@
 //! | tspread  | transmission frustum's full apex angle, rad         | `tspread`  |
 //! | emission | emitted radiance L_e, W sr^-1 m^-2, front face only | `Ke`       |
 //!
+//! | tspread_map | per-point transmission spread (etched glass) | `tspread_map` |
+//!
 //! The diffuse preprocess uses `kd`, `td` and `emission`; the specular terms
-//! are kept for the postprocess.
+//! are the postprocess's (and the path tracer's), through the lobe of
+//! [`crate::lobe`].
 
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +43,63 @@ pub struct Material {
     pub thin: bool,
     /// Both faces are surfaces, each its own radiosity unknown.
     pub two_sided: bool,
+    /// A translucency map: the transmission spread per point (the paper's
+    /// etched glass, Figure 9).
+    #[serde(default)]
+    pub tspread_map: Option<TranslucencyMap>,
+}
+
+/// Where a translucency map's grey levels come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum MapSource {
+    /// A PNG (or any image the `image` crate reads), as grey levels.
+    File(std::path::PathBuf),
+    /// A built-in pattern.
+    Pattern(Pattern),
+}
+
+/// Built-in procedural translucency patterns (grey level in [0, 1]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Pattern {
+    /// Concentric rings about the tile's centre, four per tile.
+    Rings,
+    /// An 8 x 8 checkerboard per tile.
+    Checker,
+}
+
+impl Pattern {
+    pub fn from_name(name: &str) -> Option<Pattern> {
+        match name {
+            "rings" => Some(Pattern::Rings),
+            "checker" => Some(Pattern::Checker),
+            _ => None,
+        }
+    }
+
+    /// Grey level at tile coordinates `(u, v)` in [0, 1)^2.
+    pub fn value(self, u: f32, v: f32) -> f32 {
+        match self {
+            Pattern::Rings => {
+                let r = ((u - 0.5).powi(2) + (v - 0.5).powi(2)).sqrt();
+                0.5 + 0.5 * (std::f32::consts::TAU * 4.0 * r).cos()
+            }
+            Pattern::Checker => (((u * 8.0) as i32 + (v * 8.0) as i32) & 1) as f32,
+        }
+    }
+}
+
+/// A per-point transmission spread: `black + grey * (white - black)`, the
+/// map tiled over each surface's plane in squares of side `tile` (scene
+/// units), u along the plane's first tangent of [`crate::math::Frame`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TranslucencyMap {
+    pub source: MapSource,
+    /// Spread where the map is black, radians.
+    pub black: f32,
+    /// Spread where the map is white, radians.
+    pub white: f32,
+    /// Side of one tile of the map, scene units.
+    pub tile: f32,
 }
 
 impl Default for Material {
@@ -57,20 +117,26 @@ impl Default for Material {
             dielectric: false,
             thin: false,
             two_sided: false,
+            tspread_map: None,
         }
     }
 }
 
-/// The documented mapping from a Phong exponent `Ns` to a spread: the full
-/// width at half maximum of the lobe cos^Ns, 2 acos(2^(-1/Ns)), capped at
-/// pi/2; `Ns >= 1000` is an ideal mirror (spread 0).
+/// The documented mapping from a Phong exponent `Ns` to a spread: the spread
+/// whose lobe ([`crate::lobe`]) is exactly cos^Ns, i.e. the full angle at
+/// which cos^Ns falls to [`crate::lobe::EDGE_FRACTION`] (1/16) of its peak,
+/// 2 acos(EDGE_FRACTION^(1/Ns)), capped at 2 [`crate::lobe::MAX_HALF_ANGLE`];
+/// `Ns >= 1000` is an ideal mirror (spread 0). For example Ns 10 -> 1.43,
+/// Ns 100 -> 0.47, Ns 500 -> 0.21 rad.
 pub fn spread_from_ns(ns: f32) -> f32 {
+    let max = 2.0 * crate::lobe::MAX_HALF_ANGLE;
     if ns >= MIRROR_NS {
         0.0
     } else if ns <= 0.0 {
-        std::f32::consts::FRAC_PI_2
+        max
     } else {
-        (2.0 * (0.5f32).powf(1.0 / ns).acos()).min(std::f32::consts::FRAC_PI_2)
+        let c = crate::lobe::EDGE_FRACTION.powf(1.0 / ns as f64);
+        ((2.0 * c.acos()) as f32).min(max)
     }
 }
 
@@ -136,7 +202,27 @@ impl Material {
                 self.name, self.ior
             ));
         }
-        for (name, v) in [("spread", self.spread), ("tspread", self.tspread)] {
+        let mut spreads = vec![("spread", self.spread), ("tspread", self.tspread)];
+        if let Some(map) = &self.tspread_map {
+            spreads.push(("tspread_map black", map.black));
+            spreads.push(("tspread_map white", map.white));
+            if !(map.tile.is_finite() && map.tile > 0.0) {
+                out.push(format!(
+                    "material `{}`: tspread_map tile = {} must be a positive size",
+                    self.name, map.tile
+                ));
+            }
+            if let MapSource::File(p) = &map.source {
+                if !p.is_file() {
+                    out.push(format!(
+                        "material `{}`: translucency map {} does not exist",
+                        self.name,
+                        p.display()
+                    ));
+                }
+            }
+        }
+        for (name, v) in spreads {
             if !(v.is_finite() && (0.0..=std::f32::consts::PI).contains(&v)) {
                 out.push(format!(
                     "material `{}`: {name} = {v} must lie in [0, pi] radians",
@@ -162,9 +248,11 @@ mod tests {
             assert!(s < last && s > 0.0);
             last = s;
         }
-        // FWHM of cos^n: cos(s/2)^n = 1/2.
+        // cos(s/2)^Ns = 1/16, and the lobe of that spread is cos^Ns.
         let s = spread_from_ns(50.0);
-        assert!(((s / 2.0).cos().powf(50.0) - 0.5).abs() < 1e-4);
+        assert!(((s / 2.0).cos().powf(50.0) - 1.0 / 16.0).abs() < 1e-4);
+        let lobe = crate::lobe::Lobe::new(s).unwrap();
+        assert!((lobe.exponent - 50.0).abs() < 0.05, "{}", lobe.exponent);
     }
 
     #[test]

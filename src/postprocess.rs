@@ -1,40 +1,57 @@
-//! Pass 2, the postprocess: the view-dependent image of a [`Solution`].
+//! Pass 2, the postprocess: the view-dependent image of a [`Solution`]
+//! (the paper's section 3.2).
 //!
 //! For each image sample the visible element is found by z-buffering the
 //! mesh at the supersampled resolution (the [`raster`](crate::raster) item
-//! buffer, drawn in horizontal bands in parallel); its diffuse intensity is
-//! the Gouraud (bilinear on quads, barycentric on triangles) interpolation of
+//! buffer, drawn in horizontal bands in parallel, each band drawing only the
+//! elements the [`Bvh`] culls to its frustum); its diffuse intensity is the
+//! Gouraud (bilinear on quads, barycentric on triangles) interpolation of
 //! the vertex radiosities, shown as radiance L = B / pi. Emitters are part of
 //! B (B = E + rho H), so they show their emitted radiance.
+//!
+//! Where the surface is specular, the specular intensity is added by
+//! reflection and transmission frusta ([`specular`]): low-resolution views
+//! along the mirror and refracted directions whose pixels are weighted by a
+//! precomputed table of the lobe ([`crate::lobe`]), recursively. The frusta
+//! are ray cast through exactly their pixel centres with the same BVH (the
+//! same point sampling as z-buffering them, at a cost that grows with the
+//! log of the scene size).
 //!
 //! Pixels whose samples see both an emitter and something else are rendered
 //! again at `edge_spp`: a pixel's true value exceeds 1 as soon as a few
 //! percent of it sees the light, so clamped-error metrics and the eye are
 //! dominated by those outline pixels.
 //!
-//! The backs of one-sided surfaces are black; the back of a two-sided pair
-//! is skipped (its twin faces the camera).
+//! The backs of one-sided surfaces are black (seen from inside, a
+//! transmitting solid still shows what its frusta see); the back of a
+//! two-sided pair is its twin.
 
+mod specular;
+
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
+use glam::Vec4;
 use rayon::prelude::*;
 
+use crate::accel::Bvh;
 use crate::camera::{Camera, View};
 use crate::color::Rgb;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::image::Image;
-use crate::math::{Frame, Vec3};
+use crate::math::{hash_u64, Frame, Vec3};
+use crate::mesh::NO_TWIN;
 use crate::progress::Progress;
 use crate::radiosity::Solution;
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 use crate::settings::{grid_side, RenderSettings};
 
+use specular::Specular;
+
 /// Item id for the back of a one-sided element (black).
 const BACK: u32 = u32::MAX - 1;
 /// Pixel rows per parallel band.
 const BAND_ROWS: u32 = 8;
-/// Side of a screen tile in the refinement pass's bins, pixels.
-const TILE: u32 = 16;
 
 /// How much of a pixel's samples saw an emitter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,6 +71,12 @@ pub struct RenderReport {
     /// outline.
     pub refined_pixels: usize,
     pub edge_spp: u32,
+    /// Reflection and transmission frusta gathered (ideal mirrors: one ray).
+    pub frusta: u64,
+    /// Rays cast for them.
+    pub frustum_rays: u64,
+    /// Seconds spent in the specular part, summed over threads.
+    pub specular_seconds: f64,
     pub seconds: f64,
 }
 
@@ -68,137 +91,66 @@ struct DisplayElement {
     vertices: [u32; 4],
     quad: bool,
     emitter: bool,
+    material: u32,
+    surface: u32,
+    twin: u32,
 }
 
-/// Renders the diffuse solution as seen by `camera`.
+/// Renders the solution as seen by `camera`: diffuse, plus the specular
+/// postprocess where the scene has specular materials.
 pub fn render(
     solution: &Solution,
     camera: &Camera,
     settings: &RenderSettings,
     progress: &dyn Progress,
 ) -> Result<(Image, RenderReport)> {
-    settings.validate()?;
-    camera.validate(&crate::error::Location::file(""))?;
-    let t0 = Instant::now();
-    let r = Renderer::new(solution, camera.view());
-    let s = grid_side(settings.spp).unwrap_or(1);
-    let (w, h) = (camera.width, camera.height);
-    let window = r.window();
-    // Bands of at most ~4M samples each (and at most BAND_ROWS rows).
-    let band_rows = ((4 << 20) / (w as u64 * (s * s) as u64)).clamp(1, BAND_ROWS as u64) as u32;
-    let n_bands = h.div_ceil(band_rows);
-    progress.start("render", n_bands as u64);
-    // Pass 1: every pixel at spp.
-    let bands: Vec<(Vec<Rgb>, Vec<Coverage>)> = (0..n_bands)
-        .into_par_iter()
-        .map(|band| {
-            let y0 = band * band_rows;
-            let y1 = (y0 + band_rows).min(h);
-            let win = window.sub_window(0, y0, w, y1, s);
-            let mut buf = ItemBuffer::new(win.width, win.height);
-            r.draw_all(&win, &mut buf, None);
-            let mut pixels = Vec::with_capacity((w * (y1 - y0)) as usize);
-            let mut mixed = Vec::with_capacity(pixels.capacity());
-            for py in 0..(y1 - y0) {
-                for px in 0..w {
-                    let (sum, emitters, n) = r.shade_block(&win, &buf, px * s, py * s, s);
-                    pixels.push(sum / n as f32);
-                    mixed.push(match emitters {
-                        0 => Coverage::None,
-                        e if e == n => Coverage::Full,
-                        _ => Coverage::Partial,
-                    });
-                }
-            }
-            progress.advance(1);
-            (pixels, mixed)
-        })
-        .collect();
-    progress.finish();
-    let mut image = Image::new(w, h);
-    let mut coverage = Vec::with_capacity((w * h) as usize);
-    for (band, (pixels, cov)) in bands.into_iter().enumerate() {
-        let y0 = band as u32 * band_rows;
-        for (k, p) in pixels.into_iter().enumerate() {
-            image.set(k as u32 % w, y0 + k as u32 / w, p);
-        }
-        coverage.extend(cov);
-    }
-    // A pixel may see a sliver of an emitter that none of its samples hit:
-    // refine every pixel that is not wholly emitter and is partial or next
-    // to a pixel where an emitter was seen.
-    let mut refine = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let c = coverage[(y * w + x) as usize];
-            let near_emitter = c == Coverage::Partial
-                || (c == Coverage::None && {
-                    let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
-                    let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
-                    (y0..=y1).any(|yy| {
-                        (x0..=x1).any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None)
-                    })
-                });
-            if near_emitter {
-                refine.push((x, y));
-            }
-        }
-    }
-    // Pass 2: emitter outlines at edge_spp.
-    let es = if settings.edge_spp > settings.spp {
-        grid_side(settings.edge_spp).unwrap_or(0)
-    } else {
-        0
-    };
-    if es > 0 && !refine.is_empty() {
-        let bins = r.bins(w, h);
-        let tiles_x = w.div_ceil(TILE);
-        let refined: Vec<Rgb> = refine
-            .par_iter()
-            .map_init(
-                || ItemBuffer::new(es, es),
-                |buf, &(x, y)| {
-                    let win = window.sub_window(x, y, x + 1, y + 1, es);
-                    buf.reset(es, es);
-                    let tile = &bins[((y / TILE) * tiles_x + x / TILE) as usize];
-                    r.draw_all(&win, buf, Some(tile));
-                    let (sum, _, n) = r.shade_block(&win, buf, 0, 0, es);
-                    sum / n as f32
-                },
-            )
-            .collect();
-        for (&(x, y), v) in refine.iter().zip(refined) {
-            image.set(x, y, v);
-        }
-    }
-    let report = RenderReport {
-        width: w,
-        height: h,
-        spp: settings.spp,
-        refined_pixels: if es > 0 { refine.len() } else { 0 },
-        edge_spp: if es > 0 { settings.edge_spp } else { 0 },
-        seconds: t0.elapsed().as_secs_f64(),
-    };
-    Ok((image, report))
+    Postprocess::new(solution, settings)?.render(camera, progress)
 }
 
-struct Renderer<'a> {
+/// The postprocess of one solution: display elements, the ray-casting
+/// hierarchy and the frustum weight tables, built once and shared by every
+/// view and thread.
+pub struct Postprocess<'a> {
     solution: &'a Solution,
-    view: View,
-    /// Mesh vertices in view coordinates.
-    view_positions: Vec<Vec3>,
+    settings: RenderSettings,
     elements: Vec<DisplayElement>,
-    /// Item drawn for each element: its index, BACK, or NO_ITEM (skipped).
-    items: Vec<u32>,
-    near: f32,
+    /// Over the elements of front surfaces (a two-sided pair's back is its
+    /// front's twin).
+    bvh: Bvh,
+    specular: Specular,
+    /// Elements left out of primary visibility.
+    hidden: Vec<bool>,
+    eps: f32,
+    frusta: AtomicU64,
+    frustum_rays: AtomicU64,
+    specular_nanos: AtomicU64,
 }
 
-impl<'a> Renderer<'a> {
-    fn new(solution: &'a Solution, view: View) -> Renderer<'a> {
+impl std::fmt::Debug for Postprocess<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Postprocess")
+            .field("elements", &self.elements.len())
+            .field("settings", &self.settings)
+            .finish()
+    }
+}
+
+/// One primary sample that hit a surface.
+#[derive(Clone, Copy)]
+struct SampleHit {
+    element: u32,
+    point: Vec3,
+    dir: Vec3,
+}
+
+impl<'a> Postprocess<'a> {
+    /// Prepares the postprocess: validates the settings, builds the BVH,
+    /// loads translucency maps (errors name the file) and builds the weight
+    /// tables of every spread and resolution the scene needs.
+    pub fn new(solution: &'a Solution, settings: &RenderSettings) -> Result<Postprocess<'a>> {
+        settings.validate()?;
         let mesh = solution.mesh();
-        let view_positions: Vec<Vec3> = mesh.positions().iter().map(|&p| view.to_view(p)).collect();
         let mut elements = Vec::with_capacity(mesh.elements().len());
-        let mut items = Vec::with_capacity(mesh.elements().len());
         for (e, el) in mesh.elements().iter().enumerate() {
             let surface = mesh.surface_of(e);
             let normal = surface.normal;
@@ -209,14 +161,6 @@ impl<'a> Renderer<'a> {
                 let d = mesh.positions()[v as usize] - origin;
                 corners[k] = [d.dot(frame.t), d.dot(frame.b)];
             }
-            let facing = normal.dot(view.eye - origin) > 0.0;
-            items.push(if facing {
-                e as u32
-            } else if surface.two_sided {
-                NO_ITEM
-            } else {
-                BACK
-            });
             elements.push(DisplayElement {
                 normal,
                 origin,
@@ -225,13 +169,293 @@ impl<'a> Renderer<'a> {
                 vertices: el.vertices,
                 quad: el.n_vertices() == 4,
                 emitter: !surface.is_back && mesh.material_of(e).is_emitter(),
+                material: surface.material.0,
+                surface: mesh.patch_of(e).surface,
+                twin: el.twin,
             });
         }
-        Renderer {
+        let mut tris = Vec::with_capacity(2 * elements.len());
+        let mut ids = Vec::with_capacity(2 * elements.len());
+        for e in 0..elements.len() {
+            if mesh.surface_of(e).is_back {
+                continue;
+            }
+            let (c, n) = mesh.element_corners(e);
+            for k in 1..n - 1 {
+                tris.push([c[0], c[k], c[k + 1]]);
+                ids.push(e as u32);
+            }
+        }
+        let bvh = Bvh::build(&tris, &ids);
+        let specular = Specular::new(mesh, settings)?;
+        Ok(Postprocess {
             solution,
+            settings: *settings,
+            hidden: vec![false; elements.len()],
+            elements,
+            bvh,
+            specular,
+            eps: mesh.diagonal() * 1e-5,
+            frusta: AtomicU64::new(0),
+            frustum_rays: AtomicU64::new(0),
+            specular_nanos: AtomicU64::new(0),
+        })
+    }
+
+    /// Leaves the named objects out of primary visibility (a cut-away view:
+    /// they still light the scene and show in reflections). Unknown names
+    /// are an error.
+    pub fn hide_objects(&mut self, names: &[&str]) -> Result<()> {
+        let mesh = self.solution.mesh();
+        for name in names {
+            let Some(id) = mesh.object_names().iter().position(|n| n == name) else {
+                return Err(Error::setting(
+                    "hide",
+                    name,
+                    "names no object of the scene (see `twopass info`)",
+                ));
+            };
+            for e in 0..self.elements.len() {
+                if mesh.surface_of(e).object.0 as usize == id {
+                    self.hidden[e] = true;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Radiance arriving at `origin` along `dir` (any length): what a
+    /// frustum pixel or an ideal-mirror ray sees, with the specular part of
+    /// what it sees after `bounces` earlier specular bounces; `key` seeds the
+    /// rotations of the frusta further down.
+    pub fn incoming(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
+        let dir = dir.normalize();
+        let Some(hit) = self.bvh.intersect(origin, dir, 0.0, f32::INFINITY) else {
+            return Rgb::BLACK;
+        };
+        let p = origin + dir * hit.t;
+        let e = hit.id as usize;
+        let el = &self.elements[e];
+        if el.normal.dot(dir) < 0.0 {
+            self.shade(e as u32, p, dir, bounces, key, false)
+        } else if el.twin != NO_TWIN {
+            self.shade(el.twin, p, dir, bounces, key, false)
+        } else {
+            // Inside a one-sided solid: no diffuse unknown on this side.
+            self.shade(e as u32, p, dir, bounces, key, true)
+        }
+    }
+
+    /// Diffuse (with emission) plus specular radiance leaving element `e` at
+    /// `p` towards `-dir`.
+    fn shade(&self, e: u32, p: Vec3, dir: Vec3, bounces: u32, key: u64, inside: bool) -> Rgb {
+        let el = &self.elements[e as usize];
+        let mut l = if inside {
+            Rgb::BLACK
+        } else {
+            self.diffuse(el, p)
+        };
+        if bounces < self.settings.specular_depth && self.specular.is_specular(el.material) {
+            l += self.specular(e, p, dir, bounces, key, inside);
+        }
+        l
+    }
+
+    /// Renders the view `camera`.
+    pub fn render(&self, camera: &Camera, progress: &dyn Progress) -> Result<(Image, RenderReport)> {
+        camera.validate(&crate::error::Location::file(""))?;
+        let t0 = Instant::now();
+        self.frusta.store(0, Ordering::Relaxed);
+        self.frustum_rays.store(0, Ordering::Relaxed);
+        self.specular_nanos.store(0, Ordering::Relaxed);
+        let view = camera.view();
+        let primary = Primary::new(self, view);
+        let settings = &self.settings;
+        let s = grid_side(settings.spp).unwrap_or(1);
+        let (w, h) = (camera.width, camera.height);
+        let window = primary.window();
+        // Bands of at most ~4M samples each (and at most BAND_ROWS rows).
+        let band_rows =
+            ((4 << 20) / (w as u64 * (s * s) as u64)).clamp(1, BAND_ROWS as u64) as u32;
+        let n_bands = h.div_ceil(band_rows);
+        progress.start("render", n_bands as u64);
+        // Pass 1: every pixel at spp.
+        let bands: Vec<(Vec<Rgb>, Vec<Coverage>)> = (0..n_bands)
+            .into_par_iter()
+            .map(|band| {
+                let y0 = band * band_rows;
+                let y1 = (y0 + band_rows).min(h);
+                let win = window.sub_window(0, y0, w, y1, s);
+                let mut buf = ItemBuffer::new(win.width, win.height);
+                primary.draw(&win, &mut buf);
+                let mut pixels = Vec::with_capacity((w * (y1 - y0)) as usize);
+                let mut mixed = Vec::with_capacity(pixels.capacity());
+                for py in 0..(y1 - y0) {
+                    for px in 0..w {
+                        let pixel = (y0 + py) as u64 * w as u64 + px as u64;
+                        let (value, emitters, n) =
+                            primary.shade_block(&win, &buf, px * s, py * s, s, pixel);
+                        pixels.push(value);
+                        mixed.push(match emitters {
+                            0 => Coverage::None,
+                            e if e == n => Coverage::Full,
+                            _ => Coverage::Partial,
+                        });
+                    }
+                }
+                progress.advance(1);
+                (pixels, mixed)
+            })
+            .collect();
+        progress.finish();
+        let mut image = Image::new(w, h);
+        let mut coverage = Vec::with_capacity((w * h) as usize);
+        for (band, (pixels, cov)) in bands.into_iter().enumerate() {
+            let y0 = band as u32 * band_rows;
+            for (k, p) in pixels.into_iter().enumerate() {
+                image.set(k as u32 % w, y0 + k as u32 / w, p);
+            }
+            coverage.extend(cov);
+        }
+        // A pixel may see a sliver of an emitter that none of its samples
+        // hit: refine every pixel that is not wholly emitter and is partial
+        // or next to a pixel where an emitter was seen.
+        let mut refine = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let c = coverage[(y * w + x) as usize];
+                let near_emitter = c == Coverage::Partial
+                    || (c == Coverage::None && {
+                        let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
+                        let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
+                        (y0..=y1).any(|yy| {
+                            (x0..=x1)
+                                .any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None)
+                        })
+                    });
+                if near_emitter {
+                    refine.push((x, y));
+                }
+            }
+        }
+        // Pass 2: emitter outlines at edge_spp.
+        let es = if settings.edge_spp > settings.spp {
+            grid_side(settings.edge_spp).unwrap_or(0)
+        } else {
+            0
+        };
+        if es > 0 && !refine.is_empty() {
+            let refined: Vec<Rgb> = refine
+                .par_iter()
+                .map_init(
+                    || ItemBuffer::new(es, es),
+                    |buf, &(x, y)| {
+                        let win = window.sub_window(x, y, x + 1, y + 1, es);
+                        buf.reset(es, es);
+                        primary.draw(&win, buf);
+                        let pixel = y as u64 * w as u64 + x as u64;
+                        primary.shade_block(&win, buf, 0, 0, es, pixel).0
+                    },
+                )
+                .collect();
+            for (&(x, y), v) in refine.iter().zip(refined) {
+                image.set(x, y, v);
+            }
+        }
+        let report = RenderReport {
+            width: w,
+            height: h,
+            spp: settings.spp,
+            refined_pixels: if es > 0 { refine.len() } else { 0 },
+            edge_spp: if es > 0 { settings.edge_spp } else { 0 },
+            frusta: self.frusta.load(Ordering::Relaxed),
+            frustum_rays: self.frustum_rays.load(Ordering::Relaxed),
+            specular_seconds: self.specular_nanos.load(Ordering::Relaxed) as f64 * 1e-9,
+            seconds: t0.elapsed().as_secs_f64(),
+        };
+        Ok((image, report))
+    }
+
+    /// Gouraud weights of the corners of `el` at the point `p` of its plane.
+    fn weights(el: &DisplayElement, p: Vec3) -> [f32; 4] {
+        let d = p - el.origin;
+        let q = [d.dot(el.frame.t), d.dot(el.frame.b)];
+        if el.quad {
+            let (u, v) = inverse_bilinear(q, &el.corners);
+            [
+                (1.0 - u) * (1.0 - v),
+                u * (1.0 - v),
+                u * v,
+                (1.0 - u) * v,
+            ]
+        } else {
+            let w = barycentric(q, &el.corners);
+            [w[0], w[1], w[2], 0.0]
+        }
+    }
+
+    /// Gouraud-interpolated diffuse radiance B / pi of `el` at `p`.
+    fn diffuse(&self, el: &DisplayElement, p: Vec3) -> Rgb {
+        let w = Self::weights(el, p);
+        let b = self.solution.vertex_radiosity();
+        let n = if el.quad { 4 } else { 3 };
+        let mut sum = Rgb::BLACK;
+        for k in 0..n {
+            sum += b[el.vertices[k] as usize] * w[k];
+        }
+        sum * std::f32::consts::FRAC_1_PI
+    }
+
+    /// The interpolated shading normal of `el` at `p`, on its front side.
+    fn shading_normal(&self, el: &DisplayElement, p: Vec3) -> Vec3 {
+        let w = Self::weights(el, p);
+        let normals = self.solution.mesh().normals();
+        let n = if el.quad { 4 } else { 3 };
+        let mut sum = Vec3::ZERO;
+        for k in 0..n {
+            sum += normals[el.vertices[k] as usize] * w[k];
+        }
+        let sum = if sum.dot(el.normal) < 0.0 { -sum } else { sum };
+        sum.try_normalize().unwrap_or(el.normal)
+    }
+}
+
+/// Primary visibility of one view: the z-buffered image samples.
+struct Primary<'p, 'a> {
+    post: &'p Postprocess<'a>,
+    view: View,
+    /// Mesh vertices in view coordinates.
+    view_positions: Vec<Vec3>,
+    /// Item drawn for each element: its index, BACK, or NO_ITEM (skipped).
+    items: Vec<u32>,
+    near: f32,
+}
+
+impl<'p, 'a> Primary<'p, 'a> {
+    fn new(post: &'p Postprocess<'a>, view: View) -> Primary<'p, 'a> {
+        let mesh = post.solution.mesh();
+        let view_positions = mesh.positions().iter().map(|&p| view.to_view(p)).collect();
+        let items = post
+            .elements
+            .iter()
+            .enumerate()
+            .map(|(e, el)| {
+                let facing = el.normal.dot(view.eye - el.origin) > 0.0;
+                if post.hidden[e] {
+                    NO_ITEM
+                } else if facing {
+                    e as u32
+                } else if el.twin != NO_TWIN {
+                    NO_ITEM
+                } else {
+                    BACK
+                }
+            })
+            .collect();
+        Primary {
+            post,
             view,
             view_positions,
-            elements,
             items,
             near: mesh.diagonal() * 1e-6,
         }
@@ -249,9 +473,36 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Draws all elements (or those listed) into `buf`.
-    fn draw_all(&self, win: &Window, buf: &mut ItemBuffer, only: Option<&[u32]>) {
-        let mesh = self.solution.mesh();
+    /// The world-space planes of the pyramid of `win` (and its near plane).
+    fn planes(&self, win: &Window) -> [Vec4; 5] {
+        let v = &self.view;
+        let dir = |x: f32, y: f32| v.forward + v.right * x + v.up * y;
+        let centre = dir(0.5 * (win.left + win.right), 0.5 * (win.bottom + win.top));
+        let corners = [
+            dir(win.left, win.bottom),
+            dir(win.right, win.bottom),
+            dir(win.right, win.top),
+            dir(win.left, win.top),
+        ];
+        let mut planes = [Vec4::ZERO; 5];
+        for k in 0..4 {
+            let mut n = corners[k].cross(corners[(k + 1) % 4]);
+            if n.dot(centre) < 0.0 {
+                n = -n;
+            }
+            planes[k] = n.extend(-n.dot(v.eye));
+        }
+        planes[4] = v.forward.extend(-v.forward.dot(v.eye) - self.near);
+        planes
+    }
+
+    /// Draws the elements the BVH culls to `win` (both sides of a pair).
+    fn draw(&self, win: &Window, buf: &mut ItemBuffer) {
+        let mesh = self.post.solution.mesh();
+        let mut list = Vec::new();
+        self.post.bvh.cull(&self.planes(win), &mut list);
+        list.sort_unstable();
+        list.dedup();
         let mut v = [Vec3::ZERO; 4];
         let mut draw = |e: usize| {
             let item = self.items[e];
@@ -265,14 +516,18 @@ impl<'a> Renderer<'a> {
             }
             raster::draw_polygon(win, buf, &v[..n], item);
         };
-        match only {
-            Some(list) => list.iter().for_each(|&e| draw(e as usize)),
-            None => (0..mesh.elements().len()).for_each(draw),
+        for e in list {
+            draw(e as usize);
+            let twin = self.post.elements[e as usize].twin;
+            if twin != NO_TWIN {
+                draw(twin as usize);
+            }
         }
     }
 
-    /// Sum of the radiance of the `s x s` samples at `(x0, y0)` in `buf`, the
-    /// number of those that see an emitter, and the sample count.
+    /// Mean radiance of the `s x s` samples at `(x0, y0)` in `buf` (image
+    /// pixel `pixel`), the number of those that see an emitter, and the
+    /// sample count.
     fn shade_block(
         &self,
         win: &Window,
@@ -280,9 +535,14 @@ impl<'a> Renderer<'a> {
         x0: u32,
         y0: u32,
         s: u32,
+        pixel: u64,
     ) -> (Rgb, u32, u32) {
+        let post = self.post;
         let mut sum = Rgb::BLACK;
         let mut emitters = 0;
+        let mut glossy: Vec<SampleHit> = Vec::new();
+        let specular = post.settings.specular_depth > 0;
+        let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
         for y in y0..y0 + s {
             for x in x0..x0 + s {
                 let item = buf.item(x, y);
@@ -290,88 +550,49 @@ impl<'a> Renderer<'a> {
                     continue;
                 }
                 let (u, v) = win.pixel_centre(x, y);
-                let dir = self.view.forward + self.view.right * u + self.view.up * v;
-                let el = &self.elements[item as usize];
+                let dir = (self.view.forward + self.view.right * u + self.view.up * v).normalize();
+                let el = &post.elements[item as usize];
                 if el.emitter {
                     emitters += 1;
                 }
-                sum += self.radiance(el, dir);
-            }
-        }
-        (sum, emitters, s * s)
-    }
-
-    /// Gouraud-interpolated radiance of element `el` where the ray `dir` from
-    /// the eye meets its plane.
-    fn radiance(&self, el: &DisplayElement, dir: Vec3) -> Rgb {
-        let denom = el.normal.dot(dir);
-        let t = if denom != 0.0 {
-            el.normal.dot(el.origin - self.view.eye) / denom
-        } else {
-            0.0
-        };
-        let d = self.view.eye + dir * t - el.origin;
-        let p = [d.dot(el.frame.t), d.dot(el.frame.b)];
-        let b = self.solution.vertex_radiosity();
-        let at = |k: usize| b[el.vertices[k] as usize];
-        let bsum = if el.quad {
-            let (u, v) = inverse_bilinear(p, &el.corners);
-            at(0) * ((1.0 - u) * (1.0 - v))
-                + at(1) * (u * (1.0 - v))
-                + at(2) * (u * v)
-                + at(3) * ((1.0 - u) * v)
-        } else {
-            let w = barycentric(p, &el.corners);
-            at(0) * w[0] + at(1) * w[1] + at(2) * w[2]
-        };
-        bsum * std::f32::consts::FRAC_1_PI
-    }
-
-    /// Element ids per screen tile, by the elements' projected bounds.
-    fn bins(&self, w: u32, h: u32) -> Vec<Vec<u32>> {
-        let mesh = self.solution.mesh();
-        let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-        let mut bins = vec![Vec::new(); (tx * ty) as usize];
-        let win = self.window();
-        for (e, el) in mesh.elements().iter().enumerate() {
-            if self.items[e] == NO_ITEM {
-                continue;
-            }
-            let mut lo = [f32::INFINITY; 2];
-            let mut hi = [f32::NEG_INFINITY; 2];
-            let mut all_in_front = true;
-            for &v in el.vertex_ids() {
-                let p = self.view_positions[v as usize];
-                if p.z <= self.near {
-                    all_in_front = false;
-                    break;
-                }
-                let sx = (p.x / p.z - win.left) / (win.right - win.left) * w as f32;
-                let sy = (win.top - p.y / p.z) / (win.top - win.bottom) * h as f32;
-                lo = [lo[0].min(sx), lo[1].min(sy)];
-                hi = [hi[0].max(sx), hi[1].max(sy)];
-            }
-            let (x0, x1, y0, y1) = if all_in_front {
-                if hi[0] < 0.0 || hi[1] < 0.0 || lo[0] > w as f32 || lo[1] > h as f32 {
-                    continue;
-                }
-                let c = |v: f32, n: u32| ((v.max(0.0) as u32) / TILE).min(n - 1);
-                (
-                    c(lo[0] - 1.0, tx),
-                    c(hi[0] + 1.0, tx),
-                    c(lo[1] - 1.0, ty),
-                    c(hi[1] + 1.0, ty),
-                )
-            } else {
-                (0, tx - 1, 0, ty - 1)
-            };
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    bins[(y * tx + x) as usize].push(e as u32);
+                let denom = el.normal.dot(dir);
+                let t = if denom != 0.0 {
+                    el.normal.dot(el.origin - self.view.eye) / denom
+                } else {
+                    0.0
+                };
+                let point = self.view.eye + dir * t;
+                sum += post.diffuse(el, point);
+                if specular && post.specular.is_specular(el.material) {
+                    let hit = SampleHit {
+                        element: item,
+                        point,
+                        dir,
+                    };
+                    if post.specular.is_glossy(el.material) {
+                        glossy.push(hit);
+                    } else {
+                        // Ideal mirrors and clear glass: a ray per sample.
+                        let k = hash_u64(key ^ ((y * s + x) as u64));
+                        sum += post.specular(item, point, dir, 0, k, false);
+                    }
                 }
             }
         }
-        bins
+        // Glossy samples: `frusta_per_pixel` frusta, evenly spread over
+        // them, each standing for its share.
+        if !glossy.is_empty() {
+            let m = glossy.len();
+            let k = (post.settings.frusta_per_pixel as usize).min(m);
+            let offset = crate::math::hash_unit(key, 1);
+            for j in 0..k {
+                let idx = (((j as f32 + offset) * m as f32 / k as f32) as usize).min(m - 1);
+                let hit = glossy[idx];
+                let spec = post.specular(hit.element, hit.point, hit.dir, 0, hash_u64(key ^ j as u64), false);
+                sum += spec * (m as f32 / k as f32);
+            }
+        }
+        (sum / (s * s) as f32, emitters, s * s)
     }
 }
 

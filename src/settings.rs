@@ -221,6 +221,23 @@ pub struct RenderSettings {
     pub edge_spp: u32,
     /// Exposure in stops for display PNGs (the EXR stays linear radiance).
     pub exposure: f32,
+    /// Specular bounces followed by the postprocess (the paper: 2); beyond
+    /// them specular surfaces count as diffuse. 0 shows the diffuse
+    /// solution only.
+    pub specular_depth: u32,
+    /// Frustum resolution (pixels per side) on the first bounce and on
+    /// every later one (the paper: 15 then 10).
+    pub frustum: [u32; 2],
+    /// Frusta per image pixel on glossy surfaces (each stands for an equal
+    /// share of the pixel's samples there); ideal mirrors are followed for
+    /// every sample.
+    pub frusta_per_pixel: u32,
+    /// Rotate each frustum about its axis by a random angle per image
+    /// pixel (the paper's antialiasing, Figure 6b); off shows the plaid
+    /// aliasing of Figure 6a.
+    pub rotate_frusta: bool,
+    /// Seed of the frustum rotations.
+    pub seed: u64,
 }
 
 impl Default for RenderSettings {
@@ -229,6 +246,11 @@ impl Default for RenderSettings {
             spp: 64,
             edge_spp: 256,
             exposure: 0.0,
+            specular_depth: 2,
+            frustum: [15, 10],
+            frusta_per_pixel: 1,
+            rotate_frusta: true,
+            seed: 0,
         }
     }
 }
@@ -262,6 +284,29 @@ impl RenderSettings {
                 "exposure",
                 self.exposure,
                 "must lie in [-64, 64] stops",
+            ));
+        }
+        if self.specular_depth > 8 {
+            return Err(Error::setting(
+                "specular_depth",
+                self.specular_depth,
+                "must lie in 0..=8 (each bounce multiplies the cost by a frustum)",
+            ));
+        }
+        for n in self.frustum {
+            if !(1..=64).contains(&n) {
+                return Err(Error::setting(
+                    "frustum",
+                    n,
+                    "frustum resolutions must lie in 1..=64",
+                ));
+            }
+        }
+        if !(1..=64).contains(&self.frusta_per_pixel) {
+            return Err(Error::setting(
+                "frusta_per_pixel",
+                self.frusta_per_pixel,
+                "must lie in 1..=64",
             ));
         }
         Ok(())

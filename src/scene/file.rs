@@ -10,7 +10,7 @@ use serde::Deserialize;
 use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::error::{Error, Location, Result};
-use crate::material::{spread_from_ns, Material};
+use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
 use crate::math::Vec3;
 use crate::scene::{obj, Object, ObjectMeshing, Polygon, Scene};
 use crate::settings::{HemicubeSettings, MeshSettings, RenderSettings, Settings, SolverSettings};
@@ -76,6 +76,23 @@ struct MaterialDef {
     thin: bool,
     #[serde(default)]
     two_sided: bool,
+    tspread_map: Option<MapDef>,
+}
+
+/// A translucency map: `map` a PNG relative to the scene file, or
+/// `pattern:rings` / `pattern:checker`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MapDef {
+    map: String,
+    black: f32,
+    white: f32,
+    #[serde(default = "unit_tile")]
+    tile: f32,
+}
+
+fn unit_tile() -> f32 {
+    1.0
 }
 
 #[derive(Deserialize)]
@@ -184,7 +201,13 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
 
     let mut material_ids = BTreeMap::new();
     for (name, m) in &def.materials {
-        let mat = material_from_def(name, m);
+        let mat = match material_from_def(name, m, dir) {
+            Ok(mat) => mat,
+            Err(problem) => {
+                errors.push(Error::invalid(at.clone(), problem));
+                continue;
+            }
+        };
         for p in mat.problems() {
             errors.push(Error::invalid(at.clone(), p));
         }
@@ -368,7 +391,7 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
     })
 }
 
-fn material_from_def(name: &str, m: &MaterialDef) -> Material {
+fn material_from_def(name: &str, m: &MaterialDef, dir: &Path) -> Result<Material, String> {
     let rgb = |c: &Option<ColorDef>, d: Rgb| c.as_ref().map(ColorDef::rgb).unwrap_or(d);
     let mut mat = Material {
         name: name.to_string(),
@@ -383,9 +406,24 @@ fn material_from_def(name: &str, m: &MaterialDef) -> Material {
         dielectric: m.dielectric,
         thin: m.thin,
         two_sided: m.two_sided,
+        tspread_map: None,
     };
+    if let Some(map) = &m.tspread_map {
+        let source = match map.map.strip_prefix("pattern:") {
+            Some(p) => MapSource::Pattern(Pattern::from_name(p).ok_or_else(|| {
+                format!("material `{name}`: unknown pattern `{p}` (rings, checker)")
+            })?),
+            None => MapSource::File(dir.join(&map.map)),
+        };
+        mat.tspread_map = Some(TranslucencyMap {
+            source,
+            black: map.black,
+            white: map.white,
+            tile: map.tile,
+        });
+    }
     mat.two_sided = mat.two_sided || mat.thin || mat.td.max_component() > 0.0;
-    mat
+    Ok(mat)
 }
 
 /// A UV sphere: quads between latitudes (planar trapezoids), triangles at

@@ -23,7 +23,7 @@ use std::path::Path;
 
 use crate::color::Rgb;
 use crate::error::{Error, Location, Result};
-use crate::material::{spread_from_ns, Material};
+use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
 
 /// Materials of one MTL file, in file order, and warnings.
 #[derive(Debug)]
@@ -115,6 +115,7 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
                     p.has_ni = true;
                 }
                 "thin" => p.m.thin = scalar(&args, &at, key)? != 0.0,
+                "tspread_map" => p.m.tspread_map = Some(translucency_map(&args, &at, path)?),
                 "illum" => p.illum = Some(scalar(&args, &at, key)? as u32),
                 "Ka" | "d" | "Tr" | "Pr" | "Pm" | "Ps" | "Pc" | "Pcr" | "aniso" | "anisor" => {}
                 k if k.starts_with("map_") || k == "bump" || k == "disp" || k == "refl" => {
@@ -144,6 +145,33 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
         Some(e) => Err(e),
         None => Ok(out),
     }
+}
+
+/// `tspread_map <file | pattern:NAME> <spread at black> <spread at white>
+/// [tile size]`; a file is relative to the MTL file.
+fn translucency_map(args: &[&str], at: &Location, path: &Path) -> Result<TranslucencyMap> {
+    if !(3..=4).contains(&args.len()) {
+        return Err(Error::parse(
+            at.clone(),
+            "`tspread_map` needs <file.png | pattern:rings | pattern:checker> <black spread> <white spread> [tile size]",
+        ));
+    }
+    let source = match args[0].strip_prefix("pattern:") {
+        Some(name) => MapSource::Pattern(Pattern::from_name(name).ok_or_else(|| {
+            Error::parse(
+                at.clone(),
+                format!("unknown pattern `{name}` (rings, checker)"),
+            )
+        })?),
+        None => MapSource::File(path.parent().unwrap_or(Path::new("")).join(args[0])),
+    };
+    let nums = numbers(&args[1..], at, "tspread_map")?;
+    Ok(TranslucencyMap {
+        source,
+        black: nums[0],
+        white: nums[1],
+        tile: nums.get(2).copied().unwrap_or(1.0),
+    })
 }
 
 fn numbers(args: &[&str], at: &Location, key: &str) -> Result<Vec<f32>> {

@@ -1,0 +1,330 @@
+//! The specular part of the postprocess: reflection and transmission
+//! frusta (the paper's sections 3.21-3.23).
+//!
+//! A frustum stands at the surface point around the mirror (or refracted)
+//! direction; its full apex angle is the material's spread and its n x n
+//! pixels are ray cast through their centres. The specular intensity is
+//! k x sum_ij W_ij I_in(ij), W the [`WeightTable`] of the lobe, I_in what a
+//! pixel sees: Gouraud diffuse + emission + that surface's own specular
+//! intensity, recursively to `specular_depth` bounces (resolution
+//! `frustum[0]` on the first, `frustum[1]` after). Spread 0 is an ideal
+//! mirror: one ray along the mirror direction, no table.
+//!
+//! Each frustum is turned about its axis by a random angle from the image
+//! pixel's key (the paper's antialiasing); rays of a frustum that leave on
+//! the wrong side of the surface (below it for reflection, above it for
+//! transmission) are blocked by the surface itself and bring nothing; the
+//! path tracer does the same.
+//!
+//! Transmission: Snell's law with the material's index (entering from the
+//! front, leaving from inside a one-sided solid); total internal reflection
+//! sends the transmitted share along the mirror direction. Dielectrics
+//! split ks / tf by the Fresnel reflectance, thin sheets keep the direction
+//! and use the thin-slab reflectance 2r / (1 + r). A translucency map sets
+//! the transmission spread per point, quantised to [`MAP_LEVELS`] + 1 levels
+//! whose tables are built up front.
+
+use std::collections::HashMap;
+use std::sync::atomic::Ordering;
+use std::time::Instant;
+
+use super::{DisplayElement, Postprocess};
+use crate::color::Rgb;
+use crate::error::{Error, Location, Result};
+use crate::lobe::{fresnel_dielectric, fresnel_thin, reflect, refract, Lobe, WeightTable};
+use crate::material::{MapSource, Material, Pattern, TranslucencyMap};
+use crate::math::{hash_u64, hash_unit, Frame, Vec3};
+use crate::mesh::Mesh;
+use crate::settings::RenderSettings;
+
+/// A translucency map's grey levels are quantised to this many steps.
+pub const MAP_LEVELS: u32 = 32;
+
+/// What the postprocess needs of each material's specular terms.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kind {
+    specular: bool,
+    /// Needs frusta (a lobe wider than an ideal mirror somewhere).
+    glossy: bool,
+}
+
+/// A translucency map's grey levels, ready to look up.
+#[derive(Debug)]
+enum Grey {
+    Image {
+        width: u32,
+        height: u32,
+        values: Vec<f32>,
+    },
+    Pattern(Pattern),
+}
+
+#[derive(Debug)]
+struct Map {
+    grey: Grey,
+    black: f32,
+    white: f32,
+    tile: f32,
+}
+
+impl Map {
+    fn load(map: &TranslucencyMap) -> Result<Map> {
+        let grey = match &map.source {
+            MapSource::Pattern(p) => Grey::Pattern(*p),
+            MapSource::File(path) => {
+                let img = image::open(path).map_err(|e| {
+                    Error::invalid(
+                        Location::file(path),
+                        format!("cannot read the translucency map: {e}"),
+                    )
+                })?;
+                let luma = img.to_luma8();
+                Grey::Image {
+                    width: luma.width(),
+                    height: luma.height(),
+                    values: luma.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
+                }
+            }
+        };
+        Ok(Map {
+            grey,
+            black: map.black,
+            white: map.white,
+            tile: map.tile,
+        })
+    }
+
+    /// Grey level at tile coordinates (u, v), wrapped; images are looked up
+    /// bilinearly, row 0 at v = 1.
+    fn value(&self, u: f32, v: f32) -> f32 {
+        let (u, v) = (u.rem_euclid(1.0), v.rem_euclid(1.0));
+        match &self.grey {
+            Grey::Pattern(p) => p.value(u, v),
+            Grey::Image {
+                width,
+                height,
+                values,
+            } => {
+                let (w, h) = (*width as i64, *height as i64);
+                let x = u * w as f32 - 0.5;
+                let y = (1.0 - v) * h as f32 - 0.5;
+                let (x0, y0) = (x.floor(), y.floor());
+                let (fx, fy) = (x - x0, y - y0);
+                let at = |i: i64, j: i64| values[(j.rem_euclid(h) * w + i.rem_euclid(w)) as usize];
+                let (i, j) = (x0 as i64, y0 as i64);
+                (at(i, j) * (1.0 - fx) + at(i + 1, j) * fx) * (1.0 - fy)
+                    + (at(i, j + 1) * (1.0 - fx) + at(i + 1, j + 1) * fx) * fy
+            }
+        }
+    }
+
+    /// The spread of quantised level `level` (0..=MAP_LEVELS).
+    fn level_spread(&self, level: u32) -> f32 {
+        self.black + (self.white - self.black) * (level as f32 / MAP_LEVELS as f32)
+    }
+}
+
+/// Per-material specular data and the weight tables, shared read-only by
+/// every thread.
+#[derive(Debug)]
+pub(super) struct Specular {
+    kinds: Vec<Kind>,
+    maps: Vec<Option<Map>>,
+    /// Keyed by (spread bits, resolution).
+    tables: HashMap<(u32, u32), WeightTable>,
+    frustum: [u32; 2],
+    rotate: bool,
+}
+
+impl Specular {
+    pub(super) fn new(mesh: &Mesh, settings: &RenderSettings) -> Result<Specular> {
+        let mut kinds = Vec::new();
+        let mut maps = Vec::new();
+        let mut spreads = Vec::new();
+        for m in mesh.materials() {
+            let map = m.tspread_map.as_ref().map(Map::load).transpose()?;
+            let reflects = !m.ks.is_black();
+            let transmits = !m.tf.is_black();
+            let mut glossy = false;
+            if reflects {
+                spreads.push(m.spread);
+                glossy |= Lobe::new(m.spread).is_some();
+            }
+            if transmits {
+                match &map {
+                    Some(map) => {
+                        spreads.extend((0..=MAP_LEVELS).map(|l| map.level_spread(l)));
+                        glossy = true;
+                    }
+                    None => {
+                        spreads.push(m.tspread);
+                        glossy |= Lobe::new(m.tspread).is_some();
+                    }
+                }
+            }
+            kinds.push(Kind {
+                specular: reflects || transmits,
+                glossy,
+            });
+            maps.push(map);
+        }
+        let mut tables = HashMap::new();
+        for spread in spreads {
+            let Some(lobe) = Lobe::new(spread) else {
+                continue;
+            };
+            for res in settings.frustum {
+                tables
+                    .entry((spread.to_bits(), res))
+                    .or_insert_with(|| WeightTable::new(lobe, res));
+            }
+        }
+        Ok(Specular {
+            kinds,
+            maps,
+            tables,
+            frustum: settings.frustum,
+            rotate: settings.rotate_frusta,
+        })
+    }
+
+    pub(super) fn is_specular(&self, material: u32) -> bool {
+        self.kinds[material as usize].specular
+    }
+
+    pub(super) fn is_glossy(&self, material: u32) -> bool {
+        self.kinds[material as usize].glossy
+    }
+
+    /// The transmission spread of `m` at `p` on `el`'s surface.
+    fn tspread(&self, mesh: &Mesh, el: &DisplayElement, m: &Material, p: Vec3) -> f32 {
+        let Some(map) = &self.maps[el.material as usize] else {
+            return m.tspread;
+        };
+        // The map lies in the polygon's plane, the same way up on both
+        // sides of a pair.
+        let s = &mesh.surfaces()[el.surface as usize];
+        let front = if s.is_back { -s.normal } else { s.normal };
+        let frame = Frame::from_normal(front);
+        let d = p - s.point;
+        let grey = map.value(d.dot(frame.t) / map.tile, d.dot(frame.b) / map.tile);
+        let level = (grey.clamp(0.0, 1.0) * MAP_LEVELS as f32).round() as u32;
+        map.level_spread(level)
+    }
+
+    /// The table for `spread` at the resolution of bounce `bounces`; `None`
+    /// for an ideal mirror.
+    fn table(&self, spread: f32, bounces: u32) -> Option<std::borrow::Cow<'_, WeightTable>> {
+        let lobe = Lobe::new(spread)?;
+        let res = self.frustum[(bounces as usize).min(1)];
+        Some(match self.tables.get(&(spread.to_bits(), res)) {
+            Some(t) => std::borrow::Cow::Borrowed(t),
+            // Not reached for the scene's own spreads (all built up front).
+            None => std::borrow::Cow::Owned(WeightTable::new(lobe, res)),
+        })
+    }
+}
+
+impl Postprocess<'_> {
+    /// The specular radiance leaving element `e` at `p` towards `-d` (`d`
+    /// unit, towards the surface), after `bounces` specular bounces;
+    /// `inside`: the ray meets a one-sided solid from within.
+    pub(super) fn specular(
+        &self,
+        e: u32,
+        p: Vec3,
+        d: Vec3,
+        bounces: u32,
+        key: u64,
+        inside: bool,
+    ) -> Rgb {
+        let t0 = (bounces == 0).then(Instant::now);
+        let el = &self.elements[e as usize];
+        let mesh = self.solution.mesh();
+        let m = &mesh.materials()[el.material as usize];
+        let ng = if inside { -el.normal } else { el.normal };
+        let mut ns = self.shading_normal(el, p);
+        if inside {
+            ns = -ns;
+        }
+        if ns.dot(d) >= 0.0 {
+            ns = ng;
+        }
+        let cos_i = (-d.dot(ns)).clamp(0.0, 1.0);
+        let transmits = !m.tf.is_black();
+        let (fresnel, transmitted) = if m.thin {
+            (m.dielectric.then(|| fresnel_thin(cos_i, m.ior)), Some(d))
+        } else {
+            let eta = if inside { m.ior } else { 1.0 / m.ior };
+            let t = if transmits { refract(d, ns, eta) } else { None };
+            (m.dielectric.then(|| fresnel_dielectric(cos_i, eta)), t)
+        };
+        let (kr, kt) = match fresnel {
+            Some(f) => (m.ks * f, m.tf * (1.0 - f)),
+            None => (m.ks, m.tf),
+        };
+        let r = reflect(d, ns);
+        let mut out = Rgb::BLACK;
+        if !kr.is_black() {
+            out += kr * self.gather(p, ng, r, 1.0, m.spread, bounces, key);
+        }
+        if !kt.is_black() {
+            let spread = self.specular.tspread(mesh, el, m, p);
+            // Total internal reflection: the transmitted share reflects.
+            let (axis, side) = match transmitted {
+                Some(t) => (t, -1.0),
+                None => (r, 1.0),
+            };
+            out += kt * self.gather(p, ng, axis, side, spread, bounces, hash_u64(key ^ 0x7f4a_7c15));
+        }
+        if let Some(t0) = t0 {
+            self.specular_nanos
+                .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+        }
+        out
+    }
+
+    /// Radiance gathered at `p` by a frustum of `spread` about `axis` (one
+    /// ray for an ideal mirror), leaving on `side` (+1 the side of `ng`, -1
+    /// the other).
+    #[allow(clippy::too_many_arguments)]
+    fn gather(
+        &self,
+        p: Vec3,
+        ng: Vec3,
+        axis: Vec3,
+        side: f32,
+        spread: f32,
+        bounces: u32,
+        key: u64,
+    ) -> Rgb {
+        let origin = p + ng * (self.eps * side);
+        let next = bounces + 1;
+        self.frusta.fetch_add(1, Ordering::Relaxed);
+        let Some(table) = self.specular.table(spread, bounces) else {
+            self.frustum_rays.fetch_add(1, Ordering::Relaxed);
+            if axis.dot(ng) * side <= 0.0 {
+                return Rgb::BLACK;
+            }
+            return self.incoming(origin, axis, next, hash_u64(key));
+        };
+        let angle = if self.specular.rotate {
+            std::f32::consts::TAU * hash_unit(key, 0x6a09_e667)
+        } else {
+            0.0
+        };
+        let frame = Frame::from_normal(axis.normalize()).rotated(angle);
+        let mut sum = Rgb::BLACK;
+        let mut rays = 0;
+        for &(pixel, local, w) in &table.samples {
+            let dir = frame.to_world(local);
+            if dir.dot(ng) * side <= 0.0 {
+                continue; // blocked by the surface itself
+            }
+            rays += 1;
+            sum += self.incoming(origin, dir, next, hash_u64(key ^ (pixel as u64 + 1))) * w;
+        }
+        self.frustum_rays.fetch_add(rays, Ordering::Relaxed);
+        sum
+    }
+}
