@@ -25,6 +25,8 @@
 
 use std::f64::consts::PI;
 
+use crate::color::Rgb;
+use crate::material::Material;
 use crate::math::Vec3;
 
 /// The lobe's value at the edge of its cone, relative to its peak.
@@ -51,7 +53,7 @@ impl Lobe {
     /// ideal mirror (spread 0, or too small to resolve).
     pub fn new(spread: f32) -> Option<Lobe> {
         let half = (spread * 0.5).min(MAX_HALF_ANGLE);
-        if !(half > 1e-5) {
+        if half.is_nan() || half <= 1e-5 {
             return None;
         }
         let cos_max = (half as f64).cos();
@@ -165,7 +167,7 @@ impl WeightTable {
         let n = self.resolution as f64;
         let x = ((local.x as f64 / local.z as f64 + extent) / (2.0 * extent) * n).floor();
         let y = ((local.y as f64 / local.z as f64 + extent) / (2.0 * extent) * n).floor();
-        (x >= 0.0 && y >= 0.0 && x < n && y < n).then(|| (y * n + x) as u32)
+        (x >= 0.0 && y >= 0.0 && x < n && y < n).then_some((y * n + x) as u32)
     }
 }
 
@@ -207,6 +209,72 @@ pub fn fresnel_dielectric(cos_i: f32, eta: f32) -> f32 {
 pub fn fresnel_thin(cos_i: f32, ior: f32) -> f32 {
     let r = fresnel_dielectric(cos_i, 1.0 / ior);
     2.0 * r / (1.0 + r)
+}
+
+/// How a specular material divides light arriving along `d` between its
+/// reflection and transmission lobes, and their axes: the physics both
+/// renderers share.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpecularSplit {
+    /// Weight of the reflection lobe (ks, times Fresnel for a dielectric).
+    pub reflect: Rgb,
+    /// Weight of the transmission lobe (tf, times 1 - Fresnel).
+    pub transmit: Rgb,
+    /// Axis of the reflection lobe.
+    pub reflected: Vec3,
+    /// Axis of the transmission lobe: refracted, straight on for a thin
+    /// sheet, or along `reflected` on total internal reflection.
+    pub transmitted: Vec3,
+    /// The transmission lobe leaves on the far side of the surface (false
+    /// on total internal reflection).
+    pub transmits_through: bool,
+}
+
+impl SpecularSplit {
+    /// For unit `d` (towards the surface) meeting a surface of geometric
+    /// normal `ng` and shading normal `ns` (both facing the side `d` comes
+    /// from); `inside`: `d` travels inside a one-sided solid (index `ior`
+    /// behind it, 1 in front).
+    ///
+    /// A shading normal can tilt a lobe's axis past the geometric surface
+    /// (at a curved surface's silhouette); such an axis is mirrored back
+    /// about the geometric plane rather than lost.
+    pub fn new(m: &Material, d: Vec3, ng: Vec3, ns: Vec3, inside: bool) -> SpecularSplit {
+        let ns = if ns.dot(d) < 0.0 { ns } else { ng };
+        let cos_i = (-d.dot(ns)).clamp(0.0, 1.0);
+        let transmits = !m.tf.is_black();
+        let (fresnel, refracted) = if m.thin {
+            (m.dielectric.then(|| fresnel_thin(cos_i, m.ior)), Some(d))
+        } else {
+            let eta = if inside { m.ior } else { 1.0 / m.ior };
+            let t = if transmits { refract(d, ns, eta) } else { None };
+            (m.dielectric.then(|| fresnel_dielectric(cos_i, eta)), t)
+        };
+        let (reflect_w, transmit_w) = match fresnel {
+            Some(f) => (m.ks * f, m.tf * (1.0 - f)),
+            None => (m.ks, m.tf),
+        };
+        let keep_side = |v: Vec3, side: f32| {
+            let h = v.dot(ng) * side;
+            if h > 1e-4 {
+                v
+            } else {
+                (v - ng * (side * (2.0 * h - 1e-3))).normalize()
+            }
+        };
+        let reflected = keep_side(reflect(d, ns), 1.0);
+        let (transmitted, transmits_through) = match refracted {
+            Some(t) => (keep_side(t, -1.0), true),
+            None => (reflected, false),
+        };
+        SpecularSplit {
+            reflect: reflect_w,
+            transmit: transmit_w,
+            reflected,
+            transmitted,
+            transmits_through,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -267,7 +335,12 @@ mod tests {
         let crit = (1.0f32 / 1.5).asin();
         assert_eq!(fresnel_dielectric((crit + 0.01).cos(), 1.5), 1.0);
         assert!(fresnel_dielectric((crit - 0.01).cos(), 1.5) < 1.0);
-        assert!(refract(Vec3::new((crit + 0.01).sin(), 0.0, -(crit + 0.01).cos()), n, 1.5).is_none());
+        assert!(refract(
+            Vec3::new((crit + 0.01).sin(), 0.0, -(crit + 0.01).cos()),
+            n,
+            1.5
+        )
+        .is_none());
         // Grazing: everything reflects.
         assert!(fresnel_dielectric(1e-4, 1.0 / 1.5) > 0.99);
         // Thin slab at normal incidence: 2 * 0.04 / 1.04.

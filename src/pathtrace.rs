@@ -4,9 +4,14 @@
 //! of the diffuse lobes, Russian roulette, on the same scene (polygons and
 //! materials) as the two-pass renderer and the same [`Bvh`].
 //!
-//! Materials so far: emission (front face), diffuse reflection `kd`,
-//! diffuse transmission `td` (two-sided sheets), ideal mirrors (`ks` with
-//! spread 0). Glossy lobes and refraction come with the postprocess's lobe.
+//! Materials: emission (front face), diffuse reflection `kd`, diffuse
+//! transmission `td` (two-sided sheets), specular reflection `ks` and
+//! transmission `tf` with the postprocess's own lobe ([`crate::lobe::Lobe`],
+//! sampled exactly; spread 0 is an ideal mirror), refraction by Snell's law
+//! with total internal reflection, Fresnel for dielectrics, thin sheets, and
+//! interpolated shading normals on curved surfaces, so both renderers see
+//! the same scene. A translucency map is not followed here (its material's
+//! `tspread` is used).
 //!
 //! Deterministic: every sample's random numbers come from a hash of the
 //! seed, the pixel and the sample index, whatever the threads do.
@@ -20,6 +25,7 @@ use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::error::{Error, Result};
 use crate::image::Image;
+use crate::lobe::{Lobe, SpecularSplit};
 use crate::material::Material;
 use crate::math::{self, hash_u64, Frame, Vec3};
 use crate::progress::Progress;
@@ -61,6 +67,8 @@ pub struct PathReport {
 
 struct Tri {
     normal: Vec3,
+    /// Shading normals of the corners (curved surfaces), if any.
+    normals: Option<[Vec3; 3]>,
     area: f32,
     corners: [Vec3; 3],
     material: u32,
@@ -109,6 +117,7 @@ impl<'a> Tracer<'a> {
                 if area > 0.0 {
                     tris.push(Tri {
                         normal: n,
+                        normals: p.normals.as_ref().map(|ns| [ns[a], ns[b], ns[c]]),
                         area,
                         corners,
                         material: p.material.0,
@@ -195,29 +204,65 @@ impl<'a> Tracer<'a> {
                 };
                 l += throughput * m.emission * w;
             }
-            if !front && !m.two_sided {
-                break; // the back of a one-sided surface is black
+            // A one-sided surface seen from behind is black, unless it
+            // bounds a transmitting solid, seen from inside.
+            let inside = !front && !m.two_sided;
+            if inside && m.tf.is_black() {
+                break;
             }
             let n = if front { t.normal } else { -t.normal };
-            // Pick a lobe by its mean albedo.
-            let mirror = if m.spread == 0.0 { m.ks } else { Rgb::BLACK };
-            let albedo = [m.kd.sum() / 3.0, m.td.sum() / 3.0, mirror.sum() / 3.0];
-            let total: f32 = albedo.iter().sum();
+            let ns = match t.normals {
+                Some(c) => {
+                    let v = c[0] * (1.0 - hit.u - hit.v) + c[1] * hit.u + c[2] * hit.v;
+                    let v = if v.dot(n) < 0.0 { -v } else { v };
+                    v.try_normalize().unwrap_or(n)
+                }
+                None => n,
+            };
+            let dn = d.normalize();
+            let split = if m.ks.is_black() && m.tf.is_black() {
+                None
+            } else {
+                Some(SpecularSplit::new(m, dn, n, ns, inside))
+            };
+            let (kd, td) = if inside {
+                (Rgb::BLACK, Rgb::BLACK)
+            } else {
+                (m.kd, m.td)
+            };
+            let (kr, kt) = split.map_or((Rgb::BLACK, Rgb::BLACK), |s| (s.reflect, s.transmit));
+            // Pick a lobe by its mean weight.
+            let weights = [kd.sum(), td.sum(), kr.sum(), kt.sum()];
+            let total: f32 = weights.iter().sum();
             if total <= 0.0 {
                 break;
             }
             let x = rng.next() * total;
-            let (lobe, k) = if x < albedo[0] {
-                (0, m.kd)
-            } else if x < albedo[0] + albedo[1] {
-                (1, m.td)
-            } else {
-                (2, mirror)
-            };
-            let p_lobe = albedo[lobe] / total;
-            if lobe == 2 {
-                d = d - n * (2.0 * d.dot(n));
-                o = p;
+            let mut lobe = 0;
+            let mut acc = weights[0];
+            while lobe < 3 && x >= acc {
+                lobe += 1;
+                acc += weights[lobe];
+            }
+            let k = [kd, td, kr, kt][lobe];
+            let p_lobe = weights[lobe] / total;
+            if lobe >= 2 {
+                let split = split.expect("specular lobes come with a split");
+                let (axis, spread, side) = if lobe == 2 {
+                    (split.reflected, m.spread, 1.0)
+                } else {
+                    let side = if split.transmits_through { -1.0 } else { 1.0 };
+                    (split.transmitted, m.tspread, side)
+                };
+                let dir = match Lobe::new(spread) {
+                    Some(l) => Frame::from_normal(axis).to_world(l.sample(rng.next(), rng.next())),
+                    None => axis,
+                };
+                if dir.dot(n) * side <= 0.0 {
+                    break; // blocked by the surface itself
+                }
+                d = dir;
+                o = p + n * (self.eps * side);
                 throughput = throughput * k / p_lobe;
                 last_pdf = 0.0;
             } else {

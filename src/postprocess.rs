@@ -262,7 +262,11 @@ impl<'a> Postprocess<'a> {
     }
 
     /// Renders the view `camera`.
-    pub fn render(&self, camera: &Camera, progress: &dyn Progress) -> Result<(Image, RenderReport)> {
+    pub fn render(
+        &self,
+        camera: &Camera,
+        progress: &dyn Progress,
+    ) -> Result<(Image, RenderReport)> {
         camera.validate(&crate::error::Location::file(""))?;
         let t0 = Instant::now();
         self.frusta.store(0, Ordering::Relaxed);
@@ -275,8 +279,7 @@ impl<'a> Postprocess<'a> {
         let (w, h) = (camera.width, camera.height);
         let window = primary.window();
         // Bands of at most ~4M samples each (and at most BAND_ROWS rows).
-        let band_rows =
-            ((4 << 20) / (w as u64 * (s * s) as u64)).clamp(1, BAND_ROWS as u64) as u32;
+        let band_rows = ((4 << 20) / (w as u64 * (s * s) as u64)).clamp(1, BAND_ROWS as u64) as u32;
         let n_bands = h.div_ceil(band_rows);
         progress.start("render", n_bands as u64);
         // Pass 1: every pixel at spp.
@@ -329,8 +332,7 @@ impl<'a> Postprocess<'a> {
                         let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
                         let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
                         (y0..=y1).any(|yy| {
-                            (x0..=x1)
-                                .any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None)
+                            (x0..=x1).any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None)
                         })
                     });
                 if near_emitter {
@@ -382,12 +384,7 @@ impl<'a> Postprocess<'a> {
         let q = [d.dot(el.frame.t), d.dot(el.frame.b)];
         if el.quad {
             let (u, v) = inverse_bilinear(q, &el.corners);
-            [
-                (1.0 - u) * (1.0 - v),
-                u * (1.0 - v),
-                u * v,
-                (1.0 - u) * v,
-            ]
+            [(1.0 - u) * (1.0 - v), u * (1.0 - v), u * v, (1.0 - u) * v]
         } else {
             let w = barycentric(q, &el.corners);
             [w[0], w[1], w[2], 0.0]
@@ -588,7 +585,14 @@ impl<'p, 'a> Primary<'p, 'a> {
             for j in 0..k {
                 let idx = (((j as f32 + offset) * m as f32 / k as f32) as usize).min(m - 1);
                 let hit = glossy[idx];
-                let spec = post.specular(hit.element, hit.point, hit.dir, 0, hash_u64(key ^ j as u64), false);
+                let spec = post.specular(
+                    hit.element,
+                    hit.point,
+                    hit.dir,
+                    0,
+                    hash_u64(key ^ j as u64),
+                    false,
+                );
                 sum += spec * (m as f32 / k as f32);
             }
         }

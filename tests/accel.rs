@@ -73,9 +73,13 @@ fn culling_keeps_every_triangle_inside_the_frustum() {
     let seq: Vec<u32> = (0..tris.len() as u32).collect();
     let bvh = Bvh::build(&tris, &seq);
     let eye = Vec3::new(278.0, 273.0, -800.0);
-    for (k, target) in [[278.0f32, 273.0, 0.0], [100.0, 50.0, 500.0], [500.0, 500.0, 300.0]]
-        .into_iter()
-        .enumerate()
+    for (k, target) in [
+        [278.0f32, 273.0, 0.0],
+        [100.0, 50.0, 500.0],
+        [500.0, 500.0, 300.0],
+    ]
+    .into_iter()
+    .enumerate()
     {
         let fwd = (Vec3::from(target) - eye).normalize();
         let right = fwd.cross(Vec3::Y).normalize();
@@ -103,10 +107,17 @@ fn culling_keeps_every_triangle_inside_the_frustum() {
             });
             if any_inside {
                 needed += 1;
-                assert!(kept.binary_search(&(i as u32)).is_ok(), "triangle {i} culled");
+                assert!(
+                    kept.binary_search(&(i as u32)).is_ok(),
+                    "triangle {i} culled"
+                );
             }
         }
-        assert!(needed > 0 && kept.len() < tris.len(), "{needed} needed, {} kept", kept.len());
+        assert!(
+            needed > 0 && kept.len() < tris.len(),
+            "{needed} needed, {} kept",
+            kept.len()
+        );
         let _ = &ids;
     }
 }

@@ -7,8 +7,10 @@
 //!   mean is within 1 % (measured 0.1 %).
 //! - White furnace for every material: walls with rho = 0.5 emitting
 //!   L_e = 0.5 make L = 1 everywhere, and lossless objects inside (a
-//!   translucent sheet kd 0.4 + td 0.6, an ideal mirror ks 1) keep it so:
-//!   every pixel's mean over the image is 1 within 1 %.
+//!   translucent sheet kd 0.4 + td 0.6, an ideal mirror ks 1, a glossy
+//!   sheet ks 1 of spread 0.4, a glass sphere and a thin pane, both
+//!   dielectric with Ks = Tf = 1) keep it so: the image mean is 1 within
+//!   1 %.
 //! - Deterministic for a seed; another seed gives other noise.
 
 mod common;
@@ -93,6 +95,33 @@ material = "sheet"
 [[objects]]
 quad = { corner = [0.55, 0.3, 0.4], u = [0.3, 0, 0.1], v = [0, 0.4, 0] }
 material = "mirror"
+[materials.glossy]
+kd = 0
+ks = 1
+spread = 0.4
+two_sided = true
+[materials.glass]
+kd = 0
+ks = 1
+tf = 1
+ior = 1.5
+dielectric = true
+[materials.pane]
+kd = 0
+ks = 1
+tf = 1
+ior = 1.5
+dielectric = true
+thin = true
+[[objects]]
+quad = { corner = [0.1, 0.7, 0.5], u = [0.3, 0, 0], v = [0, 0.1, 0.3] }
+material = "glossy"
+[[objects]]
+sphere = { center = [0.7, 0.75, 0.6], radius = 0.12 }
+material = "glass"
+[[objects]]
+quad = { corner = [0.15, 0.1, 0.35], u = [0, 0.3, 0], v = [0.3, 0, 0.1] }
+material = "pane"
 "#;
 
 #[test]

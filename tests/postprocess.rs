@@ -128,7 +128,10 @@ fn an_ideal_mirror_returns_exactly_its_mirror_ray() {
                 "{seen:?} vs 0.8 x {direct:?}"
             );
         }
-        assert!(direct.max_component() > 0.05, "the mirror ray sees the room");
+        assert!(
+            direct.max_component() > 0.05,
+            "the mirror ray sees the room"
+        );
     }
 }
 
@@ -175,7 +178,14 @@ fn a_planar_mirror_shows_the_mirrored_camera_view() {
     settings.render.spp = 16;
     settings.render.edge_spp = 0;
     let (w, h) = (128u32, 96u32);
-    let cam = camera([-0.5, 1.4, -3.5], [0.2, 1.2, 4.0], [0.0, 1.0, 0.0], 30.0, w, h);
+    let cam = camera(
+        [-0.5, 1.4, -3.5],
+        [0.2, 1.2, 4.0],
+        [0.0, 1.0, 0.0],
+        30.0,
+        w,
+        h,
+    );
     let post = Postprocess::new(&sol, &settings.render).unwrap();
     let (img, _) = post.render(&cam, &Silent).unwrap();
     // The camera mirrored through the plane z = 4 (up stays up).
@@ -248,8 +258,14 @@ max_element_size = 0.5
 /// Mean of the image over the centre `frac` of it.
 fn centre_mean(img: &Image, frac: f32) -> Rgb {
     let (w, h) = (img.width(), img.height());
-    let (x0, x1) = (((1.0 - frac) * 0.5 * w as f32) as u32, ((1.0 + frac) * 0.5 * w as f32) as u32);
-    let (y0, y1) = (((1.0 - frac) * 0.5 * h as f32) as u32, ((1.0 + frac) * 0.5 * h as f32) as u32);
+    let (x0, x1) = (
+        ((1.0 - frac) * 0.5 * w as f32) as u32,
+        ((1.0 + frac) * 0.5 * w as f32) as u32,
+    );
+    let (y0, y1) = (
+        ((1.0 - frac) * 0.5 * h as f32) as u32,
+        ((1.0 + frac) * 0.5 * h as f32) as u32,
+    );
     let mut sum = Rgb::BLACK;
     for y in y0..y1 {
         for x in x0..x1 {
@@ -262,7 +278,14 @@ fn centre_mean(img: &Image, frac: f32) -> Rgb {
 #[test]
 fn a_furnace_shows_ks_l_plus_the_diffuse_part_whatever_the_spread() {
     let l = 2.0;
-    let cam = camera([0.0, 0.0, -2.5], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 12.0, 32, 32);
+    let cam = camera(
+        [0.0, 0.0, -2.5],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        12.0,
+        32,
+        32,
+    );
     let mut specular_parts = Vec::new();
     for spread in [0.0f32, 0.16, 0.79, 1.5] {
         let mat = format!("kd = 0.3\nks = 0.5\nspread = {spread}");
@@ -270,13 +293,17 @@ fn a_furnace_shows_ks_l_plus_the_diffuse_part_whatever_the_spread() {
         settings.render.spp = 4;
         for res in [5u32, 10, 15] {
             settings.render.frustum = [res, res];
-            let (img, rep) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+            let (img, rep) =
+                twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
             assert!(spread == 0.0 || rep.frustum_rays > 1000);
             let m = centre_mean(&img, 0.5);
             // Diffuse kd L within the hemi-cube's closure error, specular
             // ks L exactly.
             for b in 0..3 {
-                assert!((m.0[b] - 0.8 * l).abs() < 0.005 * l, "spread {spread} res {res}: {m:?}");
+                assert!(
+                    (m.0[b] - 0.8 * l).abs() < 0.005 * l,
+                    "spread {spread} res {res}: {m:?}"
+                );
             }
             specular_parts.push(m.0[1]);
         }
@@ -284,7 +311,10 @@ fn a_furnace_shows_ks_l_plus_the_diffuse_part_whatever_the_spread() {
     let (lo, hi) = specular_parts
         .iter()
         .fold((f32::MAX, f32::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    assert!(hi - lo < 1e-4 * l, "spread and resolution change the furnace: {lo} .. {hi}");
+    assert!(
+        hi - lo < 1e-4 * l,
+        "spread and resolution change the furnace: {lo} .. {hi}"
+    );
 }
 
 /// A pane of `material` at z = 0 in front of an emitter of radiance 1 at
@@ -314,7 +344,14 @@ max_element_size = 1.0
 
 #[test]
 fn a_clear_pane_of_transmittance_t_shows_t_l() {
-    let cam = camera([0.0, 0.0, -3.0], [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], 20.0, 24, 24);
+    let cam = camera(
+        [0.0, 0.0, -3.0],
+        [0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        20.0,
+        24,
+        24,
+    );
     let (sol, settings) = solve_toml(&pane("kd = 0.0\ntf = 0.6\nthin = true"), |_| {});
     let (img, _) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
     let m = centre_mean(&img, 0.8);
@@ -375,7 +412,10 @@ fn a_thick_slab_shifts_an_edge_by_the_refracted_offset() {
         let theta_t = (theta.sin() / 1.5).asin();
         // 1 unit of air, 1 of glass, 2 of air to the emitter.
         let expected = -(3.0 * theta.tan() + theta_t.tan());
-        assert!((a - expected).abs() < 1e-3, "theta {theta}: edge at {a}, expected {expected}");
+        assert!(
+            (a - expected).abs() < 1e-3,
+            "theta {theta}: edge at {a}, expected {expected}"
+        );
         // Without refraction it would be at -4 tan(theta): a real shift.
         assert!((a + 4.0 * theta.tan()).abs() > 0.05);
         // Radiance through: all of it (tf 1, no Fresnel for a
@@ -418,7 +458,10 @@ max_element_size = 20.0
         if transmits {
             assert!((l - 1.0).abs() < 1e-5, "{deg_off}: {l}");
         } else {
-            assert_eq!(l, 0.0, "{deg_off}: total internal reflection lets nothing out");
+            assert_eq!(
+                l, 0.0,
+                "{deg_off}: total internal reflection lets nothing out"
+            );
         }
     }
 }
@@ -466,7 +509,10 @@ max_element_size = 2.0
             }
         }
     }
-    assert!(sharp >= 12 && blended >= 12, "sharp {sharp}, blended {blended}");
+    assert!(
+        sharp >= 12 && blended >= 12,
+        "sharp {sharp}, blended {blended}"
+    );
 }
 
 /// The brushed and polished spheres of the paper's Figure 7, small.
@@ -517,12 +563,26 @@ resolution = 50
 fn frustum_rotation_is_deterministic_and_the_seed_changes_only_noise() {
     let (sol, mut settings) = solve_toml(&glossy_scene(), |_| {});
     settings.render.spp = 4;
-    let cam = camera([0.0, 1.0, -3.5], [0.0, 0.6, 0.5], [0.0, 1.0, 0.0], 35.0, 64, 48);
+    let cam = camera(
+        [0.0, 1.0, -3.5],
+        [0.0, 0.6, 0.5],
+        [0.0, 1.0, 0.0],
+        35.0,
+        64,
+        48,
+    );
     let render = |threads: usize, seed: u64| {
         let mut r = settings.render;
         r.seed = seed;
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-        pool.install(|| twopass::postprocess::render(&sol, &cam, &r, &Silent).unwrap().0)
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            twopass::postprocess::render(&sol, &cam, &r, &Silent)
+                .unwrap()
+                .0
+        })
     };
     let a = render(1, 3);
     let b = render(2, 3);
@@ -541,6 +601,9 @@ fn frustum_rotation_is_deterministic_and_the_seed_changes_only_noise() {
     }
     // The spheres' pixels change, the rest (diffuse walls) do not; the
     // image mean moves by noise only.
-    assert!(changed > 300 && same_diffuse > 1000, "{changed} changed, {same_diffuse} same");
+    assert!(
+        changed > 300 && same_diffuse > 1000,
+        "{changed} changed, {same_diffuse} same"
+    );
     assert!((sa / sc - 1.0).abs() < 2e-3, "means {sa} vs {sc}");
 }

@@ -31,7 +31,7 @@ use std::time::Instant;
 use super::{DisplayElement, Postprocess};
 use crate::color::Rgb;
 use crate::error::{Error, Location, Result};
-use crate::lobe::{fresnel_dielectric, fresnel_thin, reflect, refract, Lobe, WeightTable};
+use crate::lobe::{Lobe, SpecularSplit, WeightTable};
 use crate::material::{MapSource, Material, Pattern, TranslucencyMap};
 use crate::math::{hash_u64, hash_unit, Frame, Vec3};
 use crate::mesh::Mesh;
@@ -243,39 +243,25 @@ impl Postprocess<'_> {
         let mesh = self.solution.mesh();
         let m = &mesh.materials()[el.material as usize];
         let ng = if inside { -el.normal } else { el.normal };
-        let mut ns = self.shading_normal(el, p);
-        if inside {
-            ns = -ns;
-        }
-        if ns.dot(d) >= 0.0 {
-            ns = ng;
-        }
-        let cos_i = (-d.dot(ns)).clamp(0.0, 1.0);
-        let transmits = !m.tf.is_black();
-        let (fresnel, transmitted) = if m.thin {
-            (m.dielectric.then(|| fresnel_thin(cos_i, m.ior)), Some(d))
-        } else {
-            let eta = if inside { m.ior } else { 1.0 / m.ior };
-            let t = if transmits { refract(d, ns, eta) } else { None };
-            (m.dielectric.then(|| fresnel_dielectric(cos_i, eta)), t)
-        };
-        let (kr, kt) = match fresnel {
-            Some(f) => (m.ks * f, m.tf * (1.0 - f)),
-            None => (m.ks, m.tf),
-        };
-        let r = reflect(d, ns);
+        let ns = self.shading_normal(el, p);
+        let split = SpecularSplit::new(m, d, ng, if inside { -ns } else { ns }, inside);
         let mut out = Rgb::BLACK;
-        if !kr.is_black() {
-            out += kr * self.gather(p, ng, r, 1.0, m.spread, bounces, key);
+        if !split.reflect.is_black() {
+            out += split.reflect * self.gather(p, ng, split.reflected, 1.0, m.spread, bounces, key);
         }
-        if !kt.is_black() {
+        if !split.transmit.is_black() {
             let spread = self.specular.tspread(mesh, el, m, p);
-            // Total internal reflection: the transmitted share reflects.
-            let (axis, side) = match transmitted {
-                Some(t) => (t, -1.0),
-                None => (r, 1.0),
-            };
-            out += kt * self.gather(p, ng, axis, side, spread, bounces, hash_u64(key ^ 0x7f4a_7c15));
+            let side = if split.transmits_through { -1.0 } else { 1.0 };
+            out += split.transmit
+                * self.gather(
+                    p,
+                    ng,
+                    split.transmitted,
+                    side,
+                    spread,
+                    bounces,
+                    hash_u64(key ^ 0x7f4a_7c15),
+                );
         }
         if let Some(t0) = t0 {
             self.specular_nanos
