@@ -95,6 +95,11 @@ fn help_documents_every_subcommand_and_default() {
                 "--patch-size",
                 "--threshold",
                 "--exposure",
+                "--frustum",
+                "--specular-depth",
+                "--no-frustum-rotation",
+                "--frusta-per-pixel",
+                "--hide",
             ] {
                 assert!(text.contains(flag), "{flag} missing from render --help");
             }
@@ -254,6 +259,11 @@ fn bad_geometry_and_absurd_settings_are_refused() {
     run(&["--element-size", "0.0001"], "elements");
     run(&["--element-size=-3"], "max_element_size");
     run(&["--threshold", "2"], "threshold");
+    run(&["--frustum", "0"], "frustum");
+    run(&["--frustum", "15,1000"], "frustum");
+    run(&["--specular-depth", "99"], "specular_depth");
+    run(&["--frusta-per-pixel", "0"], "frusta_per_pixel");
+    run(&["--hide", "no such object"], "no such object");
     run(
         &["--element-size", "2", "--patch-size", "5"],
         "form factors",
@@ -490,4 +500,121 @@ fn a_saved_solution_renders_the_same_image_and_bad_ones_are_refused() {
         assert!(stderr(&o).contains(".tpsol"), "{}", stderr(&o));
     }
     assert!(!d.join("x.exr").exists());
+}
+
+/// A glossy scene through the CLI: the postprocess runs with the given
+/// frusta and reports them; a rotation-free render differs from a rotated
+/// one; a translucency map that is not there is named.
+#[test]
+fn specular_scenes_render_with_frustum_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = write_file(
+        d,
+        "glossy.toml",
+        r#"
+[camera]
+eye = [0, 1, -3]
+target = [0, 0.5, 0]
+up = [0, 1, 0]
+vfov_deg = 40
+width = 48
+height = 36
+[materials.wall]
+kd = 0.6
+[materials.lamp]
+kd = 0
+emission = 5
+[materials.steel]
+kd = 0.1
+ks = 0.7
+spread = 0.3
+[[objects]]
+name = "room"
+box = { min = [-2, 0, -4], max = [2, 3, 2], inward = true }
+material = "wall"
+[[objects]]
+name = "lamp"
+quad = { corner = [-0.5, 2.99, -0.5], u = [1, 0, 0], v = [0, 0, 1] }
+material = "lamp"
+[[objects]]
+name = "ball"
+sphere = { center = [0, 0.6, 0], radius = 0.6 }
+material = "steel"
+"#,
+    );
+    let a = d.join("a.exr");
+    let o = twopass(&[
+        "render",
+        &scene,
+        "-o",
+        a.to_str().unwrap(),
+        "--frustum",
+        "7,5",
+        "--spp",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("frusta of"), "{}", stderr(&o));
+    let b = d.join("b.exr");
+    let o = twopass(&[
+        "render",
+        &scene,
+        "-o",
+        b.to_str().unwrap(),
+        "--frustum",
+        "7,5",
+        "--spp",
+        "4",
+        "--no-frustum-rotation",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let c = d.join("c.exr");
+    let o = twopass(&[
+        "render",
+        &scene,
+        "-o",
+        c.to_str().unwrap(),
+        "--hide",
+        "ball",
+        "--spp",
+        "4",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !stderr(&o).contains("frusta of"),
+        "the hidden ball casts no frusta"
+    );
+
+    let mtl = write_file(
+        d,
+        "etched.mtl",
+        "newmtl etched\nKd 0 0 0\nTf 1 1 1\nthin 1\ntspread_map nothere.png 0 0.5\n",
+    );
+    let obj = write_file(
+        d,
+        "pane.obj",
+        "mtllib etched.mtl\nusemtl etched\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n",
+    );
+    let cam = write_file(
+        d,
+        "cam.json",
+        r#"{"eye": [0.5, 0.5, 2], "target": [0.5, 0.5, 0], "up": [0, 1, 0], "vfov_deg": 40, "width": 16, "height": 16}"#,
+    );
+    let out_dir = tempfile::tempdir().unwrap();
+    let out = out_dir.path().join("pane.exr");
+    fails(
+        &[
+            "render",
+            &obj,
+            "--camera",
+            &cam,
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        out_dir.path(),
+        &["etched.mtl:1", "nothere.png"],
+    );
+    let _ = mtl;
 }
