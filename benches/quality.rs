@@ -4,6 +4,11 @@
 //! settings from coarse to fine and for the path tracer from 4 to 256 spp.
 //!
 //!     cargo bench --bench quality
+//!
+//! It also writes the table to `target/quality.csv`; the plot:
+//!
+//!     cargo run --release --manifest-path bench/plot/Cargo.toml -- \
+//!         target/quality.csv docs/images/quality.png
 
 use std::path::Path;
 use std::time::Instant;
@@ -22,6 +27,7 @@ fn main() {
         "{:<10} {:<36} {:>9} {:>10}",
         "method", "setting", "seconds", "error %"
     );
+    let mut csv = String::from("method,setting,seconds,error_percent\n");
     // (name, patch size, element size, adaptive passes, threshold)
     type Setting = (&'static str, Option<f32>, Option<f32>, u32, f32);
     let twopass_settings: [Setting; 5] = [
@@ -52,6 +58,11 @@ fn main() {
             secs,
             100.0 * e
         );
+        csv += &format!(
+            "two-pass,{},{secs:.4},{:.4}\n",
+            name.replace(',', ";"),
+            100.0 * e
+        );
     }
     for spp in [4, 16, 64, 256] {
         let t = Instant::now();
@@ -77,5 +88,9 @@ fn main() {
             secs,
             100.0 * e
         );
+        csv += &format!("path tracer,{spp} spp,{secs:.4},{:.4}\n", 100.0 * e);
     }
+    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/quality.csv");
+    std::fs::write(&out, csv).unwrap();
+    println!("wrote {}", out.display());
 }
