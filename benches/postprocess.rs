@@ -4,8 +4,8 @@
 //!    highly specular, 512 x 512, frusta 15 x 15 then 10 x 10): the whole
 //!    process, scene file to image, and the postprocess alone.
 //! 2. The Cornell box with a glossy floor (ks 0.5, spread 0.16), 256 x 256.
-//! 3. Growth with scene size: the same view of sixteen mirror-ish spheres
-//!    on a glossy floor tessellated to about 1k, 10k and 100k triangles
+//! 3. Growth with scene size: the same view of sixteen polished and brushed
+//!    spheres on a floor, tessellated to about 1k, 10k and 100k triangles
 //!    (the postprocess alone, on a uniform stand-in solution, so the
 //!    radiosity's cost does not enter): time per frustum should grow no
 //!    faster than log(triangles).
@@ -90,7 +90,7 @@ material = "glossy_floor"
     );
 
     // 3. Growth with scene size.
-    for (stacks, slices, floor) in [(5u32, 6u32, 0.5f32), (18, 16, 0.1), (56, 54, 0.03)] {
+    for (stacks, slices, floor) in [(5u32, 6u32, 0.8f32), (16, 18, 0.3), (50, 54, 0.1)] {
         let text = growth_scene(stacks, slices, floor);
         let f = file::parse(&text, &root.join("growth.toml")).unwrap();
         let mesh = Mesh::build(&f.scene, &f.settings.mesh).unwrap();
@@ -105,7 +105,7 @@ material = "glossy_floor"
         let t0 = Instant::now();
         let post = Postprocess::new(&sol, &f.settings.render).unwrap();
         let (_, rep) = post.render(f.camera.as_ref().unwrap(), &Silent).unwrap();
-        row("growth (192x144)", &sol, t0.elapsed().as_secs_f64(), &rep);
+        row("growth (160x120)", &sol, t0.elapsed().as_secs_f64(), &rep);
     }
 }
 
@@ -124,7 +124,7 @@ fn row(name: &str, sol: &Solution, total: f64, rep: &twopass::postprocess::Rende
 }
 
 /// Sixteen spheres (4 x 4) of `stacks x slices` facets, half polished, half
-/// brushed, on a glossy floor of elements `floor` wide, in a dim room.
+/// brushed, on a floor of elements `floor` wide, in a room.
 fn growth_scene(stacks: u32, slices: u32, floor: f32) -> String {
     let mut s = format!(
         r#"
@@ -133,16 +133,14 @@ eye = [0, 2.2, -5.5]
 target = [0, 0.3, 0.5]
 up = [0, 1, 0]
 vfov_deg = 40
-width = 192
-height = 144
+width = 160
+height = 120
 [render]
 spp = 4
 [materials.wall]
 kd = 0.6
 [materials.floor]
-kd = 0.4
-ks = 0.4
-spread = 0.2
+kd = 0.6
 [materials.polished]
 kd = 0.05
 ks = 0.8

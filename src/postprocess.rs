@@ -229,7 +229,11 @@ impl<'a> Postprocess<'a> {
     /// what it sees after `bounces` earlier specular bounces; `key` seeds the
     /// rotations of the frusta further down.
     pub fn incoming(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
-        let dir = dir.normalize();
+        self.trace(origin, dir.normalize(), bounces, key)
+    }
+
+    /// [`Postprocess::incoming`] for a unit `dir`.
+    fn trace(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
         let Some(hit) = self.bvh.intersect(origin, dir, 0.0, f32::INFINITY) else {
             return Rgb::BLACK;
         };
@@ -250,13 +254,14 @@ impl<'a> Postprocess<'a> {
     /// `p` towards `-dir`.
     fn shade(&self, e: u32, p: Vec3, dir: Vec3, bounces: u32, key: u64, inside: bool) -> Rgb {
         let el = &self.elements[e as usize];
+        let w = Self::weights(el, p);
         let mut l = if inside {
             Rgb::BLACK
         } else {
-            self.diffuse(el, p)
+            self.diffuse_with(el, &w)
         };
         if bounces < self.settings.specular_depth && self.specular.is_specular(el.material) {
-            l += self.specular(e, p, dir, bounces, key, inside);
+            l += self.specular_with(e, p, dir, bounces, key, inside, &w);
         }
         l
     }
@@ -393,7 +398,11 @@ impl<'a> Postprocess<'a> {
 
     /// Gouraud-interpolated diffuse radiance B / pi of `el` at `p`.
     fn diffuse(&self, el: &DisplayElement, p: Vec3) -> Rgb {
-        let w = Self::weights(el, p);
+        self.diffuse_with(el, &Self::weights(el, p))
+    }
+
+    /// [`Postprocess::diffuse`] from the corner weights `w` of the point.
+    fn diffuse_with(&self, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         let b = self.solution.vertex_radiosity();
         let n = if el.quad { 4 } else { 3 };
         let mut sum = Rgb::BLACK;
@@ -403,9 +412,9 @@ impl<'a> Postprocess<'a> {
         sum * std::f32::consts::FRAC_1_PI
     }
 
-    /// The interpolated shading normal of `el` at `p`, on its front side.
-    fn shading_normal(&self, el: &DisplayElement, p: Vec3) -> Vec3 {
-        let w = Self::weights(el, p);
+    /// The interpolated shading normal of `el` from the corner weights `w`
+    /// of a point, on its front side.
+    fn shading_normal(&self, el: &DisplayElement, w: &[f32; 4]) -> Vec3 {
         let normals = self.solution.mesh().normals();
         let n = if el.quad { 4 } else { 3 };
         let mut sum = Vec3::ZERO;

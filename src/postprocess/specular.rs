@@ -215,13 +215,18 @@ impl Specular {
     /// The table for `spread` at the resolution of bounce `bounces`; `None`
     /// for an ideal mirror.
     fn table(&self, spread: f32, bounces: u32) -> Option<std::borrow::Cow<'_, WeightTable>> {
-        let lobe = Lobe::new(spread)?;
+        if spread == 0.0 {
+            return None;
+        }
         let res = self.frustum[(bounces as usize).min(1)];
-        Some(match self.tables.get(&(spread.to_bits(), res)) {
-            Some(t) => std::borrow::Cow::Borrowed(t),
-            // Not reached for the scene's own spreads (all built up front).
-            None => std::borrow::Cow::Owned(WeightTable::new(lobe, res)),
-        })
+        match self.tables.get(&(spread.to_bits(), res)) {
+            Some(t) => Some(std::borrow::Cow::Borrowed(t)),
+            // Spreads too small to resolve (ideal mirrors), or none of the
+            // scene's own (those are all built up front).
+            None => {
+                Lobe::new(spread).map(|lobe| std::borrow::Cow::Owned(WeightTable::new(lobe, res)))
+            }
+        }
     }
 }
 
@@ -238,12 +243,28 @@ impl Postprocess<'_> {
         key: u64,
         inside: bool,
     ) -> Rgb {
+        let w = Self::weights(&self.elements[e as usize], p);
+        self.specular_with(e, p, d, bounces, key, inside, &w)
+    }
+
+    /// [`Postprocess::specular`] from the corner weights `w` of `p`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn specular_with(
+        &self,
+        e: u32,
+        p: Vec3,
+        d: Vec3,
+        bounces: u32,
+        key: u64,
+        inside: bool,
+        w: &[f32; 4],
+    ) -> Rgb {
         let t0 = (bounces == 0).then(Instant::now);
         let el = &self.elements[e as usize];
         let mesh = self.solution.mesh();
         let m = &mesh.materials()[el.material as usize];
         let ng = if inside { -el.normal } else { el.normal };
-        let ns = self.shading_normal(el, p);
+        let ns = self.shading_normal(el, w);
         let split = SpecularSplit::new(m, d, ng, if inside { -ns } else { ns }, inside);
         let mut out = Rgb::BLACK;
         if !split.reflect.is_black() {
@@ -292,7 +313,7 @@ impl Postprocess<'_> {
             if axis.dot(ng) * side <= 0.0 {
                 return Rgb::BLACK;
             }
-            return self.incoming(origin, axis, next, hash_u64(key));
+            return self.trace(origin, axis.normalize(), next, hash_u64(key));
         };
         let angle = if self.specular.rotate {
             std::f32::consts::TAU * hash_unit(key, 0x6a09_e667)
@@ -308,7 +329,7 @@ impl Postprocess<'_> {
                 continue; // blocked by the surface itself
             }
             rays += 1;
-            sum += self.incoming(origin, dir, next, hash_u64(key ^ (pixel as u64 + 1))) * w;
+            sum += self.trace(origin, dir, next, hash_u64(key ^ (pixel as u64 + 1))) * w;
         }
         self.frustum_rays.fetch_add(rays, Ordering::Relaxed);
         sum
