@@ -65,7 +65,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         .margin(20)
         .x_label_area_size(50)
         .y_label_area_size(70)
-        .build_cartesian_2d((t0 * 0.7..t1 * 1.4).log_scale(), (e0 * 0.7..e1 * 1.4).log_scale())?;
+        .build_cartesian_2d((t0 * 0.7..t1 * 3.0).log_scale(), (e0 * 0.7..e1 * 1.4).log_scale())?;
     chart
         .configure_mesh()
         .x_desc("wall time, s (scene load to image)")
@@ -87,6 +87,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))
         .label_font(("sans-serif", 16))
