@@ -90,7 +90,8 @@ impl Pattern {
 
 /// A per-point transmission spread: `black + grey * (white - black)`, the
 /// map tiled over each surface's plane in squares of side `tile` (scene
-/// units), u along the plane's first tangent of [`crate::math::Frame`].
+/// units) from its first vertex, u along the first tangent of the
+/// [`crate::math::Frame`] of its front normal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TranslucencyMap {
     pub source: MapSource,

@@ -12,6 +12,9 @@
 //!   through the sphere no two neighbouring pixels differ by more than 2 %
 //!   of the brightest (measured 0.5 %), while the same facets without
 //!   normals (flat) jump three times as much (measured 4.5 %).
+//! - The postprocess reflects with the interpolated normals: rays off a
+//!   96-facet mirror sphere land where the exact sphere's normal sends them
+//!   (mean error 0.28 strips of a 64-strip wall, flat facets 2.5).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -100,7 +103,7 @@ material = "w"
 /// sphere's image centre, inside its silhouette, over the row's maximum.
 fn largest_jump(smooth: bool) -> f32 {
     let faces = twopass::scene::file::sphere_faces(Vec3::new(0.0, 1.0, 0.0), 1.0, 8, 12, false);
-    let mut obj = String::from("mtllib m.mtl\nusemtl white\no sphere\n");
+    let mut obj = String::from("mtllib m.mtl\nusemtl sphere\no sphere\n");
     let mut n = 0;
     for (vs, ns) in &faces {
         for (v, vn) in vs.iter().zip(ns) {
@@ -122,9 +125,9 @@ fn largest_jump(smooth: bool) -> f32 {
         n += vs.len();
     }
     // A floor and a lamp above.
-    obj.push_str("o floor\nv -4 0 -4\nv -4 0 4\nv 4 0 4\nv 4 0 -4\nf -4 -3 -2 -1\n");
+    obj.push_str("usemtl white\no floor\nv -4 0 -4\nv -4 0 4\nv 4 0 4\nv 4 0 -4\nf -4 -3 -2 -1\n");
     obj.push_str("usemtl lamp\no lamp\nv -0.5 4 -0.5\nv 0.5 4 -0.5\nv 0.5 4 0.5\nv -0.5 4 0.5\nf -4 -3 -2 -1\n");
-    let mtl = "newmtl white\nKd 0.7 0.7 0.7\nnewmtl lamp\nKd 0 0 0\nKe 10 10 10\n";
+    let mtl = "newmtl white\nKd 0.7 0.7 0.7\nnewmtl sphere\nKd 0.7 0.7 0.7\nnewmtl lamp\nKd 0 0 0\nKe 10 10 10\n";
     let scene = twopass::scene::obj::parse(&obj, Path::new("sphere.obj"), |_| {
         twopass::scene::mtl::parse(mtl, Path::new("m.mtl"))
     })
@@ -163,4 +166,75 @@ fn a_96_patch_sphere_shows_no_faceting() {
         flat > smooth * 3.0,
         "the test can tell faceting: flat {flat} vs smooth {smooth}"
     );
+}
+
+/// A mirror sphere (radius 1 at the origin, 8 x 12 facets) in front of a
+/// wall of 64 emitting strips whose radiance is their index (x from -20
+/// to 20 at z = -6): the radiance a ray brings back from the sphere names
+/// the strip its reflection hits. Returns, over a grid of parallel rays
+/// along +z hitting the sphere within 0.35 of its axis, the mean distance in strips
+/// between the strip seen and the strip the exact sphere normal would
+/// reflect to.
+fn strip_error(smooth: bool) -> f64 {
+    let mut text = String::from(
+        "[solver]\nmode = \"diffuse\"\n[materials.mirror]\nkd = 0\nks = 1\nspread = 0\n",
+    );
+    for k in 0..64 {
+        let x0 = -20.0 + 40.0 * k as f32 / 64.0;
+        text += &format!(
+            "[materials.s{k}]\nkd = 0\nemission = {}\n[[objects]]\nquad = {{ corner = [{x0}, -20, -6], u = [{}, 0, 0], v = [0, 40, 0] }}\nmaterial = \"s{k}\"\nmax_patch_size = 40.0\nmax_element_size = 40.0\n",
+            k + 1,
+            40.0 / 64.0
+        );
+    }
+    if smooth {
+        text += "[[objects]]\nsphere = { center = [0, 0, 0], radius = 1 }\nmaterial = \"mirror\"\n";
+    } else {
+        for (vs, _) in twopass::scene::file::sphere_faces(Vec3::ZERO, 1.0, 8, 12, false) {
+            let pts: Vec<String> = vs
+                .iter()
+                .map(|v| format!("[{}, {}, {}]", v.x, v.y, v.z))
+                .collect();
+            text += &format!(
+                "[[objects]]\npolygon = [{}]\nmaterial = \"mirror\"\n",
+                pts.join(", ")
+            );
+        }
+    }
+    let f = file::parse(&text, Path::new("strips.toml")).unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let post = twopass::postprocess::Postprocess::new(&sol, &f.settings.render).unwrap();
+    let (mut sum, mut n) = (0.0f64, 0);
+    for i in -10..=10 {
+        for j in -10..=10 {
+            let (x, y) = (0.035 * i as f32, 0.035 * j as f32);
+            if x * x + y * y > 0.35 * 0.35 {
+                continue; // keep reflections well on the wall
+            }
+            let o = Vec3::new(x, y, -5.0);
+            let seen = post.incoming(o, Vec3::Z, 0, 0).0[0];
+            // The exact sphere: hit point, normal, reflection, strip.
+            let p = Vec3::new(x, y, -(1.0 - x * x - y * y).sqrt());
+            let r = Vec3::Z - p * (2.0 * Vec3::Z.dot(p));
+            let t = (-6.0 - p.z) / r.z;
+            let hx = p.x + r.x * t;
+            let exact = ((hx + 20.0) / 40.0 * 64.0).floor() + 1.0;
+            sum += (seen as f64 - exact as f64).abs();
+            n += 1;
+        }
+    }
+    sum / n as f64
+}
+
+/// The frusta use the interpolated normals too: an ideal mirror sphere of
+/// 96 facets reflects as the exact sphere would, to a fraction of a strip
+/// (measured 0.28 strips), where flat facets send the reflection astray
+/// (measured 2.5 strips).
+#[test]
+fn a_96_patch_mirror_sphere_reflects_like_the_exact_sphere() {
+    let smooth = strip_error(true);
+    let flat = strip_error(false);
+    println!("mean strip error: smooth {smooth}, flat {flat}");
+    assert!(smooth < 0.6, "smooth mirror sphere: {smooth} strips off");
+    assert!(flat > 4.0 * smooth, "flat {flat} vs smooth {smooth}");
 }

@@ -515,6 +515,66 @@ max_element_size = 2.0
     );
 }
 
+#[test]
+fn a_png_translucency_map_is_read_and_a_bad_one_is_named() {
+    // Left half of the map black (frosted, 0.79), right half white (clear).
+    let dir = tempfile::tempdir().unwrap();
+    let mut img = image::GrayImage::new(16, 16);
+    for (x, _, p) in img.enumerate_pixels_mut() {
+        p.0[0] = if x < 8 { 0 } else { 255 };
+    }
+    img.save(dir.path().join("etch.png")).unwrap();
+    let text = |map: &str| {
+        format!(
+            r#"
+[materials.glow]
+kd = 0.0
+emission = 1.0
+[materials.etched]
+kd = 0.0
+tf = 1.0
+thin = true
+tspread_map = {{ map = "{map}", black = 0.79, white = 0.0, tile = 8.0 }}
+[[objects]]
+name = "emitter"
+quad = {{ corner = [-40, -40, 3], u = [0, 40, 0], v = [80, 0, 0] }}
+material = "glow"
+[[objects]]
+name = "pane"
+quad = {{ corner = [-4, -4, 0], u = [0, 8, 0], v = [8, 0, 0] }}
+material = "etched"
+[mesh]
+max_patch_size = 4.0
+max_element_size = 2.0
+"#
+        )
+    };
+    let scene_path = dir.path().join("pane.toml");
+    let f = file::parse(&text("etch.png"), &scene_path).unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let post = Postprocess::new(&sol, &f.settings.render).unwrap();
+    // The map's u runs along the pane's first tangent (+x here) from its
+    // first vertex (x = -4): x < 0 is frosted, x > 0 clear. Rays next to
+    // the emitter's edge y = 0 see it blurred through the frosted half and
+    // sharply through the clear one.
+    for x in [-3.0f32, -2.0, -1.0, -0.5, 0.5, 1.0, 2.0, 3.0] {
+        let l = post.incoming(Vec3::new(x, 0.05, -1.0), Vec3::Z, 0, 1).0[0];
+        let sharp = l == 0.0 || (l - 1.0).abs() < 1e-5;
+        assert_eq!(sharp, x > 0.0, "x {x}: {l}");
+    }
+    // A file that is not an image: the error names it.
+    std::fs::write(dir.path().join("bad.png"), b"not a png").unwrap();
+    let f = file::parse(&text("bad.png"), &scene_path).unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let err = Postprocess::new(&sol, &f.settings.render)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bad.png") && err.contains("translucency map"),
+        "{err}"
+    );
+}
+
 /// The brushed and polished spheres of the paper's Figure 7, small.
 fn glossy_scene() -> String {
     r#"
