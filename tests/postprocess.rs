@@ -667,3 +667,111 @@ fn frustum_rotation_is_deterministic_and_the_seed_changes_only_noise() {
     );
     assert!((sa / sc - 1.0).abs() < 2e-3, "means {sa} vs {sc}");
 }
+
+/// The two renderers agree on specular transport where the radiosity has no
+/// part in it: a glossy quad (kd 0) and a thin glass pane reflecting and
+/// transmitting a wall of emitting checkers, everything else black. The
+/// postprocess sums its 15 x 15 frusta; the path tracer samples the same
+/// lobe (1024 spp). Measured: region means within 0.12 % (glossy) and
+/// 0.11 % (pane; bound 1 %), mean absolute pixel difference 3.8 % and 5.3 %
+/// of the mean (bound 8 %: path-tracing noise and frustum point sampling).
+#[test]
+fn frusta_agree_with_the_path_tracer_on_glossy_and_glass() {
+    let mut text = String::from(
+        r#"
+[materials.bright]
+kd = 0.0
+emission = 2.0
+[materials.dim]
+kd = 0.0
+emission = 0.3
+[materials.gloss]
+kd = 0.0
+ks = 0.8
+spread = 0.3
+[materials.pane]
+kd = 0.0
+ks = 1.0
+tf = 1.0
+ior = 1.5
+dielectric = true
+thin = true
+tspread = 0.2
+[[objects]]
+name = "gloss"
+quad = { corner = [-0.1, -0.8, 0.0], u = [-1.4, 0.0, 0.0], v = [0.0, 0.0, 2.0] }
+material = "gloss"
+[[objects]]
+name = "pane"
+quad = { corner = [0.1, -1.0, 1.0], u = [0.0, 1.6, 0.0], v = [1.4, 0.0, 0.0] }
+material = "pane"
+[mesh]
+max_patch_size = 2.0
+max_element_size = 2.0
+"#,
+    );
+    // Checkers on the wall behind the pane (z = 3, facing -z) and on the
+    // ceiling above the glossy quad (y = 1.5, facing down).
+    for i in 0..8 {
+        for j in 0..8 {
+            let m = if (i + j) % 2 == 0 { "bright" } else { "dim" };
+            let (a, b) = (-2.0 + 0.5 * i as f32, -2.0 + 0.5 * j as f32);
+            text += &format!(
+                "[[objects]]\nquad = {{ corner = [{a}, {b}, 3.0], u = [0.0, 0.5, 0.0], v = [0.5, 0.0, 0.0] }}\nmaterial = \"{m}\"\n[[objects]]\nquad = {{ corner = [{a}, 1.5, {}], u = [0.5, 0.0, 0.0], v = [0.0, 0.0, 0.5] }}\nmaterial = \"{m}\"\n",
+                b + 2.0
+            );
+        }
+    }
+    let f = file::parse(&text, Path::new("checkers.toml")).unwrap();
+    let cam = camera(
+        [0.0, 0.2, -2.0],
+        [0.0, -0.1, 1.0],
+        [0.0, 1.0, 0.0],
+        60.0,
+        96,
+        72,
+    );
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let mut r = f.settings.render;
+    r.spp = 16;
+    r.frusta_per_pixel = 4;
+    let (two, _) = twopass::postprocess::render(&sol, &cam, &r, &Silent).unwrap();
+    let ps = twopass::pathtrace::PathSettings {
+        spp: 1024,
+        ..Default::default()
+    };
+    let (pt, _) = twopass::pathtrace::render(&f.scene, &cam, &ps, &Silent).unwrap();
+    // The pixels that show the glossy quad or the pane: black without the
+    // specular part (kd 0), lit with it. The pane is on the left (x > 0 is
+    // on the left), the glossy quad on the right.
+    let mut d0 = r;
+    d0.specular_depth = 0;
+    let (diffuse_only, _) = twopass::postprocess::render(&sol, &cam, &d0, &Silent).unwrap();
+    let (w, h) = (cam.width, cam.height);
+    let specular_pixel = |x: u32, y: u32| {
+        diffuse_only.get(x, y).max_component() == 0.0 && two.get(x, y).max_component() > 0.0
+    };
+    let stats = |left: bool| {
+        let (mut a, mut b, mut d, mut n) = (0.0f64, 0.0f64, 0.0f64, 0);
+        for y in 0..h {
+            for x in 0..w {
+                if specular_pixel(x, y) && (x < w / 2) == left {
+                    a += two.get(x, y).sum() as f64;
+                    b += pt.get(x, y).sum() as f64;
+                    d += (two.get(x, y).sum() - pt.get(x, y).sum()).abs() as f64;
+                    n += 1;
+                }
+            }
+        }
+        (a / n as f64, b / n as f64, d / b, n)
+    };
+    for left in [true, false] {
+        let (a, b, diff, n) = stats(left);
+        assert!(n > 300 && b > 0.1, "{n} pixels, mean {b}");
+        assert!(
+            (a / b - 1.0).abs() < 0.01,
+            "left {left}: two-pass {a} vs path tracer {b}"
+        );
+        assert!(diff < 0.08, "left {left}: mean absolute difference {diff}");
+    }
+}
