@@ -18,9 +18,13 @@
 //! are the postprocess's (and the path tracer's), through the lobe of
 //! [`crate::lobe`].
 
+mod translucency;
+
 use serde::{Deserialize, Serialize};
 
 use crate::color::Rgb;
+
+pub use translucency::{SpreadMap, MAP_LEVELS};
 
 /// `Ns` at or above this is an ideal mirror.
 pub const MIRROR_NS: f32 = 1000.0;

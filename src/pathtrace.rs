@@ -9,9 +9,8 @@
 //! transmission `tf` with the postprocess's own lobe ([`crate::lobe::Lobe`],
 //! sampled exactly; spread 0 is an ideal mirror), refraction by Snell's law
 //! with total internal reflection, Fresnel for dielectrics, thin sheets, and
-//! interpolated shading normals on curved surfaces, so both renderers see
-//! the same scene. A translucency map is not followed here (its material's
-//! `tspread` is used).
+//! interpolated shading normals on curved surfaces, and translucency maps
+//! (the same [`SpreadMap`] lookup), so both renderers see the same scene.
 //!
 //! Deterministic: every sample's random numbers come from a hash of the
 //! seed, the pixel and the sample index, whatever the threads do.
@@ -26,7 +25,7 @@ use crate::color::Rgb;
 use crate::error::{Error, Result};
 use crate::image::Image;
 use crate::lobe::{Lobe, SpecularSplit};
-use crate::material::Material;
+use crate::material::{Material, SpreadMap};
 use crate::math::{self, hash_u64, Frame, Vec3};
 use crate::progress::Progress;
 use crate::scene::Scene;
@@ -67,6 +66,8 @@ pub struct PathReport {
 
 struct Tri {
     normal: Vec3,
+    /// The polygon's first vertex (where a translucency map is tiled from).
+    origin: Vec3,
     /// Shading normals of the corners (curved surfaces), if any.
     normals: Option<[Vec3; 3]>,
     area: f32,
@@ -78,6 +79,8 @@ struct Tracer<'a> {
     bvh: Bvh,
     tris: Vec<Tri>,
     materials: &'a [Material],
+    /// Each material's translucency map, loaded.
+    maps: Vec<Option<SpreadMap>>,
     /// Emitting triangles and the cumulative distribution of their power.
     lights: Vec<u32>,
     light_cdf: Vec<f32>,
@@ -105,7 +108,7 @@ fn power_heuristic(a: f32, b: f32) -> f32 {
 }
 
 impl<'a> Tracer<'a> {
-    fn new(scene: &'a Scene) -> Tracer<'a> {
+    fn new(scene: &'a Scene) -> Result<Tracer<'a>> {
         let mut tris = Vec::new();
         for p in scene.polygons() {
             let Some(n) = math::polygon_normal(&p.vertices) else {
@@ -117,6 +120,7 @@ impl<'a> Tracer<'a> {
                 if area > 0.0 {
                     tris.push(Tri {
                         normal: n,
+                        origin: p.vertices[0],
                         normals: p.normals.as_ref().map(|ns| [ns[a], ns[b], ns[c]]),
                         area,
                         corners,
@@ -140,15 +144,20 @@ impl<'a> Tracer<'a> {
                 light_cdf.push(total);
             }
         }
-        Tracer {
+        let maps = materials
+            .iter()
+            .map(|m| m.tspread_map.as_ref().map(SpreadMap::load).transpose())
+            .collect::<Result<_>>()?;
+        Ok(Tracer {
             bvh,
             tris,
             materials,
+            maps,
             lights,
             light_cdf,
             light_total: total,
             eps: scene.diagonal() * 1e-5,
-        }
+        })
     }
 
     /// A point on an emitter, its triangle and the area density of picking it.
@@ -252,7 +261,12 @@ impl<'a> Tracer<'a> {
                     (split.reflected, m.spread, 1.0)
                 } else {
                     let side = if split.transmits_through { -1.0 } else { 1.0 };
-                    (split.transmitted, m.tspread, side)
+                    let spread = match &self.maps[t.material as usize] {
+                        // The map's frame follows the polygon's front.
+                        Some(map) => map.spread_at(t.origin, t.normal, p),
+                        None => m.tspread,
+                    };
+                    (split.transmitted, spread, side)
                 };
                 let dir = match Lobe::new(spread) {
                     Some(l) => Frame::from_normal(axis).to_world(l.sample(rng.next(), rng.next())),
@@ -334,7 +348,7 @@ pub fn render(
         ));
     }
     let t0 = Instant::now();
-    let tracer = Tracer::new(scene);
+    let tracer = Tracer::new(scene)?;
     let view = camera.view();
     let (w, h) = (camera.width, camera.height);
     let mut sum = vec![Rgb::BLACK; (w * h) as usize];

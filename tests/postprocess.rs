@@ -669,12 +669,15 @@ fn frustum_rotation_is_deterministic_and_the_seed_changes_only_noise() {
 }
 
 /// The two renderers agree on specular transport where the radiosity has no
-/// part in it: a glossy quad (kd 0) and a thin glass pane reflecting and
-/// transmitting a wall of emitting checkers, everything else black. The
+/// part in it: a glossy quad (kd 0) and a thin etched glass pane (a
+/// checkered translucency map) reflecting and transmitting walls of
+/// emitting checkers, everything else black. The
 /// postprocess sums its 15 x 15 frusta; the path tracer samples the same
-/// lobe (1024 spp). Measured: region means within 0.12 % (glossy) and
-/// 0.11 % (pane; bound 1 %), mean absolute pixel difference 3.8 % and 5.3 %
-/// of the mean (bound 8 %: path-tracing noise and frustum point sampling).
+/// lobe and the same map lookup (1024 spp). Measured: region means within
+/// 0.12 % (glossy) and 0.3 % (pane; bound 1 %), mean absolute pixel
+/// difference 3.8 % and 7.2 % of the mean (bound 10 %; at 4096 spp still
+/// 6.8 %: mostly the frusta's point sampling of sharp checkers seen
+/// through the clear squares).
 #[test]
 fn frusta_agree_with_the_path_tracer_on_glossy_and_glass() {
     let mut text = String::from(
@@ -696,7 +699,7 @@ tf = 1.0
 ior = 1.5
 dielectric = true
 thin = true
-tspread = 0.2
+tspread_map = { map = "pattern:checker", black = 0.3, white = 0.05, tile = 1.6 }
 [[objects]]
 name = "gloss"
 quad = { corner = [-0.1, -0.8, 0.0], u = [-1.4, 0.0, 0.0], v = [0.0, 0.0, 2.0] }
@@ -772,6 +775,6 @@ max_element_size = 2.0
             (a / b - 1.0).abs() < 0.01,
             "left {left}: two-pass {a} vs path tracer {b}"
         );
-        assert!(diff < 0.08, "left {left}: mean absolute difference {diff}");
+        assert!(diff < 0.1, "left {left}: mean absolute difference {diff}");
     }
 }

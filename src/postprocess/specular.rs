@@ -20,9 +20,9 @@
 //! front, leaving from inside a one-sided solid); total internal reflection
 //! sends the transmitted share along the mirror direction. Dielectrics
 //! split ks / tf by the Fresnel reflectance, thin sheets keep the direction
-//! and use the thin-slab reflectance 2r / (1 + r). A translucency map sets
-//! the transmission spread per point, quantised to [`MAP_LEVELS`] + 1 levels
-//! whose tables are built up front.
+//! and use the thin-slab reflectance 2r / (1 + r). A translucency map
+//! ([`SpreadMap`]) sets the transmission spread per point, from a few
+//! quantised levels whose tables are built up front.
 
 use std::collections::HashMap;
 use std::sync::atomic::Ordering;
@@ -30,15 +30,12 @@ use std::time::Instant;
 
 use super::{DisplayElement, Postprocess};
 use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
+use crate::error::Result;
 use crate::lobe::{Lobe, SpecularSplit, WeightTable};
-use crate::material::{MapSource, Material, Pattern, TranslucencyMap};
+use crate::material::{Material, SpreadMap};
 use crate::math::{hash_u64, hash_unit, Frame, Vec3};
 use crate::mesh::Mesh;
 use crate::settings::RenderSettings;
-
-/// A translucency map's grey levels are quantised to this many steps.
-pub const MAP_LEVELS: u32 = 32;
 
 /// What the postprocess needs of each material's specular terms.
 #[derive(Debug, Clone, Copy, Default)]
@@ -48,88 +45,12 @@ struct Kind {
     glossy: bool,
 }
 
-/// A translucency map's grey levels, ready to look up.
-#[derive(Debug)]
-enum Grey {
-    Image {
-        width: u32,
-        height: u32,
-        values: Vec<f32>,
-    },
-    Pattern(Pattern),
-}
-
-#[derive(Debug)]
-struct Map {
-    grey: Grey,
-    black: f32,
-    white: f32,
-    tile: f32,
-}
-
-impl Map {
-    fn load(map: &TranslucencyMap) -> Result<Map> {
-        let grey = match &map.source {
-            MapSource::Pattern(p) => Grey::Pattern(*p),
-            MapSource::File(path) => {
-                let img = image::open(path).map_err(|e| {
-                    Error::invalid(
-                        Location::file(path),
-                        format!("cannot read the translucency map: {e}"),
-                    )
-                })?;
-                let luma = img.to_luma8();
-                Grey::Image {
-                    width: luma.width(),
-                    height: luma.height(),
-                    values: luma.pixels().map(|p| p.0[0] as f32 / 255.0).collect(),
-                }
-            }
-        };
-        Ok(Map {
-            grey,
-            black: map.black,
-            white: map.white,
-            tile: map.tile,
-        })
-    }
-
-    /// Grey level at tile coordinates (u, v), wrapped; images are looked up
-    /// bilinearly, row 0 at v = 1.
-    fn value(&self, u: f32, v: f32) -> f32 {
-        let (u, v) = (u.rem_euclid(1.0), v.rem_euclid(1.0));
-        match &self.grey {
-            Grey::Pattern(p) => p.value(u, v),
-            Grey::Image {
-                width,
-                height,
-                values,
-            } => {
-                let (w, h) = (*width as i64, *height as i64);
-                let x = u * w as f32 - 0.5;
-                let y = (1.0 - v) * h as f32 - 0.5;
-                let (x0, y0) = (x.floor(), y.floor());
-                let (fx, fy) = (x - x0, y - y0);
-                let at = |i: i64, j: i64| values[(j.rem_euclid(h) * w + i.rem_euclid(w)) as usize];
-                let (i, j) = (x0 as i64, y0 as i64);
-                (at(i, j) * (1.0 - fx) + at(i + 1, j) * fx) * (1.0 - fy)
-                    + (at(i, j + 1) * (1.0 - fx) + at(i + 1, j + 1) * fx) * fy
-            }
-        }
-    }
-
-    /// The spread of quantised level `level` (0..=MAP_LEVELS).
-    fn level_spread(&self, level: u32) -> f32 {
-        self.black + (self.white - self.black) * (level as f32 / MAP_LEVELS as f32)
-    }
-}
-
 /// Per-material specular data and the weight tables, shared read-only by
 /// every thread.
 #[derive(Debug)]
 pub(super) struct Specular {
     kinds: Vec<Kind>,
-    maps: Vec<Option<Map>>,
+    maps: Vec<Option<SpreadMap>>,
     /// Keyed by (spread bits, resolution).
     tables: HashMap<(u32, u32), WeightTable>,
     frustum: [u32; 2],
@@ -142,7 +63,7 @@ impl Specular {
         let mut maps = Vec::new();
         let mut spreads = Vec::new();
         for m in mesh.materials() {
-            let map = m.tspread_map.as_ref().map(Map::load).transpose()?;
+            let map = m.tspread_map.as_ref().map(SpreadMap::load).transpose()?;
             let reflects = !m.ks.is_black();
             let transmits = !m.tf.is_black();
             let mut glossy = false;
@@ -153,7 +74,7 @@ impl Specular {
             if transmits {
                 match &map {
                     Some(map) => {
-                        spreads.extend((0..=MAP_LEVELS).map(|l| map.level_spread(l)));
+                        spreads.extend(map.levels());
                         glossy = true;
                     }
                     None => {
@@ -201,15 +122,9 @@ impl Specular {
         let Some(map) = &self.maps[el.material as usize] else {
             return m.tspread;
         };
-        // The map lies in the polygon's plane, the same way up on both
-        // sides of a pair.
         let s = &mesh.surfaces()[el.surface as usize];
         let front = if s.is_back { -s.normal } else { s.normal };
-        let frame = Frame::from_normal(front);
-        let d = p - s.point;
-        let grey = map.value(d.dot(frame.t) / map.tile, d.dot(frame.b) / map.tile);
-        let level = (grey.clamp(0.0, 1.0) * MAP_LEVELS as f32).round() as u32;
-        map.level_spread(level)
+        map.spread_at(s.point, front, p)
     }
 
     /// The table for `spread` at the resolution of bounce `bounces`; `None`
