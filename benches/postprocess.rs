@@ -3,7 +3,8 @@
 //! 1. The paper's Figure 7 (examples/spheres: spheres from diffuse to
 //!    highly specular, 512 x 512, frusta 15 x 15 then 10 x 10): the whole
 //!    process, scene file to image, and the postprocess alone.
-//! 2. The Cornell box with a glossy floor (ks 0.5, spread 0.16), 256 x 256.
+//! 2. The Cornell box with a polished floor (examples/glossy-cornell: ks 0.5,
+//!    spread 0.16), 256 x 256.
 //! 3. Growth with scene size: the same view of sixteen polished and brushed
 //!    spheres on a floor, tessellated to about 1k, 10k and 100k triangles
 //!    (the postprocess alone, on a uniform stand-in solution, so the
@@ -41,39 +42,9 @@ fn main() {
         .unwrap();
     row("figure 7 (512x512)", &sol, t0.elapsed().as_secs_f64(), &rep);
 
-    // 2. Glossy Cornell box.
-    let cornell = root.join("tests/data/cornell/scene.toml");
-    let text = r#"
-[camera]
-eye = [278, 273, -800]
-target = [278, 273, 0]
-up = [0, 1, 0]
-vfov_deg = 39.3077
-width = 256
-height = 256
-[materials.glossy_floor]
-kd = 0.35
-ks = 0.5
-spread = 0.16
-[[objects]]
-obj = "floor_ceiling_back_white.obj"
-[[objects]]
-obj = "left_wall_red.obj"
-[[objects]]
-obj = "right_wall_green.obj"
-[[objects]]
-obj = "light.obj"
-[[objects]]
-obj = "short_block_white.obj"
-[[objects]]
-obj = "tall_block_white.obj"
-[[objects]]
-name = "glossy floor"
-quad = { corner = [0.5, 0.5, 0.5], u = [0, 0, 558], v = [555, 0, 0] }
-material = "glossy_floor"
-"#;
+    // 2. Glossy Cornell box (examples/glossy-cornell).
     let t0 = Instant::now();
-    let f = file::parse(text, &cornell).unwrap();
+    let f = file::load(&root.join("examples/glossy-cornell/scene.toml")).unwrap();
     let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
     let post = Postprocess::new(&sol, &f.settings.render).unwrap();
     let (img, rep) = post.render(f.camera.as_ref().unwrap(), &Silent).unwrap();
