@@ -317,9 +317,10 @@ fn a_furnace_shows_ks_l_plus_the_diffuse_part_whatever_the_spread() {
     );
 }
 
-/// A pane of `material` at z = 0 in front of an emitter of radiance 1 at
-/// z = 2 (facing the camera at z = -3); the rest of the world is black.
-fn pane(material: &str) -> String {
+/// An emitter of radiance 1 (the quad `emitter`, facing the glass) and a
+/// glass object (`glass`: a `quad = ...` or `box = ...`) of `material`; the
+/// rest of the world is black; elements `size` wide.
+fn behind_glass(emitter: &str, material: &str, glass: &str, size: f32) -> String {
     format!(
         r#"
 [materials.glow]
@@ -328,17 +329,29 @@ emission = 1.0
 [materials.glass]
 {material}
 [[objects]]
-name = "background"
-quad = {{ corner = [-5, -5, 2], u = [0, 10, 0], v = [10, 0, 0] }}
+name = "emitter"
+quad = {{ {emitter} }}
 material = "glow"
 [[objects]]
-name = "pane"
-quad = {{ corner = [-2, -2, 0], u = [0, 4, 0], v = [4, 0, 0] }}
+name = "glass"
+{glass}
 material = "glass"
 [mesh]
-max_patch_size = 2.0
-max_element_size = 1.0
-"#
+max_patch_size = {}
+max_element_size = {size}
+"#,
+        2.0 * size
+    )
+}
+
+/// A pane of `material` at z = 0 in front of an emitter of radiance 1 at
+/// z = 2 (facing the camera at z = -3).
+fn pane(material: &str) -> String {
+    behind_glass(
+        "corner = [-5, -5, 2], u = [0, 10, 0], v = [10, 0, 0]",
+        material,
+        "quad = { corner = [-2, -2, 0], u = [0, 4, 0], v = [4, 0, 0] }",
+        1.0,
     )
 }
 
@@ -368,32 +381,20 @@ fn a_clear_pane_of_transmittance_t_shows_t_l() {
     assert!((m.0[1] - t).abs() < 1e-3, "{m:?} vs {t}");
 }
 
-/// A glass slab z in [0, 1] (a one-sided closed box) between the ray
-/// origins (z = -1) and an emitter covering x < 0 at z = 3.
-const SLAB: &str = r#"
-[materials.glow]
-kd = 0.0
-emission = 1.0
-[materials.glass]
-kd = 0.0
-tf = 1.0
-ior = 1.5
-[[objects]]
-name = "emitter"
-quad = { corner = [-10, -10, 3], u = [0, 20, 0], v = [10, 0, 0] }
-material = "glow"
-[[objects]]
-name = "slab"
-box = { min = [-8, -8, 0], max = [8, 8, 1] }
-material = "glass"
-[mesh]
-max_patch_size = 4.0
-max_element_size = 2.0
-"#;
+/// Refracting glass (no Fresnel: a non-dielectric), for the slab tests.
+const GLASS: &str = "kd = 0.0\ntf = 1.0\nior = 1.5";
 
 #[test]
 fn a_thick_slab_shifts_an_edge_by_the_refracted_offset() {
-    let (sol, settings) = solve_toml(SLAB, |_| {});
+    // A glass slab z in [0, 1] (a one-sided closed box) between the ray
+    // origins (z = -1) and an emitter covering x < 0 at z = 3.
+    let text = behind_glass(
+        "corner = [-10, -10, 3], u = [0, 20, 0], v = [10, 0, 0]",
+        GLASS,
+        "box = { min = [-8, -8, 0], max = [8, 8, 1] }",
+        2.0,
+    );
+    let (sol, settings) = solve_toml(&text, |_| {});
     let post = Postprocess::new(&sol, &settings.render).unwrap();
     for theta in [0.2f32, 0.5, 0.8] {
         let d = Vec3::new(theta.sin(), 0.0, theta.cos());
@@ -428,27 +429,13 @@ fn a_thick_slab_shifts_an_edge_by_the_refracted_offset() {
 fn total_internal_reflection_beyond_the_critical_angle() {
     // Inside a slab z in [-1, 1]: light leaves through the top only below
     // asin(1 / 1.5) = 41.81 degrees; an emitter above shows only then.
-    let text = r#"
-[materials.glow]
-kd = 0.0
-emission = 1.0
-[materials.glass]
-kd = 0.0
-tf = 1.0
-ior = 1.5
-[[objects]]
-name = "sky"
-quad = { corner = [-100, -100, 3], u = [0, 200, 0], v = [200, 0, 0] }
-material = "glow"
-[[objects]]
-name = "slab"
-box = { min = [-50, -50, -1], max = [50, 50, 1] }
-material = "glass"
-[mesh]
-max_patch_size = 40.0
-max_element_size = 20.0
-"#;
-    let (sol, settings) = solve_toml(text, |_| {});
+    let text = behind_glass(
+        "corner = [-100, -100, 3], u = [0, 200, 0], v = [200, 0, 0]",
+        GLASS,
+        "box = { min = [-50, -50, -1], max = [50, 50, 1] }",
+        20.0,
+    );
+    let (sol, settings) = solve_toml(&text, |_| {});
     let post = Postprocess::new(&sol, &settings.render).unwrap();
     let critical = (1.0f32 / 1.5).asin();
     for (deg_off, transmits) in [(-10.0f32, true), (-0.3, true), (0.3, false), (10.0, false)] {
@@ -472,28 +459,13 @@ fn a_translucency_map_sets_the_spread_per_point() {
     // behind the pane an emitter edge at x = 0. A ray through a clear
     // square near the edge sees it sharply (0 or 1); through a frosted
     // square it sees a blend.
-    let text = r#"
-[materials.glow]
-kd = 0.0
-emission = 1.0
-[materials.etched]
-kd = 0.0
-tf = 1.0
-thin = true
-tspread_map = { map = "pattern:checker", black = 0.0, white = 0.79, tile = 8.0 }
-[[objects]]
-name = "emitter"
-quad = { corner = [-40, -40, 3], u = [0, 80, 0], v = [40, 0, 0] }
-material = "glow"
-[[objects]]
-name = "pane"
-quad = { corner = [-4, -4, 0], u = [0, 8, 0], v = [8, 0, 0] }
-material = "etched"
-[mesh]
-max_patch_size = 4.0
-max_element_size = 2.0
-"#;
-    let (sol, settings) = solve_toml(text, |_| {});
+    let text = behind_glass(
+        "corner = [-40, -40, 3], u = [0, 80, 0], v = [40, 0, 0]",
+        "kd = 0.0\ntf = 1.0\nthin = true\ntspread_map = { map = \"pattern:checker\", black = 0.0, white = 0.79, tile = 8.0 }",
+        "quad = { corner = [-4, -4, 0], u = [0, 8, 0], v = [8, 0, 0] }",
+        2.0,
+    );
+    let (sol, settings) = solve_toml(&text, |_| {});
     let post = Postprocess::new(&sol, &settings.render).unwrap();
     let mut sharp = 0;
     let mut blended = 0;
@@ -525,28 +497,11 @@ fn a_png_translucency_map_is_read_and_a_bad_one_is_named() {
     }
     img.save(dir.path().join("etch.png")).unwrap();
     let text = |map: &str| {
-        format!(
-            r#"
-[materials.glow]
-kd = 0.0
-emission = 1.0
-[materials.etched]
-kd = 0.0
-tf = 1.0
-thin = true
-tspread_map = {{ map = "{map}", black = 0.79, white = 0.0, tile = 8.0 }}
-[[objects]]
-name = "emitter"
-quad = {{ corner = [-40, -40, 3], u = [0, 40, 0], v = [80, 0, 0] }}
-material = "glow"
-[[objects]]
-name = "pane"
-quad = {{ corner = [-4, -4, 0], u = [0, 8, 0], v = [8, 0, 0] }}
-material = "etched"
-[mesh]
-max_patch_size = 4.0
-max_element_size = 2.0
-"#
+        behind_glass(
+            "corner = [-40, -40, 3], u = [0, 40, 0], v = [80, 0, 0]",
+            &format!("kd = 0.0\ntf = 1.0\nthin = true\ntspread_map = {{ map = \"{map}\", black = 0.79, white = 0.0, tile = 8.0 }}"),
+            "quad = { corner = [-4, -4, 0], u = [0, 8, 0], v = [8, 0, 0] }",
+            2.0,
         )
     };
     let scene_path = dir.path().join("pane.toml");
