@@ -652,8 +652,27 @@ fn info(a: &InfoArgs) -> Result<()> {
     }
     println!("materials  {}", scene.materials().len());
     for m in scene.materials() {
+        let mut extra = String::new();
+        if !m.td.is_black() {
+            extra += &format!(" td {:?}", m.td.0);
+        }
+        if !m.ks.is_black() {
+            extra += &format!(" ks {:?} spread {}", m.ks.0, m.spread);
+        }
+        if !m.tf.is_black() {
+            extra += &format!(" tf {:?} ior {} tspread {}", m.tf.0, m.ior, m.tspread);
+            if m.tspread_map.is_some() {
+                extra += " (translucency map)";
+            }
+        }
+        if m.dielectric {
+            extra += " dielectric";
+        }
+        if m.thin {
+            extra += " thin";
+        }
         println!(
-            "  {:<24} kd {:?} emission {:?}{}",
+            "  {:<24} kd {:?} emission {:?}{extra}{}",
             m.name,
             m.kd.0,
             m.emission.0,

@@ -95,6 +95,12 @@ fn unit_tile() -> f32 {
     1.0
 }
 
+/// `p` made absolute where it exists, so a saved solution still finds the
+/// file from another working directory.
+pub(crate) fn absolute(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct BoxDef {
@@ -413,7 +419,7 @@ fn material_from_def(name: &str, m: &MaterialDef, dir: &Path) -> Result<Material
             Some(p) => MapSource::Pattern(Pattern::from_name(p).ok_or_else(|| {
                 format!("material `{name}`: unknown pattern `{p}` (rings, checker)")
             })?),
-            None => MapSource::File(dir.join(&map.map)),
+            None => MapSource::File(absolute(&dir.join(&map.map))),
         };
         mat.tspread_map = Some(TranslucencyMap {
             source,

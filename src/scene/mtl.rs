@@ -163,7 +163,9 @@ fn translucency_map(args: &[&str], at: &Location, path: &Path) -> Result<Translu
                 format!("unknown pattern `{name}` (rings, checker)"),
             )
         })?),
-        None => MapSource::File(path.parent().unwrap_or(Path::new("")).join(args[0])),
+        None => MapSource::File(super::file::absolute(
+            &path.parent().unwrap_or(Path::new("")).join(args[0]),
+        )),
     };
     let nums = numbers(&args[1..], at, "tspread_map")?;
     Ok(TranslucencyMap {
