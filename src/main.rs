@@ -156,7 +156,7 @@ struct RenderArgs {
     /// Path tracer only: stop after the pass that crosses this many seconds.
     #[arg(long)]
     time_limit: Option<f64>,
-    /// Specular bounces the postprocess follows; beyond them specular surfaces count as diffuse; 0 = diffuse only [default: 2].
+    /// Specular bounces the postprocess follows; beyond them specular surfaces count as diffuse; 0 = diffuse only. Ideal mirrors and clear glass cost one ray a bounce, but each glossy bounce multiplies the cost by up to its frustum's pixel count [default: 2].
     #[arg(long)]
     specular_depth: Option<u32>,
     /// Frustum resolution on the first bounce and after it, e.g. `15,10` (one number: both) [default: 15,10].

@@ -160,6 +160,23 @@ impl Material {
         self.emission * std::f32::consts::PI
     }
 
+    /// What a planar window of this material passes on in the preprocess
+    /// (3.12): (as a mirror, as a filter). Plain materials give `ks` and
+    /// `tf`; a dielectric splits them by its Fresnel reflectance R at normal
+    /// incidence (the preprocess's window carries no angle), `ks R` and
+    /// `tf (1 - R)`, R of a thin slab for a thin sheet.
+    pub fn window_weights(&self) -> (Rgb, Rgb) {
+        if !self.dielectric {
+            return (self.ks, self.tf);
+        }
+        let r = if self.thin {
+            crate::lobe::fresnel_thin(1.0, self.ior)
+        } else {
+            crate::lobe::fresnel_dielectric(1.0, 1.0 / self.ior)
+        };
+        (self.ks * r, self.tf * (1.0 - r))
+    }
+
     pub fn is_emitter(&self) -> bool {
         self.emission.max_component() > 0.0
     }
@@ -258,6 +275,21 @@ mod tests {
         assert!(((s / 2.0).cos().powf(50.0) - 1.0 / 16.0).abs() < 1e-4);
         let lobe = crate::lobe::Lobe::new(s).unwrap();
         assert!((lobe.exponent - 50.0).abs() < 0.05, "{}", lobe.exponent);
+    }
+
+    #[test]
+    fn dielectric_windows_pass_on_the_fresnel_shares() {
+        let mut m = Material::diffuse("glass", Rgb::BLACK);
+        m.ks = Rgb::splat(1.0);
+        m.tf = Rgb::splat(0.9);
+        assert_eq!(m.window_weights(), (m.ks, m.tf));
+        m.dielectric = true;
+        m.thin = true;
+        let r = 0.08 / 1.04; // thin slab, n = 1.5
+        let (a, b) = m.window_weights();
+        assert!((a.r() - r).abs() < 1e-6 && (b.r() - 0.9 * (1.0 - r)).abs() < 1e-6);
+        m.thin = false;
+        assert!((m.window_weights().0.r() - 0.04).abs() < 1e-6);
     }
 
     #[test]

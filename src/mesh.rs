@@ -389,11 +389,17 @@ impl Mesh {
     /// reflectance with a spread at most `max_spread`; both faces of a
     /// two-sided one) and
     /// filters (specular transmittance on a thin sheet: the world behind,
-    /// unreflected).
+    /// unreflected). Facets of curved surfaces (shading normals off the
+    /// plane) are not windows: a facet would reflect as a flat mirror,
+    /// which the curved surface does not.
     pub fn mirror_surfaces(&self, max_spread: f32) -> Vec<MirrorSurface> {
         let mut out = Vec::new();
         for (i, s) in self.surfaces.iter().enumerate() {
             let m = &self.materials[s.material.0 as usize];
+            let specular = m.ks.max_component() > 0.0 || m.tf.max_component() > 0.0;
+            if !specular || self.is_curved(s) {
+                continue;
+            }
             if m.ks.max_component() > 0.0 && m.spread <= max_spread {
                 out.push(MirrorSurface {
                     surface: i as u32,
@@ -414,6 +420,18 @@ impl Mesh {
             }
         }
         out
+    }
+
+    /// Whether any vertex of surface `s` has a shading normal off its plane.
+    fn is_curved(&self, s: &Surface) -> bool {
+        s.patches.clone().any(|p| {
+            self.patches[p as usize].elements.clone().any(|e| {
+                self.elements[e as usize]
+                    .vertex_ids()
+                    .iter()
+                    .any(|&v| self.normals[v as usize].dot(s.normal) < 0.9999)
+            })
+        })
     }
 
     /// The vertex at `p` with shading normal `n`, shared with any earlier

@@ -411,3 +411,30 @@ fn a_filter_shows_the_world_behind_it_unreflected() {
         "around the filter {direct} vs {outside}"
     );
 }
+
+/// Only planar surfaces are windows: a mirror sphere's facets (curved
+/// shading normals) would each reflect as a flat mirror, which the sphere
+/// does not, and cost a virtual world apiece; a flat mirror quad is one.
+#[test]
+fn curved_mirrors_are_not_windows_in_the_preprocess() {
+    let text = r#"
+[materials.mirror]
+kd = 0
+ks = 0.9
+spread = 0
+[[objects]]
+name = "ball"
+sphere = { center = [0, 0, 0], radius = 1 }
+material = "mirror"
+[[objects]]
+name = "flat"
+quad = { corner = [2, -1, 0], u = [0, 2, 0], v = [0, 0, 2] }
+material = "mirror"
+"#;
+    let f = twopass::scene::file::parse(text, std::path::Path::new("m.toml")).unwrap();
+    let mesh = twopass::Mesh::build(&f.scene, &f.settings.mesh).unwrap();
+    let windows = mesh.mirror_surfaces(0.0);
+    assert_eq!(windows.len(), 1, "only the flat quad");
+    let s = &mesh.surfaces()[windows[0].surface as usize];
+    assert_eq!(mesh.object_names()[s.object.0 as usize], "flat");
+}

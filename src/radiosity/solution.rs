@@ -300,7 +300,8 @@ pub fn solve_mesh(
         });
     }
     // Each path through windows is attenuated by the product of the
-    // windows' specular reflectance (mirrors) or transmittance (filters).
+    // windows' specular reflectance (mirrors) or transmittance (filters),
+    // Fresnel-weighted at normal incidence for dielectrics.
     let windows = ff.windows();
     let mut chain_attenuation = std::collections::HashMap::new();
     for e in 0..n {
@@ -311,7 +312,8 @@ pub fn solve_mesh(
                     .fold(Rgb::WHITE, |acc, w| {
                         let m = &mesh.materials()
                             [mesh.surfaces()[windows[w].surface as usize].material.0 as usize];
-                        acc * if windows[w].reflect { m.ks } else { m.tf }
+                        let (reflect, filter) = m.window_weights();
+                        acc * if windows[w].reflect { reflect } else { filter }
                     })
             });
         }
@@ -322,7 +324,8 @@ pub fn solve_mesh(
         let m = &mesh.materials()[mesh.surfaces()[w.surface as usize].material.0 as usize];
         for p in w.patches.clone() {
             for e in mesh.patches()[p as usize].elements.clone() {
-                forward[e as usize] += if w.reflect { m.ks } else { m.tf };
+                let (reflect, filter) = m.window_weights();
+                forward[e as usize] += if w.reflect { reflect } else { filter };
             }
         }
     }
