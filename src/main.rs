@@ -168,11 +168,20 @@ struct RenderArgs {
     /// Do not rotate the frusta per pixel (shows the paper's Figure 6a plaid aliasing).
     #[arg(long)]
     no_frustum_rotation: bool,
+    /// How frusta see: one BVH ray per pixel centre, or the paper's z-buffer of the culled scene (the same point sampling) [default: raycast].
+    #[arg(long, value_enum)]
+    frustum_visibility: Option<VisibilityArg>,
     /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
     #[arg(long, value_delimiter = ',')]
     hide: Vec<String>,
     #[command(flatten)]
     pass: PassArgs,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VisibilityArg {
+    Raycast,
+    Zbuffer,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -459,6 +468,12 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     }
     if a.no_frustum_rotation {
         settings.render.rotate_frusta = false;
+    }
+    if let Some(v) = a.frustum_visibility {
+        settings.render.frustum_visibility = match v {
+            VisibilityArg::Raycast => twopass::settings::FrustumVisibility::Raycast,
+            VisibilityArg::Zbuffer => twopass::settings::FrustumVisibility::Zbuffer,
+        };
     }
     if let Some(v) = a.pass.seed {
         settings.render.seed = v;

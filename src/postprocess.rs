@@ -234,19 +234,23 @@ impl<'a> Postprocess<'a> {
 
     /// [`Postprocess::incoming`] for a unit `dir`.
     fn trace(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
-        let Some(hit) = self.bvh.intersect(origin, dir, 0.0, f32::INFINITY) else {
-            return Rgb::BLACK;
-        };
-        let p = origin + dir * hit.t;
-        let e = hit.id as usize;
-        let el = &self.elements[e];
+        match self.bvh.intersect(origin, dir, 0.0, f32::INFINITY) {
+            Some(hit) => self.shade_hit(hit.id, origin + dir * hit.t, dir, bounces, key),
+            None => Rgb::BLACK,
+        }
+    }
+
+    /// What a ray along unit `dir` brings back from front-surface element
+    /// `e`, met at `p` on either side.
+    fn shade_hit(&self, e: u32, p: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
+        let el = &self.elements[e as usize];
         if el.normal.dot(dir) < 0.0 {
-            self.shade(e as u32, p, dir, bounces, key, false)
+            self.shade(e, p, dir, bounces, key, false)
         } else if el.twin != NO_TWIN {
             self.shade(el.twin, p, dir, bounces, key, false)
         } else {
             // Inside a one-sided solid: no diffuse unknown on this side.
-            self.shade(e as u32, p, dir, bounces, key, true)
+            self.shade(e, p, dir, bounces, key, true)
         }
     }
 

@@ -165,6 +165,20 @@ pub enum Mode {
     Full,
 }
 
+/// How a frustum finds what its pixels see (the same point sampling either
+/// way: the pixel centres).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FrustumVisibility {
+    /// One BVH ray per pixel centre: cost grows with log(scene size).
+    #[default]
+    Raycast,
+    /// The paper's low-resolution z-buffer: the elements the BVH culls to
+    /// the frustum drawn into an n x n item buffer (cost grows with what the
+    /// frustum holds).
+    Zbuffer,
+}
+
 /// The progressive-refinement solver (Cohen, Chen, Wallace, Greenberg 1988).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -238,6 +252,8 @@ pub struct RenderSettings {
     pub rotate_frusta: bool,
     /// Seed of the frustum rotations.
     pub seed: u64,
+    /// Ray casting or z-buffering of the frusta.
+    pub frustum_visibility: FrustumVisibility,
 }
 
 impl Default for RenderSettings {
@@ -251,6 +267,7 @@ impl Default for RenderSettings {
             frusta_per_pixel: 1,
             rotate_frusta: true,
             seed: 0,
+            frustum_visibility: FrustumVisibility::Raycast,
         }
     }
 }

@@ -99,6 +99,7 @@ fn help_documents_every_subcommand_and_default() {
                 "--specular-depth",
                 "--no-frustum-rotation",
                 "--frusta-per-pixel",
+                "--frustum-visibility",
                 "--hide",
             ] {
                 assert!(text.contains(flag), "{flag} missing from render --help");

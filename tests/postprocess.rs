@@ -733,3 +733,46 @@ max_element_size = 2.0
         assert!(diff < 0.1, "left {left}: mean absolute difference {diff}");
     }
 }
+
+/// The two ways a frustum can see, the paper's z-buffer of the culled scene
+/// and one BVH ray per pixel centre, sample the same points: on the glossy
+/// spheres they give the same image but where a pixel centre falls on an
+/// element edge (measured: mean absolute difference 1.1e-4 of the mean,
+/// bound 1e-3; 1 of 3072 pixels differs by more than 1 %, bound 0.5 %).
+#[test]
+fn z_buffered_and_ray_cast_frusta_agree() {
+    let (sol, mut settings) = solve_toml(&glossy_scene(), |_| {});
+    settings.render.spp = 4;
+    let cam = camera(
+        [0.0, 1.0, -3.5],
+        [0.0, 0.6, 0.5],
+        [0.0, 1.0, 0.0],
+        35.0,
+        64,
+        48,
+    );
+    let (cast, rc) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+    settings.render.frustum_visibility = twopass::settings::FrustumVisibility::Zbuffer;
+    let (zbuf, rz) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+    assert!(
+        rc.frusta.abs_diff(rz.frusta) * 100 < rc.frusta,
+        "{} vs {} frusta",
+        rc.frusta,
+        rz.frusta
+    );
+    let total: f64 = cast.pixels().iter().map(|p| p.sum() as f64).sum();
+    let diff: f64 = cast
+        .pixels()
+        .iter()
+        .zip(zbuf.pixels())
+        .map(|(a, b)| (a.sum() - b.sum()).abs() as f64)
+        .sum();
+    let off = cast
+        .pixels()
+        .iter()
+        .zip(zbuf.pixels())
+        .filter(|(a, b)| (a.sum() - b.sum()).abs() > 0.01 * a.sum().max(1e-3))
+        .count();
+    assert!(diff / total < 1e-3, "mean abs difference {}", diff / total);
+    assert!(off * 200 < cast.pixels().len(), "{off} pixels differ");
+}

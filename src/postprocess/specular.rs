@@ -35,7 +35,9 @@ use crate::lobe::{Lobe, SpecularSplit, WeightTable};
 use crate::material::{Material, SpreadMap};
 use crate::math::{hash_u64, hash_unit, Frame, Vec3};
 use crate::mesh::Mesh;
-use crate::settings::RenderSettings;
+use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
+use crate::settings::{FrustumVisibility, RenderSettings};
+use glam::Vec4;
 
 /// What the postprocess needs of each material's specular terms.
 #[derive(Debug, Clone, Copy, Default)]
@@ -236,6 +238,9 @@ impl Postprocess<'_> {
             0.0
         };
         let frame = Frame::from_normal(axis.normalize()).rotated(angle);
+        if self.settings.frustum_visibility == FrustumVisibility::Zbuffer {
+            return self.gather_zbuffered(origin, ng, side, &table, frame, next, key);
+        }
         let mut sum = Rgb::BLACK;
         let mut rays = 0;
         for &(pixel, local, w) in &table.samples {
@@ -245,6 +250,90 @@ impl Postprocess<'_> {
             }
             rays += 1;
             sum += self.trace(origin, dir, next, hash_u64(key ^ (pixel as u64 + 1))) * w;
+        }
+        self.frustum_rays.fetch_add(rays, Ordering::Relaxed);
+        sum
+    }
+
+    /// [`Postprocess::gather`] by the paper's z-buffer: the elements the BVH
+    /// culls to the frustum drawn into an n x n item buffer in the frame of
+    /// `frame` (z along the axis); each pixel then shades what it shows at
+    /// the point its centre's ray meets, exactly as a cast ray would.
+    #[allow(clippy::too_many_arguments)]
+    fn gather_zbuffered(
+        &self,
+        origin: Vec3,
+        ng: Vec3,
+        side: f32,
+        table: &WeightTable,
+        frame: Frame,
+        next: u32,
+        key: u64,
+    ) -> Rgb {
+        let n = table.resolution;
+        let ext = (table.lobe.half_angle).tan();
+        let near = self.eps * 0.01;
+        let dir = |x: f32, y: f32| frame.to_world(Vec3::new(x, y, 1.0));
+        let corners = [
+            dir(-ext, -ext),
+            dir(ext, -ext),
+            dir(ext, ext),
+            dir(-ext, ext),
+        ];
+        let mut planes = [Vec4::ZERO; 5];
+        for k in 0..4 {
+            let mut m = corners[k].cross(corners[(k + 1) % 4]);
+            if m.dot(frame.n) < 0.0 {
+                m = -m;
+            }
+            planes[k] = m.extend(-m.dot(origin));
+        }
+        planes[4] = frame.n.extend(-frame.n.dot(origin) - near);
+        let mut list = Vec::new();
+        self.bvh.cull(&planes, &mut list);
+        list.sort_unstable();
+        list.dedup();
+        let window = Window {
+            left: -ext,
+            right: ext,
+            bottom: -ext,
+            top: ext,
+            near,
+            width: n,
+            height: n,
+        };
+        let mut buf = ItemBuffer::new(n, n);
+        let mesh = self.solution.mesh();
+        let mut v = [Vec3::ZERO; 4];
+        for &e in &list {
+            let el = &mesh.elements()[e as usize];
+            let k = el.n_vertices();
+            for (i, &id) in el.vertex_ids().iter().enumerate() {
+                v[i] = frame.to_local(mesh.positions()[id as usize] - origin);
+            }
+            raster::draw_polygon(&window, &mut buf, &v[..k], e);
+        }
+        let mut sum = Rgb::BLACK;
+        let mut rays = 0;
+        for &(pixel, local, w) in &table.samples {
+            let d = frame.to_world(local);
+            if d.dot(ng) * side <= 0.0 {
+                continue;
+            }
+            rays += 1;
+            // Table rows run up from y = -ext, buffer rows down from the top.
+            let item = buf.item(pixel % n, n - 1 - pixel / n);
+            if item == NO_ITEM {
+                continue;
+            }
+            let el = &self.elements[item as usize];
+            let denom = el.normal.dot(d);
+            if denom == 0.0 {
+                continue;
+            }
+            let t = el.normal.dot(el.origin - origin) / denom;
+            let key = hash_u64(key ^ (pixel as u64 + 1));
+            sum += self.shade_hit(item, origin + d * t.max(0.0), d, next, key) * w;
         }
         self.frustum_rays.fetch_add(rays, Ordering::Relaxed);
         sum
