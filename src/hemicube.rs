@@ -2,7 +2,7 @@
 //!
 //! A unit hemi-cube around a point's normal: a top face of `R x R` pixels and
 //! four half side faces of `R x R/2`. Each face is a frustum drawn by the
-//! [`raster`](crate::raster) item buffer; every pixel carries a *delta form
+//! [`raster`] item buffer; every pixel carries a *delta form
 //! factor* (precomputed, normalised so that the whole table sums to 1), and
 //! the form factor from the point to an item is the sum of the delta form
 //! factors of the pixels that see it.

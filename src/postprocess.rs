@@ -2,7 +2,7 @@
 //! (the paper's section 3.2).
 //!
 //! For each image sample the visible element is found by z-buffering the
-//! mesh at the supersampled resolution (the [`raster`](crate::raster) item
+//! mesh at the supersampled resolution (the [`raster`] item
 //! buffer, drawn in horizontal bands in parallel, each band drawing only the
 //! elements the [`Bvh`] culls to its frustum); its diffuse intensity is the
 //! Gouraud (bilinear on quads, barycentric on triangles) interpolation of
@@ -10,7 +10,7 @@
 //! B (B = E + rho H), so they show their emitted radiance.
 //!
 //! Where the surface is specular, the specular intensity is added by
-//! reflection and transmission frusta ([`specular`]): low-resolution views
+//! reflection and transmission frusta (`postprocess/specular.rs`): low-resolution views
 //! along the mirror and refracted directions whose pixels are weighted by a
 //! precomputed table of the lobe ([`crate::lobe`]), recursively. The frusta
 //! are ray cast through exactly their pixel centres with the same BVH (the

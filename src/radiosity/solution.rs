@@ -222,7 +222,8 @@ impl Solution {
     pub fn element_radiosity(&self) -> &[Rgb] {
         &self.element_radiosity
     }
-    /// Radiosity at each mesh vertex (see [`vertex_radiosity`]).
+    /// Radiosity at each mesh vertex: the area-weighted average of the
+    /// unburied elements around it, extrapolated at surface boundaries.
     pub fn vertex_radiosity(&self) -> &[Rgb] {
         &self.vertex_radiosity
     }
