@@ -619,3 +619,26 @@ material = "steel"
     );
     let _ = mtl;
 }
+
+/// Every example scene loads and meshes, with its camera: a broken example
+/// is a broken first impression.
+#[test]
+fn every_example_scene_loads() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut n = 0;
+    for dir in std::fs::read_dir(&root).unwrap() {
+        for f in std::fs::read_dir(dir.unwrap().path()).unwrap() {
+            let p = f.unwrap().path();
+            if p.extension().is_some_and(|x| x == "toml") {
+                let scene = twopass::scene::file::load(&p)
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                assert!(scene.camera.is_some(), "{} has no camera", p.display());
+                twopass::Mesh::build(&scene.scene, &scene.settings.mesh)
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+                scene.settings.validate().unwrap();
+                n += 1;
+            }
+        }
+    }
+    assert!(n >= 7, "{n} example scenes");
+}
