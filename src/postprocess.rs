@@ -141,6 +141,8 @@ struct SampleHit {
     element: u32,
     point: Vec3,
     dir: Vec3,
+    /// Gouraud weights of `point` in the element.
+    weights: [f32; 4],
 }
 
 impl<'a> Postprocess<'a> {
@@ -299,6 +301,7 @@ impl<'a> Postprocess<'a> {
                 let y1 = (y0 + band_rows).min(h);
                 let win = window.sub_window(0, y0, w, y1, s);
                 let mut buf = ItemBuffer::new(win.width, win.height);
+                let mut glossy = Vec::new();
                 primary.draw(&win, &mut buf);
                 let mut pixels = Vec::with_capacity((w * (y1 - y0)) as usize);
                 let mut mixed = Vec::with_capacity(pixels.capacity());
@@ -306,7 +309,7 @@ impl<'a> Postprocess<'a> {
                     for px in 0..w {
                         let pixel = (y0 + py) as u64 * w as u64 + px as u64;
                         let (value, emitters, n) =
-                            primary.shade_block(&win, &buf, px * s, py * s, s, pixel);
+                            primary.shade_block(&win, &buf, px * s, py * s, s, pixel, &mut glossy);
                         pixels.push(value);
                         mixed.push(match emitters {
                             0 => Coverage::None,
@@ -359,13 +362,13 @@ impl<'a> Postprocess<'a> {
             let refined: Vec<Rgb> = refine
                 .par_iter()
                 .map_init(
-                    || ItemBuffer::new(es, es),
-                    |buf, &(x, y)| {
+                    || (ItemBuffer::new(es, es), Vec::new()),
+                    |(buf, glossy), &(x, y)| {
                         let win = window.sub_window(x, y, x + 1, y + 1, es);
                         buf.reset(es, es);
                         primary.draw(&win, buf);
                         let pixel = y as u64 * w as u64 + x as u64;
-                        primary.shade_block(&win, buf, 0, 0, es, pixel).0
+                        primary.shade_block(&win, buf, 0, 0, es, pixel, glossy).0
                     },
                 )
                 .collect();
@@ -400,12 +403,8 @@ impl<'a> Postprocess<'a> {
         }
     }
 
-    /// Gouraud-interpolated diffuse radiance B / pi of `el` at `p`.
-    fn diffuse(&self, el: &DisplayElement, p: Vec3) -> Rgb {
-        self.diffuse_with(el, &Self::weights(el, p))
-    }
-
-    /// [`Postprocess::diffuse`] from the corner weights `w` of the point.
+    /// Gouraud-interpolated diffuse radiance B / pi of `el` at the point
+    /// whose corner weights ([`Postprocess::weights`]) are `w`.
     fn diffuse_with(&self, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         let b = self.solution.vertex_radiosity();
         let n = if el.quad { 4 } else { 3 };
@@ -537,7 +536,8 @@ impl<'p, 'a> Primary<'p, 'a> {
 
     /// Mean radiance of the `s x s` samples at `(x0, y0)` in `buf` (image
     /// pixel `pixel`), the number of those that see an emitter, and the
-    /// sample count.
+    /// sample count; `glossy` is scratch space.
+    #[allow(clippy::too_many_arguments)]
     fn shade_block(
         &self,
         win: &Window,
@@ -546,11 +546,12 @@ impl<'p, 'a> Primary<'p, 'a> {
         y0: u32,
         s: u32,
         pixel: u64,
+        glossy: &mut Vec<SampleHit>,
     ) -> (Rgb, u32, u32) {
         let post = self.post;
         let mut sum = Rgb::BLACK;
         let mut emitters = 0;
-        let mut glossy: Vec<SampleHit> = Vec::new();
+        glossy.clear();
         let specular = post.settings.specular_depth > 0;
         let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
         for y in y0..y0 + s {
@@ -572,19 +573,20 @@ impl<'p, 'a> Primary<'p, 'a> {
                     0.0
                 };
                 let point = self.view.eye + dir * t;
-                sum += post.diffuse(el, point);
+                let weights = Postprocess::weights(el, point);
+                sum += post.diffuse_with(el, &weights);
                 if specular && post.specular.is_specular(el.material) {
-                    let hit = SampleHit {
-                        element: item,
-                        point,
-                        dir,
-                    };
                     if post.specular.is_glossy(el.material) {
-                        glossy.push(hit);
+                        glossy.push(SampleHit {
+                            element: item,
+                            point,
+                            dir,
+                            weights,
+                        });
                     } else {
                         // Ideal mirrors and clear glass: a ray per sample.
                         let k = hash_u64(key ^ ((y * s + x) as u64));
-                        sum += post.specular(item, point, dir, 0, k, false);
+                        sum += post.specular_with(item, point, dir, 0, k, false, &weights);
                     }
                 }
             }
@@ -598,13 +600,14 @@ impl<'p, 'a> Primary<'p, 'a> {
             for j in 0..k {
                 let idx = (((j as f32 + offset) * m as f32 / k as f32) as usize).min(m - 1);
                 let hit = glossy[idx];
-                let spec = post.specular(
+                let spec = post.specular_with(
                     hit.element,
                     hit.point,
                     hit.dir,
                     0,
                     hash_u64(key ^ j as u64),
                     false,
+                    &hit.weights,
                 );
                 sum += spec * (m as f32 / k as f32);
             }

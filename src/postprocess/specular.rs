@@ -149,22 +149,9 @@ impl Specular {
 
 impl Postprocess<'_> {
     /// The specular radiance leaving element `e` at `p` towards `-d` (`d`
-    /// unit, towards the surface), after `bounces` specular bounces;
+    /// unit, towards the surface), after `bounces` specular bounces; `w` the
+    /// Gouraud weights of `p`;
     /// `inside`: the ray meets a one-sided solid from within.
-    pub(super) fn specular(
-        &self,
-        e: u32,
-        p: Vec3,
-        d: Vec3,
-        bounces: u32,
-        key: u64,
-        inside: bool,
-    ) -> Rgb {
-        let w = Self::weights(&self.elements[e as usize], p);
-        self.specular_with(e, p, d, bounces, key, inside, &w)
-    }
-
-    /// [`Postprocess::specular`] from the corner weights `w` of `p`.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn specular_with(
         &self,
