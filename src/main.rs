@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use twopass::progress::Progress;
 use twopass::scene::file::SceneFile;
-use twopass::settings::{Mode, Settings};
+use twopass::settings::{Method, Mode, Settings};
 use twopass::viewfactors::ViewFactorSettings;
 use twopass::{Camera, Scene, Solution};
 
@@ -109,6 +109,31 @@ struct PassArgs {
     /// Relative difference between an element's radiosity and the value interpolated at its centre that splits it [default: 0.25].
     #[arg(long)]
     adaptive_threshold: Option<f32>,
+    /// Preprocess: hemicube (the paper's; memory grows as elements x patches), raycast (clustered shooters, vertex receivers; memory linear in the scene), or auto (hemicube while its factors fit in 0.4 GB) [default: auto].
+    #[arg(long, value_enum)]
+    preprocess: Option<PreprocessArg>,
+    /// Ray-cast preprocess: shooter clusters to aim for; 0 = one per 64 elements, 256..=4096 [default: 0].
+    #[arg(long)]
+    clusters: Option<u32>,
+    /// Ray-cast preprocess: rays each cluster shoots to find its transport [default: 1024].
+    #[arg(long)]
+    transport_rays: Option<u32>,
+    /// Ray-cast preprocess: shadow rays from each vertex to the emitters [default: 64].
+    #[arg(long)]
+    light_samples: Option<u32>,
+    /// Ray-cast preprocess: final-gather rays from each vertex; 0 = a quick preview from the cluster solution [default: 256].
+    #[arg(long)]
+    gather_rays: Option<u32>,
+    /// Seconds the preprocess may take: shooting stops (use --ambient to fill in) and the ray-cast final gather is thinned to fit. With --method pathtrace: stop after the pass that crosses this many seconds.
+    #[arg(long)]
+    time_limit: Option<f64>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PreprocessArg {
+    Auto,
+    Hemicube,
+    Raycast,
 }
 
 #[derive(Clone, Copy, PartialEq, ValueEnum)]
@@ -153,9 +178,6 @@ struct RenderArgs {
     /// Rendering method: the two-pass method, or the reference path tracer.
     #[arg(long, value_enum, default_value_t = MethodArg::Twopass)]
     method: MethodArg,
-    /// Path tracer only: stop after the pass that crosses this many seconds.
-    #[arg(long)]
-    time_limit: Option<f64>,
     /// Specular bounces the postprocess follows; beyond them specular surfaces count as diffuse; 0 = diffuse only. Ideal mirrors and clear glass cost one ray a bounce, but each glossy bounce multiplies the cost by up to its frustum's pixel count [default: 2].
     #[arg(long)]
     specular_depth: Option<u32>,
@@ -419,6 +441,28 @@ fn apply(pass: &PassArgs, s: &mut Settings) {
     if let Some(t) = pass.adaptive_threshold {
         s.mesh.adaptive_threshold = t;
     }
+    if let Some(m) = pass.preprocess {
+        s.solver.method = match m {
+            PreprocessArg::Auto => Method::Auto,
+            PreprocessArg::Hemicube => Method::Hemicube,
+            PreprocessArg::Raycast => Method::Raycast,
+        };
+    }
+    if let Some(v) = pass.clusters {
+        s.raycast.clusters = v;
+    }
+    if let Some(v) = pass.transport_rays {
+        s.raycast.transport_rays = v;
+    }
+    if let Some(v) = pass.light_samples {
+        s.raycast.light_samples = v;
+    }
+    if let Some(v) = pass.gather_rays {
+        s.raycast.gather_rays = v;
+    }
+    if let Some(t) = pass.time_limit {
+        s.solver.time_limit = Some(t);
+    }
 }
 
 fn warn_all(scene: &Scene, quiet: bool) {
@@ -507,7 +551,7 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         if saved {
             bail!("the path tracer needs the scene, not a saved solution");
         }
-        if let Some(t) = a.time_limit {
+        if let Some(t) = a.pass.time_limit {
             if !(t.is_finite() && t > 0.0) {
                 bail!("--time-limit must be a positive number of seconds, got {t}");
             }
@@ -515,7 +559,7 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         let ps = twopass::pathtrace::PathSettings {
             spp: a.spp.unwrap_or(64),
             seed: a.pass.seed.unwrap_or(0),
-            time_limit: a.time_limit,
+            time_limit: a.pass.time_limit,
             ..Default::default()
         };
         let (image, rep) = twopass::pathtrace::render(&scene, &camera, &ps, progress)?;

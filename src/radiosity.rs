@@ -16,6 +16,8 @@
 //! direct solution of small systems; the energy bookkeeping closes
 //! (emitted = absorbed + escaped + unshot).
 
+pub mod cluster;
+pub mod raycast;
 pub mod solution;
 
 pub use solution::{PreprocessReport, Solution};

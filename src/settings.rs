@@ -193,6 +193,89 @@ pub struct SolverSettings {
     pub ambient: bool,
     /// Which transfers to include.
     pub mode: Mode,
+    /// Which preprocess computes the solution.
+    pub method: Method,
+    /// Wall-clock seconds the preprocess may take (None: no limit). The
+    /// hemi-cube solver stops shooting when it is spent; the ray-cast one
+    /// also thins its final gather to fit. `ambient` fills in what is left
+    /// unshot.
+    pub time_limit: Option<f64>,
+}
+
+/// Which preprocess computes the diffuse solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// The hemi-cube where its element x patch factors fit
+    /// ([`AUTO_HEMICUBE_PAIRS`]), the ray-cast preprocess beyond.
+    #[default]
+    Auto,
+    /// Hemi-cubes at every element seeing every patch (the paper's):
+    /// memory grows as elements x patches.
+    Hemicube,
+    /// Clustered shooters with ray-cast transport, vertex receivers lit by
+    /// shadow rays and a final gather: memory grows linearly.
+    Raycast,
+}
+
+/// `auto` takes the hemi-cube up to this many element-patch pairs (about
+/// 0.4 GB of factors in the worst case), the ray-cast preprocess above.
+pub const AUTO_HEMICUBE_PAIRS: f64 = 2.5e7;
+
+/// The ray-cast preprocess for large scenes: shooter clusters, Monte Carlo
+/// cluster-to-cluster transport, then every mesh vertex lit by shadow rays
+/// to the emitters and a final gather of the cluster solution.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RaycastSettings {
+    /// Shooter clusters to aim for (0: one per 64 elements, 256..=4096).
+    pub clusters: u32,
+    /// Rays each cluster shoots to find its transport, 16..=1048576.
+    pub transport_rays: u32,
+    /// Shadow rays from each vertex to the emitters, 0..=65536.
+    pub light_samples: u32,
+    /// Final-gather rays from each vertex, 0..=65536 (0: each vertex takes
+    /// its cluster's indirect light, a quick preview).
+    pub gather_rays: u32,
+}
+
+impl Default for RaycastSettings {
+    fn default() -> Self {
+        RaycastSettings {
+            clusters: 0,
+            transport_rays: 1024,
+            light_samples: 64,
+            gather_rays: 256,
+        }
+    }
+}
+
+impl RaycastSettings {
+    pub fn validate(&self) -> Result<()> {
+        if self.clusters > 1 << 20 {
+            return Err(Error::setting(
+                "clusters",
+                self.clusters,
+                "must lie in 0..=1048576",
+            ));
+        }
+        if !(16..=1 << 20).contains(&self.transport_rays) {
+            return Err(Error::setting(
+                "transport_rays",
+                self.transport_rays,
+                "must lie in 16..=1048576",
+            ));
+        }
+        for (name, v) in [
+            ("light_samples", self.light_samples),
+            ("gather_rays", self.gather_rays),
+        ] {
+            if v > 65536 {
+                return Err(Error::setting(name, v, "must lie in 0..=65536"));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl Default for SolverSettings {
@@ -202,6 +285,8 @@ impl Default for SolverSettings {
             max_shots: 10_000_000,
             ambient: false,
             mode: Mode::Full,
+            method: Method::Auto,
+            time_limit: None,
         }
     }
 }
@@ -217,6 +302,15 @@ impl SolverSettings {
         }
         if self.max_shots == 0 {
             return Err(Error::setting("max_shots", 0, "must be at least 1"));
+        }
+        if let Some(t) = self.time_limit {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(Error::setting(
+                    "time_limit",
+                    t,
+                    "must be a positive number of seconds",
+                ));
+            }
         }
         Ok(())
     }
@@ -337,6 +431,7 @@ pub struct Settings {
     pub mesh: MeshSettings,
     pub hemicube: HemicubeSettings,
     pub solver: SolverSettings,
+    pub raycast: RaycastSettings,
     pub render: RenderSettings,
 }
 
@@ -345,6 +440,7 @@ impl Settings {
         self.mesh.validate()?;
         self.hemicube.validate()?;
         self.solver.validate()?;
+        self.raycast.validate()?;
         self.render.validate()
     }
 }

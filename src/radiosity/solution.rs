@@ -15,7 +15,8 @@ use crate::mesh::Mesh;
 use crate::progress::Progress;
 use crate::radiosity::{solve_progressive, FormFactorStats, FormFactors, SolveReport, System};
 use crate::scene::Scene;
-use crate::settings::Settings;
+use crate::radiosity::raycast::{self, RaycastReport};
+use crate::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
 
 /// How the preprocess went: sizes, timings and numerical symptoms.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
@@ -35,6 +36,12 @@ pub struct PreprocessReport {
     pub seconds_solve: f64,
     /// Adaptive subdivision passes that split elements.
     pub refinement_passes: u32,
+    /// Which preprocess ran: `hemicube` or `raycast`.
+    #[serde(default)]
+    pub method: String,
+    /// The ray-cast preprocess's figures (when it ran).
+    #[serde(default)]
+    pub raycast: Option<RaycastReport>,
 }
 
 /// The diffuse solution of a scene: view-independent, it can be saved
@@ -64,12 +71,55 @@ impl Solution {
         // Each element stores a factor for every patch it sees: refuse
         // meshes whose worst case would not fit in memory.
         let worst = mesh.elements().len() as f64 * mesh.patches().len() as f64;
+        let method = match settings.solver.method {
+            Method::Auto if worst <= AUTO_HEMICUBE_PAIRS => Method::Hemicube,
+            Method::Auto => Method::Raycast,
+            m => m,
+        };
+        if method == Method::Raycast {
+            if settings.mesh.adaptive_passes > 0 {
+                return Err(Error::setting(
+                    "adaptive_passes",
+                    settings.mesh.adaptive_passes,
+                    "adaptive subdivision needs the hemi-cube preprocess (--preprocess hemicube); the ray-cast one receives at every vertex",
+                ));
+            }
+            let r = raycast::solve(&mesh, settings, t0, progress);
+            let report = PreprocessReport {
+                n_surfaces: mesh.surfaces().len(),
+                n_patches: r.report.clusters,
+                n_elements: mesh.elements().len(),
+                n_vertices: mesh.n_vertices(),
+                hemicube_resolution: 0,
+                form_factors: FormFactorStats {
+                    n_rows: r.report.clusters,
+                    buried: r.report.buried_vertices,
+                    ..Default::default()
+                },
+                n_form_factors: 0,
+                n_window_factors: 0,
+                solve: r.solve,
+                seconds_mesh,
+                seconds_form_factors: r.report.seconds_clusters
+                    + r.report.seconds_transport,
+                seconds_solve: r.seconds_solve + r.report.seconds_direct + r.report.seconds_gather,
+                refinement_passes: 0,
+                method: "raycast".into(),
+                raycast: Some(r.report),
+            };
+            return Ok(Solution {
+                mesh,
+                element_radiosity: r.element_radiosity,
+                vertex_radiosity: r.vertex_radiosity,
+                report,
+            });
+        }
         if worst > MAX_FORM_FACTORS {
             return Err(Error::setting(
                 "max_patch_size",
                 format!("{:?}", settings.mesh.max_patch_size),
                 format!(
-                    "{} elements x {} patches could need {:.0} GB of form factors; use larger patches or elements",
+                    "{} elements x {} patches could need {:.0} GB of form factors for the hemi-cube preprocess; use --preprocess raycast (memory linear in the scene), or larger patches or elements",
                     mesh.elements().len(),
                     mesh.patches().len(),
                     worst * 16.0 / 1e9
@@ -148,6 +198,8 @@ impl Solution {
             seconds_form_factors,
             seconds_solve,
             refinement_passes: refinements,
+            method: "hemicube".into(),
+            raycast: None,
         };
         let buried: Vec<bool> = (0..mesh.elements().len())
             .map(|e| ff.is_buried(e))

@@ -13,7 +13,9 @@ use crate::error::{Error, Location, Result};
 use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
 use crate::math::Vec3;
 use crate::scene::{obj, Object, ObjectMeshing, Polygon, Scene};
-use crate::settings::{HemicubeSettings, MeshSettings, RenderSettings, Settings, SolverSettings};
+use crate::settings::{
+    HemicubeSettings, MeshSettings, RaycastSettings, RenderSettings, Settings, SolverSettings,
+};
 
 /// A loaded scene file: the scene and what came with it.
 #[derive(Debug, Clone)]
@@ -34,6 +36,8 @@ struct FileDef {
     hemicube: HemicubeSettings,
     #[serde(default)]
     solver: SolverSettings,
+    #[serde(default)]
+    raycast: RaycastSettings,
     #[serde(default)]
     render: RenderSettings,
     #[serde(default)]
@@ -380,6 +384,7 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
         mesh: def.mesh,
         hemicube: def.hemicube,
         solver: def.solver,
+        raycast: def.raycast,
         render: def.render,
     };
     settings
