@@ -195,7 +195,10 @@ impl Scene {
 
     /// Checks the whole scene and reports every problem with its location:
     /// non-finite or absurd coordinates, degenerate polygons, invalid
-    /// materials, an empty scene.
+    /// materials, an empty scene. The OBJ loader has already repaired what
+    /// real exports get wrong (zero-area faces, bad vertex normals, ...; see
+    /// [`obj`]), so a degenerate polygon here is one a user wrote (a scene
+    /// file's primitive) or a program built.
     pub fn validate(&self) -> Result<()> {
         let mut errors = Vec::new();
         if self.polygons.is_empty() {
@@ -287,6 +290,9 @@ mod tests {
         });
     }
 
+    /// Validation itself still refuses degenerate polygons (scene-file
+    /// primitives, scenes built in code); OBJ faces are repaired before it
+    /// (`tests/repair.rs`).
     #[test]
     fn degenerate_and_non_finite_polygons_are_reported_with_their_line() {
         let mut s = Scene::new();
