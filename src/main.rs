@@ -350,17 +350,14 @@ fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
         .with_context(|| format!("cannot write {}", a.output.display()))?;
     if !quiet {
         let r = solution.report();
+        let size = std::fs::metadata(&a.output).map_or(0, |m| m.len());
         eprintln!(
-            "{}: {} elements, {} vertices, {} patches, {} shots, residual {:.1e}; form factors {:.2} s, solve {:.2} s; total {:.2} s",
+            "{}: {:.1} MB; {}; total {:.2} s, peak memory {}",
             a.output.display(),
-            r.n_elements,
-            r.n_vertices,
-            r.n_patches,
-            r.solve.shots,
-            r.solve.residual,
-            r.seconds_form_factors,
-            r.seconds_solve,
-            t0.elapsed().as_secs_f64()
+            size as f64 / 1e6,
+            preprocess_summary(r),
+            t0.elapsed().as_secs_f64(),
+            peak_memory()
         );
     }
     Ok(())
@@ -490,6 +487,7 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     } else {
         load_inputs(&a.inputs)?
     };
+    let t_scene = t0.elapsed().as_secs_f64();
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
     if let Some(v) = a.spp {
@@ -585,10 +583,11 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     } else {
         Solution::compute(&scene, &settings, progress)?
     };
+    // Loading: the scene files, or the saved solution.
     let t_load = if saved {
         t0.elapsed().as_secs_f64()
     } else {
-        0.0
+        t_scene
     };
     let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
     let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
@@ -634,21 +633,12 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             );
         }
         eprintln!(
-            "{}: {}x{}, {} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; load {:.2} s, mesh {:.2} s, form factors {:.2} s, solve {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s",
+            "{}: {}x{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
             output.display(),
             rr.width,
             rr.height,
-            r.n_elements,
-            ff.buried,
-            if r.refinement_passes > 0 { format!(", {} refinement passes", r.refinement_passes) } else { String::new() },
-            r.n_vertices,
-            r.n_patches,
-            s.shots,
-            s.residual,
+            preprocess_summary(r),
             t_load,
-            r.seconds_mesh,
-            r.seconds_form_factors,
-            r.seconds_solve,
             rr.seconds,
             rr.refined_pixels,
             if rr.frusta > 0 {
@@ -660,10 +650,66 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
                 String::new()
             },
             t_write,
-            t0.elapsed().as_secs_f64()
+            t0.elapsed().as_secs_f64(),
+            peak_memory()
         );
     }
     Ok(())
+}
+
+/// What the preprocess did, in one clause of the summary line.
+fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
+    let s = &r.solve;
+    let refined = if r.refinement_passes > 0 {
+        format!(", {} refinement passes", r.refinement_passes)
+    } else {
+        String::new()
+    };
+    match &r.raycast {
+        Some(rc) => format!(
+            "{} elements, {} vertices ({} buried), ray-cast preprocess: {} clusters, {} shots, residual {:.1e}; mesh {:.2} s, clusters {:.2} s, transport {:.2} s ({:.1} M rays), solve {:.2} s, direct light {:.2} s ({:.1} M rays), gather {:.2} s ({} rays a vertex)",
+            r.n_elements,
+            r.n_vertices,
+            rc.buried_vertices,
+            rc.clusters,
+            s.shots,
+            s.residual,
+            r.seconds_mesh,
+            rc.seconds_clusters,
+            rc.seconds_transport,
+            rc.transport_rays as f64 * 1e-6,
+            r.seconds_solve - rc.seconds_direct - rc.seconds_gather,
+            rc.seconds_direct,
+            rc.shadow_rays as f64 * 1e-6,
+            rc.seconds_gather,
+            rc.gather_rays_per_vertex
+        ),
+        None => format!(
+            "{} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; mesh {:.2} s, form factors {:.2} s, solve {:.2} s",
+            r.n_elements,
+            r.form_factors.buried,
+            refined,
+            r.n_vertices,
+            r.n_patches,
+            s.shots,
+            s.residual,
+            r.seconds_mesh,
+            r.seconds_form_factors,
+            r.seconds_solve
+        ),
+    }
+}
+
+/// The process's peak resident memory (Linux `VmHWM`), for the summary.
+fn peak_memory() -> String {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or_else(|| "unknown".into(), |kb| format!("{:.0} MB", kb / 1024.0))
 }
 
 fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {

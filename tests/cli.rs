@@ -265,10 +265,22 @@ fn bad_geometry_and_absurd_settings_are_refused() {
     run(&["--specular-depth", "99"], "specular_depth");
     run(&["--frusta-per-pixel", "0"], "frusta_per_pixel");
     run(&["--hide", "no such object"], "no such object");
+    // The hemi-cube's factors cannot fit: the error names the flag that
+    // fixes it (auto takes the ray-cast preprocess there instead).
     run(
-        &["--element-size", "2", "--patch-size", "5"],
-        "form factors",
+        &[
+            "--element-size",
+            "2",
+            "--patch-size",
+            "5",
+            "--preprocess",
+            "hemicube",
+        ],
+        "--preprocess raycast",
     );
+    run(&["--gather-rays", "100000"], "gather_rays");
+    run(&["--transport-rays", "1"], "transport_rays");
+    run(&["--time-limit", "0"], "time_limit");
     // An output format we cannot write, checked before any work.
     let mut args = vec!["render"];
     args.extend(scene.iter().map(|s| s.as_str()));

@@ -335,7 +335,9 @@ fn cosine_direction(frame: &Frame, u: f32, v: f32) -> Vec3 {
 struct Stream(u64);
 impl Stream {
     fn new(seed: u64, a: u64, b: u64) -> Stream {
-        Stream(hash_u64(seed ^ hash_u64(a ^ hash_u64(b.wrapping_add(0x51)))))
+        Stream(hash_u64(
+            seed ^ hash_u64(a ^ hash_u64(b.wrapping_add(0x51))),
+        ))
     }
     fn next(&mut self) -> f32 {
         self.0 = hash_u64(self.0);
@@ -573,9 +575,48 @@ pub fn solve(
         max_delivery_ratio: 0.0,
         ..Default::default()
     };
-    for row in &rows {
-        let delivered: f32 = row.iter().map(|(_, w)| w[0] + w[1] + w[2]).sum::<f32>() / 3.0;
+    // Each cluster's rays estimate what *it* sees (its row, F_ji, summing
+    // to at most 1 exactly); it is shot by reciprocity, F_ij = A_j F_ji /
+    // A_i, so every receiver's irradiance is gathered over its own
+    // hemisphere, as the hemi-cube's rows are. (Counting the rays that
+    // land on it instead would add the noise of their number even where
+    // the radiance is uniform: a furnace would be off by ~1 %.)
+    let columns = {
+        let mut count = vec![0usize; n_c + 1];
+        for row in &rows {
+            for &(i, _) in row {
+                if i != BACK {
+                    count[i as usize + 1] += 1;
+                }
+            }
+        }
+        for c in 0..n_c {
+            count[c + 1] += count[c];
+        }
+        let mut fill = count.clone();
+        let mut out = vec![(0u32, [0f32; 3]); count[n_c]];
+        for (j, row) in rows.iter().enumerate() {
+            for &(i, w) in row {
+                if i == BACK {
+                    continue;
+                }
+                let r = (open_area[j] / open_area[i as usize]) as f32;
+                out[fill[i as usize]] = (j as u32, [w[0] * r, w[1] * r, w[2] * r]);
+                fill[i as usize] += 1;
+            }
+        }
+        (count, out)
+    };
+    drop(rows);
+    let column = |c: usize| &columns.1[columns.0[c]..columns.0[c + 1]];
+    for c in 0..n_c {
+        let delivered: f32 = column(c)
+            .iter()
+            .map(|(_, w)| w[0] + w[1] + w[2])
+            .sum::<f32>()
+            / 3.0;
         solve.max_delivery_ratio = solve.max_delivery_ratio.max(delivered as f64);
+        solve.patches_over_delivering += (delivered > 1.01) as usize;
     }
     let direct_only = mode == Mode::Direct;
     let (mut absorbed, mut escaped) = (0.0f64, 0.0f64);
@@ -587,13 +628,7 @@ pub fn solve(
                      reflect: bool| {
         let mut consumed = 0.0;
         let mut h_direct = h_direct;
-        for &(to, w) in &rows[c] {
-            if to == BACK {
-                let p: f64 = (0..3).map(|b| power[b] * w[b] as f64).sum();
-                absorbed += p;
-                consumed += p;
-                continue;
-            }
+        for &(to, w) in column(c) {
             let j = to as usize;
             let area = open_area[j];
             let (rho, tdj, fwd) = (
@@ -789,11 +824,10 @@ pub fn solve(
                         continue;
                     }
                     let lum = emission[l].sum();
-                    let f = cos_v * cos_l * light_total as f32
-                        / (std::f32::consts::PI * d2 * lum);
+                    let f = cos_v * cos_l * light_total as f32 / (std::f32::consts::PI * d2 * lum);
                     h += emission[l] * f;
                 }
-                h = h * (1.0 / ns as f32);
+                h *= 1.0 / ns as f32;
             }
             if v % chunk == 0 {
                 progress.advance(chunk.min(n_v - v) as u64);
@@ -845,7 +879,14 @@ pub fn solve(
                 (Rgb::BLACK, false)
             } else if ng == 0 {
                 let c = clusters.of(vertex_element[v] as usize) as usize;
-                (if direct_only { Rgb::BLACK } else { h_indirect[c] }, false)
+                (
+                    if direct_only {
+                        Rgb::BLACK
+                    } else {
+                        h_indirect[c]
+                    },
+                    false,
+                )
             } else {
                 let o = origin(v);
                 let nv = mesh.normals()[v];

@@ -13,9 +13,9 @@ use crate::hemicube::decode_mirror_chain;
 pub const MAX_FORM_FACTORS: f64 = 1e9;
 use crate::mesh::Mesh;
 use crate::progress::Progress;
+use crate::radiosity::raycast::{self, RaycastReport};
 use crate::radiosity::{solve_progressive, FormFactorStats, FormFactors, SolveReport, System};
 use crate::scene::Scene;
-use crate::radiosity::raycast::{self, RaycastReport};
 use crate::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
 
 /// How the preprocess went: sizes, timings and numerical symptoms.
@@ -100,8 +100,7 @@ impl Solution {
                 n_window_factors: 0,
                 solve: r.solve,
                 seconds_mesh,
-                seconds_form_factors: r.report.seconds_clusters
-                    + r.report.seconds_transport,
+                seconds_form_factors: r.report.seconds_clusters + r.report.seconds_transport,
                 seconds_solve: r.seconds_solve + r.report.seconds_direct + r.report.seconds_gather,
                 refinement_passes: 0,
                 method: "raycast".into(),

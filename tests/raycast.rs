@@ -1,0 +1,263 @@
+//! The ray-cast preprocess (clustered shooters, vertex receivers) on scenes
+//! of many small triangles, against closed forms, against the paper's
+//! hemi-cube preprocess on a scene both can solve, and against the Mitsuba 3
+//! reference.
+//!
+//! Bounds are the measured values with margin (figures in each test's doc
+//! comment).
+
+mod common;
+
+use common::{cornell_scene, data};
+use twopass::image::compare;
+use twopass::math::Vec3;
+use twopass::progress::Silent;
+use twopass::scene::{Object, Polygon};
+use twopass::settings::{Method, Settings};
+use twopass::{Camera, Image, Material, Rgb, Scene, Solution};
+
+/// `scene` with every polygon cut into `n x n` cells of two triangles each
+/// (quads by their bilinear lattice, triangles by a fan of their cells):
+/// the same geometry as many small triangles, as real models are.
+fn tessellate(scene: &Scene, n: usize) -> Scene {
+    let mut out = Scene::new();
+    for m in scene.materials() {
+        out.add_material(m.clone());
+    }
+    for o in scene.objects() {
+        out.add_object(o.clone());
+    }
+    for p in scene.polygons() {
+        let v = &p.vertices;
+        let mut add = |a: Vec3, b: Vec3, c: Vec3| {
+            out.add_polygon(Polygon {
+                vertices: vec![a, b, c],
+                normals: None,
+                material: p.material,
+                object: p.object,
+                source: p.source.clone(),
+            })
+        };
+        if v.len() == 4 {
+            let at = |i: usize, j: usize| {
+                let (u, w) = (i as f32 / n as f32, j as f32 / n as f32);
+                (v[0] * (1.0 - u) + v[1] * u) * (1.0 - w) + (v[3] * (1.0 - u) + v[2] * u) * w
+            };
+            for i in 0..n {
+                for j in 0..n {
+                    let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+                    add(a, b, c);
+                    add(a, c, d);
+                }
+            }
+        } else {
+            for k in 1..v.len() - 1 {
+                add(v[0], v[k], v[k + 1]);
+            }
+        }
+    }
+    out
+}
+
+/// An axis-aligned box `lo..hi` whose faces point inwards, as `n x n`
+/// quads a face (tessellated to triangles by the caller).
+fn inward_box(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, name: &str) {
+    let m = scene.add_material(material);
+    let o = scene.add_object(Object {
+        name: name.into(),
+        meshing: Default::default(),
+        source: twopass::error::Location::file("test"),
+    });
+    let c = |x: usize, y: usize, z: usize| {
+        Vec3::new(
+            if x == 0 { lo.x } else { hi.x },
+            if y == 0 { lo.y } else { hi.y },
+            if z == 0 { lo.z } else { hi.z },
+        )
+    };
+    // Counter-clockwise seen from inside.
+    let faces = [
+        [c(0, 0, 0), c(0, 0, 1), c(1, 0, 1), c(1, 0, 0)], // floor, +y
+        [c(0, 1, 0), c(1, 1, 0), c(1, 1, 1), c(0, 1, 1)], // ceiling, -y
+        [c(0, 0, 0), c(0, 1, 0), c(0, 1, 1), c(0, 0, 1)], // x = lo, +x
+        [c(1, 0, 0), c(1, 0, 1), c(1, 1, 1), c(1, 1, 0)], // x = hi, -x
+        [c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0)], // z = lo, +z
+        [c(0, 0, 1), c(0, 1, 1), c(1, 1, 1), c(1, 0, 1)], // z = hi, -z
+    ];
+    for f in faces {
+        scene.add_polygon(Polygon {
+            vertices: f.to_vec(),
+            normals: None,
+            material: m,
+            object: o,
+            source: twopass::error::Location::file("test"),
+        });
+    }
+}
+
+fn raycast() -> Settings {
+    let mut s = Settings::default();
+    s.solver.method = Method::Raycast;
+    s
+}
+
+/// A closed white furnace of 50 700 small triangles (a box, 65 x 65 cells
+/// of two triangles a face), every face emitting E and reflecting rho = 0.5:
+/// every vertex must show B = E / (1 - rho). Measured: worst vertex 2e-5
+/// off (the solver's threshold); bound 0.5 %.
+#[test]
+fn furnace_of_fifty_thousand_triangles_holds_at_every_vertex() {
+    let mut coarse = Scene::new();
+    let mut m = Material::diffuse("furnace", Rgb::splat(0.5));
+    m.emission = Rgb::splat(1.0);
+    inward_box(&mut coarse, Vec3::ZERO, Vec3::new(2.0, 1.0, 1.5), m, "box");
+    let scene = tessellate(&coarse, 65);
+    assert!(scene.polygons().len() >= 50_000);
+    scene.validate().unwrap();
+    let solution = Solution::compute(&scene, &raycast(), &Silent).unwrap();
+    assert_eq!(solution.report().method, "raycast");
+    let expect = std::f32::consts::PI * 1.0 / (1.0 - 0.5);
+    let worst = solution
+        .vertex_radiosity()
+        .iter()
+        .map(|b| (b.r() / expect - 1.0).abs())
+        .fold(0.0, f32::max);
+    eprintln!("worst vertex {worst}");
+    assert!(worst < 0.005, "worst vertex off by {worst}");
+    let s = &solution.report().solve;
+    let balance = s.emitted_power - s.absorbed_power - s.escaped_power - s.unshot_power;
+    assert!(balance.abs() < 1e-6 * s.emitted_power, "{s:?}");
+}
+
+/// The Cornell box with every quad cut into 10 x 10 cells of two
+/// triangles (3 800 triangles), solved by the hemi-cube
+/// (one patch per triangle) and by the ray-cast preprocess, 128 x 128.
+/// Elements of at most 30 mm: 14 000 of them, each hemi-cube seeing 3 800
+/// patches. Measured: the two images differ by 2.3 % clamped relative RMSE;
+/// against the Mitsuba reference (box-filtered to 128 x 128) hemi-cube
+/// 2.5 %, ray cast 2.6 %. Bounds: 3.5 % between them, 4 % each against the
+/// reference; the energy bookkeeping of the ray-cast solve closes to 1e-6.
+#[test]
+fn fine_cut_cornell_box_agrees_with_the_hemicube_and_the_reference() {
+    let scene = tessellate(&cornell_scene(), 10);
+    assert_eq!(scene.polygons().len(), 3_800);
+    let mut camera = Camera::load(&data("cornell").join("camera.json")).unwrap();
+    camera.width = 128;
+    camera.height = 128;
+    let mut hc = Settings::default();
+    hc.solver.method = Method::Hemicube;
+    // One element per triangle: the hemi-cube's memory is elements x patches.
+    hc.mesh.max_element_size = Some(30.0);
+    let mut rc = hc;
+    rc.solver.method = Method::Raycast;
+    let render = |s: &Settings| {
+        let sol = Solution::compute(&scene, s, &Silent).unwrap();
+        let (img, _) = twopass::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
+        (sol, img)
+    };
+    let (sol_h, img_h) = render(&hc);
+    let (sol_r, img_r) = render(&rc);
+    assert_eq!(sol_h.report().method, "hemicube");
+    assert_eq!(sol_r.report().method, "raycast");
+    assert_eq!(sol_h.mesh().elements().len(), sol_r.mesh().elements().len());
+    let reference = downsample(&Image::read(&data("cornell").join("reference.exr")).unwrap());
+    let between = compare(&img_r, &img_h, 0.0).unwrap().rel_rmse_clamped;
+    let err_h = compare(&img_h, &reference, 0.00053)
+        .unwrap()
+        .rel_rmse_clamped_debiased;
+    let err_r = compare(&img_r, &reference, 0.00053)
+        .unwrap()
+        .rel_rmse_clamped_debiased;
+    eprintln!("between {between:.4}, hemicube {err_h:.4}, raycast {err_r:.4}");
+    assert!(between < 0.035, "ray cast vs hemi-cube {between}");
+    assert!(
+        err_h < 0.04 && err_r < 0.04,
+        "hemicube {err_h}, raycast {err_r}"
+    );
+    let s = &sol_r.report().solve;
+    let balance = s.emitted_power - s.absorbed_power - s.escaped_power - s.unshot_power;
+    assert!(balance.abs() < 1e-6 * s.emitted_power, "{s:?}");
+    assert!(s.converged);
+}
+
+/// Box-filters an image to half its size.
+fn downsample(img: &Image) -> Image {
+    let (w, h) = (img.width() / 2, img.height() / 2);
+    let mut out = Image::new(w, h);
+    for y in 0..h {
+        for x in 0..w {
+            let mut s = Rgb::BLACK;
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                s += img.get(2 * x + dx, 2 * y + dy);
+            }
+            out.set(x, y, s * 0.25);
+        }
+    }
+    out
+}
+
+/// A room of 118 000 small triangles (a 4 x 3 x 5 box and a lamp, 92 x 92
+/// cells of two triangles a face) lit by the lamp below its ceiling, at the
+/// default settings: `auto` takes the ray-cast preprocess, and the mean
+/// radiosity of every wall is that of the same room built of 16 large
+/// polygons and solved by the hemi-cube, and so is its image. Measured:
+/// room mean +0.65 %, image 0.71 % clamped relative RMSE; bounds 3 %.
+#[test]
+fn a_hundred_thousand_triangles_render_at_the_defaults() {
+    let mut coarse = Scene::new();
+    let white = Material::diffuse("white", Rgb::new(0.7, 0.7, 0.7));
+    inward_box(
+        &mut coarse,
+        Vec3::ZERO,
+        Vec3::new(4.0, 3.0, 5.0),
+        white,
+        "room",
+    );
+    let mut lamp = Material::diffuse("lamp", Rgb::BLACK);
+    lamp.emission = Rgb::splat(10.0);
+    let lm = coarse.add_material(lamp);
+    let lo = coarse.add_object(Object {
+        name: "lamp".into(),
+        meshing: Default::default(),
+        source: twopass::error::Location::file("test"),
+    });
+    coarse.add_polygon(Polygon {
+        vertices: vec![
+            Vec3::new(1.5, 2.999, 2.0),
+            Vec3::new(2.5, 2.999, 2.0),
+            Vec3::new(2.5, 2.999, 3.0),
+            Vec3::new(1.5, 2.999, 3.0),
+        ],
+        normals: None,
+        material: lm,
+        object: lo,
+        source: twopass::error::Location::file("test"),
+    });
+    let fine = tessellate(&coarse, 92);
+    assert!(fine.polygons().len() > 100_000, "{}", fine.polygons().len());
+    let settings = Settings::default();
+    let solution = Solution::compute(&fine, &settings, &Silent).unwrap();
+    assert_eq!(solution.report().method, "raycast");
+    let reference = Solution::compute(&coarse, &settings, &Silent).unwrap();
+    assert_eq!(reference.report().method, "hemicube");
+    let ours = solution.object_mean_radiosity("room").unwrap();
+    let theirs = reference.object_mean_radiosity("room").unwrap();
+    let d = (ours.r() / theirs.r() - 1.0).abs();
+    eprintln!("room mean {} vs {} ({d:.4})", ours.r(), theirs.r());
+    assert!(d < 0.03, "room mean {} vs {}", ours.r(), theirs.r());
+    let camera = Camera {
+        eye: [2.0, 1.5, 0.2],
+        target: [2.0, 1.2, 5.0],
+        up: [0.0, 1.0, 0.0],
+        vfov_deg: 70.0,
+        width: 48,
+        height: 36,
+    };
+    let (img, _) =
+        twopass::postprocess::render(&solution, &camera, &settings.render, &Silent).unwrap();
+    let (ref_img, _) =
+        twopass::postprocess::render(&reference, &camera, &settings.render, &Silent).unwrap();
+    let m = compare(&img, &ref_img, 0.0).unwrap();
+    eprintln!("image vs coarse hemicube {:.4}", m.rel_rmse_clamped);
+    assert!(m.rel_rmse_clamped < 0.03, "{}", m.rel_rmse_clamped);
+}
