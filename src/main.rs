@@ -625,7 +625,7 @@ fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         }
         if !s.converged {
             eprintln!(
-                "warning: stopped at the shot cap ({} shots) with residual {:.2e} > threshold {:.0e}{}",
+                "warning: stopped at the shot cap or time limit ({} shots) with residual {:.2e} > threshold {:.0e}{}",
                 s.shots,
                 s.residual,
                 settings.solver.threshold,

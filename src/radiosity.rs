@@ -445,6 +445,10 @@ pub fn solve_progressive(
     let mut through_received = 0.0;
     progress.start("solve", 100);
     let mut last_pct = 0u64;
+    // A time limit bounds the shooting (the form factors are already paid).
+    let deadline = settings
+        .time_limit
+        .map(|t| std::time::Instant::now() + std::time::Duration::from_secs_f64(t));
     loop {
         let mut best = usize::MAX;
         let mut best_power = 0.0;
@@ -473,7 +477,9 @@ pub fn solve_progressive(
             report.converged = true;
             break;
         }
-        if report.shots >= settings.max_shots {
+        if report.shots >= settings.max_shots
+            || (report.shots % 64 == 0 && deadline.is_some_and(|d| std::time::Instant::now() > d))
+        {
             break;
         }
         report.shots += 1;

@@ -654,3 +654,53 @@ fn every_example_scene_loads() {
     }
     assert!(n >= 7, "{n} example scenes");
 }
+
+/// The ray-cast preprocess gives the same image on one and two threads, and
+/// a time limit turns either preprocess into a quick preview that still
+/// writes an image (the ray-cast gather thinned, the hemi-cube's shooting
+/// stopped with the ambient term filling in).
+#[test]
+fn raycast_is_deterministic_and_a_time_limit_gives_a_preview() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let cam = d.join("camera.json");
+    let scene = objs(d);
+    let render = |name: &str, extra: &[&str]| {
+        let out = d.join(name);
+        let mut args: Vec<&str> = vec!["render"];
+        args.extend(scene.iter().map(|s| s.as_str()));
+        args.extend(["--camera", cam.to_str().unwrap(), "--width", "64"]);
+        args.extend(["--height", "64", "-o", out.to_str().unwrap()]);
+        args.extend(extra);
+        let o = twopass(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        (std::fs::read(&out).unwrap(), stderr(&o))
+    };
+    let rc = ["--preprocess", "raycast", "--gather-rays", "16"];
+    let (one, _) = render("r1.exr", &[&rc[..], &["--threads", "1"]].concat());
+    let (two, log) = render("r2.exr", &[&rc[..], &["--threads", "2"]].concat());
+    assert!(one == two, "1 and 2 threads differ");
+    assert!(
+        log.contains("ray-cast preprocess") && log.contains("peak memory"),
+        "{log}"
+    );
+    let (_, log) = render(
+        "p1.exr",
+        &["--preprocess", "raycast", "--time-limit", "0.001"],
+    );
+    assert!(log.contains("(0 rays a vertex)"), "{log}");
+    let (_, log) = render(
+        "p2.exr",
+        &[
+            "--preprocess",
+            "hemicube",
+            "--time-limit",
+            "0.001",
+            "--ambient",
+        ],
+    );
+    assert!(
+        log.contains("time limit") && log.contains("ambient term added"),
+        "{log}"
+    );
+}
