@@ -213,6 +213,27 @@ pub fn hash_unit(seed: u64, index: u64) -> f32 {
     (hash_u64(seed ^ hash_u64(index)) >> 40) as f32 / (1u64 << 24) as f32
 }
 
+/// A deterministic stream of uniform numbers in [0, 1): SplitMix64 steps
+/// from a seed, one stream per sample or item so that results do not depend
+/// on thread scheduling.
+#[derive(Debug, Clone, Copy)]
+pub struct HashStream(pub u64);
+
+impl HashStream {
+    pub fn uniform(&mut self) -> f32 {
+        self.0 = hash_u64(self.0);
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// A cosine-distributed direction about +z (pdf cos / pi) from a point of
+/// the unit square (Malley's method: uniform on the disc, lifted).
+pub fn cosine_hemisphere(u: f32, v: f32) -> Vec3 {
+    let r = u.sqrt();
+    let phi = std::f32::consts::TAU * v;
+    Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u).max(0.0).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -285,6 +285,36 @@ impl Mesh {
         (tris, ids)
     }
 
+    /// The front-side elements as triangles (quads split at their first
+    /// vertex), each with its element and the corner `k` it starts from (the
+    /// triangle is corners `0, k, k + 1`): what ray casting needs, a back
+    /// side being reached through its front's twin.
+    pub fn front_triangles(&self) -> (Vec<[Vec3; 3]>, Vec<(u32, u8)>) {
+        let mut tris = Vec::with_capacity(2 * self.elements.len());
+        let mut ids = Vec::with_capacity(2 * self.elements.len());
+        for e in 0..self.elements.len() {
+            if self.surface_of(e).is_back {
+                continue;
+            }
+            let (c, n) = self.element_corners(e);
+            for k in 1..n - 1 {
+                tris.push([c[0], c[k], c[k + 1]]);
+                ids.push((e as u32, k as u8));
+            }
+        }
+        (tris, ids)
+    }
+
+    /// Emitted radiosity E = pi L_e of element `e` (W m^-2): its material's
+    /// on a front face, nothing on a back face.
+    pub fn emitted_radiosity(&self, e: usize) -> crate::color::Rgb {
+        if self.surface_of(e).is_back {
+            crate::color::Rgb::BLACK
+        } else {
+            self.material_of(e).emitted_radiosity()
+        }
+    }
+
     /// Whether every index in the mesh points at something that exists (a
     /// check for meshes read from files).
     pub fn is_consistent(&self) -> bool {

@@ -26,7 +26,7 @@ use crate::error::{Error, Result};
 use crate::image::Image;
 use crate::lobe::{Lobe, SpecularSplit};
 use crate::material::{Material, SpreadMap};
-use crate::math::{self, hash_u64, Frame, Vec3};
+use crate::math::{self, hash_u64, Frame, HashStream, Vec3};
 use crate::progress::Progress;
 use crate::scene::Scene;
 
@@ -86,16 +86,6 @@ struct Tracer<'a> {
     light_cdf: Vec<f32>,
     light_total: f32,
     eps: f32,
-}
-
-/// A stream of uniform numbers in [0, 1) for one sample.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f32 {
-        self.0 = hash_u64(self.0);
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
 }
 
 fn power_heuristic(a: f32, b: f32) -> f32 {
@@ -161,18 +151,18 @@ impl<'a> Tracer<'a> {
     }
 
     /// A point on an emitter, its triangle and the area density of picking it.
-    fn sample_light(&self, rng: &mut Rng) -> Option<(Vec3, u32, f32)> {
+    fn sample_light(&self, rng: &mut HashStream) -> Option<(Vec3, u32, f32)> {
         if self.lights.is_empty() {
             return None;
         }
-        let x = rng.next() * self.light_total;
+        let x = rng.uniform() * self.light_total;
         let k = self
             .light_cdf
             .partition_point(|&c| c <= x)
             .min(self.lights.len() - 1);
         let id = self.lights[k];
         let t = &self.tris[id as usize];
-        let (mut u, mut v) = (rng.next(), rng.next());
+        let (mut u, mut v) = (rng.uniform(), rng.uniform());
         if u + v > 1.0 {
             (u, v) = (1.0 - u, 1.0 - v);
         }
@@ -188,7 +178,7 @@ impl<'a> Tracer<'a> {
     }
 
     /// Radiance along one camera ray.
-    fn radiance(&self, mut o: Vec3, mut d: Vec3, s: &PathSettings, rng: &mut Rng) -> Rgb {
+    fn radiance(&self, mut o: Vec3, mut d: Vec3, s: &PathSettings, rng: &mut HashStream) -> Rgb {
         let mut l = Rgb::BLACK;
         let mut throughput = Rgb::WHITE;
         // Solid-angle density of the last diffuse bounce (0: a specular one
@@ -246,7 +236,7 @@ impl<'a> Tracer<'a> {
             if total <= 0.0 {
                 break;
             }
-            let x = rng.next() * total;
+            let x = rng.uniform() * total;
             let mut lobe = 0;
             let mut acc = weights[0];
             while lobe < 3 && x >= acc {
@@ -269,7 +259,9 @@ impl<'a> Tracer<'a> {
                     (split.transmitted, spread, side)
                 };
                 let dir = match Lobe::new(spread) {
-                    Some(l) => Frame::from_normal(axis).to_world(l.sample(rng.next(), rng.next())),
+                    Some(l) => {
+                        Frame::from_normal(axis).to_world(l.sample(rng.uniform(), rng.uniform()))
+                    }
                     None => axis,
                 };
                 if dir.dot(n) * side <= 0.0 {
@@ -310,10 +302,8 @@ impl<'a> Tracer<'a> {
                     }
                 }
                 // Cosine-weighted direction on that side.
-                let (u1, u2) = (rng.next(), rng.next());
-                let r = u1.sqrt();
-                let phi = std::f32::consts::TAU * u2;
-                let local = Vec3::new(r * phi.cos(), r * phi.sin(), (1.0 - u1).max(0.0).sqrt());
+                let (u1, u2) = (rng.uniform(), rng.uniform());
+                let local = math::cosine_hemisphere(u1, u2);
                 d = Frame::from_normal(side).to_world(local);
                 o = p;
                 throughput = throughput * k / p_lobe;
@@ -321,7 +311,7 @@ impl<'a> Tracer<'a> {
             }
             if depth + 1 >= s.rr_depth {
                 let q = throughput.max_component().min(0.95);
-                if q <= 0.0 || rng.next() >= q {
+                if q <= 0.0 || rng.uniform() >= q {
                     break;
                 }
                 throughput = throughput / q;
@@ -364,10 +354,10 @@ pub fn render(
                 for (x, px) in row.iter_mut().enumerate() {
                     let pixel = (y as u64) * w as u64 + x as u64;
                     for k in done..done + n {
-                        let mut rng = Rng(hash_u64(
+                        let mut rng = HashStream(hash_u64(
                             settings.seed ^ hash_u64(pixel ^ ((k as u64) << 32)),
                         ));
-                        let (sx, sy) = (x as f32 + rng.next(), y as f32 + rng.next());
+                        let (sx, sy) = (x as f32 + rng.uniform(), y as f32 + rng.uniform());
                         *px +=
                             tracer.radiance(view.eye, view.direction(sx, sy), settings, &mut rng);
                     }

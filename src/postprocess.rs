@@ -176,18 +176,8 @@ impl<'a> Postprocess<'a> {
                 twin: el.twin,
             });
         }
-        let mut tris = Vec::with_capacity(2 * elements.len());
-        let mut ids = Vec::with_capacity(2 * elements.len());
-        for e in 0..elements.len() {
-            if mesh.surface_of(e).is_back {
-                continue;
-            }
-            let (c, n) = mesh.element_corners(e);
-            for k in 1..n - 1 {
-                tris.push([c[0], c[k], c[k + 1]]);
-                ids.push(e as u32);
-            }
-        }
+        let (tris, corners) = mesh.front_triangles();
+        let ids: Vec<u32> = corners.iter().map(|&(e, _)| e).collect();
         let bvh = Bvh::build(&tris, &ids);
         let specular = Specular::new(mesh, settings)?;
         Ok(Postprocess {

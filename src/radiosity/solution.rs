@@ -340,16 +340,10 @@ pub fn solve_mesh(
     let mut emission = Vec::with_capacity(n);
     let twin: Vec<u32> = mesh.elements().iter().map(|e| e.twin).collect();
     for e in 0..n {
-        let s = mesh.surface_of(e);
         let m = mesh.material_of(e);
         reflectance.push(m.kd);
         transmittance.push(m.td);
-        // Emission leaves the front face only.
-        emission.push(if s.is_back {
-            Rgb::BLACK
-        } else {
-            m.emitted_radiosity()
-        });
+        emission.push(mesh.emitted_radiosity(e));
     }
     // Each path through windows is attenuated by the product of the
     // windows' specular reflectance (mirrors) or transmittance (filters),
@@ -535,8 +529,25 @@ fn vertex_values(mesh: &Mesh, element: &[Rgb], buried: &[bool], extrapolate: boo
         })
         .collect();
     // Vertices of buried elements only: fill from valid neighbours.
+    fill_from_neighbours(mesh, &mut out);
+    // Pin T-vertices to their coarse edge, coarse to fine: no seams.
+    pin_hanging(mesh, &mut out);
+    out.into_iter()
+        .map(|v| {
+            let v = v.unwrap_or([0.0; 3]);
+            Rgb::new(v[0] as f32, v[1] as f32, v[2] as f32)
+        })
+        .collect()
+}
+
+/// Gives every vertex without a value (`None`: only buried elements use
+/// it) the mean of the valued vertices of the elements it belongs to,
+/// spreading inwards for up to 8 rings; vertices still out of reach stay
+/// `None`.
+pub(crate) fn fill_from_neighbours(mesh: &Mesh, values: &mut [Option<[f64; 3]>]) {
+    let n = values.len();
     for _ in 0..8 {
-        let missing: Vec<usize> = (0..n).filter(|&v| out[v].is_none()).collect();
+        let missing: Vec<usize> = (0..n).filter(|&v| values[v].is_none()).collect();
         if missing.is_empty() {
             break;
         }
@@ -544,11 +555,11 @@ fn vertex_values(mesh: &Mesh, element: &[Rgb], buried: &[bool], extrapolate: boo
         for el in mesh.elements() {
             let ids = el.vertex_ids();
             for &a in ids {
-                if out[a as usize].is_some() {
+                if values[a as usize].is_some() {
                     continue;
                 }
                 for &b in ids {
-                    if let Some(vb) = out[b as usize] {
+                    if let Some(vb) = values[b as usize] {
                         let f = &mut fill[a as usize];
                         for c in 0..3 {
                             f.0[c] += vb[c];
@@ -561,18 +572,10 @@ fn vertex_values(mesh: &Mesh, element: &[Rgb], buried: &[bool], extrapolate: boo
         for v in missing {
             let (s, k) = fill[v];
             if k > 0 {
-                out[v] = Some([s[0] / k as f64, s[1] / k as f64, s[2] / k as f64]);
+                values[v] = Some([s[0] / k as f64, s[1] / k as f64, s[2] / k as f64]);
             }
         }
     }
-    // Pin T-vertices to their coarse edge, coarse to fine: no seams.
-    pin_hanging(mesh, &mut out);
-    out.into_iter()
-        .map(|v| {
-            let v = v.unwrap_or([0.0; 3]);
-            Rgb::new(v[0] as f32, v[1] as f32, v[2] as f32)
-        })
-        .collect()
 }
 
 #[cfg(test)]
@@ -614,15 +617,7 @@ material = "sheet"
         let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
         let patch_area = shooting_areas(&mesh, &ff);
         let reflectance: Vec<Rgb> = (0..n).map(|e| mesh.material_of(e).kd).collect();
-        let emission: Vec<Rgb> = (0..n)
-            .map(|e| {
-                if mesh.surface_of(e).is_back {
-                    Rgb::BLACK
-                } else {
-                    mesh.material_of(e).emitted_radiosity()
-                }
-            })
-            .collect();
+        let emission: Vec<Rgb> = (0..n).map(|e| mesh.emitted_radiosity(e)).collect();
         let sys = System {
             element_patch: &element_patch,
             element_area: &element_area,

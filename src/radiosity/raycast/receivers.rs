@@ -1,0 +1,286 @@
+//! The receivers' level of the ray-cast preprocess: every mesh vertex,
+//! lit by shadow rays to the emitters and by a final gather of the cluster
+//! solution (Lischinski, Tampieri & Greenberg 1992).
+//!
+//! A receiver stands [`RECEIVER_INSET`] of the way from its vertex to the
+//! mean centre of its elements, just off the surface: where a vertex lies on
+//! a concave edge (every corner of a moulding's triangles) the value at the
+//! very edge is the darkest of its triangles, and interpolating it darkened
+//! a whole model (Sibenik: 4 % in the mean, 18.1 -> 10.2 % error).
+
+use rayon::prelude::*;
+
+use super::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
+use super::Materials;
+use crate::color::Rgb;
+use crate::math::{Frame, Vec3};
+use crate::progress::Progress;
+use crate::radiosity::cluster::Clusters;
+use crate::radiosity::solution::fill_from_neighbours;
+
+/// Receivers stand this share of the way from their vertex to the mean
+/// centre of its elements.
+pub const RECEIVER_INSET: f32 = 1.0 / 3.0;
+
+/// Vertices per unit of parallel work and of progress.
+const CHUNK: usize = 256;
+
+/// Where each vertex receives.
+pub(super) struct Receivers {
+    /// One element of each vertex (its material and side: vertices are
+    /// welded by both), `u32::MAX` for a vertex no element uses.
+    element: Vec<u32>,
+    origin: Vec<Vec3>,
+    /// Backs nearer than this are beside the vertex ([`near_distance`]).
+    near: Vec<f32>,
+}
+
+impl Receivers {
+    pub fn new(tracer: &Tracer) -> Receivers {
+        let mesh = tracer.mesh;
+        let n_v = mesh.n_vertices();
+        let mut element = vec![u32::MAX; n_v];
+        let mut towards = vec![Vec3::ZERO; n_v];
+        let mut area = vec![(0f64, 0u32); n_v];
+        for (e, el) in mesh.elements().iter().enumerate() {
+            for &v in el.vertex_ids() {
+                let v = v as usize;
+                if element[v] == u32::MAX {
+                    element[v] = e as u32;
+                }
+                towards[v] += el.centre - mesh.positions()[v];
+                area[v].0 += el.area;
+                area[v].1 += 1;
+            }
+        }
+        let eps = tracer.eps;
+        let origin = (0..n_v)
+            .map(|v| {
+                let n = mesh.normals()[v];
+                let mean = towards[v] / area[v].1.max(1) as f32;
+                let inward = mean - n * mean.dot(n);
+                mesh.positions()[v]
+                    + n * eps
+                    + inward.normalize_or_zero() * (2.0 * eps)
+                    + inward * RECEIVER_INSET
+            })
+            .collect();
+        let near = area
+            .iter()
+            .map(|&(a, k)| near_distance(a / k.max(1) as f64))
+            .collect();
+        Receivers {
+            element,
+            origin,
+            near,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.element.len()
+    }
+}
+
+/// Irradiance at every receiver from the emitters `materials.light` marks,
+/// by `samples` shadow rays each, stratified over the emitters' power.
+pub(super) fn direct_light(
+    tracer: &Tracer,
+    receivers: &Receivers,
+    materials: &Materials,
+    samples: u32,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Vec<Rgb> {
+    let mesh = tracer.mesh;
+    let lights: Vec<usize> = (0..mesh.elements().len())
+        .filter(|&e| materials.light[e])
+        .collect();
+    let mut cdf = Vec::with_capacity(lights.len());
+    let mut total = 0.0;
+    for &e in &lights {
+        total += materials.emission[e].sum() as f64 * mesh.elements()[e].area;
+        cdf.push(total);
+    }
+    let n_v = receivers.len();
+    progress.start("direct light", n_v as u64);
+    let out = (0..n_v)
+        .into_par_iter()
+        .with_min_len(CHUNK)
+        .map(|v| {
+            if v % CHUNK == 0 {
+                progress.advance(CHUNK.min(n_v - v) as u64);
+            }
+            let mut h = Rgb::BLACK;
+            if samples == 0 || lights.is_empty() || receivers.element[v] == u32::MAX {
+                return h;
+            }
+            let o = receivers.origin[v];
+            let nv = mesh.normals()[v];
+            let mut rng = stream(seed, 0xd1, v as u64);
+            for k in 0..samples {
+                let x = (k as f64 + rng.uniform() as f64) / samples as f64 * total;
+                let l = lights[cdf.partition_point(|&c| c < x).min(lights.len() - 1)];
+                let w = tracer.sample_element(l, rng.uniform(), rng.uniform()) - o;
+                let d2 = w.length_squared();
+                if d2 <= 0.0 {
+                    continue;
+                }
+                let d = d2.sqrt();
+                let cos_l = -mesh.surface_of(l).normal.dot(w) / d;
+                let cos_v = nv.dot(w) / d;
+                if cos_l <= 0.0 || cos_v <= 0.0 || tracer.bvh.occluded(o, w, 0.0, 1.0 - 1e-4) {
+                    continue;
+                }
+                // E cos cos / (pi d^2) over the density of picking the point.
+                let e = materials.emission[l];
+                h += e * (cos_v * cos_l * total as f32 / (std::f32::consts::PI * d2 * e.sum()));
+            }
+            h * (1.0 / samples as f32)
+        })
+        .collect();
+    progress.finish();
+    out
+}
+
+/// What the gather needs of the solution: direct irradiance at every
+/// vertex and the cluster solution's irradiance.
+pub(super) struct Field<'a> {
+    pub direct: &'a [Rgb],
+    pub clusters: &'a Clusters,
+    pub cluster_total: &'a [Rgb],
+    pub cluster_indirect: &'a [Rgb],
+    /// Only light straight from emitters (Figure 10a).
+    pub direct_only: bool,
+}
+
+impl Field<'_> {
+    /// The radiosity a gather ray brings back from where it lands: emission
+    /// the shadow rays did not count, plus kd times the direct light
+    /// interpolated there and the cluster's indirect light, plus td times
+    /// the light on the other face.
+    fn at(&self, tracer: &Tracer, materials: &Materials, l: &Landing) -> Rgb {
+        let e = l.element as usize;
+        let mut b = Rgb::BLACK;
+        if !materials.light[e] || l.through_window {
+            b += materials.emission[e];
+        }
+        if !self.direct_only {
+            let mut hd = Rgb::BLACK;
+            for k in 0..3 {
+                hd += self.direct[l.vertices[k] as usize] * l.weights[k];
+            }
+            b += materials.kd[e] * (hd + self.cluster_indirect[self.clusters.of(e) as usize]);
+            if materials.td[e].max_component() > 0.0 {
+                let twin = tracer.mesh.elements()[e].twin as usize;
+                b += materials.td[e] * self.cluster_total[self.clusters.of(twin) as usize];
+            }
+        }
+        b * l.throughput
+    }
+}
+
+/// Irradiance at every receiver by `rays` cosine rays (stratified), and
+/// whether the receiver is buried (more than half its rays meet backs, or
+/// all of them meet backs beside it). With no rays, each receiver takes its
+/// cluster's indirect light (a preview).
+pub(super) fn gather(
+    tracer: &Tracer,
+    receivers: &Receivers,
+    materials: &Materials,
+    field: &Field,
+    rays: u32,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Vec<(Rgb, bool)> {
+    let mesh = tracer.mesh;
+    let n_v = receivers.len();
+    progress.start("gather", n_v as u64);
+    let side = (rays as f64).sqrt() as u32;
+    let out = (0..n_v)
+        .into_par_iter()
+        .with_min_len(CHUNK)
+        .map(|v| {
+            if v % CHUNK == 0 {
+                progress.advance(CHUNK.min(n_v - v) as u64);
+            }
+            let e = receivers.element[v];
+            if e == u32::MAX || field.direct_only && rays == 0 {
+                return (Rgb::BLACK, false);
+            }
+            if rays == 0 {
+                let c = field.clusters.of(e as usize) as usize;
+                return (field.cluster_indirect[c], false);
+            }
+            let frame = Frame::from_normal(mesh.normals()[v]);
+            let mut rng = stream(seed, 0x9a7, v as u64);
+            let (mut sum, mut valid, mut backs) = (Rgb::BLACK, 0u32, 0u32);
+            for k in 0..rays {
+                let (a, b) = if k < side * side {
+                    (
+                        ((k % side) as f32 + rng.uniform()) / side as f32,
+                        ((k / side) as f32 + rng.uniform()) / side as f32,
+                    )
+                } else {
+                    (rng.uniform(), rng.uniform())
+                };
+                let d = cosine_direction(&frame, a, b);
+                let mut near_back = false;
+                let mut first = true;
+                tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
+                    if first && l.back {
+                        backs += 1;
+                        near_back = l.t < receivers.near[v];
+                    }
+                    first = false;
+                    if !l.back {
+                        sum += field.at(tracer, materials, &l);
+                    }
+                });
+                valid += !near_back as u32;
+            }
+            (
+                sum * (1.0 / valid.max(1) as f32),
+                backs * 2 > rays || valid == 0,
+            )
+        })
+        .collect();
+    progress.finish();
+    out
+}
+
+/// Vertex radiosity B = E + kd H + td H(twin) from the irradiance `h` at
+/// every receiver; buried receivers (`None` in `h`) take their
+/// neighbours' value, or their own emission where no neighbour has one.
+pub(super) fn radiosity(
+    tracer: &Tracer,
+    receivers: &Receivers,
+    materials: &Materials,
+    h: &[Option<Rgb>],
+) -> Vec<Rgb> {
+    let n_v = receivers.len();
+    let mut value: Vec<Option<[f64; 3]>> = (0..n_v)
+        .map(|v| {
+            let e = receivers.element[v];
+            if e == u32::MAX {
+                return None;
+            }
+            let (e, hv) = (e as usize, h[v]?);
+            let mut b = materials.emission[e] + materials.kd[e] * hv;
+            let tw = tracer.twin_vertex[v];
+            if materials.td[e].max_component() > 0.0 && tw != u32::MAX {
+                b += materials.td[e] * h[tw as usize].unwrap_or(hv);
+            }
+            Some([b.r() as f64, b.g() as f64, b.b() as f64])
+        })
+        .collect();
+    fill_from_neighbours(tracer.mesh, &mut value);
+    value
+        .iter()
+        .zip(&receivers.element)
+        .map(|(b, &e)| match (b, e) {
+            (Some(b), _) => Rgb::new(b[0] as f32, b[1] as f32, b[2] as f32),
+            (None, u32::MAX) => Rgb::BLACK,
+            (None, e) => materials.emission[e as usize],
+        })
+        .collect()
+}

@@ -1,0 +1,346 @@
+//! The shooters' level of the ray-cast preprocess: Monte Carlo transport
+//! between [`Clusters`] and its progressive-refinement solution.
+//!
+//! Each cluster's rays estimate what *it* sees (its row F_ji, summing to at
+//! most 1 exactly); it is shot by reciprocity, F_ij = A_j F_ji / A_i, so
+//! every receiver's irradiance is gathered over its own hemisphere, as the
+//! hemi-cube's rows are. (Counting the rays that land on a cluster instead
+//! adds the noise of their number even where the radiance is uniform: a
+//! furnace was off by 1 %.) The energy bookkeeping is the hemi-cube
+//! solver's: emitted = absorbed + escaped + unshot, where what a shot does
+//! not deliver counts as escaped.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::tracer::{cosine_direction, near_distance, stream, Tracer};
+use super::Materials;
+use crate::color::Rgb;
+use crate::math::Frame;
+use crate::progress::Progress;
+use crate::radiosity::cluster::Clusters;
+use crate::radiosity::SolveReport;
+use crate::settings::SolverSettings;
+
+/// Per shooter, `(receiver, F_ij per band)`.
+pub(super) struct Columns {
+    start: Vec<usize>,
+    entries: Vec<(u32, [f32; 3])>,
+}
+
+impl Columns {
+    fn of(&self, c: usize) -> &[(u32, [f32; 3])] {
+        &self.entries[self.start[c]..self.start[c + 1]]
+    }
+}
+
+/// Traces `rays` cosine-distributed rays from the unburied elements of
+/// every cluster (stratified by area) and returns the transport by
+/// reciprocity (see the module doc).
+pub(super) fn transport(
+    tracer: &Tracer,
+    clusters: &Clusters,
+    buried: &[bool],
+    open_area: &[f64],
+    rays: u32,
+    seed: u64,
+    progress: &dyn Progress,
+) -> Columns {
+    let mesh = tracer.mesh;
+    let n_c = clusters.len();
+    progress.start("transport", n_c as u64);
+    // Rows: what each cluster sees, in fractions of its rays.
+    let rows: Vec<Vec<(u32, [f32; 3])>> = (0..n_c)
+        .into_par_iter()
+        .map(|c| {
+            let members = clusters.members(c);
+            let mut cdf = Vec::with_capacity(members.len());
+            let mut acc = 0.0;
+            for &e in members {
+                if !buried[e as usize] {
+                    acc += mesh.elements()[e as usize].area;
+                }
+                cdf.push(acc);
+            }
+            progress.advance(1);
+            if acc <= 0.0 {
+                return Vec::new();
+            }
+            let mut hits: Vec<(u32, [f32; 3])> = Vec::with_capacity(rays as usize);
+            let mut rng = stream(seed, 0x7a5, c as u64);
+            let mut valid = 0u32;
+            for k in 0..rays {
+                let x = (k as f64 + rng.uniform() as f64) / rays as f64 * acc;
+                let e = members[cdf.partition_point(|&v| v < x).min(members.len() - 1)] as usize;
+                let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
+                let n = mesh.surface_of(e).normal;
+                let d = cosine_direction(&Frame::from_normal(n), rng.uniform(), rng.uniform());
+                let near = near_distance(mesh.elements()[e].area);
+                let before = hits.len();
+                let mut rejected = false;
+                tracer.follow(p + n * tracer.eps, d, rng.uniform(), |l| {
+                    if l.back && hits.len() == before && l.t < near {
+                        // The start lies under geometry standing on it.
+                        rejected = true;
+                    } else if !l.back {
+                        let w = l.throughput;
+                        hits.push((clusters.of(l.element as usize), [w.r(), w.g(), w.b()]));
+                    }
+                });
+                valid += !rejected as u32;
+            }
+            let share = 1.0 / valid.max(1) as f32;
+            hits.sort_unstable_by_key(|h| h.0);
+            let mut row: Vec<(u32, [f32; 3])> = Vec::new();
+            for (to, w) in hits {
+                let w = w.map(|x| x * share);
+                match row.last_mut() {
+                    Some(last) if last.0 == to => (0..3).for_each(|b| last.1[b] += w[b]),
+                    _ => row.push((to, w)),
+                }
+            }
+            row
+        })
+        .collect();
+    progress.finish();
+    // Columns by reciprocity: shooter i delivers A_j F_ji / A_i to j.
+    let mut start = vec![0usize; n_c + 1];
+    for row in &rows {
+        for &(i, _) in row {
+            start[i as usize + 1] += 1;
+        }
+    }
+    for c in 0..n_c {
+        start[c + 1] += start[c];
+    }
+    let mut fill = start.clone();
+    let mut entries = vec![(0u32, [0f32; 3]); start[n_c]];
+    for (j, row) in rows.iter().enumerate() {
+        for &(i, w) in row {
+            let r = (open_area[j] / open_area[i as usize]) as f32;
+            entries[fill[i as usize]] = (j as u32, w.map(|x| x * r));
+            fill[i as usize] += 1;
+        }
+    }
+    Columns { start, entries }
+}
+
+/// The converged cluster light: irradiance per cluster (W m^-2), all of
+/// it and the part that did not come straight from emitters the shadow
+/// rays sample.
+pub(super) struct ClusterLight {
+    pub total: Vec<Rgb>,
+    pub indirect: Vec<Rgb>,
+    pub report: SolveReport,
+}
+
+/// The cluster system in shooting terms.
+struct Shooter<'a> {
+    columns: &'a Columns,
+    open_area: &'a [f64],
+    kd: Vec<[f64; 3]>,
+    td: Vec<[f64; 3]>,
+    /// Share of what arrives at a window cluster that it passes on.
+    forward: Vec<[f64; 3]>,
+    /// Where each cluster's transmitted light leaves: (twin cluster, share).
+    twin_share: Vec<Vec<(u32, f64)>>,
+    unshot: Vec<[f64; 3]>,
+    total: Vec<[f64; 3]>,
+    direct: Vec<[f64; 3]>,
+    absorbed: f64,
+    escaped: f64,
+    shots: u64,
+}
+
+impl Shooter<'_> {
+    /// Shoots cluster `c`'s unshot power. `direct` records it as direct
+    /// light; `bounce` passes what it lights on (off in direct-only mode).
+    fn shoot(&mut self, c: usize, direct: bool, bounce: bool) {
+        let power = std::mem::take(&mut self.unshot[c]);
+        self.shots += 1;
+        let mut consumed = 0.0;
+        for &(to, w) in self.columns.of(c) {
+            let j = to as usize;
+            let (rho, td, fwd) = (self.kd[j], self.td[j], self.forward[j]);
+            for b in 0..3 {
+                let p = power[b] * w[b] as f64;
+                self.total[j][b] += p / self.open_area[j];
+                if direct {
+                    self.direct[j][b] += p / self.open_area[j];
+                }
+                consumed += p * (1.0 - fwd[b]);
+                if bounce {
+                    self.absorbed += p * (1.0 - rho[b] - td[b] - fwd[b]);
+                    self.unshot[j][b] += p * rho[b];
+                    for &(tc, s) in &self.twin_share[j] {
+                        self.unshot[tc as usize][b] += p * td[b] * s;
+                    }
+                } else {
+                    self.absorbed += p * (1.0 - fwd[b]);
+                }
+            }
+        }
+        self.escaped += power.iter().sum::<f64>() - consumed;
+    }
+}
+
+fn rgb64(c: Rgb) -> [f64; 3] {
+    [c.r() as f64, c.g() as f64, c.b() as f64]
+}
+
+/// Progressive refinement on the clusters: the sampled emitters' own light
+/// first (the direct light), then sweeps over every cluster with unshot
+/// power until the residual falls below the threshold, the shot cap or
+/// `deadline`; the ambient term fills in what is left if asked.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn solve(
+    columns: &Columns,
+    clusters: &Clusters,
+    open_area: &[f64],
+    buried: &[bool],
+    tracer: &Tracer,
+    materials: &Materials,
+    settings: &SolverSettings,
+    direct_only: bool,
+    deadline: Option<Instant>,
+    progress: &dyn Progress,
+) -> ClusterLight {
+    let mesh = tracer.mesh;
+    let n_c = clusters.len();
+    let first = |c: usize| clusters.members(c)[0] as usize;
+    let twin_share = (0..n_c)
+        .map(|c| {
+            let mut v: Vec<(u32, f64)> = Vec::new();
+            if materials.td[first(c)].max_component() <= 0.0 {
+                return v;
+            }
+            for &e in clusters.members(c) {
+                if buried[e as usize] {
+                    continue;
+                }
+                let el = &mesh.elements()[e as usize];
+                let (tc, share) = (clusters.of(el.twin as usize), el.area / open_area[c]);
+                match v.iter_mut().find(|x| x.0 == tc) {
+                    Some(x) => x.1 += share,
+                    None => v.push((tc, share)),
+                }
+            }
+            v
+        })
+        .collect();
+    let mut unshot = vec![[0f64; 3]; n_c];
+    let mut lights = vec![false; n_c];
+    let mut emitted = 0.0;
+    for c in 0..n_c {
+        for &e in clusters.members(c) {
+            let e = e as usize;
+            if buried[e] {
+                continue;
+            }
+            let em = rgb64(materials.emission[e]);
+            for b in 0..3 {
+                unshot[c][b] += em[b] * mesh.elements()[e].area;
+                emitted += em[b] * mesh.elements()[e].area;
+            }
+            lights[c] |= materials.light[e];
+        }
+    }
+    let mut sh = Shooter {
+        columns,
+        open_area,
+        kd: (0..n_c).map(|c| rgb64(materials.kd[first(c)])).collect(),
+        td: (0..n_c).map(|c| rgb64(materials.td[first(c)])).collect(),
+        forward: (0..n_c).map(|c| rgb64(tracer.forward(first(c)))).collect(),
+        twin_share,
+        unshot,
+        total: vec![[0f64; 3]; n_c],
+        direct: vec![[0f64; 3]; n_c],
+        absorbed: 0.0,
+        escaped: 0.0,
+        shots: 0,
+    };
+    let mut report = SolveReport {
+        emitted_power: emitted,
+        ..Default::default()
+    };
+    for c in 0..n_c {
+        let delivered = columns
+            .of(c)
+            .iter()
+            .map(|(_, w)| w.iter().sum::<f32>())
+            .sum::<f32>()
+            / 3.0;
+        report.max_delivery_ratio = report.max_delivery_ratio.max(delivered as f64);
+        report.patches_over_delivering += (delivered > 1.01) as usize;
+    }
+    for c in (0..n_c).filter(|&c| lights[c]) {
+        sh.shoot(c, true, !direct_only);
+    }
+    if direct_only {
+        // Emitters the gather finds shoot once; nothing bounces.
+        for c in 0..n_c {
+            if sh.unshot[c].iter().any(|&v| v > 0.0) {
+                sh.shoot(c, false, false);
+            }
+        }
+    }
+    progress.start("solve", 100);
+    let mut last_pct = 0;
+    let threshold = settings.threshold;
+    loop {
+        let total: f64 = sh.unshot.iter().map(|u| u.iter().sum::<f64>()).sum();
+        report.residual = if emitted > 0.0 { total / emitted } else { 0.0 };
+        report.unshot_power = total;
+        if emitted > 0.0 {
+            let done = ((report.residual.max(threshold).ln() / threshold.ln()) * 100.0)
+                .clamp(0.0, 100.0) as u64;
+            if done > last_pct {
+                progress.advance(done - last_pct);
+                last_pct = done;
+            }
+        }
+        if total <= 0.0 || report.residual <= threshold {
+            report.converged = true;
+            break;
+        }
+        if sh.shots >= settings.max_shots || deadline.is_some_and(|d| Instant::now() > d) {
+            break;
+        }
+        // A sweep: every cluster with unshot power above a share of the
+        // threshold, in order (deterministic).
+        let floor = threshold * emitted / n_c as f64 * 0.1;
+        for c in 0..n_c {
+            if sh.unshot[c].iter().sum::<f64>() > floor && sh.shots < settings.max_shots {
+                sh.shoot(c, false, true);
+            }
+        }
+    }
+    progress.finish();
+    report.shots = sh.shots;
+    report.absorbed_power = sh.absorbed;
+    report.escaped_power = sh.escaped;
+    // Ambient: what is still unshot, spread as Cohen et al. 1988 do.
+    let mut ambient = [0f64; 3];
+    if settings.ambient && !report.converged {
+        let area: f64 = open_area.iter().sum();
+        for b in 0..3 {
+            let rho: f64 = (0..n_c).map(|c| sh.kd[c][b] * open_area[c]).sum::<f64>() / area;
+            let u: f64 = sh.unshot.iter().map(|u| u[b]).sum::<f64>() / area;
+            ambient[b] = u / (1.0 - rho).max(1e-3);
+        }
+        report.ambient = ambient;
+    }
+    let rgb = |v: [f64; 3], minus: [f64; 3]| {
+        Rgb::new(
+            (v[0] - minus[0] + ambient[0]) as f32,
+            (v[1] - minus[1] + ambient[1]) as f32,
+            (v[2] - minus[2] + ambient[2]) as f32,
+        )
+    };
+    ClusterLight {
+        total: (0..n_c).map(|c| rgb(sh.total[c], [0.0; 3])).collect(),
+        indirect: (0..n_c).map(|c| rgb(sh.total[c], sh.direct[c])).collect(),
+        report,
+    }
+}
