@@ -8,6 +8,7 @@
 pub mod file;
 pub mod mtl;
 pub mod obj;
+pub mod repair;
 
 use std::path::Path;
 
