@@ -1,0 +1,265 @@
+//! Plumbing shared by the commands: progress bars, loading the inputs,
+//! flags onto settings, warnings and the summary line's pieces.
+
+pub mod render;
+pub mod tools;
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use anyhow::{bail, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use twopass::progress::Progress;
+use twopass::scene::file::SceneFile;
+use twopass::settings::{Method, Mode, Settings};
+use twopass::{Camera, Scene};
+
+use crate::{ModeArg, PassArgs, PreprocessArg};
+
+/// Progress on stderr through indicatif; nothing when quiet.
+pub struct Bar {
+    pub quiet: bool,
+    pub bar: Mutex<Option<ProgressBar>>,
+}
+
+impl Progress for Bar {
+    fn start(&self, stage: &str, total: u64) {
+        if self.quiet {
+            return;
+        }
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{msg:>14} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        bar.set_message(stage.to_string());
+        *self.bar.lock().expect("progress lock") = Some(bar);
+    }
+    fn advance(&self, n: u64) {
+        if let Some(b) = self.bar.lock().expect("progress lock").as_ref() {
+            b.inc(n);
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = self.bar.lock().expect("progress lock").take() {
+            b.finish_and_clear();
+        }
+    }
+}
+
+pub fn is_solution(p: &Path) -> bool {
+    p.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("tpsol"))
+}
+
+/// A scene from the inputs: one TOML file, or OBJ files.
+fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, String)> {
+    let is_toml = |p: &Path| {
+        p.extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+    };
+    let is_obj = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let stem = inputs[0]
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "render".into());
+    if inputs.len() == 1 && is_toml(&inputs[0]) {
+        let SceneFile {
+            scene,
+            camera,
+            settings,
+            ..
+        } = twopass::scene::file::load(&inputs[0])?;
+        return Ok((scene, camera, settings, stem));
+    }
+    if inputs.len() == 1 && inputs[0].is_dir() {
+        let scene = Scene::load_obj_dir(&inputs[0])?;
+        return Ok((scene, None, Settings::default(), stem));
+    }
+    if let Some(bad) = inputs.iter().find(|p| !is_obj(p)) {
+        bail!(
+            "{}: expected one .toml scene file or one or more .obj files",
+            bad.display()
+        );
+    }
+    let scene = Scene::load_obj_files(inputs)?;
+    Ok((scene, None, Settings::default(), stem))
+}
+
+pub fn apply(pass: &PassArgs, s: &mut Settings) {
+    if let Some(v) = pass.patch_size {
+        s.mesh.max_patch_size = Some(v);
+    }
+    if let Some(v) = pass.element_size {
+        s.mesh.max_element_size = Some(v);
+    }
+    if let Some(v) = pass.hemicube_resolution {
+        s.hemicube.resolution = v;
+    }
+    if pass.no_rotate {
+        s.hemicube.rotate = false;
+    }
+    if let Some(v) = pass.seed {
+        s.hemicube.seed = v;
+    }
+    if let Some(v) = pass.threshold {
+        s.solver.threshold = v;
+    }
+    if let Some(v) = pass.max_shots {
+        s.solver.max_shots = v;
+    }
+    if pass.ambient {
+        s.solver.ambient = true;
+    }
+    if let Some(m) = pass.mode {
+        s.solver.mode = match m {
+            ModeArg::Direct => Mode::Direct,
+            ModeArg::Diffuse => Mode::Diffuse,
+            ModeArg::Full => Mode::Full,
+        };
+    }
+    if let Some(d) = pass.mirror_depth {
+        s.hemicube.mirror_depth = d;
+    }
+    if let Some(n) = pass.adaptive {
+        s.mesh.adaptive_passes = n;
+    }
+    if let Some(t) = pass.adaptive_threshold {
+        s.mesh.adaptive_threshold = t;
+    }
+    if let Some(m) = pass.preprocess {
+        s.solver.method = match m {
+            PreprocessArg::Auto => Method::Auto,
+            PreprocessArg::Hemicube => Method::Hemicube,
+            PreprocessArg::Raycast => Method::Raycast,
+        };
+    }
+    if let Some(v) = pass.clusters {
+        s.raycast.clusters = v;
+    }
+    if let Some(v) = pass.transport_rays {
+        s.raycast.transport_rays = v;
+    }
+    if let Some(v) = pass.light_samples {
+        s.raycast.light_samples = v;
+    }
+    if let Some(v) = pass.gather_rays {
+        s.raycast.gather_rays = v;
+    }
+    if let Some(t) = pass.time_limit {
+        s.solver.time_limit = Some(t);
+    }
+}
+
+pub fn warn_all(scene: &Scene, quiet: bool) {
+    if quiet {
+        return;
+    }
+    for w in scene.warnings().iter().take(20) {
+        eprintln!("warning: {w}");
+    }
+    if scene.warnings().len() > 20 {
+        eprintln!("warning: ... and {} more", scene.warnings().len() - 20);
+    }
+}
+
+/// What the preprocess did, in one clause of the summary line.
+fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
+    let s = &r.solve;
+    let refined = if r.refinement_passes > 0 {
+        format!(", {} refinement passes", r.refinement_passes)
+    } else {
+        String::new()
+    };
+    match &r.raycast {
+        Some(rc) => format!(
+            "{} elements, {} vertices ({} buried), ray-cast preprocess: {} clusters, {} shots, residual {:.1e}; mesh {:.2} s, clusters {:.2} s, transport {:.2} s ({:.1} M rays), solve {:.2} s, direct light {:.2} s ({:.1} M rays), gather {:.2} s ({} rays a vertex)",
+            r.n_elements,
+            r.n_vertices,
+            rc.buried_vertices,
+            rc.clusters,
+            s.shots,
+            s.residual,
+            r.seconds_mesh,
+            rc.seconds_clusters,
+            rc.seconds_transport,
+            rc.transport_rays as f64 * 1e-6,
+            r.seconds_solve - rc.seconds_direct - rc.seconds_gather,
+            rc.seconds_direct,
+            rc.shadow_rays as f64 * 1e-6,
+            rc.seconds_gather,
+            rc.gather_rays_per_vertex
+        ),
+        None => format!(
+            "{} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; mesh {:.2} s, form factors {:.2} s, solve {:.2} s",
+            r.n_elements,
+            r.form_factors.buried,
+            refined,
+            r.n_vertices,
+            r.n_patches,
+            s.shots,
+            s.residual,
+            r.seconds_mesh,
+            r.seconds_form_factors,
+            r.seconds_solve
+        ),
+    }
+}
+
+/// The process's peak resident memory (Linux `VmHWM`), for the summary.
+fn peak_memory() -> String {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+        })
+        .map_or_else(|| "unknown".into(), |kb| format!("{:.0} MB", kb / 1024.0))
+}
+
+/// Numerical symptoms of a preprocess, counted rather than corrected:
+/// warnings where the result may be off, log lines where it is expected.
+pub fn report_symptoms(r: &twopass::radiosity::PreprocessReport, settings: &Settings) {
+    let s = &r.solve;
+    let ff = &r.form_factors;
+    if ff.rows_seeing_backs > ff.buried {
+        log::info!(
+            "{} elements saw the back of one-sided surfaces (up to {:.0} % of their hemisphere); {} of them lie inside closed objects and are left out",
+            ff.rows_seeing_backs,
+            ff.max_back_fraction * 100.0,
+            ff.buried
+        );
+    }
+    if ff.rows_above_one > 0 {
+        eprintln!(
+            "warning: {} form-factor rows sum above 1 (max {:.4})",
+            ff.rows_above_one, ff.max_row_sum
+        );
+    }
+    if s.patches_over_delivering > 0 {
+        log::info!(
+            "{} patches deliver more power than they shoot (max ratio {:.3}): {}",
+            s.patches_over_delivering,
+            s.max_delivery_ratio,
+            if r.raycast.is_some() {
+                "Monte Carlo noise of the transport; more --transport-rays reduce it"
+            } else {
+                "hemi-cube aliasing; a finer mesh or resolution reduces it"
+            }
+        );
+    }
+    if !s.converged {
+        eprintln!(
+            "warning: stopped at the shot cap or time limit ({} shots) with residual {:.2e} > threshold {:.0e}{}",
+            s.shots,
+            s.residual,
+            settings.solver.threshold,
+            if settings.solver.ambient { " (ambient term added)" } else { "" }
+        );
+    }
+}

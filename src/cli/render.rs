@@ -1,0 +1,197 @@
+//! `twopass render` and `twopass solve`: the two passes, or the first one
+//! saved, and the summary line of what each stage took.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+
+use twopass::settings::Settings;
+use twopass::{Camera, Scene, Solution};
+
+use super::{
+    apply, is_solution, load_inputs, peak_memory, preprocess_summary, report_symptoms, warn_all,
+    Bar,
+};
+use crate::{MethodArg, RenderArgs, SolveArgs, VisibilityArg};
+
+pub fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
+    let t0 = Instant::now();
+    if !is_solution(&a.output) {
+        bail!("{}: a solution file must end in .tpsol", a.output.display());
+    }
+    let (scene, _, mut settings, _) = load_inputs(&a.inputs)?;
+    warn_all(&scene, quiet);
+    apply(&a.pass, &mut settings);
+    settings.validate()?;
+    let solution = Solution::compute(&scene, &settings, progress)?;
+    solution
+        .save(&a.output)
+        .with_context(|| format!("cannot write {}", a.output.display()))?;
+    if !quiet {
+        let r = solution.report();
+        report_symptoms(r, &settings);
+        let size = std::fs::metadata(&a.output).map_or(0, |m| m.len());
+        eprintln!(
+            "{}: {:.1} MB; {}; total {:.2} s, peak memory {}",
+            a.output.display(),
+            size as f64 / 1e6,
+            preprocess_summary(r),
+            t0.elapsed().as_secs_f64(),
+            peak_memory()
+        );
+    }
+    Ok(())
+}
+
+pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
+    let t0 = Instant::now();
+    // A saved solution renders without a preprocess.
+    let saved = a.inputs.len() == 1 && is_solution(&a.inputs[0]);
+    let (scene, file_camera, mut settings, stem) = if saved {
+        let stem = a.inputs[0]
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        (Scene::new(), None, Settings::default(), stem)
+    } else {
+        load_inputs(&a.inputs)?
+    };
+    let t_scene = t0.elapsed().as_secs_f64();
+    warn_all(&scene, quiet);
+    apply(&a.pass, &mut settings);
+    if let Some(v) = a.spp {
+        settings.render.spp = v;
+    }
+    if let Some(v) = a.edge_spp {
+        settings.render.edge_spp = v;
+    }
+    if let Some(v) = a.exposure {
+        settings.render.exposure = v;
+    }
+    if let Some(v) = a.specular_depth {
+        settings.render.specular_depth = v;
+    }
+    if let Some(v) = &a.frustum {
+        settings.render.frustum = [v[0], *v.get(1).unwrap_or(&v[0])];
+    }
+    if let Some(v) = a.frusta_per_pixel {
+        settings.render.frusta_per_pixel = v;
+    }
+    if a.no_frustum_rotation {
+        settings.render.rotate_frusta = false;
+    }
+    if let Some(v) = a.frustum_visibility {
+        settings.render.frustum_visibility = match v {
+            VisibilityArg::Raycast => twopass::settings::FrustumVisibility::Raycast,
+            VisibilityArg::Zbuffer => twopass::settings::FrustumVisibility::Zbuffer,
+        };
+    }
+    if let Some(v) = a.pass.seed {
+        settings.render.seed = v;
+    }
+    settings.validate()?;
+    let mut camera = match (&a.camera, file_camera) {
+        (Some(p), _) => Camera::load(p)?,
+        (None, Some(c)) => c,
+        (None, None) => {
+            bail!("no camera: give --camera camera.json (or a [camera] table in a scene file)")
+        }
+    };
+    if let Some(w) = a.width {
+        camera.width = w;
+    }
+    if let Some(h) = a.height {
+        camera.height = h;
+    }
+    camera
+        .validate(&twopass::error::Location::file(
+            a.camera.clone().unwrap_or_default(),
+        ))
+        .context("invalid camera")?;
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    // Refuse a bad extension before doing any work.
+    twopass::image::Format::from_path(&output)?;
+    if a.method == MethodArg::Pathtrace {
+        if saved {
+            bail!("the path tracer needs the scene, not a saved solution");
+        }
+        if let Some(t) = a.pass.time_limit {
+            if !(t.is_finite() && t > 0.0) {
+                bail!("--time-limit must be a positive number of seconds, got {t}");
+            }
+        }
+        let ps = twopass::pathtrace::PathSettings {
+            spp: a.spp.unwrap_or(64),
+            seed: a.pass.seed.unwrap_or(0),
+            time_limit: a.pass.time_limit,
+            ..Default::default()
+        };
+        let (image, rep) = twopass::pathtrace::render(&scene, &camera, &ps, progress)?;
+        image
+            .write(&output, settings.render.exposure)
+            .with_context(|| format!("cannot write {}", output.display()))?;
+        if !quiet {
+            eprintln!(
+                "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
+                output.display(),
+                camera.width,
+                camera.height,
+                rep.spp,
+                rep.seconds,
+                (camera.width * camera.height) as f64 * rep.spp as f64 / rep.seconds / 1e6,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+        return Ok(());
+    }
+    let solution = if saved {
+        Solution::load(&a.inputs[0])?
+    } else {
+        Solution::compute(&scene, &settings, progress)?
+    };
+    // Loading: the scene files, or the saved solution.
+    let t_load = if saved {
+        t0.elapsed().as_secs_f64()
+    } else {
+        t_scene
+    };
+    let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
+    let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
+    post.hide_objects(&hidden)?;
+    let (image, rr) = post.render(&camera, progress)?;
+    let t_write = Instant::now();
+    image
+        .write(&output, settings.render.exposure)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    let t_write = t_write.elapsed().as_secs_f64();
+    if !quiet {
+        let r = solution.report();
+        report_symptoms(r, &settings);
+        eprintln!(
+            "{}: {}x{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
+            output.display(),
+            rr.width,
+            rr.height,
+            preprocess_summary(r),
+            t_load,
+            rr.seconds,
+            rr.refined_pixels,
+            if rr.frusta > 0 {
+                format!(
+                    ", {} frusta of {} rays, specular {:.2} s of thread time",
+                    rr.frusta, rr.frustum_rays, rr.specular_seconds
+                )
+            } else {
+                String::new()
+            },
+            t_write,
+            t0.elapsed().as_secs_f64(),
+            peak_memory()
+        );
+    }
+    Ok(())
+}

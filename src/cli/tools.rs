@@ -1,0 +1,175 @@
+//! The inspection commands: `viewfactors`, `info` and `compare`.
+
+use anyhow::{bail, Result};
+
+use twopass::viewfactors::ViewFactorSettings;
+use twopass::Scene;
+
+use super::{apply, load_inputs, warn_all, Bar};
+use crate::{CompareArgs, InfoArgs, VfFormat, ViewFactorArgs};
+
+pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
+    let scene = Scene::load_obj_files(&a.inputs)?;
+    warn_all(&scene, progress.quiet);
+    let settings = ViewFactorSettings {
+        resolution: a.resolution,
+        subdivisions: a.subdivisions,
+        seed: a.seed,
+    };
+    let vf = twopass::viewfactors::compute(&scene, &settings, progress)?;
+    let text = match a.format {
+        VfFormat::Json => serde_json::to_string_pretty(&vf)? + "\n",
+        VfFormat::Csv => vf.to_csv(),
+    };
+    match &a.output {
+        Some(p) => twopass::image::atomic_write(p, |f| {
+            use std::io::Write;
+            f.write_all(text.as_bytes())
+                .map_err(|e| twopass::Error::io(p, e))
+        })?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+pub fn info(a: &InfoArgs) -> Result<()> {
+    let (scene, camera, mut settings, _) = load_inputs(&a.inputs)?;
+    warn_all(&scene, false);
+    apply(&a.pass, &mut settings);
+    settings.validate()?;
+    let mesh = twopass::Mesh::build(&scene, &settings.mesh)?;
+    let (lo, hi) = scene.bounds();
+    println!("polygons   {}", scene.polygons().len());
+    println!("area       {:.6}", scene.total_area());
+    println!("bounds     {lo} .. {hi} (diagonal {})", scene.diagonal());
+    println!("objects    {}", scene.objects().len());
+    for o in scene.objects() {
+        let n = scene
+            .polygons()
+            .iter()
+            .filter(|p| scene.object(p.object).name == o.name)
+            .count();
+        println!("  {:<24} {n} polygons", o.name);
+    }
+    println!("materials  {}", scene.materials().len());
+    for m in scene.materials() {
+        let mut extra = String::new();
+        if !m.td.is_black() {
+            extra += &format!(" td {:?}", m.td.0);
+        }
+        if !m.ks.is_black() {
+            extra += &format!(" ks {:?} spread {}", m.ks.0, m.spread);
+        }
+        if !m.tf.is_black() {
+            extra += &format!(" tf {:?} ior {} tspread {}", m.tf.0, m.ior, m.tspread);
+            if m.tspread_map.is_some() {
+                extra += " (translucency map)";
+            }
+        }
+        if m.dielectric {
+            extra += " dielectric";
+        }
+        if m.thin {
+            extra += " thin";
+        }
+        println!(
+            "  {:<24} kd {:?} emission {:?}{extra}{}",
+            m.name,
+            m.kd.0,
+            m.emission.0,
+            if m.two_sided { " two-sided" } else { "" }
+        );
+    }
+    println!("surfaces   {}", mesh.surfaces().len());
+    println!("patches    {}", mesh.patches().len());
+    println!("elements   {}", mesh.elements().len());
+    println!("vertices   {}", mesh.n_vertices());
+    match camera {
+        Some(c) => println!(
+            "camera     eye {:?} target {:?} {}x{}",
+            c.eye, c.target, c.width, c.height
+        ),
+        None => println!("camera     none (give --camera to render)"),
+    }
+    Ok(())
+}
+
+pub fn compare(a: &CompareArgs) -> Result<()> {
+    let test = twopass::Image::read(&a.test)?;
+    let reference = twopass::Image::read(&a.reference)?;
+    let Some(m) = twopass::image::compare(&test, &reference, a.noise) else {
+        bail!(
+            "{} is {}x{} but {} is {}x{}",
+            a.test.display(),
+            test.width(),
+            test.height(),
+            a.reference.display(),
+            reference.width(),
+            reference.height()
+        );
+    };
+    if !(a.diff_scale.is_finite() && a.diff_scale > 0.0) {
+        bail!("--diff-scale must be positive, got {}", a.diff_scale);
+    }
+    let mask_ratio = match &a.mask {
+        Some(p) => {
+            let (w, h, mask) = twopass::image::read_pgm_mask(p)?;
+            if (w, h) != (test.width(), test.height()) {
+                bail!(
+                    "{}: the mask is {w}x{h}, the images {}x{}",
+                    p.display(),
+                    test.width(),
+                    test.height()
+                );
+            }
+            let (t, r) = (
+                twopass::image::masked_mean(&test, &mask),
+                twopass::image::masked_mean(&reference, &mask),
+            );
+            Some([t[0] / r[0], t[1] / r[1], t[2] / r[2]])
+        }
+        None => None,
+    };
+    if let Some(p) = &a.diff {
+        let d =
+            twopass::image::difference_image(&test, &reference, a.diff_scale).expect("same size");
+        d.write(p, 0.0)?;
+    }
+    if a.json {
+        let mut v = serde_json::to_value(m)?;
+        if let Some(r) = mask_ratio {
+            v["mask_mean_ratio"] = serde_json::json!(r);
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("finite                     {}", m.finite);
+        println!("rmse                       {:.6}", m.rmse);
+        println!("relative rmse              {:.4} %", 100.0 * m.rel_rmse);
+        println!("clamped rmse               {:.6}", m.rmse_clamped);
+        println!(
+            "clamped relative rmse      {:.4} %",
+            100.0 * m.rel_rmse_clamped
+        );
+        if a.noise > 0.0 {
+            println!(
+                "  reference noise removed  {:.4} %",
+                100.0 * m.rel_rmse_clamped_debiased
+            );
+        }
+        println!(
+            "mean test                  {:.6} {:.6} {:.6}",
+            m.mean_test[0], m.mean_test[1], m.mean_test[2]
+        );
+        println!(
+            "mean reference             {:.6} {:.6} {:.6}",
+            m.mean_reference[0], m.mean_reference[1], m.mean_reference[2]
+        );
+        if let Some(r) = mask_ratio {
+            println!(
+                "masked mean ratio          {:.4} {:.4} {:.4}",
+                r[0], r[1], r[2]
+            );
+        }
+    }
+    Ok(())
+}
