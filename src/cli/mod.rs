@@ -188,7 +188,7 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
             rc.seconds_clusters,
             rc.seconds_transport,
             rc.transport_rays as f64 * 1e-6,
-            r.seconds_solve - rc.seconds_direct - rc.seconds_gather,
+            rc.seconds_solve,
             rc.seconds_direct,
             rc.shadow_rays as f64 * 1e-6,
             rc.seconds_gather,

@@ -80,6 +80,9 @@ pub struct RaycastReport {
     pub buried_vertices: usize,
     pub seconds_clusters: f64,
     pub seconds_transport: f64,
+    /// The cluster solve alone.
+    #[serde(default)]
+    pub seconds_solve: f64,
     pub seconds_direct: f64,
     pub seconds_gather: f64,
 }
@@ -91,8 +94,6 @@ pub struct RaycastSolution {
     pub element_radiosity: Vec<Rgb>,
     pub solve: SolveReport,
     pub report: RaycastReport,
-    /// Seconds of the cluster solve alone.
-    pub seconds_solve: f64,
 }
 
 /// What each element does with light: diffuse reflectance, transmittance
@@ -200,7 +201,7 @@ pub fn solve(
         progress,
     );
     drop(columns);
-    let seconds_solve = t.elapsed().as_secs_f64();
+    report.seconds_solve = t.elapsed().as_secs_f64();
 
     let t = Instant::now();
     let receivers = Receivers::new(&tracer);
@@ -256,6 +257,5 @@ pub fn solve(
         element_radiosity,
         solve: light.report,
         report,
-        seconds_solve,
     }
 }

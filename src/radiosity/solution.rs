@@ -91,17 +91,15 @@ impl Solution {
                 n_elements: mesh.elements().len(),
                 n_vertices: mesh.n_vertices(),
                 hemicube_resolution: 0,
-                form_factors: FormFactorStats {
-                    n_rows: r.report.clusters,
-                    buried: r.report.buried_vertices,
-                    ..Default::default()
-                },
+                form_factors: FormFactorStats::default(),
                 n_form_factors: 0,
                 n_window_factors: 0,
                 solve: r.solve,
                 seconds_mesh,
                 seconds_form_factors: r.report.seconds_clusters + r.report.seconds_transport,
-                seconds_solve: r.seconds_solve + r.report.seconds_direct + r.report.seconds_gather,
+                seconds_solve: r.report.seconds_solve
+                    + r.report.seconds_direct
+                    + r.report.seconds_gather,
                 refinement_passes: 0,
                 method: "raycast".into(),
                 raycast: Some(r.report),
