@@ -109,6 +109,17 @@ pub fn srgb_encode(linear: f32) -> f32 {
     }
 }
 
+/// The inverse sRGB curve: an encoded value in [0, 1] to linear (texture
+/// decoding).
+pub fn srgb_to_linear(encoded: f32) -> f32 {
+    let v = encoded.clamp(0.0, 1.0);
+    if v <= 0.040_45 {
+        v / 12.92
+    } else {
+        ((v + 0.055) / 1.055).powf(2.4)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -121,6 +132,9 @@ mod tests {
         assert!((srgb_encode(0.18) - 0.4614).abs() < 1e-3);
         assert_eq!(srgb_encode(-1.0), 0.0);
         assert!((srgb_encode(7.0) - 1.0).abs() < 1e-6);
+        for v in [0.0, 0.002, 0.18, 0.5, 1.0] {
+            assert!((srgb_to_linear(srgb_encode(v)) - v).abs() < 1e-5, "{v}");
+        }
     }
 
     #[test]

@@ -42,6 +42,7 @@ pub mod color;
 pub mod error;
 pub mod hemicube;
 pub mod image;
+pub mod light;
 pub mod lobe;
 pub mod material;
 pub mod math;
@@ -53,6 +54,7 @@ pub mod radiosity;
 pub mod raster;
 pub mod scene;
 pub mod settings;
+pub mod texture;
 pub mod viewfactors;
 
 pub use camera::Camera;

@@ -13,6 +13,7 @@
 //! | emission | emitted radiance L_e, W sr^-1 m^-2, front face only | `Ke`       |
 //!
 //! | tspread_map | per-point transmission spread (etched glass) | `tspread_map` |
+//! | kd_map   | diffuse reflectance texture, times `kd`       | `map_Kd`   |
 //!
 //! The diffuse preprocess uses `kd`, `td` and `emission`; the specular terms
 //! are the postprocess's (and the path tracer's), through the lobe of
@@ -23,6 +24,7 @@ mod translucency;
 use serde::{Deserialize, Serialize};
 
 use crate::color::Rgb;
+use crate::texture::TextureMap;
 
 pub use translucency::{SpreadMap, MAP_LEVELS};
 
@@ -51,6 +53,10 @@ pub struct Material {
     /// etched glass, Figure 9).
     #[serde(default)]
     pub tspread_map: Option<TranslucencyMap>,
+    /// A diffuse reflectance texture (`map_Kd`, glTF `baseColorTexture`);
+    /// the reflectance at a point is `kd` times the texel there.
+    #[serde(default)]
+    pub kd_map: Option<TextureMap>,
 }
 
 /// Where a translucency map's grey levels come from.
@@ -123,6 +129,7 @@ impl Default for Material {
             thin: false,
             two_sided: false,
             tspread_map: None,
+            kd_map: None,
         }
     }
 }

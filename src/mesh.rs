@@ -24,6 +24,7 @@ use std::ops::Range;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::light::Lights;
 use crate::material::Material;
 use crate::math::{self, Vec3};
 use crate::scene::{MaterialId, ObjectId, Scene};
@@ -116,6 +117,10 @@ pub struct Mesh {
     patches: Vec<Patch>,
     elements: Vec<Element>,
     materials: Vec<Material>,
+    /// The scene's sky, suns and point lights, carried with the mesh so a
+    /// saved solution renders with them.
+    #[serde(default)]
+    lights: Lights,
     object_names: Vec<String>,
     diagonal: f32,
     /// Shares vertices by position, material and normal (kept for
@@ -219,6 +224,7 @@ impl Mesh {
             patches: Vec::new(),
             elements: Vec::with_capacity(planned as usize),
             materials: scene.materials().to_vec(),
+            lights: scene.lights().clone(),
             object_names: scene.objects().iter().map(|o| o.name.clone()).collect(),
             diagonal,
             welder: Welder::new(diagonal),
@@ -266,6 +272,10 @@ impl Mesh {
     }
     pub fn materials(&self) -> &[Material] {
         &self.materials
+    }
+    /// The sky, suns and point lights.
+    pub fn lights(&self) -> &Lights {
+        &self.lights
     }
     pub fn object_names(&self) -> &[String] {
         &self.object_names
@@ -772,6 +782,7 @@ mod tests {
             s.add_polygon(Polygon {
                 vertices: p.clone(),
                 normals: None,
+                uvs: None,
                 material: mid,
                 object: oid,
                 source: Location::file("t"),

@@ -13,8 +13,10 @@ pub mod repair;
 use std::path::Path;
 
 use crate::error::{Error, Location, Result};
+use crate::light::Lights;
 use crate::material::Material;
 use crate::math::{self, Vec3};
+use crate::texture::Vec2;
 
 /// Coordinates beyond this magnitude are refused as absurd (f32 geometry
 /// loses all precision long before it overflows).
@@ -52,6 +54,9 @@ pub struct Polygon {
     pub vertices: Vec<Vec3>,
     /// Per-corner shading normals, when the file gives them.
     pub normals: Option<Vec<Vec3>>,
+    /// Per-corner texture coordinates (see [`crate::texture`] for the
+    /// convention), when the file gives them.
+    pub uvs: Option<Vec<Vec2>>,
     pub material: MaterialId,
     pub object: ObjectId,
     /// Where it was defined (file and line of the face).
@@ -64,6 +69,7 @@ pub struct Scene {
     polygons: Vec<Polygon>,
     materials: Vec<Material>,
     objects: Vec<Object>,
+    lights: Lights,
     warnings: Vec<String>,
 }
 
@@ -86,6 +92,13 @@ impl Scene {
     }
     pub fn object(&self, id: ObjectId) -> &Object {
         &self.objects[id.0 as usize]
+    }
+    /// The sky, suns and point lights (lights that are not polygons).
+    pub fn lights(&self) -> &Lights {
+        &self.lights
+    }
+    pub fn lights_mut(&mut self) -> &mut Lights {
+        &mut self.lights
     }
     /// Non-fatal problems met while loading (unknown statements, ...).
     pub fn warnings(&self) -> &[String] {
@@ -137,6 +150,11 @@ impl Scene {
         self.materials.extend(other.materials);
         self.objects.extend(other.objects);
         self.warnings.extend(other.warnings);
+        if other.lights.sky.is_some() {
+            self.lights.sky = other.lights.sky;
+        }
+        self.lights.suns.extend(other.lights.suns);
+        self.lights.points.extend(other.lights.points);
         for mut p in other.polygons {
             p.material = MaterialId(p.material.0 + m0);
             p.object = ObjectId(p.object.0 + o0);
@@ -285,6 +303,7 @@ mod tests {
         scene.add_polygon(Polygon {
             vertices: vs.iter().map(|v| Vec3::from(*v)).collect(),
             normals: None,
+            uvs: None,
             material: m,
             object: o,
             source: Location::line("t.obj", 7),

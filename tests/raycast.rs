@@ -33,6 +33,7 @@ fn tessellate(scene: &Scene, n: usize) -> Scene {
             out.add_polygon(Polygon {
                 vertices: vec![a, b, c],
                 normals: None,
+                uvs: None,
                 material: p.material,
                 object: p.object,
                 source: p.source.clone(),
@@ -88,6 +89,7 @@ fn inward_box(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, name: &
         scene.add_polygon(Polygon {
             vertices: f.to_vec(),
             normals: None,
+            uvs: None,
             material: m,
             object: o,
             source: twopass::error::Location::file("test"),
@@ -229,6 +231,7 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
             Vec3::new(1.5, 2.999, 3.0),
         ],
         normals: None,
+        uvs: None,
         material: lm,
         object: lo,
         source: twopass::error::Location::file("test"),

@@ -185,6 +185,7 @@ mod tests {
         s.add_polygon(Polygon {
             vertices: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
             normals: None,
+            uvs: None,
             material: m,
             object: o,
             source: Location::file("t"),

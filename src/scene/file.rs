@@ -309,6 +309,7 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             scene.add_polygon(Polygon {
                 vertices: vs,
                 normals,
+                uvs: None,
                 material: mid,
                 object: oid,
                 source: at.clone(),
@@ -418,6 +419,7 @@ fn material_from_def(name: &str, m: &MaterialDef, dir: &Path) -> Result<Material
         thin: m.thin,
         two_sided: m.two_sided,
         tspread_map: None,
+        kd_map: None,
     };
     if let Some(map) = &m.tspread_map {
         let source = match map.map.strip_prefix("pattern:") {

@@ -171,6 +171,7 @@ pub fn parse(
                                 scene.add_polygon(Polygon {
                                     vertices,
                                     normals,
+                                    uvs: None,
                                     material,
                                     object,
                                     source: at.clone(),

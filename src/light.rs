@@ -1,0 +1,287 @@
+//! Lights that are not polygons: the sky, the sun, and point and spot
+//! lights (glTF's `KHR_lights_punctual`, TOML `[sky]`, `[sun]`,
+//! `[[light]]`, the CLI's `--sky-radiance`, `--sun-direction`,
+//! `--sun-irradiance`).
+//!
+//! Units follow SPEC: the sky is a radiance (W sr^-1 m^-2) per direction,
+//! the sun an irradiance (W m^-2) on a plane facing it, a point light an
+//! intensity (W sr^-1). The sky surrounds the scene at infinity: a
+//! direction no surface covers sees it. Every renderer and both preprocesses
+//! read the same [`Lights`], so they light the same scene.
+
+use serde::{Deserialize, Serialize};
+
+use crate::color::Rgb;
+use crate::error::{Error, Location, Result};
+use crate::math::Vec3;
+
+/// The sun's mean angular diameter seen from the earth, radians (0.53 deg).
+pub const SUN_ANGULAR_DIAMETER: f32 = 0.00925;
+
+/// How the sky's radiance varies with direction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum SkyModel {
+    /// The same radiance from every direction of the whole sphere (Mitsuba
+    /// 3's `constant` emitter).
+    Uniform { radiance: Rgb },
+    /// The CIE standard overcast sky (Moon & Spencer 1942):
+    /// `L(theta) = L_z (1 + 2 cos theta) / 3` above the horizon, nothing
+    /// below; it gives an open horizontal plane the irradiance `7/9 pi L_z`.
+    CieOvercast { zenith: Rgb },
+}
+
+/// The sky: a radiance for every direction that leaves the scene.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sky {
+    pub model: SkyModel,
+    /// The zenith (unit; +Y by default, as glTF).
+    pub up: Vec3,
+}
+
+impl Sky {
+    pub fn uniform(radiance: Rgb) -> Sky {
+        Sky {
+            model: SkyModel::Uniform { radiance },
+            up: Vec3::Y,
+        }
+    }
+
+    /// The radiance arriving from unit direction `d` (pointing away from
+    /// the scene, towards the sky).
+    pub fn radiance(&self, d: Vec3) -> Rgb {
+        match self.model {
+            SkyModel::Uniform { radiance } => radiance,
+            SkyModel::CieOvercast { zenith } => {
+                let c = d.dot(self.up);
+                if c <= 0.0 {
+                    Rgb::BLACK
+                } else {
+                    zenith * ((1.0 + 2.0 * c) / 3.0)
+                }
+            }
+        }
+    }
+
+    /// The irradiance the whole sky gives an unoccluded plane facing `up`
+    /// (uniform: `pi L`; CIE overcast: `7/9 pi L_z`), a closed form for
+    /// tests and for the energy bookkeeping.
+    pub fn horizontal_irradiance(&self) -> Rgb {
+        match self.model {
+            SkyModel::Uniform { radiance } => radiance * std::f32::consts::PI,
+            SkyModel::CieOvercast { zenith } => zenith * (7.0 / 9.0 * std::f32::consts::PI),
+        }
+    }
+}
+
+/// A directional source at infinity.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sun {
+    /// Unit vector from the scene towards the sun.
+    pub direction: Vec3,
+    /// Irradiance on a plane facing the sun, W m^-2.
+    pub irradiance: Rgb,
+    /// Full angular diameter of the disc, radians; 0 is a point sun (hard
+    /// shadows), [`SUN_ANGULAR_DIAMETER`] the real one (soft shadows).
+    pub angular_diameter: f32,
+}
+
+/// A spot light's cone, as glTF defines it: full intensity inside
+/// `inner_cone`, none outside `outer_cone` (half-angles from the axis,
+/// radians), a smooth falloff between.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spot {
+    /// Unit axis the light points along.
+    pub direction: Vec3,
+    pub inner_cone: f32,
+    pub outer_cone: f32,
+}
+
+/// A point (or spot) light.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointLight {
+    pub name: String,
+    pub position: Vec3,
+    /// Radiant intensity, W sr^-1.
+    pub intensity: Rgb,
+    pub spot: Option<Spot>,
+}
+
+impl PointLight {
+    /// The intensity towards unit direction `d` (from the light): the glTF
+    /// spot falloff, `t^2` with `t` the cosine's position between the
+    /// outer and the inner cone.
+    pub fn intensity_towards(&self, d: Vec3) -> Rgb {
+        match self.spot {
+            None => self.intensity,
+            Some(s) => {
+                let (ci, co) = (s.inner_cone.cos(), s.outer_cone.cos());
+                let scale = 1.0 / (ci - co).max(1e-3);
+                let t = ((d.dot(s.direction) - co) * scale).clamp(0.0, 1.0);
+                self.intensity * (t * t)
+            }
+        }
+    }
+}
+
+/// All the non-polygon lights of a scene.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Lights {
+    pub sky: Option<Sky>,
+    pub suns: Vec<Sun>,
+    pub points: Vec<PointLight>,
+}
+
+impl Lights {
+    pub fn is_empty(&self) -> bool {
+        self.sky.is_none() && self.suns.is_empty() && self.points.is_empty()
+    }
+
+    /// The sky's radiance towards `d`, black without a sky.
+    pub fn sky_radiance(&self, d: Vec3) -> Rgb {
+        self.sky.map_or(Rgb::BLACK, |s| s.radiance(d))
+    }
+
+    /// Problems with the values, each naming the light (`at` is where the
+    /// lights were given).
+    pub fn validate(&self, at: &Location) -> Result<()> {
+        let bad = |msg: String| Err(Error::invalid(at.clone(), msg));
+        let colour_ok = |c: Rgb| c.is_finite() && c.min_component() >= 0.0;
+        if let Some(s) = &self.sky {
+            let c = match s.model {
+                SkyModel::Uniform { radiance } => radiance,
+                SkyModel::CieOvercast { zenith } => zenith,
+            };
+            if !colour_ok(c) {
+                return bad(format!(
+                    "the sky's radiance {:?} must be finite and >= 0",
+                    c.0
+                ));
+            }
+            if !s.up.is_finite() || (s.up.length() - 1.0).abs() > 1e-3 {
+                return bad(format!(
+                    "the sky's up vector {} must be a unit vector",
+                    s.up
+                ));
+            }
+        }
+        for s in &self.suns {
+            if !colour_ok(s.irradiance) {
+                return bad(format!(
+                    "the sun's irradiance {:?} must be finite and >= 0",
+                    s.irradiance.0
+                ));
+            }
+            if !s.direction.is_finite() || (s.direction.length() - 1.0).abs() > 1e-3 {
+                return bad(format!(
+                    "the sun's direction {} must be a unit vector",
+                    s.direction
+                ));
+            }
+            if !(0.0..=0.2).contains(&s.angular_diameter) {
+                return bad(format!(
+                    "the sun's angular diameter {} rad must be in [0, 0.2]",
+                    s.angular_diameter
+                ));
+            }
+        }
+        for l in &self.points {
+            if !colour_ok(l.intensity) {
+                return bad(format!(
+                    "light `{}`: intensity {:?} must be finite and >= 0",
+                    l.name, l.intensity.0
+                ));
+            }
+            if !l.position.is_finite() {
+                return bad(format!(
+                    "light `{}`: position {} is not finite",
+                    l.name, l.position
+                ));
+            }
+            if let Some(s) = l.spot {
+                if !s.direction.is_finite() || (s.direction.length() - 1.0).abs() > 1e-3 {
+                    return bad(format!(
+                        "light `{}`: the spot direction must be a unit vector",
+                        l.name
+                    ));
+                }
+                let half_pi = std::f32::consts::FRAC_PI_2;
+                if !(0.0 <= s.inner_cone && s.inner_cone < s.outer_cone && s.outer_cone <= half_pi)
+                {
+                    return bad(format!(
+                        "light `{}`: spot cones need 0 <= inner ({}) < outer ({}) <= pi/2",
+                        l.name, s.inner_cone, s.outer_cone
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The CIE overcast sky integrated over the upper hemisphere with the
+    /// cosine gives 7/9 pi L_z (the closed form [`Sky::horizontal_irradiance`]
+    /// states), and a uniform sky pi L.
+    #[test]
+    fn sky_irradiance_matches_its_closed_form() {
+        for sky in [
+            Sky::uniform(Rgb::splat(2.0)),
+            Sky {
+                model: SkyModel::CieOvercast {
+                    zenith: Rgb::splat(3.0),
+                },
+                up: Vec3::Y,
+            },
+        ] {
+            let n = 2000;
+            let mut e = 0.0f64;
+            for i in 0..n {
+                let theta = (i as f64 + 0.5) / n as f64 * std::f64::consts::FRAC_PI_2;
+                let d = Vec3::new(theta.sin() as f32, theta.cos() as f32, 0.0);
+                let l = sky.radiance(d).0[0] as f64;
+                e += l * theta.cos() * theta.sin() * std::f64::consts::FRAC_PI_2 / n as f64;
+            }
+            e *= std::f64::consts::TAU;
+            let want = sky.horizontal_irradiance().0[0] as f64;
+            assert!((e - want).abs() < 1e-3 * want, "{e} vs {want}");
+        }
+    }
+
+    #[test]
+    fn spot_falloff_follows_gltf() {
+        let l = PointLight {
+            name: "s".into(),
+            position: Vec3::ZERO,
+            intensity: Rgb::splat(1.0),
+            spot: Some(Spot {
+                direction: -Vec3::Y,
+                inner_cone: 0.2,
+                outer_cone: 0.4,
+            }),
+        };
+        assert_eq!(l.intensity_towards(-Vec3::Y), Rgb::splat(1.0));
+        assert_eq!(l.intensity_towards(Vec3::X), Rgb::BLACK);
+        let mid = (0.3f32.sin(), -(0.3f32.cos()));
+        let v = l.intensity_towards(Vec3::new(mid.0, mid.1, 0.0)).0[0];
+        assert!(v > 0.1 && v < 0.9, "{v}");
+    }
+
+    #[test]
+    fn bad_values_are_refused() {
+        let at = Location::file("scene.toml");
+        let mut l = Lights::default();
+        l.suns.push(Sun {
+            direction: Vec3::new(0.0, 2.0, 0.0),
+            irradiance: Rgb::splat(1.0),
+            angular_diameter: 0.0,
+        });
+        assert!(l
+            .validate(&at)
+            .unwrap_err()
+            .to_string()
+            .contains("unit vector"));
+    }
+}
