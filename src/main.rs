@@ -33,11 +33,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene (a TOML scene file, OBJ files with --camera, or a saved .tpsol solution) to EXR, PNG or PFM.
+    /// Render a scene (a TOML scene file, a glTF 2.0 .gltf/.glb, OBJ files with --camera, or a saved .tpsol solution) to EXR, PNG or PFM.
     Render(RenderArgs),
     /// Run the view-independent preprocess only and save the solution (.tpsol) for rendering any number of views.
     Solve(SolveArgs),
-    /// Compute the surface-to-surface view-factor matrix between an OBJ's named objects.
+    /// Compute the surface-to-surface view-factor matrix between an OBJ's (or a glTF's) named objects.
     Viewfactors(ViewFactorArgs),
     /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
     Info(InfoArgs),
@@ -149,7 +149,7 @@ enum ModeArg {
 
 #[derive(Args)]
 struct RenderArgs {
-    /// A .toml scene file, one or more .obj files, a folder of .obj files, or a saved .tpsol solution.
+    /// A .toml scene file, a .gltf or .glb file, one or more .obj files, a folder of .obj files, or a saved .tpsol solution.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// Output image: .exr (linear radiance), .png (display, sRGB) or .pfm [default: <scene>.png].
@@ -212,7 +212,7 @@ enum VfFormat {
 
 #[derive(Args)]
 struct ViewFactorArgs {
-    /// OBJ files; each named object or group is one surface.
+    /// OBJ files, or one .gltf/.glb file; each named object or group (glTF: each node's mesh) is one surface.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// Output format.
@@ -234,7 +234,7 @@ struct ViewFactorArgs {
 
 #[derive(Args)]
 struct SolveArgs {
-    /// A .toml scene file, or one or more .obj files.
+    /// A .toml scene file, a .gltf or .glb file, or one or more .obj files.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     /// The solution file to write (.tpsol).
@@ -246,7 +246,7 @@ struct SolveArgs {
 
 #[derive(Args)]
 struct InfoArgs {
-    /// A .toml scene file, or one or more .obj files.
+    /// A .toml scene file, a .gltf or .glb file, or one or more .obj files.
     #[arg(required = true)]
     inputs: Vec<PathBuf>,
     #[command(flatten)]

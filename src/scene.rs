@@ -1,11 +1,12 @@
 //! The scene: polygons with materials, grouped into named objects, plus the
 //! optional camera and settings that came with it.
 //!
-//! Loaders (`obj`, `mtl`, `file`) each build one [`Scene`]; the scene is
+//! Loaders (`obj`, `mtl`, `file`, `gltf`) each build one [`Scene`]; the scene is
 //! validated as a whole ([`Scene::validate`]) and every problem is reported
 //! with its file and line. The scene knows nothing of meshing or radiosity.
 
 pub mod file;
+pub mod gltf;
 pub mod mtl;
 pub mod obj;
 pub mod repair;
@@ -170,6 +171,14 @@ impl Scene {
         }
         scene.validate()?;
         Ok(scene)
+    }
+
+    /// Loads a glTF 2.0 file (`.gltf` or `.glb`, see [`gltf`]): its default
+    /// scene, with its first perspective camera when it has one.
+    pub fn load_gltf(path: &Path) -> Result<(Scene, Option<crate::camera::Camera>)> {
+        let (scene, camera) = gltf::load(path)?;
+        scene.validate()?;
+        Ok((scene, camera))
     }
 
     /// Loads every `.obj` file of a folder, in name order (a scene split

@@ -56,7 +56,14 @@ pub fn is_solution(p: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("tpsol"))
 }
 
-/// A scene from the inputs: one TOML file, or OBJ files.
+/// A `.gltf` or `.glb` file.
+pub fn is_gltf(p: &Path) -> bool {
+    p.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
+
+/// A scene from the inputs: one TOML file, one glTF file (with its camera),
+/// or OBJ files.
 fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, String)> {
     let is_toml = |p: &Path| {
         p.extension()
@@ -76,13 +83,17 @@ fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, S
         } = twopass::scene::file::load(&inputs[0])?;
         return Ok((scene, camera, settings, stem));
     }
+    if inputs.len() == 1 && is_gltf(&inputs[0]) {
+        let (scene, camera) = Scene::load_gltf(&inputs[0])?;
+        return Ok((scene, camera, Settings::default(), stem));
+    }
     if inputs.len() == 1 && inputs[0].is_dir() {
         let scene = Scene::load_obj_dir(&inputs[0])?;
         return Ok((scene, None, Settings::default(), stem));
     }
     if let Some(bad) = inputs.iter().find(|p| !is_obj(p)) {
         bail!(
-            "{}: expected one .toml scene file or one or more .obj files",
+            "{}: expected one .toml scene file, one .gltf or .glb file, or one or more .obj files",
             bad.display()
         );
     }

@@ -9,7 +9,10 @@ use super::{apply, load_inputs, warn_all, Bar};
 use crate::{CompareArgs, InfoArgs, VfFormat, ViewFactorArgs};
 
 pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
-    let scene = Scene::load_obj_files(&a.inputs)?;
+    let scene = match a.inputs.as_slice() {
+        [one] if super::is_gltf(one) => Scene::load_gltf(one)?.0,
+        _ => Scene::load_obj_files(&a.inputs)?,
+    };
     warn_all(&scene, progress.quiet);
     let settings = ViewFactorSettings {
         resolution: a.resolution,

@@ -119,7 +119,8 @@ struct BoxDef {
 #[serde(deny_unknown_fields)]
 struct ObjectDef {
     name: Option<String>,
-    /// An OBJ file, relative to the scene file.
+    /// An OBJ file (or a glTF 2.0 `.gltf`/`.glb`), relative to the scene
+    /// file.
     obj: Option<String>,
     /// A planar polygon, counter-clockwise seen from its front.
     polygon: Option<Vec<[f32; 3]>>,
@@ -279,7 +280,18 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             continue;
         }
         if let Some(file) = &o.obj {
-            match obj::load(&dir.join(file)) {
+            let path = dir.join(file);
+            let is_gltf = path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"));
+            let loaded = if is_gltf {
+                // Its geometry, materials and lights; the scene file's
+                // [camera] is the view.
+                crate::scene::gltf::load(&path).map(|(s, _)| s)
+            } else {
+                obj::load(&path)
+            };
+            match loaded {
                 Ok(mut sub) => {
                     for i in 0..sub.objects().len() {
                         sub.object_mut(crate::scene::ObjectId(i as u32)).meshing = meshing;
