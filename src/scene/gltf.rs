@@ -102,6 +102,24 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Scene, Option<Camera>)> {
             ));
         }
     }
+    // gltf-json 1.4.1's validation indexes a primitive's POSITION accessor
+    // before checking it: check it here so that a bad index is an error.
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (k, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, acc) in &prim.attributes {
+                if acc.value() >= json.accessors.len() {
+                    return Err(Error::invalid(
+                        at,
+                        format!(
+                            "mesh {m} primitive {k}: attribute {semantic:?} names accessor {}, but there are {}",
+                            acc.value(),
+                            json.accessors.len()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
     let blob = raw.blob;
     let doc = Document::from_json(raw.document.into_json())
         .map_err(|e| Error::invalid(at.clone(), format!("invalid glTF: {e}")))?;
