@@ -526,3 +526,43 @@ fn truncated_and_corrupted_files_are_errors() {
     });
     fails(&bad, &["instancing.gltf", "accessor 99"]);
 }
+
+/// `features.gltf` (make_cornell.py): the material extensions, the OBJ
+/// loader's repairs counted over instances, and a normal under a
+/// non-uniform scale.
+#[test]
+fn material_extensions_repairs_and_normals() {
+    let (scene, _) = Scene::load_gltf(&gltf("features.gltf")).unwrap();
+    let m = |name: &str| scene.materials().iter().find(|m| m.name == name).unwrap();
+    let glass = m("glass");
+    assert!(glass.dielectric && glass.thin && glass.ior == 1.45);
+    assert_eq!((glass.kd, glass.tf, glass.ks), (Rgb::BLACK, Rgb::splat(0.9), Rgb::splat(1.0)));
+    // 8 x (1, 0.5, 0.25) x the texture's mean, a checker of linear 1 and 0.
+    let lamp = m("lamp");
+    for (e, want) in lamp.emission.0.iter().zip([4.0, 2.0, 1.0]) {
+        assert!((e - want).abs() < 1e-5, "{:?}", lamp.emission);
+    }
+    assert!(m("uv1").kd_map.is_some());
+    // Two instances of one good, one flat and one zero-normal triangle:
+    // 2 kept each, the repairs counted once per kind over both.
+    let w = scene.warnings().join("\n");
+    for needle in [
+        "mesh `Repairs` primitive 0 triangle 1: 2 zero-area faces skipped",
+        "mesh `Repairs` primitive 0 triangle 2: 2 faces with a zero or non-finite vertex normal",
+        "emissiveTexture averaged",
+        "texCoord other than 0",
+        "`KHR_texture_transform` is not supported",
+    ] {
+        assert!(w.contains(needle), "{needle}: {w}");
+    }
+    let of = |name: &str| -> Vec<&Polygon> {
+        let k = scene.objects().iter().position(|o| o.name == name).unwrap() as u32;
+        scene.polygons().iter().filter(|p| p.object.0 == k).collect()
+    };
+    assert_eq!((of("R1").len(), of("R2").len()), (2, 2));
+    assert_eq!(of("R2")[1].normals.as_deref().unwrap()[0], Vec3::Z, "the face normal");
+    // (1, 1, 0)/sqrt 2 under scale (1, 2, 1): by the inverse transpose,
+    // (1, 1/2, 0) normalised.
+    let n = of("S")[0].normals.as_deref().unwrap()[0];
+    assert!(close(n, Vec3::new(1.0, 0.5, 0.0).normalize()), "{n}");
+}

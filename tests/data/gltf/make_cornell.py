@@ -20,6 +20,13 @@
   triangle, a u32-indexed triangle strip, a POINTS primitive (skipped), an
   orthographic camera (skipped) before a perspective one, and the three
   KHR_lights_punctual kinds.
+- features.gltf: the material extensions (transmission and ior, emissive
+  strength, an emissive texture, a base colour texture on texCoord 1), a
+  mesh of one good, one zero-area and one zero-normal triangle used by two
+  nodes (the repairs counted), a normal under a non-uniform scale, and the
+  optional KHR_texture_transform (not supported: a warning). The Khronos
+  validator reports its one zero normal (ACCESSOR_VECTOR3_NON_UNIT), on
+  purpose.
 - bad_indices.gltf: a triangle whose index 7 is out of range (4 vertices).
 """
 
@@ -334,7 +341,67 @@ def bad_indices():
     b.write_gltf(os.path.join(HERE, "bad_indices.gltf"))
 
 
+def features():
+    b = Builder()
+    g = b.gltf
+    g["extensionsUsed"] = [
+        "KHR_materials_transmission",
+        "KHR_materials_ior",
+        "KHR_materials_emissive_strength",
+        "KHR_texture_transform",
+    ]
+    image = png(2, 2, [[(255, 255, 255), (0, 0, 0)], [(0, 0, 0), (255, 255, 255)]])
+    g["images"] = [{"uri": "data:image/png;base64," + base64.b64encode(image).decode()}]
+    g["textures"] = [{"source": 0}]
+    g["materials"] = [
+        {
+            "name": "glass",
+            "pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.9, 0.9, 1], "metallicFactor": 0, "roughnessFactor": 0},
+            "extensions": {
+                "KHR_materials_transmission": {"transmissionFactor": 1.0},
+                "KHR_materials_ior": {"ior": 1.45},
+            },
+        },
+        {
+            "name": "lamp",
+            "pbrMetallicRoughness": {"baseColorFactor": [0, 0, 0, 1]},
+            "emissiveFactor": [1.0, 0.5, 0.25],
+            "emissiveTexture": {"index": 0},
+            "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 8.0}},
+        },
+        {
+            "name": "uv1",
+            "pbrMetallicRoughness": {
+                "baseColorTexture": {"index": 0, "texCoord": 1, "extensions": {"KHR_texture_transform": {"scale": [2, 2]}}},
+                "metallicFactor": 0,
+            },
+        },
+    ]
+    # One good triangle, one flat (collinear), one with a zero normal.
+    pos = b.vec3([(0, 0, 0), (1, 0, 0), (0, 1, 0), (0, 0, 0), (1, 0, 0), (2, 0, 0), (0, 0, 1), (1, 0, 1), (0, 1, 1)])
+    nrm = b.vec3([(0, 0, 1)] * 6 + [(0, 0, 0), (0, 0, 1), (0, 0, 1)])
+    tri = b.vec3([(0, 0, 0), (1, 0, 0), (0, 1, 0)])
+    r = math.sqrt(0.5)
+    slanted = b.vec3([(r, r, 0)] * 3)
+    uv = b.accessor([(0, 0), (1, 0), (0, 1)], "VEC2", 5126, "f", 34962)
+    uv9 = b.accessor([(0, 0), (1, 0), (0, 1)] * 3, "VEC2", 5126, "f", 34962)
+    g["meshes"] = [
+        {"name": "Repairs", "primitives": [{"attributes": {"POSITION": pos, "NORMAL": nrm, "TEXCOORD_0": uv9}, "material": 1}]},
+        {"name": "Sheared", "primitives": [{"attributes": {"POSITION": tri, "NORMAL": slanted}, "material": 0}]},
+        {"name": "Textured", "primitives": [{"attributes": {"POSITION": tri, "TEXCOORD_0": uv, "TEXCOORD_1": uv}, "material": 2}]},
+    ]
+    g["nodes"] = [
+        {"name": "R1", "mesh": 0},
+        {"name": "R2", "mesh": 0, "translation": [0, 0, 3]},
+        {"name": "S", "mesh": 1, "scale": [1, 2, 1]},
+        {"name": "T", "mesh": 2, "translation": [5, 0, 0]},
+    ]
+    g["scenes"] = [{"nodes": [0, 1, 2, 3]}]
+    b.write_gltf(os.path.join(HERE, "features.gltf"))
+
+
 if __name__ == "__main__":
+    features()
     cornell()
     instancing(False)
     instancing(True)
