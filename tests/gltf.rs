@@ -536,7 +536,10 @@ fn material_extensions_repairs_and_normals() {
     let m = |name: &str| scene.materials().iter().find(|m| m.name == name).unwrap();
     let glass = m("glass");
     assert!(glass.dielectric && glass.thin && glass.ior == 1.45);
-    assert_eq!((glass.kd, glass.tf, glass.ks), (Rgb::BLACK, Rgb::splat(0.9), Rgb::splat(1.0)));
+    assert_eq!(
+        (glass.kd, glass.tf, glass.ks),
+        (Rgb::BLACK, Rgb::splat(0.9), Rgb::splat(1.0))
+    );
     // 8 x (1, 0.5, 0.25) x the texture's mean, a checker of linear 1 and 0.
     let lamp = m("lamp");
     for (e, want) in lamp.emission.0.iter().zip([4.0, 2.0, 1.0]) {
@@ -557,12 +560,64 @@ fn material_extensions_repairs_and_normals() {
     }
     let of = |name: &str| -> Vec<&Polygon> {
         let k = scene.objects().iter().position(|o| o.name == name).unwrap() as u32;
-        scene.polygons().iter().filter(|p| p.object.0 == k).collect()
+        scene
+            .polygons()
+            .iter()
+            .filter(|p| p.object.0 == k)
+            .collect()
     };
     assert_eq!((of("R1").len(), of("R2").len()), (2, 2));
-    assert_eq!(of("R2")[1].normals.as_deref().unwrap()[0], Vec3::Z, "the face normal");
+    assert_eq!(
+        of("R2")[1].normals.as_deref().unwrap()[0],
+        Vec3::Z,
+        "the face normal"
+    );
     // (1, 1, 0)/sqrt 2 under scale (1, 2, 1): by the inverse transpose,
     // (1, 1/2, 0) normalised.
     let n = of("S")[0].normals.as_deref().unwrap()[0];
     assert!(close(n, Vec3::new(1.0, 0.5, 0.0).normalize()), "{n}");
+}
+
+/// `info`, `solve` and `viewfactors` take a glTF as they take an OBJ.
+#[test]
+fn info_solve_and_viewfactors_take_gltf() {
+    let glb = gltf("cornell.glb");
+    let o = twopass(&["info", glb.to_str().unwrap(), "--element-size", "100"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("polygons   38"), "{out}");
+    assert!(
+        out.contains("camera     eye [278.0, 273.0, -800.0]"),
+        "{out}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let sol = dir.path().join("c.tpsol");
+    let o = twopass(&[
+        "solve",
+        glb.to_str().unwrap(),
+        "-o",
+        sol.to_str().unwrap(),
+        "--element-size",
+        "100",
+        "--hemicube-resolution",
+        "32",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(sol.is_file());
+    let inst = gltf("instancing.gltf");
+    let args = [
+        "viewfactors",
+        inst.to_str().unwrap(),
+        "--resolution",
+        "16",
+        "--subdivisions",
+        "2",
+        "--format",
+        "csv",
+    ];
+    let o = twopass(&args);
+    let csv = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(csv.starts_with("from\\to,area,A,B,Mirror,Child"), "{csv}");
 }

@@ -8,8 +8,14 @@
 //!   Ns 245 (0.30 rad), r 0.5 Ns 30 (0.84 rad), r 0.8 Ns 2.9 (2.36 rad);
 //! - below [`DIFFUSE_NS`] (r above 0.904, the default r = 1 included) the
 //!   lobe is as wide as a diffuse one: kd = baseColor, ks = 0;
-//! - otherwise ks = metallic baseColor + (1 - metallic) [`F0`] and
-//!   kd = (1 - metallic)(1 - F0) baseColor, so kd + ks <= 1;
+//! - otherwise the metallic part is specular, ks = metallic baseColor; the
+//!   dielectric part's 4 % ([`F0`]) is specular only up to
+//!   [`DIELECTRIC_GLOSS_ROUGHNESS`] (0.3, spread 0.30 rad), where a
+//!   reflection shows: there ks += (1 - metallic) F0 and kd = (1 -
+//!   metallic)(1 - F0) baseColor, above it kd = (1 - metallic) baseColor. A
+//!   wider 4 % lobe is a faint sheen the postprocess would pay its frusta
+//!   for on every surface (Blender's default roughness 0.5 on the Cornell
+//!   box: the 128 x 128 render 84 s instead of 0.02 s). kd + ks <= 1.
 //! - `KHR_materials_transmission` t (times 1 - metallic): a thin-walled
 //!   dielectric (glTF's default without `KHR_materials_volume`) of index
 //!   `KHR_materials_ior` (1.5), tf = t baseColor, kd = (1 - t)(1 - metallic)
@@ -34,6 +40,10 @@ pub const F0: f32 = 0.04;
 /// Phong exponents below this are taken as diffuse (roughness above
 /// `(2/3)^(1/4)` = 0.904).
 pub const DIFFUSE_NS: f32 = 1.0;
+
+/// Above this roughness a dielectric's specular [`F0`] is folded into its
+/// diffuse reflectance (see the module header).
+pub const DIELECTRIC_GLOSS_ROUGHNESS: f32 = 0.3;
 
 /// The glTF parameters the mapping reads, factors and textures folded in
 /// as the loader decided (see the module header).
@@ -87,7 +97,8 @@ pub fn to_material(name: &str, p: &Pbr) -> Material {
     };
     let base = p.base.map(unit);
     let m = unit(p.metallic);
-    let ns = ns_from_roughness(unit(p.roughness));
+    let r = unit(p.roughness);
+    let ns = ns_from_roughness(r);
     let t = unit(p.transmission) * (1.0 - m);
     let mut out = Material {
         name: name.to_string(),
@@ -112,9 +123,17 @@ pub fn to_material(name: &str, p: &Pbr) -> Material {
         out.kd = base;
         out.ks = Rgb::BLACK;
     } else {
-        out.kd = base * ((1.0 - m) * (1.0 - F0));
-        out.ks = base * m + Rgb::splat((1.0 - m) * F0);
+        let f0 = if r <= DIELECTRIC_GLOSS_ROUGHNESS {
+            F0
+        } else {
+            0.0
+        };
+        out.kd = base * ((1.0 - m) * (1.0 - f0));
+        out.ks = base * m + Rgb::splat((1.0 - m) * f0);
         out.spread = spread_from_ns(ns);
+        if out.ks.is_black() {
+            out.spread = 0.0;
+        }
     }
     out
 }
@@ -250,6 +269,13 @@ mod tests {
         assert_eq!(d.ks, Rgb::splat(F0));
         assert!((d.kd.r() - 0.5 * 0.96).abs() < 1e-6);
         assert_eq!(d.spread, 0.0);
+        // A rougher dielectric: diffuse, its 4 % folded in.
+        let d = to_material("d", &pbr(0.5, 0.0, 0.5));
+        assert_eq!((d.kd, d.ks, d.spread), (Rgb::splat(0.5), Rgb::BLACK, 0.0));
+        // Half metal at r 0.5: the metal's share specular, the rest diffuse.
+        let h = to_material("h", &pbr(0.8, 0.5, 0.5));
+        assert_eq!((h.kd, h.ks), (Rgb::splat(0.4), Rgb::splat(0.4)));
+        assert!((h.spread - 0.845).abs() < 0.01);
         // A polished metal: all specular, the base colour's.
         let g = to_material("g", &pbr(0.9, 1.0, 0.3));
         assert_eq!((g.kd, g.ks), (Rgb::BLACK, Rgb::splat(0.9)));
