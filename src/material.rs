@@ -153,6 +153,16 @@ pub fn spread_from_ns(ns: f32) -> f32 {
 }
 
 impl Material {
+    /// The diffuse reflectance at texture coordinate `uv`: `kd` times the
+    /// texel there (bilinear), `kd` without a texture. The one lookup the
+    /// postprocess, the mesh's display and the path tracer share.
+    pub fn kd_at(&self, uv: crate::texture::Vec2) -> Rgb {
+        match &self.kd_map {
+            Some(map) => self.kd * map.sample(uv),
+            None => self.kd,
+        }
+    }
+
     /// A plain Lambertian material.
     pub fn diffuse(name: &str, kd: Rgb) -> Material {
         Material {

@@ -17,6 +17,7 @@
 //! size; each patch's elements are contiguous.
 
 pub mod subdivide;
+mod texture;
 
 use std::collections::HashMap;
 use std::ops::Range;
@@ -29,6 +30,7 @@ use crate::material::Material;
 use crate::math::{self, Vec3};
 use crate::scene::{MaterialId, ObjectId, Scene};
 use crate::settings::{MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVISOR, MAX_ELEMENTS};
+use crate::texture::Vec2;
 
 /// Marks the unused fourth corner of a triangle.
 pub const NO_VERTEX: u32 = u32::MAX;
@@ -131,6 +133,14 @@ pub struct Mesh {
     /// at the midpoint of a coarser element's edge `a`-`b`; longest edges
     /// first.
     hanging: Vec<(u32, u32, u32)>,
+    /// The corner UVs of each element (`None`: untextured); empty when no
+    /// element is textured ([`Mesh::element_uvs`]).
+    #[serde(default)]
+    element_uvs: Vec<Option<[Vec2; 4]>>,
+    /// The mean reflectance of each textured element ([`Mesh::reflectance`]);
+    /// empty when no element is textured.
+    #[serde(default)]
+    element_reflectance: Vec<crate::color::Rgb>,
 }
 
 /// Sizes actually used for one polygon.
@@ -140,10 +150,19 @@ struct Sizes {
     element: f32,
 }
 
-/// A convex planar piece of a polygon with its corners' shading normals.
+/// The corners of a convex planar piece of a polygon: positions, shading
+/// normals and, on a textured surface, UVs.
+#[derive(Clone, Copy)]
+struct Corners<const N: usize> {
+    p: [Vec3; N],
+    n: [Vec3; N],
+    uv: Option<[Vec2; N]>,
+}
+
+/// A convex planar piece of a polygon.
 enum Piece {
-    Quad([Vec3; 4], [Vec3; 4]),
-    Tri([Vec3; 3], [Vec3; 3]),
+    Quad(Corners<4>),
+    Tri(Corners<3>),
 }
 
 impl Mesh {
@@ -187,7 +206,12 @@ impl Mesh {
                     .collect(),
                 None => vec![normal; poly.vertices.len()],
             };
-            let ps = split_into_pieces(&poly.vertices, &corner_normals, normal);
+            // UVs only where they are used: a textured material.
+            let uvs = poly
+                .uvs
+                .as_ref()
+                .filter(|uv| material.kd_map.is_some() && uv.len() == poly.vertices.len());
+            let ps = split_into_pieces(&poly.vertices, &corner_normals, uvs, normal);
             let sides = if material.two_sided { 2.0 } else { 1.0 };
             for p in &ps {
                 planned += sides * planned_elements(p, sizes);
@@ -229,6 +253,8 @@ impl Mesh {
             diagonal,
             welder: Welder::new(diagonal),
             hanging: Vec::new(),
+            element_uvs: Vec::new(),
+            element_reflectance: Vec::new(),
         };
         let mut welder = Welder::new(diagonal);
         for (surface, ps, sizes) in pieces {
@@ -239,8 +265,8 @@ impl Mesh {
             let (p0, e0) = (mesh.patches.len(), mesh.elements.len());
             for p in ps {
                 match p {
-                    Piece::Quad(q, n) => mesh.mesh_quad(q, n, sid, sizes, material, &mut welder),
-                    Piece::Tri(t, n) => mesh.mesh_triangle(t, n, sid, sizes, material, &mut welder),
+                    Piece::Quad(q) => mesh.mesh_quad(q, sid, sizes, material, &mut welder),
+                    Piece::Tri(t) => mesh.mesh_triangle(t, sid, sizes, material, &mut welder),
                 }
             }
             mesh.surfaces[sid as usize].patches = p0 as u32..mesh.patches.len() as u32;
@@ -249,6 +275,7 @@ impl Mesh {
             }
         }
         mesh.welder = welder;
+        mesh.update_reflectances(None);
         Ok(mesh)
     }
 
@@ -414,7 +441,14 @@ impl Mesh {
                     let (pos, nrm) = (self.positions[src], -self.normals[src]);
                     vs[k] = self.vertex(w, pos, nrm, material);
                 }
-                self.push_element(vs, patch);
+                let uv = self.element_uvs(e as usize).map(|uv| {
+                    let mut r = [Vec2::ZERO; 4];
+                    for k in 0..n {
+                        r[k] = uv[n - 1 - k];
+                    }
+                    r
+                });
+                self.push_element(vs, patch, uv);
                 let b = self.elements.len() - 1;
                 self.elements[b].twin = e;
                 self.elements[e as usize].twin = b as u32;
@@ -501,7 +535,12 @@ impl Mesh {
         self.patches.len() as u32 - 1
     }
 
-    fn push_element(&mut self, vertices: [u32; 4], patch: u32) {
+    /// Adds an element to `patch`, with its corner UVs if it is textured.
+    fn push_element(&mut self, vertices: [u32; 4], patch: u32, uv: Option<[Vec2; 4]>) {
+        if uv.is_some() || !self.element_uvs.is_empty() {
+            self.element_uvs.resize(self.elements.len(), None);
+            self.element_uvs.push(uv);
+        }
         let n = if vertices[3] == NO_VERTEX { 3 } else { 4 };
         let mut c = [Vec3::ZERO; 4];
         for k in 0..n {
@@ -520,13 +559,13 @@ impl Mesh {
 
     fn mesh_quad(
         &mut self,
-        q: [Vec3; 4],
-        qn: [Vec3; 4],
+        piece: Corners<4>,
         surface: u32,
         s: Sizes,
         material: MaterialId,
         w: &mut Welder,
     ) {
+        let (q, qn) = (piece.p, piece.n);
         let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
         let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
         let (pu, ku) = divisions(lu, s);
@@ -552,6 +591,11 @@ impl Mesh {
             }
         }
         let id = |i: u32, j: u32| ids[(j * (nu + 1) + i) as usize];
+        let uvs = |c: [(u32, u32); 4]| {
+            piece.uv.map(|uv| {
+                c.map(|(i, j)| texture::quad_uv(&uv, i as f32 / nu as f32, j as f32 / nv as f32))
+            })
+        };
         for pj in 0..pv {
             for pi in 0..pu {
                 let (i0, j0) = (pi * ku, pj * kv);
@@ -564,10 +608,8 @@ impl Mesh {
                 let patch = self.push_patch(&corners, surface);
                 for j in j0..j0 + kv {
                     for i in i0..i0 + ku {
-                        self.push_element(
-                            [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)],
-                            patch,
-                        );
+                        let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+                        self.push_element(c.map(|(i, j)| id(i, j)), patch, uvs(c));
                     }
                 }
             }
@@ -576,13 +618,13 @@ impl Mesh {
 
     fn mesh_triangle(
         &mut self,
-        t: [Vec3; 3],
-        tn: [Vec3; 3],
+        piece: Corners<3>,
         surface: u32,
         s: Sizes,
         material: MaterialId,
         w: &mut Welder,
     ) {
+        let (t, tn) = (piece.p, piece.n);
         let l = (t[1] - t[0])
             .length()
             .max((t[2] - t[1]).length())
@@ -605,8 +647,23 @@ impl Mesh {
             }
         }
         let id = |i: u32, j: u32| ids[&(i, j)];
-        let up = |i: u32, j: u32| [id(i, j), id(i + 1, j), id(i, j + 1), NO_VERTEX];
-        let down = |i: u32, j: u32| [id(i + 1, j), id(i + 1, j + 1), id(i, j + 1), NO_VERTEX];
+        // Lattice corners of the "up" and "down" triangles at (i, j).
+        let up = |i: u32, j: u32| [(i, j), (i + 1, j), (i, j + 1)];
+        let down = |i: u32, j: u32| [(i + 1, j), (i + 1, j + 1), (i, j + 1)];
+        let ids_of = |c: [(u32, u32); 3]| {
+            let [a, b, d] = c.map(|(i, j)| id(i, j));
+            [a, b, d, NO_VERTEX]
+        };
+        let uvs = |c: [(u32, u32); 3]| -> Option<[Vec2; 4]> {
+            let uv = piece.uv?;
+            let at = |(i, j): (u32, u32)| {
+                texture::triangle_uv(&uv, i as f32 / n as f32, j as f32 / n as f32)
+            };
+            Some([at(c[0]), at(c[1]), at(c[2]), Vec2::ZERO])
+        };
+        let element = |m: &mut Mesh, c: [(u32, u32); 3], patch: u32| {
+            m.push_element(ids_of(c), patch, uvs(c));
+        };
         for cj in 0..np {
             for ci in 0..np - cj {
                 let (i0, j0) = (ci * ke, cj * ke);
@@ -615,9 +672,9 @@ impl Mesh {
                 let patch = self.push_patch(&corners, surface);
                 for b in 0..ke {
                     for a in 0..ke - b {
-                        self.push_element(up(i0 + a, j0 + b), patch);
+                        element(self, up(i0 + a, j0 + b), patch);
                         if a + b + 1 < ke {
-                            self.push_element(down(i0 + a, j0 + b), patch);
+                            element(self, down(i0 + a, j0 + b), patch);
                         }
                     }
                 }
@@ -632,10 +689,10 @@ impl Mesh {
                     for b in 0..ke {
                         for a in 0..ke {
                             if a + b + 1 >= ke {
-                                self.push_element(down(i0 + a, j0 + b), patch);
+                                element(self, down(i0 + a, j0 + b), patch);
                             }
                             if a + b >= ke {
-                                self.push_element(up(i0 + a, j0 + b), patch);
+                                element(self, up(i0 + a, j0 + b), patch);
                             }
                         }
                     }
@@ -654,13 +711,13 @@ fn divisions(length: f32, s: Sizes) -> (u32, u32) {
 
 fn planned_elements(p: &Piece, s: Sizes) -> f64 {
     match p {
-        Piece::Quad(q, _) => {
+        Piece::Quad(Corners { p: q, .. }) => {
             let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
             let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
             let ((a, b), (c, d)) = (divisions_f(lu, s), divisions_f(lv, s));
             a * b * c * d
         }
-        Piece::Tri(t, _) => {
+        Piece::Tri(Corners { p: t, .. }) => {
             let l = (t[1] - t[0])
                 .length()
                 .max((t[2] - t[1]).length())
@@ -678,31 +735,54 @@ fn divisions_f(length: f32, s: Sizes) -> (f64, f64) {
     (np, ke)
 }
 
-/// Splits a polygon into convex planar quads and triangles.
-fn split_into_pieces(vs: &[Vec3], ns: &[Vec3], normal: Vec3) -> Vec<Piece> {
+/// Splits a polygon into convex planar quads and triangles, each corner
+/// with its shading normal and (when `uvs` is given) its UV.
+fn split_into_pieces(
+    vs: &[Vec3],
+    ns: &[Vec3],
+    uvs: Option<&Vec<Vec2>>,
+    normal: Vec3,
+) -> Vec<Piece> {
+    let tri = |a: usize, b: usize, c: usize| {
+        Piece::Tri(Corners {
+            p: [vs[a], vs[b], vs[c]],
+            n: [ns[a], ns[b], ns[c]],
+            uv: uvs.map(|uv| [uv[a], uv[b], uv[c]]),
+        })
+    };
     if vs.len() == 3 {
-        return vec![Piece::Tri([vs[0], vs[1], vs[2]], [ns[0], ns[1], ns[2]])];
+        return vec![tri(0, 1, 2)];
     }
-    if vs.len() == 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
-        return vec![Piece::Quad(
-            [vs[0], vs[1], vs[2], vs[3]],
-            [ns[0], ns[1], ns[2], ns[3]],
-        )];
+    let flat_convex = math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5;
+    if vs.len() == 4 && flat_convex {
+        return vec![Piece::Quad(Corners {
+            p: [vs[0], vs[1], vs[2], vs[3]],
+            n: [ns[0], ns[1], ns[2], ns[3]],
+            uv: uvs.map(|uv| [uv[0], uv[1], uv[2], uv[3]]),
+        })];
     }
-    if vs.len() > 4 && math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5 {
+    if vs.len() > 4 && flat_convex {
         // A fan from the centroid keeps the triangles well shaped (a
         // polygonal disk becomes pie slices, not slivers).
         let c = math::polygon_centroid(vs);
         let nc = ns.iter().copied().sum::<Vec3>().normalize_or(normal);
+        let uc = uvs.map(|uv| texture::uv_of_point(vs, uv, c, normal));
         let m = vs.len();
         return (0..m)
-            .map(|k| Piece::Tri([c, vs[k], vs[(k + 1) % m]], [nc, ns[k], ns[(k + 1) % m]]))
+            .map(|k| {
+                let j = (k + 1) % m;
+                Piece::Tri(Corners {
+                    p: [c, vs[k], vs[j]],
+                    n: [nc, ns[k], ns[j]],
+                    uv: uvs.zip(uc).map(|(uv, uc)| [uc, uv[k], uv[j]]),
+                })
+            })
             .collect();
     }
     math::triangulate(vs, normal)
         .into_iter()
         .filter(|&[a, b, c]| math::polygon_area(&[vs[a], vs[b], vs[c]]) > 0.0)
-        .map(|[a, b, c]| Piece::Tri([vs[a], vs[b], vs[c]], [ns[a], ns[b], ns[c]]))
+        .map(|[a, b, c]| tri(a, b, c))
         .collect()
 }
 

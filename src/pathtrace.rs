@@ -73,6 +73,8 @@ struct Tri {
     area: f32,
     corners: [Vec3; 3],
     material: u32,
+    /// Corner UVs on a textured material, if the polygon has them.
+    uvs: Option<[crate::texture::Vec2; 3]>,
 }
 
 struct Tracer<'a> {
@@ -115,6 +117,14 @@ impl<'a> Tracer<'a> {
                         area,
                         corners,
                         material: p.material.0,
+                        uvs: p
+                            .uvs
+                            .as_ref()
+                            .filter(|uv| {
+                                uv.len() == p.vertices.len()
+                                    && scene.material(p.material).kd_map.is_some()
+                            })
+                            .map(|uv| [uv[a], uv[b], uv[c]]),
                     });
                 }
             }
@@ -227,7 +237,14 @@ impl<'a> Tracer<'a> {
             let (kd, td) = if inside {
                 (Rgb::BLACK, Rgb::BLACK)
             } else {
-                (m.kd, m.td)
+                let kd = match t.uvs {
+                    // The texel at the hit: the postprocess's own lookup.
+                    Some(uv) => {
+                        m.kd_at(uv[0] * (1.0 - hit.u - hit.v) + uv[1] * hit.u + uv[2] * hit.v)
+                    }
+                    None => m.kd,
+                };
+                (kd, m.td)
             };
             let (kr, kt) = split.map_or((Rgb::BLACK, Rgb::BLACK), |s| (s.reflect, s.transmit));
             // Pick a lobe by its mean weight.

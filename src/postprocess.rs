@@ -254,7 +254,7 @@ impl<'a> Postprocess<'a> {
         let mut l = if inside {
             Rgb::BLACK
         } else {
-            self.diffuse_with(el, &w)
+            self.diffuse_with(e, el, &w)
         };
         if bounces < self.settings.specular_depth && self.specular.is_specular(el.material) {
             l += self.specular_with(e, p, dir, bounces, key, inside, &w);
@@ -393,15 +393,18 @@ impl<'a> Postprocess<'a> {
         }
     }
 
-    /// Gouraud-interpolated diffuse radiance B / pi of `el` at the point
-    /// whose corner weights ([`Postprocess::weights`]) are `w`.
-    fn diffuse_with(&self, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
+    /// Gouraud-interpolated diffuse radiance B / pi of element `e` (`el`)
+    /// at the point whose corner weights ([`Postprocess::weights`]) are
+    /// `w`; on a textured element, its irradiance times the texel's
+    /// reflectance there ([`crate::mesh::Mesh::textured_radiosity`]).
+    fn diffuse_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         let b = self.solution.vertex_radiosity();
         let n = if el.quad { 4 } else { 3 };
         let mut sum = Rgb::BLACK;
         for k in 0..n {
             sum += b[el.vertices[k] as usize] * w[k];
         }
+        let sum = self.solution.mesh().textured_radiosity(e as usize, sum, w);
         sum * std::f32::consts::FRAC_1_PI
     }
 
@@ -564,7 +567,7 @@ impl<'p, 'a> Primary<'p, 'a> {
                 };
                 let point = self.view.eye + dir * t;
                 let weights = Postprocess::weights(el, point);
-                sum += post.diffuse_with(el, &weights);
+                sum += post.diffuse_with(item, el, &weights);
                 if specular && post.specular.is_specular(el.material) {
                     if post.specular.is_glossy(el.material) {
                         glossy.push(SampleHit {

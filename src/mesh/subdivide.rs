@@ -12,6 +12,7 @@ use std::collections::HashMap;
 
 use crate::math::{self, Vec3};
 use crate::mesh::{Element, Mesh, WeldClass, NO_TWIN, NO_VERTEX};
+use crate::texture::Vec2;
 
 impl Mesh {
     /// Splits the elements marked in `split` (and their twins) into four.
@@ -26,6 +27,10 @@ impl Mesh {
         }
         let mut out = self.clone();
         out.elements.clear();
+        let textured = !self.element_uvs.is_empty();
+        out.element_uvs.clear();
+        out.element_reflectance.clear();
+        let mut fresh = Vec::new();
         let mut origin = Vec::with_capacity(self.elements.len());
         for p in 0..self.patches.len() {
             let range = self.patches[p].elements.clone();
@@ -39,8 +44,17 @@ impl Mesh {
                         ..el
                     });
                     origin.push(Some(e));
+                    if textured {
+                        out.element_uvs.push(self.element_uvs[e as usize]);
+                        out.element_reflectance
+                            .push(self.element_reflectance[e as usize]);
+                        fresh.push(false);
+                    }
                     continue;
                 }
+                let child_uvs = self
+                    .element_uvs(e as usize)
+                    .map(|uv| child_uvs(uv, el.n_vertices()));
                 let n = el.n_vertices();
                 let v: Vec<u32> = el.vertex_ids().to_vec();
                 let mid = |a: u32, b: u32, out: &mut Mesh| {
@@ -76,7 +90,12 @@ impl Mesh {
                         [ab, bc, ca, NO_VERTEX],
                     ]
                 };
-                for c in children {
+                for (ci, c) in children.into_iter().enumerate() {
+                    if textured {
+                        out.element_uvs.push(child_uvs.as_ref().map(|u| u[ci]));
+                        out.element_reflectance.push(crate::color::Rgb::BLACK);
+                        fresh.push(true);
+                    }
                     let k = if c[3] == NO_VERTEX { 3 } else { 4 };
                     let corners: Vec<Vec3> =
                         c[..k].iter().map(|&i| out.positions[i as usize]).collect();
@@ -94,6 +113,9 @@ impl Mesh {
         }
         out.pair_twins();
         out.find_hanging();
+        if textured {
+            out.update_reflectances(Some(&fresh));
+        }
         (out, origin)
     }
 
@@ -161,6 +183,38 @@ impl Mesh {
         found.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
         found.dedup_by(|x, y| x.1 == y.1);
         self.hanging = found.into_iter().map(|(_, h)| h).collect();
+    }
+}
+
+/// The corner UVs of the four children of an element with corner UVs
+/// `uv` and `n` corners, in the order [`Mesh::refine`] makes them (edge
+/// midpoints, and the centre of a quad).
+fn child_uvs(uv: &[Vec2; 4], n: usize) -> [[Vec2; 4]; 4] {
+    let mid = |a: Vec2, b: Vec2| (a + b) * 0.5;
+    let v = uv;
+    if n == 4 {
+        let (ab, bc, cd, da) = (
+            mid(v[0], v[1]),
+            mid(v[1], v[2]),
+            mid(v[2], v[3]),
+            mid(v[3], v[0]),
+        );
+        let o = mid(ab, cd);
+        [
+            [v[0], ab, o, da],
+            [ab, v[1], bc, o],
+            [o, bc, v[2], cd],
+            [da, o, cd, v[3]],
+        ]
+    } else {
+        let (ab, bc, ca) = (mid(v[0], v[1]), mid(v[1], v[2]), mid(v[2], v[0]));
+        let z = Vec2::ZERO;
+        [
+            [v[0], ab, ca, z],
+            [ab, v[1], bc, z],
+            [ca, bc, v[2], z],
+            [ab, bc, ca, z],
+        ]
     }
 }
 

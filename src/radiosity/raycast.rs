@@ -108,7 +108,7 @@ struct Materials {
 impl Materials {
     fn new(mesh: &Mesh, light_samples: u32) -> Materials {
         let n = mesh.elements().len();
-        let kd = (0..n).map(|e| mesh.material_of(e).kd).collect();
+        let kd = (0..n).map(|e| mesh.reflectance(e)).collect();
         let td = (0..n)
             .map(|e| match mesh.elements()[e].twin {
                 NO_TWIN => Rgb::BLACK,

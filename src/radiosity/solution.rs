@@ -339,7 +339,7 @@ pub fn solve_mesh(
     let twin: Vec<u32> = mesh.elements().iter().map(|e| e.twin).collect();
     for e in 0..n {
         let m = mesh.material_of(e);
-        reflectance.push(m.kd);
+        reflectance.push(mesh.reflectance(e));
         transmittance.push(m.td);
         emission.push(mesh.emitted_radiosity(e));
     }
@@ -614,7 +614,7 @@ material = "sheet"
         let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
         let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
         let patch_area = shooting_areas(&mesh, &ff);
-        let reflectance: Vec<Rgb> = (0..n).map(|e| mesh.material_of(e).kd).collect();
+        let reflectance: Vec<Rgb> = (0..n).map(|e| mesh.reflectance(e)).collect();
         let emission: Vec<Rgb> = (0..n).map(|e| mesh.emitted_radiosity(e)).collect();
         let sys = System {
             element_patch: &element_patch,

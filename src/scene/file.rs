@@ -16,6 +16,7 @@ use crate::scene::{obj, Object, ObjectMeshing, Polygon, Scene};
 use crate::settings::{
     HemicubeSettings, MeshSettings, RaycastSettings, RenderSettings, Settings, SolverSettings,
 };
+use crate::texture::{TextureMap, TextureSource, Wrap};
 
 /// A loaded scene file: the scene and what came with it.
 #[derive(Debug, Clone)]
@@ -81,6 +82,10 @@ struct MaterialDef {
     #[serde(default)]
     two_sided: bool,
     tspread_map: Option<MapDef>,
+    /// A diffuse texture (PNG or JPEG, sRGB) relative to the scene file,
+    /// times `kd`; repeated outside [0, 1]. Only polygons with UVs (an
+    /// `obj` with `vt`) show it.
+    kd_map: Option<String>,
 }
 
 /// A translucency map: `map` a PNG relative to the scene file, or
@@ -434,6 +439,23 @@ fn material_from_def(name: &str, m: &MaterialDef, dir: &Path) -> Result<Material
             white: map.white,
             tile: map.tile,
         });
+    }
+    if let Some(file) = &m.kd_map {
+        let full = absolute(&dir.join(file));
+        let map = TextureMap::load(TextureSource::File(full.clone()), [Wrap::Repeat; 2]).map_err(
+            |e| {
+                let why = match e {
+                    Error::Io { source, .. } => source.to_string(),
+                    Error::Invalid { message, .. } => message,
+                    other => other.to_string(),
+                };
+                format!(
+                    "material `{name}`: cannot read the texture {}: {why}",
+                    full.display()
+                )
+            },
+        )?;
+        mat.kd_map = Some(map);
     }
     mat.two_sided = mat.two_sided || mat.thin || mat.td.max_component() > 0.0;
     Ok(mat)

@@ -17,13 +17,15 @@
 //! | `tspread rad` | transmission spread |
 //! | `thin 0/1` | a thin sheet (window pane), two-sided |
 //! | `illum n` | 4, 6, 7 with `Ni`: a dielectric (Fresnel) |
-//! | `Ka`, `d`, `Tr`, `map_*`, ... | accepted, ignored (`map_*` warns) |
+//! | `map_Kd [-clamp on\|off] file` | diffuse texture (PNG, JPEG; sRGB), times `Kd`; relative to the MTL; other options warn, ignored |
+//! | `Ka`, `d`, `Tr`, other `map_*`, ... | accepted, ignored (other `map_*` warn) |
 
 use std::path::Path;
 
 use crate::color::Rgb;
 use crate::error::{Error, Location, Result};
 use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
+use crate::texture::{TextureMap, TextureSource, Wrap};
 
 /// Materials of one MTL file, in file order, and warnings.
 #[derive(Debug)]
@@ -117,6 +119,11 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
                 "thin" => p.m.thin = scalar(&args, &at, key)? != 0.0,
                 "tspread_map" => p.m.tspread_map = Some(translucency_map(&args, &at, path)?),
                 "illum" => p.illum = Some(scalar(&args, &at, key)? as u32),
+                "map_Kd" => {
+                    let (map, warning) = kd_map(&args, &at, path)?;
+                    p.m.kd_map = Some(map);
+                    out.warnings.extend(warning);
+                }
                 "Ka" | "d" | "Tr" | "Pr" | "Pm" | "Ps" | "Pc" | "Pcr" | "aniso" | "anisor" => {}
                 k if k.starts_with("map_") || k == "bump" || k == "disp" || k == "refl" => {
                     out.warnings.push(format!(
@@ -145,6 +152,89 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
         Some(e) => Err(e),
         None => Ok(out),
     }
+}
+
+/// Options of `map_Kd` other than `-clamp`, with how many arguments each
+/// takes at most (numbers, or one word): accepted and ignored.
+const IGNORED_MAP_OPTIONS: [(&str, usize); 11] = [
+    ("-blendu", 1),
+    ("-blendv", 1),
+    ("-bm", 1),
+    ("-boost", 1),
+    ("-cc", 1),
+    ("-imfchan", 1),
+    ("-mm", 2),
+    ("-o", 3),
+    ("-s", 3),
+    ("-t", 3),
+    ("-texres", 1),
+];
+
+/// `map_Kd [options] file`: the texture loaded (the file relative to the
+/// MTL file; a missing or unreadable one is an error naming it and this
+/// line), and a warning if options were ignored.
+fn kd_map(args: &[&str], at: &Location, path: &Path) -> Result<(TextureMap, Option<String>)> {
+    let mut wrap = Wrap::Repeat;
+    let mut ignored = Vec::new();
+    let mut i = 0;
+    while i < args.len() && args[i].starts_with('-') && i + 1 < args.len() {
+        let opt = args[i];
+        if opt == "-clamp" {
+            wrap = match args[i + 1] {
+                "on" => Wrap::Clamp,
+                "off" => Wrap::Repeat,
+                v => {
+                    return Err(Error::parse(
+                        at.clone(),
+                        format!("`map_Kd -clamp` takes on or off, got `{v}`"),
+                    ))
+                }
+            };
+            i += 2;
+            continue;
+        }
+        let Some(&(_, max)) = IGNORED_MAP_OPTIONS.iter().find(|(o, _)| *o == opt) else {
+            return Err(Error::parse(
+                at.clone(),
+                format!("unknown `map_Kd` option `{opt}`"),
+            ));
+        };
+        ignored.push(opt);
+        i += 1;
+        let mut taken = 0;
+        // Take its arguments; numbers only after the first (the last word
+        // is the file name).
+        while taken < max && i + 1 < args.len() && (taken == 0 || args[i].parse::<f32>().is_ok()) {
+            i += 1;
+            taken += 1;
+        }
+    }
+    if i >= args.len() {
+        return Err(Error::parse(at.clone(), "`map_Kd` needs a file name"));
+    }
+    let file = args[i..].join(" ");
+    let full = super::file::absolute(&path.parent().unwrap_or(Path::new("")).join(&file));
+    let map = TextureMap::load(TextureSource::File(full.clone()), [wrap; 2]).map_err(|e| {
+        let why = match e {
+            Error::Io { source, .. } => source.to_string(),
+            Error::Invalid { message, .. } => message,
+            other => other.to_string(),
+        };
+        Error::invalid(
+            at.clone(),
+            format!(
+                "`map_Kd`: cannot read the texture {}: {why}",
+                full.display()
+            ),
+        )
+    })?;
+    let warning = (!ignored.is_empty()).then(|| {
+        format!(
+            "{at}: `map_Kd` option(s) {} not supported; ignored",
+            ignored.join(", ")
+        )
+    });
+    Ok((map, warning))
 }
 
 /// `tspread_map <file | pattern:NAME> <spread at black> <spread at white>
@@ -257,7 +347,7 @@ mod tests {
 
     #[test]
     fn unknown_statements_warn_but_load() {
-        let f = p("newmtl a\nKd 0.5 0.5 0.5\nfoo 1\nmap_Kd tex.png\n").unwrap();
+        let f = p("newmtl a\nKd 0.5 0.5 0.5\nfoo 1\nmap_Ks tex.png\n").unwrap();
         assert_eq!(f.warnings.len(), 2);
         assert!(f.warnings[0].contains("m.mtl:3"));
     }

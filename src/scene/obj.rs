@@ -1,5 +1,7 @@
 //! Wavefront OBJ, polygons only (`v`, `vn`, `vt`, `f`, `o`, `g`, `usemtl`,
-//! `mtllib`), materials from the referenced MTL files.
+//! `mtllib`), materials from the referenced MTL files. Texture coordinates
+//! `vt u v` become UVs `(u, 1 - v)` (texture space has v downwards, see
+//! [`crate::texture`]) and follow their corners through the repairs.
 //!
 //! Hand-written rather than `tobj` because every error must name the file and
 //! line, and SPEC's extension statements live in the MTL, which we parse
@@ -33,6 +35,7 @@ use crate::material::Material;
 use crate::math::Vec3;
 use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
 use crate::scene::{mtl, MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
+use crate::texture::Vec2;
 
 /// Loads one OBJ file and the MTL files it names.
 pub fn load(path: &Path) -> Result<Scene> {
@@ -50,7 +53,7 @@ pub fn parse(
     let mut scene = Scene::new();
     let mut positions: Vec<Vec3> = Vec::new();
     let mut normals: Vec<Vec3> = Vec::new();
-    let mut n_texcoords = 0usize;
+    let mut texcoords: Vec<Vec2> = Vec::new();
     let mut materials: HashMap<String, MaterialId> = HashMap::new();
     let mut current_material: Option<MaterialId> = None;
     let mut default_material: Option<MaterialId> = None;
@@ -92,8 +95,9 @@ pub fn parse(
                 Ok(v) => normals.push(Vec3::new(v[0], v[1], v[2])),
                 Err(e) => errors.push(e),
             },
+            // v up in OBJ, down in texture space (crate::texture).
             "vt" => match floats(&args, 1, 3, &at, "vt") {
-                Ok(_) => n_texcoords += 1,
+                Ok(t) => texcoords.push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0))),
                 Err(e) => errors.push(e),
             },
             "o" | "g" => {
@@ -137,7 +141,7 @@ pub fn parse(
                     )),
                 }
             }
-            "f" => match corners(&args, &positions, &normals, n_texcoords, &at) {
+            "f" => match corners(&args, &positions, &normals, &texcoords, &at) {
                 Err(e) => errors.push(e),
                 Ok(corners) => {
                     let object = match current_object {
@@ -167,11 +171,11 @@ pub fn parse(
                                 tally.count(r, &at);
                             }
                             use_of.kept += 1;
-                            for (vertices, normals) in polygons {
+                            for (vertices, normals, uvs) in polygons {
                                 scene.add_polygon(Polygon {
                                     vertices,
                                     normals,
-                                    uvs: None,
+                                    uvs,
                                     material,
                                     object,
                                     source: at.clone(),
@@ -261,7 +265,7 @@ fn corners(
     args: &[&str],
     positions: &[Vec3],
     normals: &[Vec3],
-    n_texcoords: usize,
+    texcoords: &[Vec2],
     at: &Location,
 ) -> Result<Vec<Corner>> {
     if args.len() < 3 {
@@ -274,9 +278,10 @@ fn corners(
     for a in args {
         let mut parts = a.split('/');
         let vi = index(parts.next(), positions.len(), at, "vertex")?;
-        if let Some(t) = parts.next().filter(|s| !s.is_empty()) {
-            index(Some(t), n_texcoords, at, "texture coordinate")?;
-        }
+        let uv = match parts.next().filter(|s| !s.is_empty()) {
+            Some(t) => Some(texcoords[index(Some(t), texcoords.len(), at, "texture coordinate")?]),
+            None => None,
+        };
         let normal = match parts.next().filter(|s| !s.is_empty()) {
             Some(n) => Some(normals[index(Some(n), normals.len(), at, "normal")?]),
             None => None,
@@ -284,6 +289,7 @@ fn corners(
         corners.push(Corner {
             position: positions[vi],
             normal,
+            uv,
         });
     }
     Ok(corners)

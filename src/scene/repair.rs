@@ -11,6 +11,7 @@ use std::collections::HashMap;
 use crate::error::Location;
 use crate::math::{self, Vec3};
 use crate::scene::MAX_COORDINATE;
+use crate::texture::Vec2;
 
 /// Below this width (twice the area over the extent, relative to the
 /// extent), a face is taken as flat and skipped. Collinear corners written in
@@ -27,12 +28,18 @@ pub const FLAT_TOLERANCE: f64 = 1e-6;
 /// mean plane.
 pub const NON_PLANAR_TOLERANCE: f32 = 1e-3;
 
-/// One corner of a face as read: its position and, when given, its normal.
+/// One corner of a face as read: its position and, when given, its normal
+/// and texture coordinate.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Corner {
     pub position: Vec3,
     pub normal: Option<Vec3>,
+    pub uv: Option<Vec2>,
 }
+
+/// A repaired polygon: its corners' positions and, when every corner has
+/// them, normals and UVs.
+pub(super) type Loop = (Vec<Vec3>, Option<Vec<Vec3>>, Option<Vec<Vec2>>);
 
 /// What the loader does to a face it cannot take as it is. Each kind gives
 /// one warning per file, with its count and the first face's line.
@@ -108,8 +115,9 @@ impl Tally {
 /// What [`repair_face`] made of a face.
 #[derive(Debug)]
 pub(super) enum Repaired {
-    /// The polygons to add (vertices, corner normals) and the repairs made.
-    Kept(Vec<(Vec<Vec3>, Option<Vec<Vec3>>)>, Vec<Repair>),
+    /// The polygons to add (vertices, corner normals, corner UVs) and the
+    /// repairs made.
+    Kept(Vec<Loop>, Vec<Repair>),
     /// No polygon: the face is degenerate (zero area, or fewer than 3
     /// distinct corners).
     Skipped,
@@ -138,7 +146,7 @@ pub(super) fn repair_face(corners: Vec<Corner>) -> Repaired {
         if l.len() < 3 {
             continue;
         }
-        let (vertices, normals) = split(&l);
+        let (vertices, normals, uvs) = split(&l);
         let Some(normal) = solid_normal(&vertices) else {
             continue;
         };
@@ -164,11 +172,12 @@ pub(super) fn repair_face(corners: Vec<Corner>) -> Repaired {
                     let tn = normals
                         .as_ref()
                         .map(|ns| t.iter().map(|&k| ns[k]).collect());
-                    kept.push((tv, tn));
+                    let tu = uvs.as_ref().map(|us| t.iter().map(|&k| us[k]).collect());
+                    kept.push((tv, tn, tu));
                 }
             }
         } else {
-            kept.push((vertices, normals));
+            kept.push((vertices, normals, uvs));
         }
     }
     if kept.is_empty() {
@@ -193,11 +202,12 @@ fn solid_normal(vertices: &[Vec3]) -> Option<Vec3> {
     math::polygon_normal(vertices)
 }
 
-/// Positions, and normals when every corner has one.
-fn split(corners: &[Corner]) -> (Vec<Vec3>, Option<Vec<Vec3>>) {
+/// Positions, and normals and UVs when every corner has one.
+fn split(corners: &[Corner]) -> Loop {
     let vertices = corners.iter().map(|c| c.position).collect();
     let normals = corners.iter().map(|c| c.normal).collect();
-    (vertices, normals)
+    let uvs = corners.iter().map(|c| c.uv).collect();
+    (vertices, normals, uvs)
 }
 
 /// The simple loops of a face: consecutive repeats of a position removed
@@ -237,6 +247,7 @@ mod tests {
             .map(|&p| Corner {
                 position: Vec3::from(p),
                 normal: None,
+                uv: None,
             })
             .collect()
     }
@@ -263,7 +274,7 @@ mod tests {
         };
         assert_eq!(ps.len(), 2, "{ps:?}");
         assert_eq!(rs, vec![Repair::RepeatedVertices]);
-        for (vs, _) in &ps {
+        for (vs, _, _) in &ps {
             assert_eq!(vs.len(), 3);
             assert!(math::polygon_normal(vs).unwrap().dot(Vec3::Z) > 0.99);
         }
@@ -306,9 +317,9 @@ mod tests {
                 .collect::<Vec<_>>(),
         )
         .unwrap();
-        let area: f64 = ps.iter().map(|(vs, _)| math::polygon_area(vs)).sum();
+        let area: f64 = ps.iter().map(|(vs, _, _)| math::polygon_area(vs)).sum();
         assert!(area > 1.0 && area < 1.1, "{area}");
-        for (vs, _) in &ps {
+        for (vs, _, _) in &ps {
             assert!(math::polygon_normal(vs).unwrap().dot(n) > 0.9);
         }
         // Nearly planar (1e-4 of its size): left whole, for the mesh.

@@ -185,6 +185,35 @@ impl Shooter<'_> {
     }
 }
 
+/// A cluster's diffuse reflectance: its (one) material's, or on a textured
+/// surface the area-weighted mean of its elements' mean reflectances (what
+/// it reflects of an irradiance spread evenly over it).
+fn cluster_reflectance(
+    mesh: &crate::mesh::Mesh,
+    clusters: &Clusters,
+    materials: &Materials,
+    c: usize,
+) -> [f64; 3] {
+    let members = clusters.members(c);
+    if !members
+        .iter()
+        .any(|&e| mesh.element_uvs(e as usize).is_some())
+    {
+        return rgb64(materials.kd[members[0] as usize]);
+    }
+    let mut sum = [0f64; 3];
+    let mut area = 0.0;
+    for &e in members {
+        let a = mesh.elements()[e as usize].area;
+        let kd = rgb64(materials.kd[e as usize]);
+        for b in 0..3 {
+            sum[b] += kd[b] * a;
+        }
+        area += a;
+    }
+    sum.map(|v| if area > 0.0 { v / area } else { 0.0 })
+}
+
 fn rgb64(c: Rgb) -> [f64; 3] {
     [c.r() as f64, c.g() as f64, c.b() as f64]
 }
@@ -249,7 +278,9 @@ pub(super) fn solve(
     let mut sh = Shooter {
         columns,
         open_area,
-        kd: (0..n_c).map(|c| rgb64(materials.kd[first(c)])).collect(),
+        kd: (0..n_c)
+            .map(|c| cluster_reflectance(mesh, clusters, materials, c))
+            .collect(),
         td: (0..n_c).map(|c| rgb64(materials.td[first(c)])).collect(),
         forward: (0..n_c).map(|c| rgb64(tracer.forward(first(c)))).collect(),
         twin_share,

@@ -1,0 +1,168 @@
+//! Textured elements: each element of a surface whose material has a
+//! `kd_map` (and whose polygon has UVs) keeps the UVs of its corners,
+//! interpolated over the lattice the way positions are, and its mean
+//! reflectance
+//!
+//!   rho_e = kd x (1 / A_e) integral over e of texel(uv) dA,
+//!
+//! the reflectance the radiosity system uses for it (a quad is taken as two
+//! triangles, each weighted by its area). The display shows the texture at
+//! full resolution, as light-map bakers do: the element's irradiance times
+//! the texel's reflectance,
+//!
+//!   B(x) = E + (B_interp(x) - E) x kd texel(uv(x)) / rho_e   (per band),
+//!
+//! so an element's mean displayed radiosity is its solved one.
+//!
+//! Untextured elements keep `kd` exactly (no UVs are stored for them), so an
+//! untextured scene is solved and displayed bit for bit as before.
+
+use rayon::prelude::*;
+
+use crate::color::Rgb;
+use crate::mesh::{Mesh, NO_TWIN};
+use crate::texture::Vec2;
+
+impl Mesh {
+    /// The UVs of element `e`'s corners (unused fourth for a triangle), if
+    /// it is textured.
+    pub fn element_uvs(&self, e: usize) -> Option<&[Vec2; 4]> {
+        self.element_uvs.get(e).and_then(|u| u.as_ref())
+    }
+
+    /// Whether any element is textured.
+    pub fn is_textured(&self) -> bool {
+        self.element_uvs.iter().any(|u| u.is_some())
+    }
+
+    /// The diffuse reflectance of element `e` in the radiosity system: its
+    /// material's `kd`, times the mean of its texture over the element's UV
+    /// footprint where it is textured.
+    pub fn reflectance(&self, e: usize) -> Rgb {
+        match self.element_uvs(e) {
+            Some(_) => self.element_reflectance[e],
+            None => self.material_of(e).kd,
+        }
+    }
+
+    /// The UV at the point of element `e` whose Gouraud corner weights are
+    /// `w` (bilinear on quads, barycentric on triangles), if textured.
+    pub fn uv_at(&self, e: usize, w: &[f32; 4]) -> Option<Vec2> {
+        let uv = self.element_uvs(e)?;
+        let n = self.elements[e].n_vertices();
+        Some((0..n).map(|k| uv[k] * w[k]).sum())
+    }
+
+    /// The displayed diffuse radiosity of element `e` at the point whose
+    /// corner weights are `w`, given the interpolated radiosity `b` there:
+    /// `b` itself on an untextured element; on a textured one the
+    /// element's irradiance times the texel's reflectance,
+    /// E + (b - E) x kd texel(uv) / rho_e per band (0 where rho_e is 0).
+    pub fn textured_radiosity(&self, e: usize, b: Rgb, w: &[f32; 4]) -> Rgb {
+        let Some(uv) = self.uv_at(e, w) else {
+            return b;
+        };
+        let texel = self.material_of(e).kd_at(uv);
+        let mean = self.element_reflectance[e];
+        let emitted = self.emitted_radiosity(e);
+        let mut out = emitted;
+        for k in 0..3 {
+            if mean.0[k] > 0.0 {
+                out.0[k] += (b.0[k] - emitted.0[k]) * texel.0[k] / mean.0[k];
+            }
+        }
+        out
+    }
+
+    /// The mean reflectance of textured element `e` over its UV footprint.
+    fn mean_reflectance(&self, e: usize, uv: &[Vec2; 4]) -> Rgb {
+        let m = self.material_of(e);
+        let Some(map) = &m.kd_map else {
+            return m.kd;
+        };
+        let (c, n) = self.element_corners(e);
+        let mut sum = Rgb::BLACK;
+        let mut area = 0.0;
+        for k in 1..n - 1 {
+            let a = (c[k] - c[0]).cross(c[k + 1] - c[0]).length();
+            sum += map.mean_over_triangle([uv[0], uv[k], uv[k + 1]]) * a;
+            area += a;
+        }
+        let mean = if area > 0.0 {
+            sum * (1.0 / area)
+        } else {
+            map.mean_over_triangle([uv[0], uv[1], uv[2]])
+        };
+        m.kd * mean
+    }
+
+    /// Fills the mean reflectance of the textured elements marked in
+    /// `fresh` (all when `None`), in parallel; a back face takes its
+    /// front twin's (same footprint).
+    pub(super) fn update_reflectances(&mut self, fresh: Option<&[bool]>) {
+        if self.element_uvs.is_empty() {
+            self.element_reflectance.clear();
+            return;
+        }
+        let n = self.elements.len();
+        self.element_uvs.resize(n, None);
+        self.element_reflectance.resize(n, Rgb::BLACK);
+        let is_back = |m: &Mesh, e: usize| m.surface_of(e).is_back && m.elements[e].twin != NO_TWIN;
+        let todo = |e: usize| fresh.is_none_or(|f| f[e]);
+        let values: Vec<(usize, Rgb)> = (0..n)
+            .into_par_iter()
+            .filter(|&e| todo(e) && !is_back(self, e))
+            .filter_map(|e| Some((e, self.mean_reflectance(e, self.element_uvs(e)?))))
+            .collect();
+        for (e, v) in values {
+            self.element_reflectance[e] = v;
+        }
+        for e in 0..n {
+            if todo(e) && is_back(self, e) && self.element_uvs(e).is_some() {
+                self.element_reflectance[e] =
+                    self.element_reflectance[self.elements[e].twin as usize];
+            }
+        }
+    }
+}
+
+/// The UV at lattice point `(a, b)` of a quad (bilinear).
+pub(super) fn quad_uv(uv: &[Vec2; 4], a: f32, b: f32) -> Vec2 {
+    let lo = uv[0] * (1.0 - a) + uv[1] * a;
+    let hi = uv[3] * (1.0 - a) + uv[2] * a;
+    lo * (1.0 - b) + hi * b
+}
+
+/// The UV at lattice point `(a, b)` of a triangle (barycentric).
+pub(super) fn triangle_uv(uv: &[Vec2; 3], a: f32, b: f32) -> Vec2 {
+    uv[0] * (1.0 - a - b).max(0.0) + uv[1] * a + uv[2] * b
+}
+
+/// The UV of point `p` of the convex planar polygon `vs` whose corners have
+/// the UVs `uv`: barycentric in the triangle of the fan from corner 0 that
+/// holds it (exact for an affine mapping, which a planar polygon's UVs
+/// are when they come from a projection).
+pub(super) fn uv_of_point(
+    vs: &[crate::math::Vec3],
+    uv: &[Vec2],
+    p: crate::math::Vec3,
+    normal: crate::math::Vec3,
+) -> Vec2 {
+    let mut best = (f32::NEG_INFINITY, uv[0]);
+    for k in 1..vs.len() - 1 {
+        let (a, b, c) = (vs[0], vs[k], vs[k + 1]);
+        let area = (b - a).cross(c - a).dot(normal);
+        if area <= 0.0 {
+            continue;
+        }
+        let wb = (p - a).cross(c - a).dot(normal) / area;
+        let wc = (b - a).cross(p - a).dot(normal) / area;
+        let wa = 1.0 - wb - wc;
+        // The triangle that holds p has all weights >= 0.
+        let inside = wa.min(wb).min(wc);
+        if inside > best.0 {
+            best = (inside, uv[0] * wa + uv[k] * wb + uv[k + 1] * wc);
+        }
+    }
+    best.1
+}
