@@ -141,6 +141,11 @@ pub struct Mesh {
     /// empty when no element is textured.
     #[serde(default)]
     element_reflectance: Vec<crate::color::Rgb>,
+    /// The area-weighted mean reflectance of the textured elements about
+    /// each vertex ([`Mesh::vertex_reflectance`]); empty when no element is
+    /// textured.
+    #[serde(default)]
+    vertex_reflectance: Vec<crate::color::Rgb>,
 }
 
 /// Sizes actually used for one polygon.
@@ -255,6 +260,7 @@ impl Mesh {
             hanging: Vec::new(),
             element_uvs: Vec::new(),
             element_reflectance: Vec::new(),
+            vertex_reflectance: Vec::new(),
         };
         let mut welder = Welder::new(diagonal);
         for (surface, ps, sizes) in pieces {

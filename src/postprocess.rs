@@ -399,12 +399,14 @@ impl<'a> Postprocess<'a> {
     /// reflectance there ([`crate::mesh::Mesh::textured_radiosity`]).
     fn diffuse_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         let b = self.solution.vertex_radiosity();
+        if let Some(t) = self.solution.mesh().textured_radiosity(e as usize, b, w) {
+            return t * std::f32::consts::FRAC_1_PI;
+        }
         let n = if el.quad { 4 } else { 3 };
         let mut sum = Rgb::BLACK;
         for k in 0..n {
             sum += b[el.vertices[k] as usize] * w[k];
         }
-        let sum = self.solution.mesh().textured_radiosity(e as usize, sum, w);
         sum * std::f32::consts::FRAC_1_PI
     }
 

@@ -7,12 +7,18 @@
 //!
 //! the reflectance the radiosity system uses for it (a quad is taken as two
 //! triangles, each weighted by its area). The display shows the texture at
-//! full resolution, as light-map bakers do: the element's irradiance times
-//! the texel's reflectance,
+//! full resolution, as light-map bakers do: the irradiance times the
+//! texel's reflectance,
 //!
-//!   B(x) = E + (B_interp(x) - E) x kd texel(uv(x)) / rho_e   (per band),
+//!   B(x) = E + H_interp(x) x kd texel(uv(x)),   H_v = (B_v - E) / rho_v
 //!
-//! so an element's mean displayed radiosity is its solved one.
+//! (per band), with H interpolated from the vertices as B is and rho_v the
+//! area-weighted mean reflectance of the textured elements about vertex v
+//! (what the vertex radiosity B_v averages over). Dividing each vertex by
+//! its own mean, rather than the element's (B_interp / rho_e), keeps the
+//! image continuous across element edges where the means differ (every
+//! edge of a checker finer than the mesh) and exact where the irradiance is
+//! uniform.
 //!
 //! Untextured elements keep `kd` exactly (no UVs are stored for them), so an
 //! untextured scene is solved and displayed bit for bit as before.
@@ -53,25 +59,32 @@ impl Mesh {
         Some((0..n).map(|k| uv[k] * w[k]).sum())
     }
 
-    /// The displayed diffuse radiosity of element `e` at the point whose
-    /// corner weights are `w`, given the interpolated radiosity `b` there:
-    /// `b` itself on an untextured element; on a textured one the
-    /// element's irradiance times the texel's reflectance,
-    /// E + (b - E) x kd texel(uv) / rho_e per band (0 where rho_e is 0).
-    pub fn textured_radiosity(&self, e: usize, b: Rgb, w: &[f32; 4]) -> Rgb {
-        let Some(uv) = self.uv_at(e, w) else {
-            return b;
-        };
+    /// The mean reflectance of the textured elements about vertex `v`
+    /// (area-weighted), if any is textured.
+    pub fn vertex_reflectance(&self, v: usize) -> Option<Rgb> {
+        self.vertex_reflectance.get(v).copied()
+    }
+
+    /// The displayed diffuse radiosity of textured element `e` at the point
+    /// whose corner weights are `w`, from the vertex radiosities `b`: the
+    /// interpolated irradiance times the texel's reflectance there,
+    /// E + sum_k w_k (B_k - E) / rho_k x kd texel(uv) per band (a vertex of
+    /// mean reflectance 0 counts 0). `None` on an untextured element.
+    pub fn textured_radiosity(&self, e: usize, b: &[Rgb], w: &[f32; 4]) -> Option<Rgb> {
+        let uv = self.uv_at(e, w)?;
         let texel = self.material_of(e).kd_at(uv);
-        let mean = self.element_reflectance[e];
         let emitted = self.emitted_radiosity(e);
-        let mut out = emitted;
-        for k in 0..3 {
-            if mean.0[k] > 0.0 {
-                out.0[k] += (b.0[k] - emitted.0[k]) * texel.0[k] / mean.0[k];
+        let el = &self.elements[e];
+        let mut h = Rgb::BLACK;
+        for (k, &v) in el.vertex_ids().iter().enumerate() {
+            let rho = self.vertex_reflectance[v as usize];
+            for c in 0..3 {
+                if rho.0[c] > 0.0 {
+                    h.0[c] += w[k] * (b[v as usize].0[c] - emitted.0[c]) / rho.0[c];
+                }
             }
         }
-        out
+        Some(emitted + h * texel)
     }
 
     /// The mean reflectance of textured element `e` over its UV footprint.
@@ -102,6 +115,7 @@ impl Mesh {
     pub(super) fn update_reflectances(&mut self, fresh: Option<&[bool]>) {
         if self.element_uvs.is_empty() {
             self.element_reflectance.clear();
+            self.vertex_reflectance.clear();
             return;
         }
         let n = self.elements.len();
@@ -123,6 +137,28 @@ impl Mesh {
                     self.element_reflectance[self.elements[e].twin as usize];
             }
         }
+        // Vertex means over the textured elements about each vertex.
+        let mut sum = vec![([0f64; 3], 0f64); self.positions.len()];
+        for e in 0..n {
+            if self.element_uvs(e).is_none() {
+                continue;
+            }
+            let (rho, a) = (self.element_reflectance[e], self.elements[e].area);
+            for &v in self.elements[e].vertex_ids() {
+                let s = &mut sum[v as usize];
+                for c in 0..3 {
+                    s.0[c] += rho.0[c] as f64 * a;
+                }
+                s.1 += a;
+            }
+        }
+        self.vertex_reflectance = sum
+            .into_iter()
+            .map(|(s, a)| {
+                let m = |c: usize| if a > 0.0 { (s[c] / a) as f32 } else { 0.0 };
+                Rgb::new(m(0), m(1), m(2))
+            })
+            .collect();
     }
 }
 

@@ -265,7 +265,13 @@ pub(super) fn radiosity(
                 return None;
             }
             let (e, hv) = (e as usize, h[v]?);
-            let mut b = materials.emission[e] + materials.kd[e] * hv;
+            // On a textured surface the vertex's mean reflectance, which
+            // the display divides by (crate::mesh::Mesh::textured_radiosity).
+            let kd = match tracer.mesh.element_uvs(e) {
+                Some(_) => tracer.mesh.vertex_reflectance(v).unwrap_or(materials.kd[e]),
+                None => materials.kd[e],
+            };
+            let mut b = materials.emission[e] + kd * hv;
             let tw = tracer.twin_vertex[v];
             if materials.td[e].max_component() > 0.0 && tw != u32::MAX {
                 b += materials.td[e] * h[tw as usize].unwrap_or(hv);
