@@ -72,12 +72,44 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         if m.thin {
             extra += " thin";
         }
+        if let Some(map) = &m.kd_map {
+            let t = &map.texture;
+            extra += &format!(
+                " kd_map {} ({}x{}, {:?})",
+                t.source().name(),
+                t.width(),
+                t.height(),
+                map.wrap[0]
+            );
+        }
         println!(
             "  {:<24} kd {:?} emission {:?}{extra}{}",
             m.name,
             m.kd.0,
             m.emission.0,
             if m.two_sided { " two-sided" } else { "" }
+        );
+    }
+    // One line per texture file (each OBJ loading one MTL repeats its maps).
+    let mut maps: Vec<_> = scene
+        .materials()
+        .iter()
+        .filter_map(|m| m.kd_map.as_ref())
+        .collect();
+    maps.sort_by_key(|m| m.texture.source().name());
+    maps.dedup_by_key(|m| m.texture.source().name());
+    if !maps.is_empty() {
+        let texels: u64 = maps
+            .iter()
+            .map(|m| m.texture.width() as u64 * m.texture.height() as u64)
+            .sum();
+        let textured = (0..mesh.elements().len())
+            .filter(|&e| mesh.element_uvs(e).is_some())
+            .count();
+        println!(
+            "textures   {} ({} texels; {textured} elements textured)",
+            maps.len(),
+            texels
         );
     }
     println!("surfaces   {}", mesh.surfaces().len());

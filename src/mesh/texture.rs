@@ -202,3 +202,132 @@ pub(super) fn uv_of_point(
     }
     best.1
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::error::Location;
+    use crate::material::Material;
+    use crate::math::Vec3;
+    use crate::scene::{Object, ObjectMeshing, Polygon, Scene};
+    use crate::settings::MeshSettings;
+    use crate::texture::{Texture, TextureMap, Wrap};
+
+    /// Polygons in z = 0 with UVs u = x / 2, v = 1 - y (an affine map), on a
+    /// two-sided textured material.
+    fn scene(polys: &[Vec<Vec3>]) -> Scene {
+        let mut s = Scene::new();
+        let mut m = Material::diffuse("t", Rgb::splat(0.8));
+        m.two_sided = true;
+        let t = Texture::from_texels("c", 2, 1, vec![[0; 3], [255; 3]], true);
+        m.kd_map = Some(TextureMap {
+            texture: Arc::new(t),
+            wrap: [Wrap::Clamp; 2],
+        });
+        let mid = s.add_material(m);
+        let oid = s.add_object(Object {
+            name: "o".into(),
+            meshing: ObjectMeshing::default(),
+            source: Location::file("t"),
+        });
+        for p in polys {
+            s.add_polygon(Polygon {
+                vertices: p.clone(),
+                normals: None,
+                uvs: Some(p.iter().map(|v| Vec2::new(v.x / 2.0, 1.0 - v.y)).collect()),
+                material: mid,
+                object: oid,
+                source: Location::file("t"),
+            });
+        }
+        s
+    }
+
+    #[test]
+    fn corner_uvs_follow_positions_on_lattices_fans_and_twins() {
+        let v = |x: f32, y: f32| Vec3::new(x, y, 0.0);
+        let quad = vec![v(0.0, 0.0), v(2.0, 0.0), v(2.0, 1.0), v(0.0, 1.0)];
+        let tri = vec![v(3.0, 0.0), v(4.0, 0.0), v(3.0, 1.0)];
+        let pentagon = vec![
+            v(5.0, 0.0),
+            v(6.0, 0.0),
+            v(6.5, 0.6),
+            v(5.5, 1.2),
+            v(4.8, 0.6),
+        ];
+        let s = scene(&[quad, tri, pentagon]);
+        let settings = MeshSettings {
+            max_patch_size: Some(0.5),
+            max_element_size: Some(0.2),
+            ..Default::default()
+        };
+        let mesh = Mesh::build(&s, &settings).unwrap();
+        assert!(mesh.is_textured());
+        for e in 0..mesh.elements().len() {
+            let uv = mesh.element_uvs(e).expect("every element is textured");
+            let (c, n) = mesh.element_corners(e);
+            for k in 0..n {
+                let want = Vec2::new(c[k].x / 2.0, 1.0 - c[k].y);
+                assert!(
+                    (uv[k] - want).length() < 1e-5,
+                    "element {e} corner {k}: {} vs {want}",
+                    uv[k]
+                );
+            }
+            // The twin (back face) sees the same texel at the same place.
+            let t = mesh.elements()[e].twin as usize;
+            assert_eq!(mesh.reflectance(t), mesh.reflectance(e));
+            // uv_at with a corner's weights is that corner's UV.
+            let mut w = [0.0; 4];
+            w[1] = 1.0;
+            assert_eq!(mesh.uv_at(e, &w), Some(uv[1]));
+        }
+    }
+
+    #[test]
+    fn an_element_reflectance_is_kd_times_the_texture_mean() {
+        // The left half of the 2 x 1 texture is black, the right white;
+        // clamped, so u < 0.25 is 0, u > 0.75 is 1, a ramp between.
+        let v = |x: f32, y: f32| Vec3::new(x, y, 0.0);
+        let s = scene(&[vec![v(0.0, 0.0), v(2.0, 0.0), v(2.0, 1.0), v(0.0, 1.0)]]);
+        let settings = MeshSettings {
+            max_patch_size: Some(0.5),
+            max_element_size: Some(0.5),
+            ..Default::default()
+        };
+        let mesh = Mesh::build(&s, &settings).unwrap();
+        for e in 0..mesh.elements().len() {
+            let x = mesh.elements()[e].centre.x;
+            let rho = mesh.reflectance(e).0[0];
+            // Element u from x/2 - 0.125 to x/2 + 0.125; the ramp's mean.
+            let (a, b) = (x / 2.0 - 0.125, x / 2.0 + 0.125);
+            let ramp = |u: f32| ((u - 0.25) / 0.5).clamp(0.0, 1.0);
+            let n = 1000;
+            let mean: f32 = (0..n)
+                .map(|i| ramp(a + (b - a) * (i as f32 + 0.5) / n as f32))
+                .sum::<f32>()
+                / n as f32;
+            assert!(
+                (rho - 0.8 * mean).abs() < 0.01,
+                "x = {x}: {rho} vs {}",
+                0.8 * mean
+            );
+        }
+        // Display under a uniform irradiance H = 2: the vertex radiosities
+        // are the area averages of rho_e H, rho_v H, and the image shows
+        // kd texel H exactly.
+        let b: Vec<Rgb> = (0..mesh.n_vertices())
+            .map(|v| mesh.vertex_reflectance(v).unwrap() * 2.0)
+            .collect();
+        for e in 0..mesh.elements().len() {
+            for w in [[0.25; 4], [0.1, 0.2, 0.3, 0.4], [0.0, 1.0, 0.0, 0.0]] {
+                let uv = mesh.uv_at(e, &w).unwrap();
+                let shown = mesh.textured_radiosity(e, &b, &w).unwrap().0[0];
+                let want = mesh.material_of(e).kd_at(uv).0[0] * 2.0;
+                assert!((shown - want).abs() < 1e-5, "{shown} vs {want}");
+            }
+        }
+    }
+}

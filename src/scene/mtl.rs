@@ -351,4 +351,30 @@ mod tests {
         assert_eq!(f.warnings.len(), 2);
         assert!(f.warnings[0].contains("m.mtl:3"));
     }
+
+    #[test]
+    fn map_kd_reads_clamp_and_warns_once_for_other_options() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/texture/half");
+        let path = dir.join("m.mtl");
+        let f = parse(
+            "newmtl a\nmap_Kd -s 2 2 1 -bm 0.5 -clamp off half.png\nnewmtl b\nmap_Kd -clamp on half.png\n",
+            &path,
+        )
+        .unwrap();
+        let wrap = |i: usize| f.materials[i].0.kd_map.as_ref().unwrap().wrap;
+        assert_eq!(wrap(0), [Wrap::Repeat; 2]);
+        assert_eq!(wrap(1), [Wrap::Clamp; 2]);
+        assert_eq!(f.warnings.len(), 1, "{:?}", f.warnings);
+        assert!(f.warnings[0].contains("m.mtl:2") && f.warnings[0].contains("-s, -bm"));
+        let e = parse("newmtl a\nmap_Kd -clamp maybe half.png\n", &path)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("m.mtl:2") && e.contains("on or off"), "{e}");
+        let e = parse("newmtl a\nmap_Kd -q 1 half.png\n", &path)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("unknown `map_Kd` option `-q`"), "{e}");
+    }
 }
