@@ -146,6 +146,9 @@ pub struct Mesh {
     /// textured.
     #[serde(default)]
     vertex_reflectance: Vec<crate::color::Rgb>,
+    /// Its inverse per band (0 where the mean is 0), for the display.
+    #[serde(default)]
+    vertex_inv_reflectance: Vec<crate::color::Rgb>,
 }
 
 /// Sizes actually used for one polygon.
@@ -261,6 +264,7 @@ impl Mesh {
             element_uvs: Vec::new(),
             element_reflectance: Vec::new(),
             vertex_reflectance: Vec::new(),
+            vertex_inv_reflectance: Vec::new(),
         };
         let mut welder = Welder::new(diagonal);
         for (surface, ps, sizes) in pieces {

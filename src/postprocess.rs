@@ -94,6 +94,8 @@ struct DisplayElement {
     material: u32,
     surface: u32,
     twin: u32,
+    /// Shown as its irradiance times a texture ([`Postprocess::diffuse_with`]).
+    textured: bool,
 }
 
 /// Renders the solution as seen by `camera`: diffuse, plus the specular
@@ -174,6 +176,7 @@ impl<'a> Postprocess<'a> {
                 material: surface.material.0,
                 surface: mesh.patch_of(e).surface,
                 twin: el.twin,
+                textured: mesh.element_uvs(e).is_some(),
             });
         }
         let (tris, corners) = mesh.front_triangles();
@@ -399,8 +402,10 @@ impl<'a> Postprocess<'a> {
     /// reflectance there ([`crate::mesh::Mesh::textured_radiosity`]).
     fn diffuse_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         let b = self.solution.vertex_radiosity();
-        if let Some(t) = self.solution.mesh().textured_radiosity(e as usize, b, w) {
-            return t * std::f32::consts::FRAC_1_PI;
+        if el.textured {
+            if let Some(t) = self.solution.mesh().textured_radiosity(e as usize, b, w) {
+                return t * std::f32::consts::FRAC_1_PI;
+            }
         }
         let n = if el.quad { 4 } else { 3 };
         let mut sum = Rgb::BLACK;

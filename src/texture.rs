@@ -32,7 +32,11 @@ pub enum Wrap {
 
 impl Wrap {
     /// Folds an integer texel coordinate into `0..n`.
+    #[inline]
     fn fold(self, i: i64, n: u32) -> u32 {
+        if (0..n as i64).contains(&i) {
+            return i as u32;
+        }
         let n = n as i64;
         (match self {
             Wrap::Repeat => i.rem_euclid(n),
@@ -226,9 +230,14 @@ impl TextureMap {
         if !x.is_finite() || !y.is_finite() {
             return t.texel(0, 0);
         }
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let (x0, y0) = (x0 as i64, y0 as i64);
+        // floor() by truncation (f32::floor is a libm call without SSE4.1);
+        // beyond i64's range the wrap is meaningless anyway.
+        let floor = |v: f32| {
+            let t = v as i64;
+            t - ((t as f32) > v) as i64
+        };
+        let (x0, y0) = (floor(x), floor(y));
+        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
         let xs = [
             self.wrap[0].fold(x0, t.width),
             self.wrap[0].fold(x0 + 1, t.width),
@@ -237,9 +246,40 @@ impl TextureMap {
             self.wrap[1].fold(y0, t.height),
             self.wrap[1].fold(y0 + 1, t.height),
         ];
-        let top = t.texel(xs[0], ys[0]) * (1.0 - fx) + t.texel(xs[1], ys[0]) * fx;
-        let bottom = t.texel(xs[0], ys[1]) * (1.0 - fx) + t.texel(xs[1], ys[1]) * fx;
-        top * (1.0 - fy) + bottom * fy
+        // The four texels, decoded with one table look-up each (the
+        // display calls this for every image sample).
+        let w = t.width as usize;
+        let rows = [ys[0] as usize * w, ys[1] as usize * w];
+        let weights = [
+            (1.0 - fx) * (1.0 - fy),
+            fx * (1.0 - fy),
+            (1.0 - fx) * fy,
+            fx * fy,
+        ];
+        let at = [
+            rows[0] + xs[0] as usize,
+            rows[0] + xs[1] as usize,
+            rows[1] + xs[0] as usize,
+            rows[1] + xs[1] as usize,
+        ];
+        let mut sum = [0f32; 3];
+        if t.srgb {
+            let lut = srgb_table();
+            for k in 0..4 {
+                let p = t.texels[at[k]];
+                for c in 0..3 {
+                    sum[c] += lut[p[c] as usize] * weights[k];
+                }
+            }
+        } else {
+            for k in 0..4 {
+                let p = t.texels[at[k]];
+                for c in 0..3 {
+                    sum[c] += p[c] as f32 * (weights[k] / 255.0);
+                }
+            }
+        }
+        Rgb(sum)
     }
 
     /// The mean value over the triangle `uv` of texture space: the

@@ -71,20 +71,23 @@ impl Mesh {
     /// E + sum_k w_k (B_k - E) / rho_k x kd texel(uv) per band (a vertex of
     /// mean reflectance 0 counts 0). `None` on an untextured element.
     pub fn textured_radiosity(&self, e: usize, b: &[Rgb], w: &[f32; 4]) -> Option<Rgb> {
-        let uv = self.uv_at(e, w)?;
-        let texel = self.material_of(e).kd_at(uv);
-        let emitted = self.emitted_radiosity(e);
+        let corner_uv = self.element_uvs.get(e)?.as_ref()?;
         let el = &self.elements[e];
+        let surface = self.surface_of(e);
+        let material = &self.materials[surface.material.0 as usize];
+        let emitted = if surface.is_back {
+            Rgb::BLACK
+        } else {
+            material.emitted_radiosity()
+        };
+        let mut uv = Vec2::ZERO;
         let mut h = Rgb::BLACK;
         for (k, &v) in el.vertex_ids().iter().enumerate() {
-            let rho = self.vertex_reflectance[v as usize];
-            for c in 0..3 {
-                if rho.0[c] > 0.0 {
-                    h.0[c] += w[k] * (b[v as usize].0[c] - emitted.0[c]) / rho.0[c];
-                }
-            }
+            uv += corner_uv[k] * w[k];
+            let v = v as usize;
+            h += (b[v] - emitted) * self.vertex_inv_reflectance[v] * w[k];
         }
-        Some(emitted + h * texel)
+        Some(emitted + h * material.kd_at(uv))
     }
 
     /// The mean reflectance of textured element `e` over its UV footprint.
@@ -116,6 +119,7 @@ impl Mesh {
         if self.element_uvs.is_empty() {
             self.element_reflectance.clear();
             self.vertex_reflectance.clear();
+            self.vertex_inv_reflectance.clear();
             return;
         }
         let n = self.elements.len();
@@ -158,6 +162,11 @@ impl Mesh {
                 let m = |c: usize| if a > 0.0 { (s[c] / a) as f32 } else { 0.0 };
                 Rgb::new(m(0), m(1), m(2))
             })
+            .collect();
+        self.vertex_inv_reflectance = self
+            .vertex_reflectance
+            .iter()
+            .map(|r| r.map(|v| if v > 0.0 { 1.0 / v } else { 0.0 }))
             .collect();
     }
 }
