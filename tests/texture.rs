@@ -355,3 +355,38 @@ fn textured_cornell_box_matches_mitsuba() {
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
+
+/// A JPEG texture loads as a PNG does (sRGB, decoded to linear), and the
+/// TOML key `kd_map` gives an OBJ's faces (with their `vt`) a texture; a
+/// missing one is an error naming it.
+#[test]
+fn jpeg_textures_and_the_toml_kd_map_key() {
+    let dir = half_variant(&format!("newmtl wall\nKd 1 1 1\nmap_Kd grey.jpg\n{LIGHT}"));
+    // A uniform sRGB 188 (linear 0.5) JPEG, written by the image crate.
+    let img = image::RgbImage::from_pixel(16, 16, image::Rgb([188, 188, 188]));
+    img.save(dir.path().join("grey.jpg")).unwrap();
+    let scene = Scene::load_obj_dir(dir.path()).unwrap();
+    let m = scene
+        .materials()
+        .iter()
+        .find_map(|m| m.kd_map.as_ref())
+        .unwrap();
+    let mean = m.texture.mean().0[0];
+    assert!((mean - 0.5).abs() < 0.01, "{mean}");
+    let toml = |map: &str| {
+        format!(
+            "[camera]\neye = [0.5, 0.5, 0.45]\ntarget = [0.5, 0.5, 0]\nup = [0, 1, 0]\nvfov_deg = 90\nwidth = 16\nheight = 16\n\
+             [materials.tex]\nkd = 0.8\nkd_map = \"{map}\"\n\
+             [[objects]]\nobj = \"wall.obj\"\nmaterial = \"tex\"\n"
+        )
+    };
+    let path = dir.path().join("scene.toml");
+    std::fs::write(&path, toml("half.png")).unwrap();
+    let f = twopass::scene::file::load(&path).unwrap();
+    let p = &f.scene.polygons()[0];
+    assert!(p.uvs.is_some());
+    assert!(f.scene.material(p.material).kd_map.is_some());
+    std::fs::write(&path, toml("gone.png")).unwrap();
+    let e = twopass::scene::file::load(&path).unwrap_err().to_string();
+    assert!(e.contains("gone.png") && e.contains("scene.toml"), "{e}");
+}
