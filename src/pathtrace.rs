@@ -4,7 +4,9 @@
 //! of the diffuse lobes, Russian roulette, on the same scene (polygons and
 //! materials) as the two-pass renderer and the same [`Bvh`].
 //!
-//! Materials: emission (front face), diffuse reflection `kd`, diffuse
+//! Materials: emission (front face), diffuse reflection `kd` (times its
+//! texture at the hit's UV, [`Material::kd_at`], the lookup the
+//! postprocess uses), diffuse
 //! transmission `td` (two-sided sheets), specular reflection `ks` and
 //! transmission `tf` with the postprocess's own lobe ([`crate::lobe::Lobe`],
 //! sampled exactly; spread 0 is an ideal mirror), refraction by Snell's law

@@ -7,7 +7,10 @@
 //! elements the [`Bvh`] culls to its frustum); its diffuse intensity is the
 //! Gouraud (bilinear on quads, barycentric on triangles) interpolation of
 //! the vertex radiosities, shown as radiance L = B / pi. Emitters are part of
-//! B (B = E + rho H), so they show their emitted radiance.
+//! B (B = E + rho H), so they show their emitted radiance. A textured
+//! element shows its interpolated irradiance times the texel's reflectance
+//! at full resolution ([`crate::mesh::Mesh::textured_radiosity`]), for
+//! primary samples and frustum rays alike.
 //!
 //! Where the surface is specular, the specular intensity is added by
 //! reflection and transmission frusta (`postprocess/specular.rs`): low-resolution views
