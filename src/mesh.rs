@@ -388,6 +388,11 @@ impl Mesh {
                 .hanging
                 .iter()
                 .all(|&(m, a, b)| m < nv && a < nv && b < nv)
+            && (self.element_uvs.is_empty()
+                || (self.element_uvs.len() == ne as usize
+                    && self.element_reflectance.len() == ne as usize
+                    && self.vertex_reflectance.len() == nv as usize
+                    && self.vertex_inv_reflectance.len() == nv as usize))
     }
 
     /// T-vertices `(m, a, b)`: vertex `m` sits at the midpoint of the edge

@@ -390,3 +390,23 @@ fn jpeg_textures_and_the_toml_kd_map_key() {
     let e = twopass::scene::file::load(&path).unwrap_err().to_string();
     assert!(e.contains("gone.png") && e.contains("scene.toml"), "{e}");
 }
+
+/// A saved textured solution renders the same image once read back (the
+/// texture is stored as its file and decoded again).
+#[test]
+fn a_saved_textured_solution_renders_the_same_image() {
+    let scene = Scene::load_obj_dir(&data("texture/half")).unwrap();
+    let settings = half_settings(Method::Hemicube);
+    let solution = Solution::compute(&scene, &settings, &Silent).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("half.tpsol");
+    solution.save(&path).unwrap();
+    let back = Solution::load(&path).unwrap();
+    assert!(back.mesh().is_textured());
+    let render = |s: &Solution| {
+        twopass::postprocess::render(s, &half_camera(), &settings.render, &Silent)
+            .unwrap()
+            .0
+    };
+    assert_eq!(render(&solution).pixels(), render(&back).pixels());
+}
