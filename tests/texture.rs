@@ -80,10 +80,14 @@ fn columns_mean(img: &Image, x0: u32, x1: u32) -> f64 {
 /// back to the wall, so its irradiance does not depend on its reflectance):
 /// - the black half shows nothing (below 1e-6 of the white half);
 /// - away from the edge (more than 1.5 elements, 6 pixels), every pixel of
-///   the white half is the radiance of an untextured wall of Kd 1 (the same
-///   element values; measured equal to 1e-6, bound 0.1 %);
+///   the white half is the radiance of an untextured wall of Kd 1 (bound
+///   0.2 %; measured 0.082 % by hemi-cubes, where a vertex next to the
+///   blurred edge texels weighs its elements' irradiance by their
+///   reflectance, and 3e-7 by ray casting);
 /// - the bookkeeping uses the mean: absorbed and escaped power equal an
-///   untextured wall of Kd 0.5 (by symmetry of the irradiance; bound 1 %).
+///   untextured wall of Kd 0.5 (by symmetry of the irradiance; bound 1 %;
+///   measured 0.00 % by hemi-cubes, 0.14 % by ray casting, whose shooter
+///   cluster reflects the mean of its elements').
 fn half_wall(method: Method) {
     let textured = data("texture/half");
     let white = half_variant(&format!("newmtl wall\nKd 1 1 1\n{LIGHT}"));
@@ -106,10 +110,18 @@ fn half_wall(method: Method) {
         }
     }
     assert!(
-        worst < 1e-3,
+        worst < 2e-3,
         "{method:?}: white half off the untextured wall by {worst}"
     );
     let (t, g) = (&sol_t.report().solve, &sol_g.report().solve);
+    eprintln!(
+        "{method:?}: white half off by {worst:.2e}; black/white {:.1e}; absorbed {:.4} vs {:.4}, escaped {:.4} vs {:.4}",
+        black / lit,
+        t.absorbed_power,
+        g.absorbed_power,
+        t.escaped_power,
+        g.escaped_power
+    );
     assert!((t.emitted_power - g.emitted_power).abs() < 1e-9 * g.emitted_power);
     for (what, a, b) in [
         ("absorbed", t.absorbed_power, g.absorbed_power),
