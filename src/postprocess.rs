@@ -7,7 +7,10 @@
 //! elements the [`Bvh`] culls to its frustum); its diffuse intensity is the
 //! Gouraud (bilinear on quads, barycentric on triangles) interpolation of
 //! the vertex radiosities, shown as radiance L = B / pi. Emitters are part of
-//! B (B = E + rho H), so they show their emitted radiance.
+//! B (B = E + rho H), so they show their emitted radiance. A textured
+//! element shows its interpolated irradiance times the texel's reflectance
+//! at full resolution ([`crate::mesh::Mesh::textured_radiosity`]), for
+//! primary samples and frustum rays alike.
 //!
 //! Where the surface is specular, the specular intensity is added by
 //! reflection and transmission frusta (`postprocess/specular.rs`): low-resolution views
@@ -94,6 +97,8 @@ struct DisplayElement {
     material: u32,
     surface: u32,
     twin: u32,
+    /// Shown as its irradiance times a texture ([`Postprocess::diffuse_with`]).
+    textured: bool,
 }
 
 /// Renders the solution as seen by `camera`: diffuse, plus the specular
@@ -174,6 +179,7 @@ impl<'a> Postprocess<'a> {
                 material: surface.material.0,
                 surface: mesh.patch_of(e).surface,
                 twin: el.twin,
+                textured: mesh.element_uvs(e).is_some(),
             });
         }
         let (tris, corners) = mesh.front_triangles();
@@ -254,7 +260,7 @@ impl<'a> Postprocess<'a> {
         let mut l = if inside {
             Rgb::BLACK
         } else {
-            self.diffuse_with(el, &w)
+            self.diffuse_with(e, el, &w)
         };
         if bounces < self.settings.specular_depth && self.specular.is_specular(el.material) {
             l += self.specular_with(e, p, dir, bounces, key, inside, &w);
@@ -393,10 +399,17 @@ impl<'a> Postprocess<'a> {
         }
     }
 
-    /// Gouraud-interpolated diffuse radiance B / pi of `el` at the point
-    /// whose corner weights ([`Postprocess::weights`]) are `w`.
-    fn diffuse_with(&self, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
+    /// Gouraud-interpolated diffuse radiance B / pi of element `e` (`el`)
+    /// at the point whose corner weights ([`Postprocess::weights`]) are
+    /// `w`; on a textured element, its irradiance times the texel's
+    /// reflectance there ([`crate::mesh::Mesh::textured_radiosity`]).
+    fn diffuse_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         let b = self.solution.vertex_radiosity();
+        if el.textured {
+            if let Some(t) = self.solution.mesh().textured_radiosity(e as usize, b, w) {
+                return t * std::f32::consts::FRAC_1_PI;
+            }
+        }
         let n = if el.quad { 4 } else { 3 };
         let mut sum = Rgb::BLACK;
         for k in 0..n {
@@ -564,7 +577,7 @@ impl<'p, 'a> Primary<'p, 'a> {
                 };
                 let point = self.view.eye + dir * t;
                 let weights = Postprocess::weights(el, point);
-                sum += post.diffuse_with(el, &weights);
+                sum += post.diffuse_with(item, el, &weights);
                 if specular && post.specular.is_specular(el.material) {
                     if post.specular.is_glossy(el.material) {
                         glossy.push(SampleHit {
