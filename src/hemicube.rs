@@ -22,6 +22,7 @@ pub mod exact;
 
 use std::sync::Arc;
 
+use crate::light::{Sky, SkyModel};
 use crate::math::{Frame, Vec3};
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 
@@ -180,6 +181,13 @@ pub struct RowSums {
     /// Solid angle (as a form factor) covered by the backs of one-sided
     /// polygons.
     pub back: f64,
+    /// The factor to the pixels that see nothing (the sky, where there is
+    /// one).
+    pub empty: f64,
+    /// Irradiance from the sky set by [`Hemicube::set_sky`], W m^-2 per
+    /// band: the sum over empty pixels of `deltaF pi L_sky(direction)`
+    /// (zero without a sky).
+    pub sky: [f64; 3],
 }
 
 /// Mirror and filter windows, and how many deep to follow them (0: off).
@@ -317,6 +325,8 @@ pub struct Hemicube {
     touched: Vec<u32>,
     /// Factors on paths through windows: (chain, item) -> factor.
     mirror_accum: std::collections::HashMap<(u32, u32), f64>,
+    /// The sky the empty pixels see.
+    sky: Option<Sky>,
 }
 
 impl Hemicube {
@@ -330,7 +340,15 @@ impl Hemicube {
             accum: Vec::new(),
             touched: Vec::new(),
             mirror_accum: std::collections::HashMap::new(),
+            sky: None,
         }
+    }
+
+    /// The sky its empty pixels see, reported as [`RowSums::sky`]: a
+    /// uniform sky costs nothing (`pi L` times [`RowSums::empty`]), another
+    /// one a radiance lookup per empty pixel.
+    pub fn set_sky(&mut self, sky: Option<Sky>) {
+        self.sky = sky;
     }
 
     pub fn resolution(&self) -> u32 {
@@ -449,6 +467,24 @@ impl Hemicube {
             &mut self.touched,
             &mut sums,
         );
+        if let Some(sky) = self
+            .sky
+            .filter(|s| !matches!(s.model, SkyModel::Uniform { .. }))
+        {
+            let d = 2.0 / r as f32;
+            let local = |i: usize, j: usize| {
+                Vec3::new(-1.0 + (i as f32 + 0.5) * d, 1.0 - (j as f32 + 0.5) * d, 1.0)
+            };
+            add_sky(
+                self.top.items(),
+                self.delta.top(),
+                r as usize,
+                &sky,
+                &frame,
+                local,
+                &mut sums,
+            );
+        }
         // The four side faces: (horizontal, up, depth) in local coordinates.
         let maps: [fn(Vec3) -> Vec3; 4] = [
             |p| Vec3::new(p.y, p.z, p.x),
@@ -486,6 +522,42 @@ impl Hemicube {
                 &mut self.touched,
                 &mut sums,
             );
+            if let Some(sky) = self
+                .sky
+                .filter(|s| !matches!(s.model, SkyModel::Uniform { .. }))
+            {
+                let d = 2.0 / r as f32;
+                // The inverse of `map`: view (h, u, 1) back to local.
+                let unmap: [fn(f32, f32) -> Vec3; 4] = [
+                    |h, u| Vec3::new(1.0, h, u),
+                    |h, u| Vec3::new(-1.0, -h, u),
+                    |h, u| Vec3::new(-h, 1.0, u),
+                    |h, u| Vec3::new(h, -1.0, u),
+                ];
+                let unmap = unmap[f];
+                let local = |i: usize, j: usize| {
+                    unmap(-1.0 + (i as f32 + 0.5) * d, 1.0 - (j as f32 + 0.5) * d)
+                };
+                let delta = self.delta.side();
+                add_sky(
+                    self.side.items(),
+                    delta,
+                    r as usize,
+                    &sky,
+                    &frame,
+                    local,
+                    &mut sums,
+                );
+            }
+        }
+        if let Some(Sky {
+            model: SkyModel::Uniform { radiance },
+            ..
+        }) = self.sky
+        {
+            for c in 0..3 {
+                sums.sky[c] = std::f64::consts::PI * radiance[c] as f64 * sums.empty;
+            }
         }
         self.touched.sort_unstable();
         for &i in &self.touched {
@@ -582,10 +654,11 @@ fn accumulate(
             while i < width && row[i] == item {
                 i += 1;
             }
+            let f = p[i] - p[start];
             if item == NO_ITEM {
+                sums.empty += f;
                 continue;
             }
-            let f = p[i] - p[start];
             if item == BACK_ITEM {
                 sums.back += f;
                 continue;
@@ -595,6 +668,30 @@ fn accumulate(
                 touched.push(item);
             }
             *a += f;
+        }
+    }
+}
+
+/// Adds `deltaF pi L_sky` of every empty pixel of one face to
+/// `sums.sky`; `local(i, j)` is pixel (column i, row j)'s direction in the
+/// hemi-cube's frame (not normalised).
+fn add_sky(
+    items: &[u32],
+    delta: &[f32],
+    width: usize,
+    sky: &Sky,
+    frame: &Frame,
+    local: impl Fn(usize, usize) -> Vec3,
+    sums: &mut RowSums,
+) {
+    for (k, (&item, &w)) in items.iter().zip(delta).enumerate() {
+        if item != NO_ITEM {
+            continue;
+        }
+        let d = frame.to_world(local(k % width, k / width)).normalize();
+        let l = sky.radiance(d);
+        for c in 0..3 {
+            sums.sky[c] += std::f64::consts::PI * w as f64 * l[c] as f64;
         }
     }
 }

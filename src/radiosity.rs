@@ -33,6 +33,7 @@ use crate::mesh::Mesh;
 use crate::mesh::MirrorSurface;
 use crate::progress::Progress;
 use crate::settings::{HemicubeSettings, Mode, SolverSettings};
+pub use raycast::daylight::DirectLight;
 
 /// Element-to-patch form factors, one sparse row per element (CSR).
 #[derive(Debug, Clone, Default)]
@@ -50,6 +51,9 @@ pub struct FormFactors {
     through: Vec<(u32, u32, f32)>,
     /// The window surfaces the chains refer to.
     windows: Vec<MirrorSurface>,
+    /// Each element's irradiance from the sky its hemi-cube's empty pixels
+    /// see (empty without a sky).
+    sky: Vec<Rgb>,
     n_patches: usize,
     stats: FormFactorStats,
 }
@@ -132,6 +136,7 @@ impl FormFactors {
             through_start: vec![0; sums.len() + 1],
             through: Vec::new(),
             windows: Vec::new(),
+            sky: Vec::new(),
             n_patches,
             stats,
         }
@@ -192,18 +197,21 @@ impl FormFactors {
         let chunk = 64;
         // Per element: its row, its rows through windows, and (row sum,
         // back-face fraction).
-        type Row = (Vec<(u32, f32)>, Vec<(u32, u32, f32)>, (f64, f64));
+        type Row = (Vec<(u32, f32)>, Vec<(u32, u32, f32)>, (f64, f64), Rgb);
+        let sky = mesh.lights().sky;
         let results: Vec<Vec<Row>> = (0..n.div_ceil(chunk))
             .into_par_iter()
             .map(|c| {
                 let mut hemicube = Hemicube::new(delta.clone());
+                hemicube.set_sky(sky);
                 let lo = c * chunk;
                 let hi = (lo + chunk).min(n);
                 let rows = (lo..hi)
                     .map(|e| {
                         if let Some((ff, o)) = reused(e) {
                             let sums = (ff.row_sum[o] as f64, ff.back[o] as f64);
-                            return (ff.row(o).to_vec(), ff.through_row(o).to_vec(), sums);
+                            let h = ff.sky.get(o).copied().unwrap_or(Rgb::BLACK);
+                            return (ff.row(o).to_vec(), ff.through_row(o).to_vec(), sums, h);
                         }
                         let el = &mesh.elements()[e];
                         let patch = &mesh.patches()[el.patch as usize];
@@ -228,7 +236,8 @@ impl FormFactors {
                             &mut row,
                             &mut through,
                         );
-                        (row, through, (s.items, s.back))
+                        let h = Rgb::new(s.sky[0] as f32, s.sky[1] as f32, s.sky[2] as f32);
+                        (row, through, (s.items, s.back), h)
                     })
                     .collect();
                 progress.advance((hi - lo) as u64);
@@ -240,10 +249,14 @@ impl FormFactors {
         let mut sums = Vec::with_capacity(n);
         let mut through_start = Vec::with_capacity(n + 1);
         let mut through = Vec::new();
+        let mut sky_irradiance = Vec::new();
         through_start.push(0);
-        for (r, t, s) in results.into_iter().flatten() {
+        for (r, t, s, h) in results.into_iter().flatten() {
             rows.push(r);
             sums.push(s);
+            if sky.is_some() {
+                sky_irradiance.push(h);
+            }
             through.extend(t);
             through_start.push(through.len());
         }
@@ -251,7 +264,15 @@ impl FormFactors {
         ff.through_start = through_start;
         ff.through = through;
         ff.windows = mirrors;
+        ff.sky = sky_irradiance;
         ff
+    }
+
+    /// Each element's irradiance from the sky its hemi-cube saw through its
+    /// empty pixels (W m^-2; empty without a sky). Sky seen through mirror
+    /// and filter windows is not counted.
+    pub fn sky_irradiance(&self) -> &[Rgb] {
+        &self.sky
     }
 
     /// `(chain, patch, F)` factors of element `e` through windows.
@@ -373,6 +394,9 @@ pub struct System<'a> {
     /// Per element, the fraction of arriving light a window surface passes
     /// on along window paths (not absorbed there); empty if none.
     pub forward: &'a [Rgb],
+    /// Per element, the irradiance straight from the sky, the suns and the
+    /// point lights (their exact first bounce); empty if none.
+    pub direct: &'a [DirectLight],
 }
 
 /// What the solver did.
@@ -396,6 +420,78 @@ pub struct SolveReport {
     pub patches_over_delivering: usize,
     /// The ambient radiosity added for display (zero unless asked for).
     pub ambient: [f64; 3],
+    /// Power the sky, the suns and the point lights deliver to the
+    /// surfaces straight (their first bounce), W (sum of bands); the
+    /// bookkeeping's input is `emitted + sky + sun + point`
+    /// ([`SolveReport::input_power`]). What windows pass on counts where
+    /// it lands, not at the window.
+    #[serde(default)]
+    pub sky_power: f64,
+    #[serde(default)]
+    pub sun_power: f64,
+    #[serde(default)]
+    pub point_power: f64,
+}
+
+impl SolveReport {
+    /// All the power that entered: emitted by polygons and delivered by
+    /// the sky, suns and point lights. input = absorbed + escaped + unshot.
+    pub fn input_power(&self) -> f64 {
+        self.emitted_power + self.sky_power + self.sun_power + self.point_power
+    }
+}
+
+/// The exact first bounce of the sky, suns and point lights: each
+/// element's `rho H` joins its radiosity and (unless `direct_only`) its
+/// patch's unshot power, `td H` its twin's; the delivered power goes to
+/// the report per kind. Returns the power absorbed.
+fn receive_direct(
+    sys: &System,
+    direct_only: bool,
+    b: &mut [[f64; 3]],
+    unshot: &mut [[f64; 3]],
+    report: &mut SolveReport,
+) -> f64 {
+    let mut absorbed = 0.0;
+    for (e, d) in sys.direct.iter().enumerate() {
+        let h = d.total();
+        if h.is_black() {
+            continue;
+        }
+        let rho = sys.reflectance[e];
+        let fwd = sys.forward.get(e).copied().unwrap_or(Rgb::BLACK);
+        let a = sys.element_area[e];
+        let p = sys.element_patch[e] as usize;
+        let w = a / sys.patch_area[p];
+        let twin = match (sys.twin.get(e), sys.transmittance.get(e)) {
+            (Some(&t), Some(&td)) if t != crate::mesh::NO_TWIN => Some((t as usize, td)),
+            _ => None,
+        };
+        for c in 0..3 {
+            // What a window passes on is counted where it lands.
+            let kept = a * (1.0 - fwd[c] as f64);
+            report.sky_power += d.sky[c] as f64 * kept;
+            report.sun_power += d.sun[c] as f64 * kept;
+            report.point_power += d.points[c] as f64 * kept;
+            let h = h[c] as f64;
+            let gain = rho[c] as f64 * h;
+            b[e][c] += gain;
+            if !direct_only {
+                unshot[p][c] += gain * w;
+            }
+            absorbed += (1.0 - rho[c] as f64 - fwd[c] as f64) * h * a;
+            if let Some((t, td)) = twin {
+                let pt = sys.element_patch[t] as usize;
+                let gain = td[c] as f64 * h;
+                b[t][c] += gain;
+                if !direct_only {
+                    unshot[pt][c] += gain * sys.element_area[t] / sys.patch_area[pt];
+                }
+                absorbed -= gain * a;
+            }
+        }
+    }
+    absorbed
 }
 
 /// Progressive refinement: returns element radiosities and the report.
@@ -438,7 +534,8 @@ pub fn solve_progressive(
         report.max_delivery_ratio = report.max_delivery_ratio.max(r);
         report.patches_over_delivering += (r > 1.01) as usize;
     }
-    let mut absorbed = 0.0;
+    let mut absorbed = receive_direct(sys, direct_only, &mut b, &mut unshot, &mut report);
+    let input = report.input_power();
     let mut escaped = 0.0;
     // Light windows pass on, and light that arrived along window paths.
     let mut forwarded = 0.0;
@@ -461,9 +558,9 @@ pub fn solve_progressive(
                 best = j;
             }
         }
-        report.residual = if emitted > 0.0 { total / emitted } else { 0.0 };
+        report.residual = if input > 0.0 { total / input } else { 0.0 };
         report.unshot_power = total;
-        if emitted > 0.0 {
+        if input > 0.0 {
             // Progress in decades of the residual, towards the threshold.
             let done = ((report.residual.max(settings.threshold).ln() / settings.threshold.ln())
                 * 100.0)
@@ -603,6 +700,7 @@ mod tests {
             form_factors: &ff,
             chain_attenuation: &Default::default(),
             forward: &[],
+            direct: &[],
         };
         let settings = SolverSettings {
             threshold: 1e-9,
@@ -639,6 +737,7 @@ mod tests {
             form_factors: &ff,
             chain_attenuation: &Default::default(),
             forward: &[],
+            direct: &[],
         };
         let capped = SolverSettings {
             max_shots: 3,

@@ -99,6 +99,7 @@ fn solver_alone_reproduces_the_direct_solutions() {
             form_factors: &ff,
             chain_attenuation: &Default::default(),
             forward: &[],
+            direct: &[],
         };
         let settings = SolverSettings {
             threshold: 1e-10,

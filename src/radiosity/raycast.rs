@@ -45,6 +45,7 @@ use crate::mesh::{Mesh, NO_TWIN};
 use crate::progress::Progress;
 use crate::settings::{Mode, Settings};
 
+pub mod daylight;
 mod receivers;
 mod tracer;
 mod transport;
@@ -188,6 +189,7 @@ pub fn solve(
         .solver
         .time_limit
         .map(|s| started + Duration::from_secs_f64(s * 0.5));
+    let sun_points = daylight::cluster_sun_and_points(&tracer, &clusters, &buried, seed);
     let light = transport::solve(
         &columns,
         &clusters,
@@ -195,6 +197,7 @@ pub fn solve(
         &buried,
         &tracer,
         &materials,
+        &sun_points,
         &settings.solver,
         direct_only,
         deadline,

@@ -13,6 +13,7 @@ use crate::hemicube::decode_mirror_chain;
 pub const MAX_FORM_FACTORS: f64 = 1e9;
 use crate::mesh::Mesh;
 use crate::progress::Progress;
+use crate::radiosity::raycast::daylight::element_direct_light;
 use crate::radiosity::raycast::{self, RaycastReport};
 use crate::radiosity::{solve_progressive, FormFactorStats, FormFactors, SolveReport, System};
 use crate::scene::Scene;
@@ -373,6 +374,16 @@ pub fn solve_mesh(
             }
         }
     }
+    // The exact first bounce of the sky (the hemi-cubes' empty pixels),
+    // the suns and the point lights (shadow rays).
+    let t = Instant::now();
+    let direct = element_direct_light(mesh, settings, ff.sky_irradiance());
+    if !direct.is_empty() {
+        log::info!(
+            "direct light from the sky, suns and point lights: {:.2} s",
+            t.elapsed().as_secs_f64()
+        );
+    }
     let sys = System {
         element_patch: &element_patch,
         element_area: &element_area,
@@ -384,6 +395,7 @@ pub fn solve_mesh(
         form_factors: ff,
         chain_attenuation: &chain_attenuation,
         forward: &forward,
+        direct: &direct,
     };
     solve_progressive(&sys, &settings.solver, progress)
 }
@@ -627,6 +639,7 @@ material = "sheet"
             form_factors: &ff,
             chain_attenuation: &Default::default(),
             forward: &[],
+            direct: &[],
         };
         let (opaque, _) = solve_progressive(&sys, &settings.solver, &Silent);
         assert!(mesh

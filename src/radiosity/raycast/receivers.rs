@@ -10,6 +10,7 @@
 
 use rayon::prelude::*;
 
+use super::daylight::at_point;
 use super::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use super::Materials;
 use crate::color::Rgb;
@@ -110,12 +111,16 @@ pub(super) fn direct_light(
             if v % CHUNK == 0 {
                 progress.advance(CHUNK.min(n_v - v) as u64);
             }
-            let mut h = Rgb::BLACK;
-            if samples == 0 || lights.is_empty() || receivers.element[v] == u32::MAX {
-                return h;
+            if receivers.element[v] == u32::MAX {
+                return Rgb::BLACK;
             }
             let o = receivers.origin[v];
             let nv = mesh.normals()[v];
+            let daylight = sun_and_points(tracer, o, nv, seed, v);
+            if samples == 0 || lights.is_empty() {
+                return daylight;
+            }
+            let mut h = Rgb::BLACK;
             let mut rng = stream(seed, 0xd1, v as u64);
             for k in 0..samples {
                 let x = (k as f64 + rng.uniform() as f64) / samples as f64 * total;
@@ -135,11 +140,38 @@ pub(super) fn direct_light(
                 let e = materials.emission[l];
                 h += e * (cos_v * cos_l * total as f32 / (std::f32::consts::PI * d2 * e.sum()));
             }
-            h * (1.0 / samples as f32)
+            h * (1.0 / samples as f32) + daylight
         })
         .collect();
     progress.finish();
     out
+}
+
+/// Shadow rays from a disc sun per receiver (a point sun needs one).
+pub const SUN_DISC_RAYS: u32 = 16;
+
+/// The suns' and point lights' irradiance at the receiver `o` of vertex
+/// `v` (normal `n`) by shadow rays: one per point light, one per point
+/// sun, [`SUN_DISC_RAYS`] over a sun's disc.
+fn sun_and_points(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: usize) -> Rgb {
+    let lights = tracer.mesh.lights();
+    if lights.suns.is_empty() && lights.points.is_empty() {
+        return Rgb::BLACK;
+    }
+    let mut rng = stream(seed, 0xd5, v as u64);
+    let disc = lights.suns.iter().any(|s| s.angular_diameter > 0.0);
+    let k = if disc { SUN_DISC_RAYS } else { 1 };
+    // The receiver already stands off the surface.
+    let o = o - n * tracer.eps;
+    let mut h = Rgb::BLACK;
+    for i in 0..k {
+        let (sun, points) = at_point(tracer, lights, o, n, &mut rng);
+        h += sun;
+        if i == 0 {
+            h += points * k as f32;
+        }
+    }
+    h * (1.0 / k as f32)
 }
 
 /// What the gather needs of the solution: direct irradiance at every
@@ -214,6 +246,7 @@ pub(super) fn gather(
             let frame = Frame::from_normal(mesh.normals()[v]);
             let mut rng = stream(seed, 0x9a7, v as u64);
             let (mut sum, mut valid, mut backs) = (Rgb::BLACK, 0u32, 0u32);
+            let sky = mesh.lights().sky;
             for k in 0..rays {
                 let (a, b) = if k < side * side {
                     (
@@ -226,7 +259,7 @@ pub(super) fn gather(
                 let d = cosine_direction(&frame, a, b);
                 let mut near_back = false;
                 let mut first = true;
-                tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
+                let escape = tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
                     if first && l.back {
                         backs += 1;
                         near_back = l.t < receivers.near[v];
@@ -237,6 +270,10 @@ pub(super) fn gather(
                     }
                 });
                 valid += !near_back as u32;
+                // An escaping ray sees the sky: B = pi L for the mean.
+                if let (Some((d, w)), Some(sky)) = (escape, sky) {
+                    sum += sky.radiance(d) * w * std::f32::consts::PI;
+                }
             }
             (
                 sum * (1.0 / valid.max(1) as f32),

@@ -117,12 +117,21 @@ impl<'a> Tracer<'a> {
     /// surface it stops on (the window it passes, then what lies beyond);
     /// `u` picks between reflecting and passing through a window that does
     /// both.
-    pub fn follow(&self, mut o: Vec3, mut d: Vec3, mut u: f32, mut land: impl FnMut(Landing)) {
+    ///
+    /// Returns where the ray leaves the scene (its last direction and
+    /// throughput) when it meets nothing more: there it sees the sky.
+    pub fn follow(
+        &self,
+        mut o: Vec3,
+        mut d: Vec3,
+        mut u: f32,
+        mut land: impl FnMut(Landing),
+    ) -> Option<(Vec3, Rgb)> {
         let mut throughput = Rgb::WHITE;
         let mut through_window = false;
         for depth in 0..=self.mirror_depth {
             let Some(hit) = self.bvh.intersect(o, d, 0.0, f32::INFINITY) else {
-                return;
+                return Some((d, throughput));
             };
             let (front, k) = self.triangles[hit.id as usize];
             let el = &self.mesh.elements()[front as usize];
@@ -148,12 +157,12 @@ impl<'a> Tracer<'a> {
             });
             let w = self.window_of[element as usize];
             if back || w == u32::MAX || depth == self.mirror_depth {
-                return;
+                return None;
             }
             let (r, f, n) = self.windows[w as usize];
             let (lr, lf) = (r.sum(), f.sum());
             if lr + lf <= 0.0 {
-                return;
+                return None;
             }
             let p = o + d * hit.t;
             let pr = lr / (lr + lf);
@@ -168,6 +177,45 @@ impl<'a> Tracer<'a> {
             o = p + d * self.eps;
             through_window = true;
         }
+        None
+    }
+
+    /// The share of light that travels from `o` along unit `d` for up to
+    /// `t_max` without meeting an opaque surface: black if it meets one,
+    /// else the product of the filters' transmittance it passes (thin
+    /// filter sheets the preprocess follows as windows, 3.12; a mirror
+    /// blocks, as do backs of one-sided faces).
+    pub fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
+        let mut through = Rgb::WHITE;
+        for _ in 0..=self.mirror_depth.max(1) * 4 {
+            let Some(hit) = self.bvh.intersect(o, d, 0.0, t_max) else {
+                return through;
+            };
+            let (front, _) = self.triangles[hit.id as usize];
+            let el = &self.mesh.elements()[front as usize];
+            let normal = self.mesh.surface_of(front as usize).normal;
+            let element = if normal.dot(d) < 0.0 {
+                front
+            } else if el.twin != NO_TWIN {
+                el.twin
+            } else {
+                return Rgb::BLACK;
+            };
+            let w = self.window_of[element as usize];
+            if w == u32::MAX {
+                return Rgb::BLACK;
+            }
+            through = through * self.windows[w as usize].1;
+            if through.is_black() {
+                return Rgb::BLACK;
+            }
+            o += d * (hit.t + self.eps);
+            t_max -= hit.t + self.eps;
+            if t_max <= 0.0 {
+                return through;
+            }
+        }
+        Rgb::BLACK
     }
 
     /// A uniform point on element `e` from two uniform numbers.

@@ -23,10 +23,12 @@ use crate::radiosity::cluster::Clusters;
 use crate::radiosity::SolveReport;
 use crate::settings::SolverSettings;
 
-/// Per shooter, `(receiver, F_ij per band)`.
+/// Per shooter, `(receiver, F_ij per band)`, and each cluster's
+/// irradiance from the sky its rays that escape see (empty without a sky).
 pub(super) struct Columns {
     start: Vec<usize>,
     entries: Vec<(u32, [f32; 3])>,
+    pub sky: Vec<Rgb>,
 }
 
 impl Columns {
@@ -51,7 +53,8 @@ pub(super) fn transport(
     let n_c = clusters.len();
     progress.start("transport", n_c as u64);
     // Rows: what each cluster sees, in fractions of its rays.
-    let rows: Vec<Vec<(u32, [f32; 3])>> = (0..n_c)
+    let sky = mesh.lights().sky;
+    let rows: Vec<(Vec<(u32, [f32; 3])>, Rgb)> = (0..n_c)
         .into_par_iter()
         .map(|c| {
             let members = clusters.members(c);
@@ -65,8 +68,9 @@ pub(super) fn transport(
             }
             progress.advance(1);
             if acc <= 0.0 {
-                return Vec::new();
+                return (Vec::new(), Rgb::BLACK);
             }
+            let mut sky_sum = Rgb::BLACK;
             let mut hits: Vec<(u32, [f32; 3])> = Vec::with_capacity(rays as usize);
             let mut rng = stream(seed, 0x7a5, c as u64);
             let mut valid = 0u32;
@@ -79,7 +83,7 @@ pub(super) fn transport(
                 let near = near_distance(mesh.elements()[e].area);
                 let before = hits.len();
                 let mut rejected = false;
-                tracer.follow(p + n * tracer.eps, d, rng.uniform(), |l| {
+                let escape = tracer.follow(p + n * tracer.eps, d, rng.uniform(), |l| {
                     if l.back && hits.len() == before && l.t < near {
                         // The start lies under geometry standing on it.
                         rejected = true;
@@ -89,8 +93,13 @@ pub(super) fn transport(
                     }
                 });
                 valid += !rejected as u32;
+                if let (Some((d, w)), Some(sky), false) = (escape, sky, rejected) {
+                    sky_sum += sky.radiance(d) * w;
+                }
             }
             let share = 1.0 / valid.max(1) as f32;
+            // Cosine-distributed rays: H = pi mean(L).
+            let sky_h = sky_sum * (std::f32::consts::PI * share);
             hits.sort_unstable_by_key(|h| h.0);
             let mut row: Vec<(u32, [f32; 3])> = Vec::new();
             for (to, w) in hits {
@@ -100,9 +109,14 @@ pub(super) fn transport(
                     _ => row.push((to, w)),
                 }
             }
-            row
+            (row, sky_h)
         })
         .collect();
+    let sky_irradiance = match sky {
+        Some(_) => rows.iter().map(|r| r.1).collect(),
+        None => Vec::new(),
+    };
+    let rows: Vec<Vec<(u32, [f32; 3])>> = rows.into_iter().map(|r| r.0).collect();
     progress.finish();
     // Columns by reciprocity: shooter i delivers A_j F_ji / A_i to j.
     let mut start = vec![0usize; n_c + 1];
@@ -123,7 +137,11 @@ pub(super) fn transport(
             fill[i as usize] += 1;
         }
     }
-    Columns { start, entries }
+    Columns {
+        start,
+        entries,
+        sky: sky_irradiance,
+    }
 }
 
 /// The converged cluster light: irradiance per cluster (W m^-2), all of
@@ -185,6 +203,58 @@ impl Shooter<'_> {
     }
 }
 
+impl Shooter<'_> {
+    /// Cluster `c` receives the irradiance `h` straight from the sky, the
+    /// suns or the point lights (its first bounce); `direct` records it as
+    /// direct light (the vertices' shadow rays count the suns and points
+    /// again, their gather the sky); `bounce` as in [`Shooter::shoot`].
+    /// Returns the power delivered, less what a window passes on (counted
+    /// where it lands).
+    fn receive(&mut self, c: usize, h: Rgb, direct: bool, bounce: bool) -> f64 {
+        let (rho, td, fwd) = (self.kd[c], self.td[c], self.forward[c]);
+        let h = rgb64(h);
+        let mut input = 0.0;
+        for b in 0..3 {
+            let p = h[b] * self.open_area[c];
+            self.total[c][b] += h[b];
+            if direct {
+                self.direct[c][b] += h[b];
+            }
+            input += p * (1.0 - fwd[b]);
+            if bounce {
+                self.absorbed += p * (1.0 - rho[b] - td[b] - fwd[b]);
+                self.unshot[c][b] += p * rho[b];
+                for i in 0..self.twin_share[c].len() {
+                    let (tc, s) = self.twin_share[c][i];
+                    self.unshot[tc as usize][b] += p * td[b] * s;
+                }
+            } else {
+                self.absorbed += p * (1.0 - fwd[b]);
+            }
+        }
+        input
+    }
+
+    /// Every cluster's first bounce of the sky (`sky`, from its transport
+    /// rays that escape) and of the suns and points (`sun_points`, shadow
+    /// rays), into the report's input powers.
+    fn receive_daylight(
+        &mut self,
+        sky: &[Rgb],
+        sun_points: &[(Rgb, Rgb)],
+        bounce: bool,
+        report: &mut SolveReport,
+    ) {
+        for (c, &h) in sky.iter().enumerate() {
+            report.sky_power += self.receive(c, h, false, bounce);
+        }
+        for (c, &(sun, points)) in sun_points.iter().enumerate() {
+            report.sun_power += self.receive(c, sun, true, bounce);
+            report.point_power += self.receive(c, points, true, bounce);
+        }
+    }
+}
+
 fn rgb64(c: Rgb) -> [f64; 3] {
     [c.r() as f64, c.g() as f64, c.b() as f64]
 }
@@ -201,6 +271,7 @@ pub(super) fn solve(
     buried: &[bool],
     tracer: &Tracer,
     materials: &Materials,
+    sun_points: &[(Rgb, Rgb)],
     settings: &SolverSettings,
     direct_only: bool,
     deadline: Option<Instant>,
@@ -274,6 +345,8 @@ pub(super) fn solve(
         report.max_delivery_ratio = report.max_delivery_ratio.max(delivered as f64);
         report.patches_over_delivering += (delivered > 1.01) as usize;
     }
+    sh.receive_daylight(&columns.sky, sun_points, !direct_only, &mut report);
+    let input = report.input_power();
     for c in (0..n_c).filter(|&c| lights[c]) {
         sh.shoot(c, true, !direct_only);
     }
@@ -290,9 +363,9 @@ pub(super) fn solve(
     let threshold = settings.threshold;
     loop {
         let total: f64 = sh.unshot.iter().map(|u| u.iter().sum::<f64>()).sum();
-        report.residual = if emitted > 0.0 { total / emitted } else { 0.0 };
+        report.residual = if input > 0.0 { total / input } else { 0.0 };
         report.unshot_power = total;
-        if emitted > 0.0 {
+        if input > 0.0 {
             let done = ((report.residual.max(threshold).ln() / threshold.ln()) * 100.0)
                 .clamp(0.0, 100.0) as u64;
             if done > last_pct {
@@ -309,7 +382,7 @@ pub(super) fn solve(
         }
         // A sweep: every cluster with unshot power above a share of the
         // threshold, in order (deterministic).
-        let floor = threshold * emitted / n_c as f64 * 0.1;
+        let floor = threshold * input / n_c as f64 * 0.1;
         for c in 0..n_c {
             if sh.unshot[c].iter().sum::<f64>() > floor && sh.shots < settings.max_shots {
                 sh.shoot(c, false, true);

@@ -1,0 +1,187 @@
+//! The first bounce of the lights that are not polygons (the sun, point
+//! and spot lights) by shadow rays, for both preprocesses: at a point
+//! (the ray-cast receivers), and as the mean over an element (hemi-cube
+//! elements) or a cluster (ray-cast shooters) by stratified points.
+//!
+//! Shadow rays pass thin filter sheets the preprocess follows as windows,
+//! weighted by their transmittance ([`Tracer::transmittance`]); every
+//! other surface blocks. The sky is not here: the hemi-cube finds it in
+//! its empty pixels, the ray-cast preprocess in its rays that escape.
+
+use rayon::prelude::*;
+
+use super::tracer::{stream, Tracer};
+use crate::color::Rgb;
+use crate::light::Lights;
+use crate::math::{HashStream, Vec3};
+use crate::mesh::Mesh;
+use crate::settings::Settings;
+
+/// Points per element where the hemi-cube preprocess shoots shadow rays to
+/// the sun and the point lights (a 4 x 4 stratified grid): the element's
+/// value is its mean irradiance, so a shadow edge across it is partial.
+pub const ELEMENT_SHADOW_POINTS: u32 = 16;
+
+/// Irradiance per kind of source at one place (W m^-2).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DirectLight {
+    pub sky: Rgb,
+    pub sun: Rgb,
+    pub points: Rgb,
+}
+
+impl DirectLight {
+    pub fn total(&self) -> Rgb {
+        self.sky + self.sun + self.points
+    }
+}
+
+/// Sun and point-light irradiance at `p` (unit normal `n`), one shadow
+/// ray to each sun (a direction in its disc from `rng`) and each point
+/// light: `(sun, points)`.
+pub(super) fn at_point(
+    tracer: &Tracer,
+    lights: &Lights,
+    p: Vec3,
+    n: Vec3,
+    rng: &mut HashStream,
+) -> (Rgb, Rgb) {
+    let o = p + n * tracer.eps;
+    let mut sun = Rgb::BLACK;
+    for s in &lights.suns {
+        let (u, v) = (rng.uniform(), rng.uniform());
+        let d = s.sample_direction(u, v);
+        let cos = n.dot(d);
+        if cos > 0.0 {
+            let t = tracer.transmittance(o, d, f32::INFINITY);
+            if !t.is_black() {
+                sun += s.irradiance * t * cos;
+            }
+        }
+    }
+    let mut points = Rgb::BLACK;
+    for l in &lights.points {
+        if let Some((h, w)) = l.irradiance_at(o, n) {
+            let dist = w.length();
+            let t = tracer.transmittance(o, w / dist, dist * (1.0 - 1e-4));
+            if !t.is_black() {
+                points += h * t;
+            }
+        }
+    }
+    (sun, points)
+}
+
+/// Mean sun and point-light irradiance over element `e`, by `k` points
+/// stratified over it (a `sqrt(k)` grid, jittered) from `rng`.
+pub(super) fn over_element(
+    tracer: &Tracer,
+    lights: &Lights,
+    e: usize,
+    k: u32,
+    rng: &mut HashStream,
+) -> (Rgb, Rgb) {
+    let n = tracer.mesh.surface_of(e).normal;
+    let side = ((k as f32).sqrt() as u32).max(1);
+    let k = side * side;
+    let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
+    for i in 0..k {
+        let a = ((i % side) as f32 + rng.uniform()) / side as f32;
+        let b = ((i / side) as f32 + rng.uniform()) / side as f32;
+        let p = tracer.sample_element(e, a, b);
+        let (s, q) = at_point(tracer, lights, p, n, rng);
+        sun += s;
+        points += q;
+    }
+    let w = 1.0 / k as f32;
+    (sun * w, points * w)
+}
+
+/// The hemi-cube preprocess's direct light from the mesh's suns and point
+/// lights: per element, its mean irradiance ([`ELEMENT_SHADOW_POINTS`]
+/// shadow points each), on all cores, deterministic. `sky` is each
+/// element's sky irradiance from its hemi-cube (empty: none). Empty when
+/// the mesh has no such lights and no sky.
+pub fn element_direct_light(mesh: &Mesh, settings: &Settings, sky: &[Rgb]) -> Vec<DirectLight> {
+    let lights = mesh.lights();
+    let n = mesh.elements().len();
+    if lights.suns.is_empty() && lights.points.is_empty() {
+        if sky.is_empty() {
+            return Vec::new();
+        }
+        return sky
+            .iter()
+            .map(|&s| DirectLight {
+                sky: s,
+                ..Default::default()
+            })
+            .collect();
+    }
+    let tracer = Tracer::new(mesh, settings);
+    let seed = settings.hemicube.seed;
+    (0..n)
+        .into_par_iter()
+        .with_min_len(64)
+        .map(|e| {
+            let mut rng = stream(seed, 0x5a7, e as u64);
+            let (sun, points) = over_element(&tracer, lights, e, ELEMENT_SHADOW_POINTS, &mut rng);
+            DirectLight {
+                sky: sky.get(e).copied().unwrap_or(Rgb::BLACK),
+                sun,
+                points,
+            }
+        })
+        .collect()
+}
+
+/// Points per cluster where the ray-cast preprocess shoots shadow rays to
+/// the sun and the point lights, stratified over its unburied area.
+pub const CLUSTER_SHADOW_POINTS: u32 = 64;
+
+/// Each cluster's mean sun and point-light irradiance over its unburied
+/// elements ([`CLUSTER_SHADOW_POINTS`] points stratified by area): its
+/// first bounce, which the cluster solve then carries on. Empty without
+/// suns and point lights.
+pub(super) fn cluster_sun_and_points(
+    tracer: &Tracer,
+    clusters: &crate::radiosity::cluster::Clusters,
+    buried: &[bool],
+    seed: u64,
+) -> Vec<(Rgb, Rgb)> {
+    let mesh = tracer.mesh;
+    let lights = mesh.lights();
+    if lights.suns.is_empty() && lights.points.is_empty() {
+        return Vec::new();
+    }
+    let k = CLUSTER_SHADOW_POINTS;
+    (0..clusters.len())
+        .into_par_iter()
+        .map(|c| {
+            let members = clusters.members(c);
+            let mut cdf = Vec::with_capacity(members.len());
+            let mut acc = 0.0;
+            for &e in members {
+                if !buried[e as usize] {
+                    acc += mesh.elements()[e as usize].area;
+                }
+                cdf.push(acc);
+            }
+            if acc <= 0.0 {
+                return (Rgb::BLACK, Rgb::BLACK);
+            }
+            let mut rng = stream(seed, 0x5c1, c as u64);
+            let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
+            for i in 0..k {
+                let x = (i as f64 + rng.uniform() as f64) / k as f64 * acc;
+                let e = members[cdf.partition_point(|&v| v < x).min(members.len() - 1)] as usize;
+                let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
+                let n = mesh.surface_of(e).normal;
+                let (s, q) = at_point(tracer, lights, p, n, &mut rng);
+                sun += s;
+                points += q;
+            }
+            let w = 1.0 / k as f32;
+            (sun * w, points * w)
+        })
+        .collect()
+}
