@@ -125,6 +125,44 @@ struct PassArgs {
     /// Seconds the preprocess may take: shooting stops (use --ambient to fill in) and the ray-cast final gather is thinned to fit. With --method pathtrace: stop after the pass that crosses this many seconds.
     #[arg(long)]
     time_limit: Option<f64>,
+    #[command(flatten)]
+    lights: LightArgs,
+}
+
+/// The sky and the sun, added to (or replacing) the scene's own.
+#[derive(Args, Clone)]
+struct LightArgs {
+    /// A uniform sky of this radiance (W sr^-1 m^-2), grey or R,G,B, from every direction no surface covers; with --sky-model cie-overcast, the zenith radiance. Replaces the scene's sky.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
+    sky_radiance: Option<Vec<f32>>,
+    /// How the sky's radiance varies: uniform (the whole sphere) or cie-overcast (L_z (1 + 2 cos theta) / 3 above the horizon, +Y up) [default: uniform].
+    #[arg(long, value_enum)]
+    sky_model: Option<SkyModelArg>,
+    /// A sun in this direction (X,Y,Z towards the sun; normalised); needs --sun-irradiance. Replaces the scene's suns.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
+    sun_direction: Option<Vec<f32>>,
+    /// The sun's irradiance (W m^-2 on a plane facing it), grey or R,G,B.
+    #[arg(long, value_delimiter = ',', num_args = 1, allow_hyphen_values = true)]
+    sun_irradiance: Option<Vec<f32>>,
+    /// Give the sun its 0.53 degree disc (soft shadows) instead of a point.
+    #[arg(long)]
+    sun_disc: bool,
+}
+
+impl LightArgs {
+    fn any(&self) -> bool {
+        self.sky_radiance.is_some()
+            || self.sky_model.is_some()
+            || self.sun_direction.is_some()
+            || self.sun_irradiance.is_some()
+            || self.sun_disc
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum SkyModelArg {
+    Uniform,
+    CieOvercast,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -6,6 +6,7 @@
 //! with its file and line. The scene knows nothing of meshing or radiosity.
 
 pub mod file;
+mod lights_file;
 pub mod mtl;
 pub mod obj;
 pub mod repair;

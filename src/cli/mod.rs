@@ -15,7 +15,7 @@ use twopass::scene::file::SceneFile;
 use twopass::settings::{Method, Mode, Settings};
 use twopass::{Camera, Scene};
 
-use crate::{ModeArg, PassArgs, PreprocessArg};
+use crate::{LightArgs, ModeArg, PassArgs, PreprocessArg, SkyModelArg};
 
 /// Progress on stderr through indicatif; nothing when quiet.
 pub struct Bar {
@@ -155,6 +155,70 @@ pub fn apply(pass: &PassArgs, s: &mut Settings) {
     }
 }
 
+/// The sky and sun flags onto the scene (also for OBJ and glTF input),
+/// validated: a bad value is an error naming the flag.
+pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
+    use twopass::light::{Sky, SkyModel, Sun, SUN_ANGULAR_DIAMETER};
+    let colour = |flag: &str, v: &[f32]| -> Result<twopass::color::Rgb> {
+        match *v {
+            [g] => Ok(twopass::color::Rgb::splat(g)),
+            [r, g, b] => Ok(twopass::color::Rgb::new(r, g, b)),
+            _ => bail!("--{flag}: give one grey value or R,G,B"),
+        }
+    };
+    let lights = scene.lights_mut();
+    match (&a.sky_radiance, a.sky_model) {
+        (Some(v), model) => {
+            let c = colour("sky-radiance", v)?;
+            let model = match model {
+                Some(SkyModelArg::CieOvercast) => SkyModel::CieOvercast { zenith: c },
+                _ => SkyModel::Uniform { radiance: c },
+            };
+            let up = lights.sky.map_or(twopass::math::Vec3::Y, |s| s.up);
+            lights.sky = Some(Sky { model, up });
+        }
+        (None, Some(_)) => {
+            bail!("--sky-model needs --sky-radiance (the zenith radiance for cie-overcast)")
+        }
+        (None, None) => {}
+    }
+    match (&a.sun_direction, &a.sun_irradiance) {
+        (Some(d), Some(e)) => {
+            let &[x, y, z] = d.as_slice() else {
+                bail!("--sun-direction: give X,Y,Z (towards the sun)");
+            };
+            let d = twopass::math::Vec3::new(x, y, z);
+            if !(d.is_finite() && d.length() > 0.0) {
+                bail!("--sun-direction: {d} is not a direction");
+            }
+            lights.suns = vec![Sun {
+                direction: d.normalize(),
+                irradiance: colour("sun-irradiance", e)?,
+                angular_diameter: if a.sun_disc {
+                    SUN_ANGULAR_DIAMETER
+                } else {
+                    0.0
+                },
+            }];
+        }
+        (Some(_), None) => bail!("--sun-direction needs --sun-irradiance"),
+        (None, Some(_)) => bail!("--sun-irradiance needs --sun-direction"),
+        (None, None) if a.sun_disc => {
+            if lights.suns.is_empty() {
+                bail!(
+                    "--sun-disc needs a sun (--sun-direction and --sun-irradiance, or the scene's)"
+                );
+            }
+            for s in &mut lights.suns {
+                s.angular_diameter = SUN_ANGULAR_DIAMETER;
+            }
+        }
+        (None, None) => {}
+    }
+    lights.validate(&twopass::error::Location::file("the command line"))?;
+    Ok(())
+}
+
 pub fn warn_all(scene: &Scene, quiet: bool) {
     if quiet {
         return;
@@ -175,7 +239,19 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
     } else {
         String::new()
     };
-    match &r.raycast {
+    let daylight = if s.sky_power + s.sun_power + s.point_power > 0.0 {
+        format!(
+            "; input {:.4} W (emitted {:.4}, sky {:.4}, sun {:.4}, point lights {:.4})",
+            s.input_power(),
+            s.emitted_power,
+            s.sky_power,
+            s.sun_power,
+            s.point_power
+        )
+    } else {
+        String::new()
+    };
+    let stages = match &r.raycast {
         Some(rc) => format!(
             "{} elements, {} vertices ({} buried), ray-cast preprocess: {} clusters, {} shots, residual {:.1e}; mesh {:.2} s, clusters {:.2} s, transport {:.2} s ({:.1} M rays), solve {:.2} s, direct light {:.2} s ({:.1} M rays), gather {:.2} s ({} rays a vertex)",
             r.n_elements,
@@ -207,7 +283,8 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
             r.seconds_form_factors,
             r.seconds_solve
         ),
-    }
+    };
+    stages + &daylight
 }
 
 /// The process's peak resident memory (Linux `VmHWM`), for the summary.

@@ -10,8 +10,8 @@ use twopass::settings::Settings;
 use twopass::{Camera, Scene, Solution};
 
 use super::{
-    apply, is_solution, load_inputs, peak_memory, preprocess_summary, report_symptoms, warn_all,
-    Bar,
+    apply, apply_lights, is_solution, load_inputs, peak_memory, preprocess_summary,
+    report_symptoms, warn_all, Bar,
 };
 use crate::{MethodArg, RenderArgs, SolveArgs, VisibilityArg};
 
@@ -20,7 +20,8 @@ pub fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if !is_solution(&a.output) {
         bail!("{}: a solution file must end in .tpsol", a.output.display());
     }
-    let (scene, _, mut settings, _) = load_inputs(&a.inputs)?;
+    let (mut scene, _, mut settings, _) = load_inputs(&a.inputs)?;
+    apply_lights(&a.pass.lights, &mut scene)?;
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
     settings.validate()?;
@@ -48,7 +49,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let t0 = Instant::now();
     // A saved solution renders without a preprocess.
     let saved = a.inputs.len() == 1 && is_solution(&a.inputs[0]);
-    let (scene, file_camera, mut settings, stem) = if saved {
+    let (mut scene, file_camera, mut settings, stem) = if saved {
         let stem = a.inputs[0]
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -57,6 +58,10 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     } else {
         load_inputs(&a.inputs)?
     };
+    if saved && a.pass.lights.any() {
+        bail!("the sky and sun flags change the preprocess; give them to `twopass solve`, not with a saved solution");
+    }
+    apply_lights(&a.pass.lights, &mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);

@@ -5,7 +5,7 @@ use anyhow::{bail, Result};
 use twopass::viewfactors::ViewFactorSettings;
 use twopass::Scene;
 
-use super::{apply, load_inputs, warn_all, Bar};
+use super::{apply, apply_lights, load_inputs, warn_all, Bar};
 use crate::{CompareArgs, InfoArgs, VfFormat, ViewFactorArgs};
 
 pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
@@ -33,7 +33,8 @@ pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
 }
 
 pub fn info(a: &InfoArgs) -> Result<()> {
-    let (scene, camera, mut settings, _) = load_inputs(&a.inputs)?;
+    let (mut scene, camera, mut settings, _) = load_inputs(&a.inputs)?;
+    apply_lights(&a.pass.lights, &mut scene)?;
     warn_all(&scene, false);
     apply(&a.pass, &mut settings);
     settings.validate()?;
@@ -80,6 +81,7 @@ pub fn info(a: &InfoArgs) -> Result<()> {
             if m.two_sided { " two-sided" } else { "" }
         );
     }
+    print_lights(scene.lights());
     println!("surfaces   {}", mesh.surfaces().len());
     println!("patches    {}", mesh.patches().len());
     println!("elements   {}", mesh.elements().len());
@@ -92,6 +94,51 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         None => println!("camera     none (give --camera to render)"),
     }
     Ok(())
+}
+
+/// The lights that are not polygons, for `info`.
+fn print_lights(l: &twopass::light::Lights) {
+    use twopass::light::SkyModel;
+    match &l.sky {
+        Some(s) => match s.model {
+            SkyModel::Uniform { radiance } => {
+                println!("sky        uniform, radiance {:?}", radiance.0)
+            }
+            SkyModel::CieOvercast { zenith } => println!(
+                "sky        CIE overcast, zenith radiance {:?}, up {}",
+                zenith.0, s.up
+            ),
+        },
+        None => println!("sky        none"),
+    }
+    println!("suns       {}", l.suns.len());
+    for s in &l.suns {
+        println!(
+            "  towards {} irradiance {:?} {}",
+            s.direction,
+            s.irradiance.0,
+            if s.angular_diameter > 0.0 {
+                format!("disc {:.3} deg", s.angular_diameter.to_degrees())
+            } else {
+                "point".into()
+            }
+        );
+    }
+    println!("lights     {}", l.points.len());
+    for p in &l.points {
+        let spot = p.spot.map_or(String::new(), |s| {
+            format!(
+                " spot towards {} cones {:.1}..{:.1} deg",
+                s.direction,
+                s.inner_cone.to_degrees(),
+                s.outer_cone.to_degrees()
+            )
+        });
+        println!(
+            "  {:<24} at {} intensity {:?} W/sr{spot}",
+            p.name, p.position, p.intensity.0
+        );
+    }
 }
 
 pub fn compare(a: &CompareArgs) -> Result<()> {

@@ -12,6 +12,7 @@ use crate::color::Rgb;
 use crate::error::{Error, Location, Result};
 use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
 use crate::math::Vec3;
+use crate::scene::lights_file::{lights_from_defs, PointDef, SkyDef, SunDef};
 use crate::scene::{obj, Object, ObjectMeshing, Polygon, Scene};
 use crate::settings::{
     HemicubeSettings, MeshSettings, RaycastSettings, RenderSettings, Settings, SolverSettings,
@@ -44,6 +45,10 @@ struct FileDef {
     materials: BTreeMap<String, MaterialDef>,
     #[serde(default)]
     objects: Vec<ObjectDef>,
+    sky: Option<SkyDef>,
+    sun: Option<SunDef>,
+    #[serde(default)]
+    light: Vec<PointDef>,
 }
 
 #[derive(Deserialize)]
@@ -377,6 +382,13 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
                 add(face);
             }
         }
+    }
+    match lights_from_defs(def.sky.as_ref(), def.sun.as_ref(), &def.light) {
+        Ok(lights) => match lights.validate(&at) {
+            Ok(()) => *scene.lights_mut() = lights,
+            Err(e) => errors.push(e),
+        },
+        Err(problem) => errors.push(Error::invalid(at.clone(), problem)),
     }
     if let Some(e) = Error::collect(errors) {
         return Err(e);

@@ -61,7 +61,8 @@ pub(super) fn at_point(
     }
     let mut points = Rgb::BLACK;
     for l in &lights.points {
-        if let Some((h, w)) = l.irradiance_at(o, n) {
+        if let Some((h, w)) = l.irradiance_at(p, n) {
+            let w = w - n * tracer.eps;
             let dist = w.length();
             let t = tracer.transmittance(o, w / dist, dist * (1.0 - 1e-4));
             if !t.is_black() {
@@ -73,7 +74,11 @@ pub(super) fn at_point(
 }
 
 /// Mean sun and point-light irradiance over element `e`, by `k` points
-/// stratified over it (a `sqrt(k)` grid, jittered) from `rng`.
+/// at the centres of a `sqrt(k) x sqrt(k)` grid over it (a midpoint rule:
+/// smooth light such as a point light's falloff is integrated to second
+/// order; a shadow edge across the element gives a partial value), each
+/// point weighted by the area it stands for. `rng` picks directions in a
+/// sun's disc.
 pub(super) fn over_element(
     tracer: &Tracer,
     lights: &Lights,
@@ -82,24 +87,38 @@ pub(super) fn over_element(
     rng: &mut HashStream,
 ) -> (Rgb, Rgb) {
     let n = tracer.mesh.surface_of(e).normal;
+    let (c, corners) = tracer.mesh.element_corners(e);
     let side = ((k as f32).sqrt() as u32).max(1);
-    let k = side * side;
-    let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
-    for i in 0..k {
-        let a = ((i % side) as f32 + rng.uniform()) / side as f32;
-        let b = ((i / side) as f32 + rng.uniform()) / side as f32;
-        let p = tracer.sample_element(e, a, b);
+    let (mut sun, mut points, mut weights) = (Rgb::BLACK, Rgb::BLACK, 0.0);
+    for i in 0..side * side {
+        let a = ((i % side) as f32 + 0.5) / side as f32;
+        let b = ((i / side) as f32 + 0.5) / side as f32;
+        let (p, w) = if corners == 3 {
+            // The square-root map is area-uniform.
+            let s = a.sqrt();
+            (
+                c[0] * (1.0 - s) + c[1] * (s * (1.0 - b)) + c[2] * (s * b),
+                1.0,
+            )
+        } else {
+            // Bilinear, weighted by its Jacobian.
+            let p = (c[0] * (1.0 - a) + c[1] * a) * (1.0 - b) + (c[3] * (1.0 - a) + c[2] * a) * b;
+            let du = (c[1] - c[0]) * (1.0 - b) + (c[2] - c[3]) * b;
+            let dv = (c[3] - c[0]) * (1.0 - a) + (c[2] - c[1]) * a;
+            (p, du.cross(dv).length())
+        };
         let (s, q) = at_point(tracer, lights, p, n, rng);
-        sun += s;
-        points += q;
+        sun += s * w;
+        points += q * w;
+        weights += w;
     }
-    let w = 1.0 / k as f32;
+    let w = 1.0 / weights.max(f32::MIN_POSITIVE);
     (sun * w, points * w)
 }
 
 /// The hemi-cube preprocess's direct light from the mesh's suns and point
 /// lights: per element, its mean irradiance ([`ELEMENT_SHADOW_POINTS`]
-/// shadow points each), on all cores, deterministic. `sky` is each
+/// shadow points each, [`over_element`]), on all cores, deterministic. `sky` is each
 /// element's sky irradiance from its hemi-cube (empty: none). Empty when
 /// the mesh has no such lights and no sky.
 pub fn element_direct_light(mesh: &Mesh, settings: &Settings, sky: &[Rgb]) -> Vec<DirectLight> {

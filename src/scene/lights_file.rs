@@ -1,0 +1,142 @@
+//! The TOML scene file's lights that are not polygons: `[sky]`, `[sun]`
+//! and `[[light]]` (documented in `docs/scene-format.md`). Unknown keys
+//! are errors; angles are in degrees.
+
+use serde::Deserialize;
+
+use crate::color::Rgb;
+use crate::light::{Lights, PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
+use crate::math::Vec3;
+
+/// A colour: one grey number or `[r, g, b]`.
+#[derive(Deserialize, Clone, Copy)]
+#[serde(untagged)]
+enum Colour {
+    Grey(f32),
+    Rgb([f32; 3]),
+}
+
+impl Colour {
+    fn rgb(self) -> Rgb {
+        match self {
+            Colour::Grey(v) => Rgb::splat(v),
+            Colour::Rgb([r, g, b]) => Rgb::new(r, g, b),
+        }
+    }
+}
+
+/// `[sky]`: `radiance` (uniform) or `model = "cie-overcast"` with
+/// `zenith_radiance`; `up` defaults to +Y.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SkyDef {
+    model: Option<String>,
+    radiance: Option<Colour>,
+    zenith_radiance: Option<Colour>,
+    up: Option<[f32; 3]>,
+}
+
+/// `[sun]`: `direction` towards the sun (normalised here), `irradiance`
+/// on a plane facing it, and its disc: `angular_diameter` in degrees
+/// (default 0: a point sun) or `disc = true` (0.53 degrees).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct SunDef {
+    direction: [f32; 3],
+    irradiance: Colour,
+    angular_diameter: Option<f32>,
+    #[serde(default)]
+    disc: bool,
+}
+
+/// `[[light]]`: a point light of `intensity` (W/sr) at `position`, a spot
+/// light with `direction` and `inner_cone`/`outer_cone` half-angles in
+/// degrees (glTF's defaults 0 and 45).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct PointDef {
+    name: Option<String>,
+    position: [f32; 3],
+    intensity: Colour,
+    direction: Option<[f32; 3]>,
+    inner_cone: Option<f32>,
+    outer_cone: Option<f32>,
+}
+
+fn unit(v: [f32; 3]) -> Vec3 {
+    let v = Vec3::from(v);
+    // A zero vector stays zero (not a unit) and is refused by validate.
+    v.normalize_or_zero()
+}
+
+/// The lights the file defines, or the problem with them (validated by
+/// [`Lights::validate`] afterwards).
+pub(super) fn lights_from_defs(
+    sky: Option<&SkyDef>,
+    sun: Option<&SunDef>,
+    points: &[PointDef],
+) -> Result<Lights, String> {
+    let mut lights = Lights::default();
+    if let Some(s) = sky {
+        let up = s.up.map_or(Vec3::Y, unit);
+        let model = match (s.model.as_deref(), s.radiance, s.zenith_radiance) {
+            (None | Some("uniform"), Some(r), None) => SkyModel::Uniform { radiance: r.rgb() },
+            (Some("cie-overcast"), None, Some(z)) => SkyModel::CieOvercast { zenith: z.rgb() },
+            (None | Some("uniform"), _, _) => {
+                return Err(
+                    "[sky]: a uniform sky needs `radiance` (and no `zenith_radiance`)".into(),
+                )
+            }
+            (Some("cie-overcast"), _, _) => {
+                return Err(
+                    "[sky]: model \"cie-overcast\" needs `zenith_radiance` (and no `radiance`)"
+                        .into(),
+                )
+            }
+            (Some(m), _, _) => {
+                return Err(format!(
+                    "[sky]: unknown model `{m}` (expected \"uniform\" or \"cie-overcast\")"
+                ))
+            }
+        };
+        lights.sky = Some(Sky { model, up });
+    }
+    if let Some(s) = sun {
+        let angular_diameter = match (s.angular_diameter, s.disc) {
+            (Some(_), true) => {
+                return Err("[sun]: give `angular_diameter` or `disc = true`, not both".into())
+            }
+            (Some(deg), false) => deg.to_radians(),
+            (None, true) => SUN_ANGULAR_DIAMETER,
+            (None, false) => 0.0,
+        };
+        lights.suns.push(Sun {
+            direction: unit(s.direction),
+            irradiance: s.irradiance.rgb(),
+            angular_diameter,
+        });
+    }
+    for (k, l) in points.iter().enumerate() {
+        let name = l.name.clone().unwrap_or_else(|| format!("light[{k}]"));
+        let spot = match (l.direction, l.inner_cone, l.outer_cone) {
+            (None, None, None) => None,
+            (None, _, _) => {
+                return Err(format!(
+                    "light `{name}`: cone angles need a spot `direction`"
+                ))
+            }
+            (Some(d), inner, outer) => Some(Spot {
+                direction: unit(d),
+                inner_cone: inner.unwrap_or(0.0).to_radians(),
+                outer_cone: outer.unwrap_or(45.0).to_radians(),
+            }),
+        };
+        lights.points.push(PointLight {
+            name,
+            position: Vec3::from(l.position),
+            intensity: l.intensity.rgb(),
+            spot,
+        });
+    }
+    Ok(lights)
+}
