@@ -380,8 +380,8 @@ fn a_spot_light_is_cut_off_outside_its_cone() {
 /// shadow points a cluster; bound 3 %).
 #[test]
 fn the_energy_bookkeeping_counts_what_the_sun_and_sky_deliver() {
-    let mut text = format!(
-        "[materials]\nwall = {{ kd = 0.5 }}\n[mesh]\nmax_element_size = 0.1\n[sun]\ndirection = [0.3, 1, 0.2]\nirradiance = 5\n[sky]\nradiance = 0.2\n"
+    let mut text = String::from(
+        "[materials]\nwall = { kd = 0.5 }\n[mesh]\nmax_element_size = 0.1\n[sun]\ndirection = [0.3, 1, 0.2]\nirradiance = 5\n[sky]\nradiance = 0.2\n"
     );
     let s = 2.0f32;
     text += &floor("wall", 0.0, s);

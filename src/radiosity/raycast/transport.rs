@@ -54,7 +54,8 @@ pub(super) fn transport(
     progress.start("transport", n_c as u64);
     // Rows: what each cluster sees, in fractions of its rays.
     let sky = mesh.lights().sky;
-    let rows: Vec<(Vec<(u32, [f32; 3])>, Rgb)> = (0..n_c)
+    type Row = Vec<(u32, [f32; 3])>;
+    let rows: Vec<(Row, Rgb)> = (0..n_c)
         .into_par_iter()
         .map(|c| {
             let members = clusters.members(c);
@@ -116,7 +117,7 @@ pub(super) fn transport(
         Some(_) => rows.iter().map(|r| r.1).collect(),
         None => Vec::new(),
     };
-    let rows: Vec<Vec<(u32, [f32; 3])>> = rows.into_iter().map(|r| r.0).collect();
+    let rows: Vec<Row> = rows.into_iter().map(|r| r.0).collect();
     progress.finish();
     // Columns by reciprocity: shooter i delivers A_j F_ji / A_i to j.
     let mut start = vec![0usize; n_c + 1];
