@@ -377,7 +377,9 @@ fn a_spot_light_is_cut_off_outside_its_cone() {
 /// = absorbed + escaped (out of the hole) + unshot, to rounding; and the
 /// sun delivers what crosses the hole, E cos A_hole, all of it landing on
 /// the floor (measured: hemi-cube 0.5 %, ray-cast 1.2 %, the noise of 64
-/// shadow points a cluster; bound 3 %).
+/// shadow points a cluster; bound 3 %); the sky delivers what crosses the
+/// hole, pi L A_hole (measured: hemi-cube 0.1 %, ray-cast 1.4 %, the
+/// noise of the transport rays; bound 3 %).
 #[test]
 fn the_energy_bookkeeping_counts_what_the_sun_and_sky_deliver() {
     let mut text = String::from(
@@ -416,7 +418,124 @@ fn the_energy_bookkeeping_counts_what_the_sun_and_sky_deliver() {
             "{m:?}: {} vs {want}",
             r.sun_power
         );
-        assert!(r.sky_power > 0.0 && r.escaped_power > 0.0, "{r:?}");
+        // All the sky light crossing the hole lands inside: pi L A_hole
+        // per band (a leak at the room's corners would add to it).
+        let sky = 3.0 * PI * 0.2 * ((b - a) * (b - a)) as f64;
+        assert!(
+            (r.sky_power - sky).abs() < 0.03 * sky,
+            "{m:?}: {} vs {sky}",
+            r.sky_power
+        );
+        assert!(r.escaped_power > 0.0, "{r:?}");
         assert_balance(&sol);
+    }
+}
+
+fn twopass(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_twopass"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// The sky and sun flags light an unlit scene as the same `[sky]` and
+/// `[sun]` tables do (identical solutions), and `info` lists them.
+#[test]
+fn the_command_line_flags_equal_the_scene_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = format!(
+        "{MATERIALS}[mesh]\nmax_element_size = 0.25\n{}",
+        floor("white", 0.0, 1.0)
+    );
+    let lit = format!(
+        "[sky]\nradiance = 2\n[sun]\ndirection = [1, 3, 0]\nirradiance = [4, 3, 2]\n{base}"
+    );
+    let (plain, tables) = (dir.path().join("plain.toml"), dir.path().join("lit.toml"));
+    std::fs::write(&plain, &base).unwrap();
+    std::fs::write(&tables, &lit).unwrap();
+    let (a, b) = (dir.path().join("a.tpsol"), dir.path().join("b.tpsol"));
+    let s = |p: &std::path::Path| p.to_string_lossy().into_owned();
+    let o = twopass(&["-q", "solve", &s(&tables), "-o", &s(&a)]);
+    assert!(o.status.success(), "{o:?}");
+    let flags = [
+        "--sky-radiance",
+        "2",
+        "--sun-direction=1,3,0",
+        "--sun-irradiance",
+        "4,3,2",
+    ];
+    let mut args = vec!["-q", "solve"];
+    let plain_s = s(&plain);
+    let b_s = s(&b);
+    args.extend([plain_s.as_str(), "-o", b_s.as_str()]);
+    args.extend(flags);
+    let o = twopass(&args);
+    assert!(o.status.success(), "{o:?}");
+    let (sa, sb) = (Solution::load(&a).unwrap(), Solution::load(&b).unwrap());
+    assert_eq!(sa.element_radiosity(), sb.element_radiosity());
+    assert!(sa.report().solve.sun_power > 0.0 && sa.report().solve.sky_power > 0.0);
+    let mut args = vec!["info", plain_s.as_str()];
+    args.extend(flags);
+    args.push("--sun-disc");
+    let o = twopass(&args);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{o:?}");
+    assert!(
+        out.contains("sky        uniform, radiance [2.0, 2.0, 2.0]"),
+        "{out}"
+    );
+    assert!(
+        out.contains("irradiance [4.0, 3.0, 2.0] disc 0.530 deg"),
+        "{out}"
+    );
+}
+
+/// Bad light flags and tables exit with 1 and a message naming the flag
+/// or the file.
+#[test]
+fn bad_lights_are_refused_with_a_clear_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    let body = format!("{MATERIALS}{}", floor("white", 0.0, 1.0));
+    std::fs::write(&scene, &body).unwrap();
+    let scene_s = scene.to_string_lossy().into_owned();
+    for (flags, needle) in [
+        (&["--sky-radiance", "-1"][..], "radiance"),
+        (&["--sky-radiance", "1,2"][..], "--sky-radiance"),
+        (&["--sky-model", "cie-overcast"][..], "--sky-model needs"),
+        (
+            &["--sun-direction", "0,0,0", "--sun-irradiance", "1"][..],
+            "--sun-direction",
+        ),
+        (
+            &["--sun-direction", "0,1", "--sun-irradiance", "1"][..],
+            "X,Y,Z",
+        ),
+        (&["--sun-direction", "0,1,0"][..], "needs --sun-irradiance"),
+        (&["--sun-disc"][..], "--sun-disc needs a sun"),
+    ] {
+        let mut args = vec!["info", scene_s.as_str()];
+        args.extend(flags);
+        let o = twopass(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{flags:?}: {err}");
+        assert!(err.contains(needle), "{flags:?}: {err}");
+    }
+    for (table, needle) in [
+        ("[sky]\nradiance = 1\nbrightness = 2\n", "brightness"),
+        ("[sky]\nmodel = \"clear\"\nradiance = 1\n", "unknown model `clear`"),
+        ("[sky]\nmodel = \"cie-overcast\"\nradiance = 1\n", "zenith_radiance"),
+        ("[sun]\ndirection = [0, 1, 0]\nirradiance = -5\n", "irradiance"),
+        ("[sun]\ndirection = [0, 0, 0]\nirradiance = 5\n", "unit vector"),
+        ("[sun]\ndirection = [0, 1, 0]\nirradiance = 5\ndisc = true\nangular_diameter = 1\n", "not both"),
+        ("[[light]]\nposition = [0, 1, 0]\nintensity = 1\ninner_cone = 10\n", "direction"),
+        ("[[light]]\nposition = [0, 1, 0]\nintensity = 1\ndirection = [0, -1, 0]\ninner_cone = 40\nouter_cone = 30\n", "spot cones"),
+    ] {
+        let path = dir.path().join("bad.toml");
+        std::fs::write(&path, format!("{table}{body}")).unwrap();
+        let o = twopass(&["info", &path.to_string_lossy()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{table}: {err}");
+        assert!(err.contains("bad.toml") && err.contains(needle), "{table}: {err}");
     }
 }
