@@ -325,6 +325,9 @@ pub struct Hemicube {
     touched: Vec<u32>,
     /// Factors on paths through windows: (chain, item) -> factor.
     mirror_accum: std::collections::HashMap<(u32, u32), f64>,
+    /// The factor to empty pixels beyond windows, by chain (the last
+    /// call's; see [`Hemicube::sky_through_windows`]).
+    sky_through: Vec<(u32, f64)>,
     /// The sky the empty pixels see.
     sky: Option<Sky>,
 }
@@ -340,6 +343,7 @@ impl Hemicube {
             accum: Vec::new(),
             touched: Vec::new(),
             mirror_accum: std::collections::HashMap::new(),
+            sky_through: Vec::new(),
             sky: None,
         }
     }
@@ -349,6 +353,15 @@ impl Hemicube {
     /// one a radiance lookup per empty pixel.
     pub fn set_sky(&mut self, sky: Option<Sky>) {
         self.sky = sky;
+    }
+
+    /// After [`form_factors_through`](Self::form_factors_through): the
+    /// factor to what is empty beyond each window chain, `(chain, F)`
+    /// sorted by chain (the sky seen through mirrors and filters, to be
+    /// weighted by the chain's attenuation; the sky's radiance is not
+    /// looked up there, so it suits a uniform sky).
+    pub fn sky_through_windows(&self) -> &[(u32, f64)] {
+        &self.sky_through
     }
 
     pub fn resolution(&self) -> u32 {
@@ -398,6 +411,7 @@ impl Hemicube {
         let r = self.resolution();
         self.top.reset(r, r);
         self.side.reset(r, r / 2);
+        self.sky_through.clear();
         // Local coordinates of everything facing the point and above its
         // tangent plane.
         self.local.clear();
@@ -627,9 +641,18 @@ impl Hemicube {
             FaceTable::Top => self.delta.top(),
             FaceTable::Side => self.delta.side(),
         };
+        let mut empty = 0.0;
         for ((&m, &item), &d) in mask.iter().zip(vbuf.items()).zip(delta) {
-            if m && item != NO_ITEM && item != BACK_ITEM {
+            if m && item == NO_ITEM {
+                empty += d as f64;
+            } else if m && item != BACK_ITEM {
                 *self.mirror_accum.entry((chain, item)).or_insert(0.0) += d as f64;
+            }
+        }
+        if empty > 0.0 {
+            match self.sky_through.binary_search_by_key(&chain, |x| x.0) {
+                Ok(i) => self.sky_through[i].1 += empty,
+                Err(i) => self.sky_through.insert(i, (chain, empty)),
             }
         }
     }

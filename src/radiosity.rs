@@ -54,6 +54,10 @@ pub struct FormFactors {
     /// Each element's irradiance from the sky its hemi-cube's empty pixels
     /// see (empty without a sky).
     sky: Vec<Rgb>,
+    /// Per element (CSR, empty without a sky), `(chain, F)`: the factor to
+    /// the empty pixels beyond each window chain.
+    sky_windows_start: Vec<usize>,
+    sky_windows: Vec<(u32, f32)>,
     n_patches: usize,
     stats: FormFactorStats,
 }
@@ -137,6 +141,8 @@ impl FormFactors {
             through: Vec::new(),
             windows: Vec::new(),
             sky: Vec::new(),
+            sky_windows_start: Vec::new(),
+            sky_windows: Vec::new(),
             n_patches,
             stats,
         }
@@ -197,7 +203,13 @@ impl FormFactors {
         let chunk = 64;
         // Per element: its row, its rows through windows, and (row sum,
         // back-face fraction).
-        type Row = (Vec<(u32, f32)>, Vec<(u32, u32, f32)>, (f64, f64), Rgb);
+        type Row = (
+            Vec<(u32, f32)>,
+            Vec<(u32, u32, f32)>,
+            (f64, f64),
+            Rgb,
+            Vec<(u32, f32)>,
+        );
         let sky = mesh.lights().sky;
         let results: Vec<Vec<Row>> = (0..n.div_ceil(chunk))
             .into_par_iter()
@@ -211,7 +223,8 @@ impl FormFactors {
                         if let Some((ff, o)) = reused(e) {
                             let sums = (ff.row_sum[o] as f64, ff.back[o] as f64);
                             let h = ff.sky.get(o).copied().unwrap_or(Rgb::BLACK);
-                            return (ff.row(o).to_vec(), ff.through_row(o).to_vec(), sums, h);
+                            let sw = ff.sky_through_windows(o).to_vec();
+                            return (ff.row(o).to_vec(), ff.through_row(o).to_vec(), sums, h, sw);
                         }
                         let el = &mesh.elements()[e];
                         let patch = &mesh.patches()[el.patch as usize];
@@ -237,7 +250,12 @@ impl FormFactors {
                             &mut through,
                         );
                         let h = Rgb::new(s.sky[0] as f32, s.sky[1] as f32, s.sky[2] as f32);
-                        (row, through, (s.items, s.back), h)
+                        let sw = hemicube
+                            .sky_through_windows()
+                            .iter()
+                            .map(|&(c, f)| (c, f as f32))
+                            .collect();
+                        (row, through, (s.items, s.back), h, sw)
                     })
                     .collect();
                 progress.advance((hi - lo) as u64);
@@ -250,12 +268,15 @@ impl FormFactors {
         let mut through_start = Vec::with_capacity(n + 1);
         let mut through = Vec::new();
         let mut sky_irradiance = Vec::new();
+        let (mut sky_windows_start, mut sky_windows) = (Vec::new(), Vec::new());
         through_start.push(0);
-        for (r, t, s, h) in results.into_iter().flatten() {
+        for (r, t, s, h, sw) in results.into_iter().flatten() {
             rows.push(r);
             sums.push(s);
             if sky.is_some() {
                 sky_irradiance.push(h);
+                sky_windows_start.push(sky_windows.len());
+                sky_windows.extend(sw);
             }
             through.extend(t);
             through_start.push(through.len());
@@ -265,12 +286,26 @@ impl FormFactors {
         ff.through = through;
         ff.windows = mirrors;
         ff.sky = sky_irradiance;
+        if sky.is_some() {
+            sky_windows_start.push(sky_windows.len());
+        }
+        ff.sky_windows_start = sky_windows_start;
+        ff.sky_windows = sky_windows;
         ff
     }
 
+    /// `(chain, F)`: element `e`'s factor to the empty pixels beyond each
+    /// window chain (the sky through mirrors and filters).
+    pub fn sky_through_windows(&self, e: usize) -> &[(u32, f32)] {
+        match self.sky_windows_start.get(e + 1) {
+            Some(&end) => &self.sky_windows[self.sky_windows_start[e]..end],
+            None => &[],
+        }
+    }
+
     /// Each element's irradiance from the sky its hemi-cube saw through its
-    /// empty pixels (W m^-2; empty without a sky). Sky seen through mirror
-    /// and filter windows is not counted.
+    /// empty pixels (W m^-2; empty without a sky); the sky seen through
+    /// mirror and filter windows is in [`sky_through_windows`](Self::sky_through_windows).
     pub fn sky_irradiance(&self) -> &[Rgb] {
         &self.sky
     }

@@ -539,3 +539,69 @@ fn bad_lights_are_refused_with_a_clear_message() {
         assert!(err.contains("bad.toml") && err.contains(needle), "{table}: {err}");
     }
 }
+
+/// The open-topped box of the sky test with a thin filter pane (tf 0.6,
+/// black otherwise) across its top: the hemi-cube preprocess sees the sky
+/// through it as a window (full mode), the ray-cast one follows its rays
+/// through, so the floor gets 0.6 of the open box's sky light (measured:
+/// hemi-cube 0.02 %, ray-cast 0.1 %; bound 2 %). Shadow rays pass it
+/// too: a sun overhead gives the floor 0.6 rho E (one ray is exact).
+#[test]
+fn the_sky_and_the_sun_shine_through_a_filter_pane() {
+    let mut text = String::from(
+        "[materials]\nwhite = { kd = 0.5 }\nblack = { kd = 0.0 }\npane = { kd = 0.0, tf = 0.6, thin = true, two_sided = true }\n[mesh]\nmax_element_size = 0.05\n[raycast]\ngather_rays = 1024\n",
+    );
+    text += &floor("white", 0.0, 1.0);
+    for w in [
+        [
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 1.0, 1.0],
+            [0.0, 0.0, 1.0],
+        ],
+        [
+            [1.0, 0.0, 0.0],
+            [1.0, 0.0, 1.0],
+            [1.0, 1.0, 1.0],
+            [1.0, 1.0, 0.0],
+        ],
+        [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        [
+            [0.0, 0.0, 1.0],
+            [0.0, 1.0, 1.0],
+            [1.0, 1.0, 1.0],
+            [1.0, 0.0, 1.0],
+        ],
+    ] {
+        text += &polygon("black", &w);
+    }
+    text += &polygon(
+        "pane",
+        &[
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [1.0, 1.0, 1.0],
+            [0.0, 1.0, 1.0],
+        ],
+    );
+    let sky = format!("[sky]\nradiance = 1.0\n{text}");
+    let want = 0.6 * 0.5 * PI * parallel_squares(1.0);
+    let sun = format!("[sun]\ndirection = [0, 1, 0]\nirradiance = 2.0\n{text}");
+    for m in METHODS {
+        let sol = solve(&sky, m);
+        let b = sol.object_mean_radiosity("objects[0]").unwrap().r() as f64;
+        assert!((b - want).abs() < 0.02 * want, "{m:?}: {b} vs {want}");
+        assert_balance(&sol);
+        let sol = solve(&sun, m);
+        for (p, b) in receivers(&sol) {
+            if p.y.abs() < 1e-4 && p.x.min(p.z) > 0.06 && p.x.max(p.z) < 0.94 {
+                assert!((b - 0.6).abs() < 1e-4, "{m:?} sun at {p}: {b}");
+            }
+        }
+    }
+}

@@ -350,7 +350,8 @@ pub fn solve_mesh(
     let windows = ff.windows();
     let mut chain_attenuation = std::collections::HashMap::new();
     for e in 0..n {
-        for &(chain, _, _) in ff.through_row(e) {
+        let sky_chains = ff.sky_through_windows(e).iter().map(|x| x.0);
+        for chain in ff.through_row(e).iter().map(|x| x.0).chain(sky_chains) {
             chain_attenuation.entry(chain).or_insert_with(|| {
                 decode_mirror_chain(chain, windows.len())
                     .into_iter()
@@ -377,7 +378,8 @@ pub fn solve_mesh(
     // The exact first bounce of the sky (the hemi-cubes' empty pixels),
     // the suns and the point lights (shadow rays).
     let t = Instant::now();
-    let direct = element_direct_light(mesh, settings, ff.sky_irradiance());
+    let sky = sky_with_windows(mesh, ff, &chain_attenuation);
+    let direct = element_direct_light(mesh, settings, &sky);
     if !direct.is_empty() {
         log::info!(
             "direct light from the sky, suns and point lights: {:.2} s",
@@ -398,6 +400,32 @@ pub fn solve_mesh(
         direct: &direct,
     };
     solve_progressive(&sys, &settings.solver, progress)
+}
+
+/// Each element's sky irradiance: what its hemi-cube saw in its empty
+/// pixels, plus, for a uniform sky, `pi L` times the factor to the empty
+/// pixels beyond each mirror or filter chain, attenuated by the chain (a
+/// CIE sky is not looked up beyond windows: that part is left out).
+fn sky_with_windows(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    chain_attenuation: &std::collections::HashMap<u32, Rgb>,
+) -> Vec<Rgb> {
+    let mut sky = ff.sky_irradiance().to_vec();
+    let Some(crate::light::Sky {
+        model: crate::light::SkyModel::Uniform { radiance },
+        ..
+    }) = mesh.lights().sky
+    else {
+        return sky;
+    };
+    for (e, h) in sky.iter_mut().enumerate() {
+        for &(chain, f) in ff.sky_through_windows(e) {
+            let att = chain_attenuation.get(&chain).copied().unwrap_or(Rgb::BLACK);
+            *h += radiance * att * (std::f32::consts::PI * f);
+        }
+    }
+    sky
 }
 
 /// Elements to split: visible, not emitting, larger than `min_size`, and
