@@ -215,7 +215,15 @@ pub fn solve(
         0
     };
     let direct = receivers::direct_light(&tracer, &receivers, &materials, ns, seed, progress);
-    report.shadow_rays = n_v as u64 * ns as u64;
+    // With the vertices' rays to the suns and point lights, and the
+    // clusters' (see `daylight`).
+    let lights = mesh.lights();
+    let disc = lights.suns.iter().any(|s| s.angular_diameter > 0.0);
+    let k = if disc { receivers::SUN_DISC_RAYS } else { 1 } as u64;
+    let per_point = (lights.suns.len() + lights.points.len()) as u64;
+    let day = k * (lights.suns.len() as u64) + lights.points.len() as u64;
+    report.shadow_rays = n_v as u64 * (ns as u64 + day)
+        + (sun_points.len() as u64) * daylight::CLUSTER_SHADOW_POINTS as u64 * per_point;
     report.seconds_direct = t.elapsed().as_secs_f64();
 
     let t = Instant::now();

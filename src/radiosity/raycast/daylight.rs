@@ -46,6 +46,21 @@ pub(super) fn at_point(
     n: Vec3,
     rng: &mut HashStream,
 ) -> (Rgb, Rgb) {
+    (
+        suns_at(tracer, lights, p, n, rng),
+        points_at(tracer, lights, p, n),
+    )
+}
+
+/// The suns' irradiance at `p`: one shadow ray each, towards a direction
+/// in its disc from `rng`.
+pub(super) fn suns_at(
+    tracer: &Tracer,
+    lights: &Lights,
+    p: Vec3,
+    n: Vec3,
+    rng: &mut HashStream,
+) -> Rgb {
     let o = p + n * tracer.eps;
     let mut sun = Rgb::BLACK;
     for s in &lights.suns {
@@ -59,6 +74,13 @@ pub(super) fn at_point(
             }
         }
     }
+    sun
+}
+
+/// The point lights' irradiance at `p`, `I(d) cos / r^2` by one shadow
+/// ray each.
+pub(super) fn points_at(tracer: &Tracer, lights: &Lights, p: Vec3, n: Vec3) -> Rgb {
+    let o = p + n * tracer.eps;
     let mut points = Rgb::BLACK;
     for l in &lights.points {
         if let Some((h, w)) = l.irradiance_at(p, n) {
@@ -70,7 +92,7 @@ pub(super) fn at_point(
             }
         }
     }
-    (sun, points)
+    points
 }
 
 /// Mean sun and point-light irradiance over element `e`, by `k` points

@@ -10,7 +10,7 @@
 
 use rayon::prelude::*;
 
-use super::daylight::at_point;
+use super::daylight::{points_at, suns_at};
 use super::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use super::Materials;
 use crate::color::Rgb;
@@ -163,15 +163,11 @@ fn sun_and_points(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: usize) -> Rgb
     let k = if disc { SUN_DISC_RAYS } else { 1 };
     // The receiver already stands off the surface.
     let o = o - n * tracer.eps;
-    let mut h = Rgb::BLACK;
-    for i in 0..k {
-        let (sun, points) = at_point(tracer, lights, o, n, &mut rng);
-        h += sun;
-        if i == 0 {
-            h += points * k as f32;
-        }
+    let mut sun = Rgb::BLACK;
+    for _ in 0..k {
+        sun += suns_at(tracer, lights, o, n, &mut rng);
     }
-    h * (1.0 / k as f32)
+    sun * (1.0 / k as f32) + points_at(tracer, lights, o, n)
 }
 
 /// What the gather needs of the solution: direct irradiance at every
