@@ -66,6 +66,10 @@ impl Solution {
         progress: &dyn Progress,
     ) -> Result<Solution> {
         settings.validate()?;
+        // Loaders validate where they read the lights; this guards the API.
+        scene
+            .lights()
+            .validate(&crate::error::Location::file("the scene's lights"))?;
         let t0 = Instant::now();
         let mesh = Mesh::build(scene, &settings.mesh)?;
         let seconds_mesh = t0.elapsed().as_secs_f64();
