@@ -17,6 +17,7 @@
 //! (emitted = absorbed + escaped + unshot).
 
 pub mod cluster;
+mod direct;
 pub mod raycast;
 pub mod solution;
 
@@ -476,59 +477,6 @@ impl SolveReport {
     }
 }
 
-/// The exact first bounce of the sky, suns and point lights: each
-/// element's `rho H` joins its radiosity and (unless `direct_only`) its
-/// patch's unshot power, `td H` its twin's; the delivered power goes to
-/// the report per kind. Returns the power absorbed.
-fn receive_direct(
-    sys: &System,
-    direct_only: bool,
-    b: &mut [[f64; 3]],
-    unshot: &mut [[f64; 3]],
-    report: &mut SolveReport,
-) -> f64 {
-    let mut absorbed = 0.0;
-    for (e, d) in sys.direct.iter().enumerate() {
-        let h = d.total();
-        if h.is_black() {
-            continue;
-        }
-        let rho = sys.reflectance[e];
-        let fwd = sys.forward.get(e).copied().unwrap_or(Rgb::BLACK);
-        let a = sys.element_area[e];
-        let p = sys.element_patch[e] as usize;
-        let w = a / sys.patch_area[p];
-        let twin = match (sys.twin.get(e), sys.transmittance.get(e)) {
-            (Some(&t), Some(&td)) if t != crate::mesh::NO_TWIN => Some((t as usize, td)),
-            _ => None,
-        };
-        for c in 0..3 {
-            // What a window passes on is counted where it lands.
-            let kept = a * (1.0 - fwd[c] as f64);
-            report.sky_power += d.sky[c] as f64 * kept;
-            report.sun_power += d.sun[c] as f64 * kept;
-            report.point_power += d.points[c] as f64 * kept;
-            let h = h[c] as f64;
-            let gain = rho[c] as f64 * h;
-            b[e][c] += gain;
-            if !direct_only {
-                unshot[p][c] += gain * w;
-            }
-            absorbed += (1.0 - rho[c] as f64 - fwd[c] as f64) * h * a;
-            if let Some((t, td)) = twin {
-                let pt = sys.element_patch[t] as usize;
-                let gain = td[c] as f64 * h;
-                b[t][c] += gain;
-                if !direct_only {
-                    unshot[pt][c] += gain * sys.element_area[t] / sys.patch_area[pt];
-                }
-                absorbed -= gain * a;
-            }
-        }
-    }
-    absorbed
-}
-
 /// Progressive refinement: returns element radiosities and the report.
 pub fn solve_progressive(
     sys: &System,
@@ -569,7 +517,7 @@ pub fn solve_progressive(
         report.max_delivery_ratio = report.max_delivery_ratio.max(r);
         report.patches_over_delivering += (r > 1.01) as usize;
     }
-    let mut absorbed = receive_direct(sys, direct_only, &mut b, &mut unshot, &mut report);
+    let mut absorbed = direct::receive_direct(sys, direct_only, &mut b, &mut unshot, &mut report);
     let input = report.input_power();
     let mut escaped = 0.0;
     // Light windows pass on, and light that arrived along window paths.
