@@ -7,6 +7,7 @@
 
 pub mod file;
 pub mod gltf;
+mod lights_file;
 pub mod mtl;
 pub mod obj;
 pub mod repair;

@@ -45,6 +45,7 @@ use crate::mesh::{Mesh, NO_TWIN};
 use crate::progress::Progress;
 use crate::settings::{Mode, Settings};
 
+pub mod daylight;
 mod receivers;
 mod tracer;
 mod transport;
@@ -188,6 +189,7 @@ pub fn solve(
         .solver
         .time_limit
         .map(|s| started + Duration::from_secs_f64(s * 0.5));
+    let sun_points = daylight::cluster_sun_and_points(&tracer, &clusters, &buried, seed);
     let light = transport::solve(
         &columns,
         &clusters,
@@ -195,6 +197,7 @@ pub fn solve(
         &buried,
         &tracer,
         &materials,
+        &sun_points,
         &settings.solver,
         direct_only,
         deadline,
@@ -212,7 +215,15 @@ pub fn solve(
         0
     };
     let direct = receivers::direct_light(&tracer, &receivers, &materials, ns, seed, progress);
-    report.shadow_rays = n_v as u64 * ns as u64;
+    // With the vertices' rays to the suns and point lights, and the
+    // clusters' (see `daylight`).
+    let lights = mesh.lights();
+    let disc = lights.suns.iter().any(|s| s.angular_diameter > 0.0);
+    let k = if disc { receivers::SUN_DISC_RAYS } else { 1 } as u64;
+    let per_point = (lights.suns.len() + lights.points.len()) as u64;
+    let day = k * (lights.suns.len() as u64) + lights.points.len() as u64;
+    report.shadow_rays = n_v as u64 * (ns as u64 + day)
+        + (sun_points.len() as u64) * daylight::CLUSTER_SHADOW_POINTS as u64 * per_point;
     report.seconds_direct = t.elapsed().as_secs_f64();
 
     let t = Instant::now();

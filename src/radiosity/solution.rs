@@ -13,6 +13,7 @@ use crate::hemicube::decode_mirror_chain;
 pub const MAX_FORM_FACTORS: f64 = 1e9;
 use crate::mesh::Mesh;
 use crate::progress::Progress;
+use crate::radiosity::raycast::daylight::element_direct_light;
 use crate::radiosity::raycast::{self, RaycastReport};
 use crate::radiosity::{solve_progressive, FormFactorStats, FormFactors, SolveReport, System};
 use crate::scene::Scene;
@@ -65,6 +66,10 @@ impl Solution {
         progress: &dyn Progress,
     ) -> Result<Solution> {
         settings.validate()?;
+        // Loaders validate where they read the lights; this guards the API.
+        scene
+            .lights()
+            .validate(&crate::error::Location::file("the scene's lights"))?;
         let t0 = Instant::now();
         let mesh = Mesh::build(scene, &settings.mesh)?;
         let seconds_mesh = t0.elapsed().as_secs_f64();
@@ -349,7 +354,8 @@ pub fn solve_mesh(
     let windows = ff.windows();
     let mut chain_attenuation = std::collections::HashMap::new();
     for e in 0..n {
-        for &(chain, _, _) in ff.through_row(e) {
+        let sky_chains = ff.sky_through_windows(e).iter().map(|x| x.0);
+        for chain in ff.through_row(e).iter().map(|x| x.0).chain(sky_chains) {
             chain_attenuation.entry(chain).or_insert_with(|| {
                 decode_mirror_chain(chain, windows.len())
                     .into_iter()
@@ -373,6 +379,17 @@ pub fn solve_mesh(
             }
         }
     }
+    // The exact first bounce of the sky (the hemi-cubes' empty pixels),
+    // the suns and the point lights (shadow rays).
+    let t = Instant::now();
+    let sky = sky_with_windows(mesh, ff, &chain_attenuation);
+    let direct = element_direct_light(mesh, settings, &sky);
+    if !direct.is_empty() {
+        log::info!(
+            "direct light from the sky, suns and point lights: {:.2} s",
+            t.elapsed().as_secs_f64()
+        );
+    }
     let sys = System {
         element_patch: &element_patch,
         element_area: &element_area,
@@ -384,8 +401,35 @@ pub fn solve_mesh(
         form_factors: ff,
         chain_attenuation: &chain_attenuation,
         forward: &forward,
+        direct: &direct,
     };
     solve_progressive(&sys, &settings.solver, progress)
+}
+
+/// Each element's sky irradiance: what its hemi-cube saw in its empty
+/// pixels, plus, for a uniform sky, `pi L` times the factor to the empty
+/// pixels beyond each mirror or filter chain, attenuated by the chain (a
+/// CIE sky is not looked up beyond windows: that part is left out).
+fn sky_with_windows(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    chain_attenuation: &std::collections::HashMap<u32, Rgb>,
+) -> Vec<Rgb> {
+    let mut sky = ff.sky_irradiance().to_vec();
+    let Some(crate::light::Sky {
+        model: crate::light::SkyModel::Uniform { radiance },
+        ..
+    }) = mesh.lights().sky
+    else {
+        return sky;
+    };
+    for (e, h) in sky.iter_mut().enumerate() {
+        for &(chain, f) in ff.sky_through_windows(e) {
+            let att = chain_attenuation.get(&chain).copied().unwrap_or(Rgb::BLACK);
+            *h += radiance * att * (std::f32::consts::PI * f);
+        }
+    }
+    sky
 }
 
 /// Elements to split: visible, not emitting, larger than `min_size`, and
@@ -627,6 +671,7 @@ material = "sheet"
             form_factors: &ff,
             chain_attenuation: &Default::default(),
             forward: &[],
+            direct: &[],
         };
         let (opaque, _) = solve_progressive(&sys, &settings.solver, &Silent);
         assert!(mesh

@@ -297,6 +297,7 @@ impl Loader {
                     normal: normals
                         .as_ref()
                         .map(|ns| (normal_matrix * ns[i]).normalize_or_zero()),
+                    uv: uvs.as_ref().map(|uv| uv[i]),
                 })
                 .collect();
             match repair_face(corners) {
@@ -304,11 +305,7 @@ impl Loader {
                     for r in repairs {
                         self.tally.count(r, &at);
                     }
-                    for (vertices, normals) in polygons {
-                        let uvs = uvs
-                            .as_ref()
-                            .filter(|_| vertices.len() == 3)
-                            .map(|uv| tri.iter().map(|&i| uv[i]).collect());
+                    for (vertices, normals, uvs) in polygons {
                         self.scene.add_polygon(Polygon {
                             vertices,
                             normals,
