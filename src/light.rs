@@ -85,6 +85,33 @@ pub struct Sun {
     pub angular_diameter: f32,
 }
 
+/// Sampling the sun's disc (next-event estimation in the path tracer, the
+/// glint of a disc sun in mirrors).
+impl Sun {
+    /// Solid angle of the disc, sr (0 for a point sun).
+    pub fn solid_angle(&self) -> f32 {
+        let half = 0.5 * self.angular_diameter;
+        std::f32::consts::TAU * (1.0 - half.cos())
+    }
+
+    /// A direction towards the sun, uniform by solid angle over its disc
+    /// from two uniform numbers in [0, 1) (the direction itself for a point
+    /// sun). Each such direction carries the radiance
+    /// `irradiance / solid_angle()`.
+    pub fn sample_direction(&self, u: f32, v: f32) -> Vec3 {
+        if self.angular_diameter <= 0.0 {
+            return self.direction;
+        }
+        let cos_max = (0.5 * self.angular_diameter).cos();
+        let c = 1.0 - u * (1.0 - cos_max);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        let phi = std::f32::consts::TAU * v;
+        let f = crate::math::Frame::from_normal(self.direction);
+        f.to_world(Vec3::new(s * phi.cos(), s * phi.sin(), c))
+            .normalize()
+    }
+}
+
 /// A spot light's cone, as glTF defines it: full intensity inside
 /// `inner_cone`, none outside `outer_cone` (half-angles from the axis,
 /// radians), a smooth falloff between.
@@ -267,6 +294,35 @@ mod tests {
         let mid = (0.3f32.sin(), -(0.3f32.cos()));
         let v = l.intensity_towards(Vec3::new(mid.0, mid.1, 0.0)).0[0];
         assert!(v > 0.1 && v < 0.9, "{v}");
+    }
+
+    /// Disc samples stay within the disc's cone, fill it (mean cosine to
+    /// the axis as uniform solid-angle sampling gives), and a point sun
+    /// returns its direction.
+    #[test]
+    fn sun_disc_samples_fill_its_cone() {
+        let mut sun = Sun {
+            direction: Vec3::new(0.3, 0.9, 0.1).normalize(),
+            irradiance: Rgb::splat(1.0),
+            angular_diameter: 0.1,
+        };
+        let cos_max = 0.05f32.cos();
+        let mut mean = 0.0f64;
+        let n = 4096;
+        for i in 0..n {
+            let d =
+                sun.sample_direction((i as f32 + 0.5) / n as f32, (i * 37 % n) as f32 / n as f32);
+            let c = d.dot(sun.direction);
+            assert!(c >= cos_max - 1e-6 && (d.length() - 1.0).abs() < 1e-5);
+            mean += c as f64 / n as f64;
+        }
+        let want = 0.5 * (1.0 + cos_max as f64);
+        assert!((mean - want).abs() < 1e-5, "{mean} vs {want}");
+        let omega = sun.solid_angle() as f64;
+        assert!((omega - std::f64::consts::PI * 0.05f64.powi(2)).abs() < 1e-3 * omega);
+        sun.angular_diameter = 0.0;
+        assert_eq!(sun.sample_direction(0.3, 0.7), sun.direction);
+        assert_eq!(sun.solid_angle(), 0.0);
     }
 
     #[test]

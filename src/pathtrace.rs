@@ -24,6 +24,7 @@ use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::error::{Error, Result};
 use crate::image::Image;
+use crate::light::Lights;
 use crate::lobe::{Lobe, SpecularSplit};
 use crate::material::{Material, SpreadMap};
 use crate::math::{self, hash_u64, Frame, HashStream, Vec3};
@@ -85,6 +86,8 @@ struct Tracer<'a> {
     lights: Vec<u32>,
     light_cdf: Vec<f32>,
     light_total: f32,
+    /// The sky, suns and point lights.
+    daylight: &'a Lights,
     eps: f32,
 }
 
@@ -146,6 +149,7 @@ impl<'a> Tracer<'a> {
             lights,
             light_cdf,
             light_total: total,
+            daylight: scene.lights(),
             eps: scene.diagonal() * 1e-5,
         })
     }
@@ -177,6 +181,46 @@ impl<'a> Tracer<'a> {
         self.materials[t.material as usize].emission.sum() / self.light_total
     }
 
+    /// Next-event estimation of the suns and point lights at a diffuse
+    /// bounce at `p` about the side normal `side`: the reflected radiance
+    /// per unit diffuse reflectance, sum of E_i cos_i / pi over the lights
+    /// a shadow ray reaches (the same any-hit visibility as the area
+    /// emitters'). A point sun is one shadow ray along its direction; a
+    /// disc sun one direction uniform in its cone, carrying E / Omega over
+    /// the density 1 / Omega (so again E cos / pi). Delta lights cannot be
+    /// hit by BSDF sampling, so there is no MIS weight.
+    fn direct_daylight(&self, p: Vec3, side: Vec3, rng: &mut HashStream) -> Rgb {
+        let lights = self.daylight;
+        let mut sum = Rgb::BLACK;
+        let o = p + side * self.eps;
+        for sun in &lights.suns {
+            let (u, v) = (rng.uniform(), rng.uniform());
+            let wi = sun.sample_direction(u, v);
+            let cos = wi.dot(side);
+            if cos > 0.0 && !self.bvh.occluded(o, wi, self.eps, f32::INFINITY) {
+                sum += sun.irradiance * cos;
+            }
+        }
+        for light in &lights.points {
+            let to = light.position - o;
+            let dist2 = to.length_squared();
+            if dist2 <= 0.0 {
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let wi = to / dist;
+            let cos = wi.dot(side);
+            if cos <= 0.0 {
+                continue;
+            }
+            let i = light.intensity_towards(-wi);
+            if !i.is_black() && !self.bvh.occluded(o, to, self.eps / dist, 1.0 - 1e-4) {
+                sum += i * (cos / dist2);
+            }
+        }
+        sum * std::f32::consts::FRAC_1_PI
+    }
+
     /// Radiance along one camera ray.
     fn radiance(&self, mut o: Vec3, mut d: Vec3, s: &PathSettings, rng: &mut HashStream) -> Rgb {
         let mut l = Rgb::BLACK;
@@ -186,6 +230,8 @@ impl<'a> Tracer<'a> {
         let mut last_pdf = 0.0f32;
         for depth in 0..s.max_depth {
             let Some(hit) = self.bvh.intersect(o, d, self.eps, f32::INFINITY) else {
+                // Escaped: the sky, reached only by BSDF sampling (weight 1).
+                l += throughput * self.daylight.sky_radiance(d.normalize());
                 break;
             };
             let t = &self.tris[hit.id as usize];
@@ -300,6 +346,10 @@ impl<'a> Tracer<'a> {
                             * le
                             * (std::f32::consts::FRAC_1_PI * cos / light_pdf * w / p_lobe);
                     }
+                }
+                let direct = self.direct_daylight(p, side, rng);
+                if !direct.is_black() {
+                    l += throughput * k * direct / p_lobe;
                 }
                 // Cosine-weighted direction on that side.
                 let (u1, u2) = (rng.uniform(), rng.uniform());

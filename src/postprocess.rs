@@ -22,6 +22,12 @@
 //! percent of it sees the light, so clamped-error metrics and the eye are
 //! dominated by those outline pixels.
 //!
+//! A sample or frustum ray that meets no surface sees the sky
+//! ([`crate::light::Sky`]) in its direction, so mirrors and glossy surfaces
+//! reflect it and windows show it; samples that see a non-black sky count
+//! as emitter samples for the outline refinement. Suns and point lights are
+//! delta lights: not seen directly, nor in ideal mirrors.
+//!
 //! The backs of one-sided surfaces are black (seen from inside, a
 //! transmitting solid still shows what its frusta see); the back of a
 //! two-sided pair is its twin.
@@ -228,8 +234,14 @@ impl<'a> Postprocess<'a> {
     fn trace(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
         match self.bvh.intersect(origin, dir, 0.0, f32::INFINITY) {
             Some(hit) => self.shade_hit(hit.id, origin + dir * hit.t, dir, bounces, key),
-            None => Rgb::BLACK,
+            None => self.sky(dir),
         }
+    }
+
+    /// The sky's radiance along unit `dir` (black without a sky): what a
+    /// ray that meets no surface brings back.
+    fn sky(&self, dir: Vec3) -> Rgb {
+        self.solution.mesh().lights().sky_radiance(dir)
     }
 
     /// What a ray along unit `dir` brings back from front-surface element
@@ -547,11 +559,20 @@ impl<'p, 'a> Primary<'p, 'a> {
         for y in y0..y0 + s {
             for x in x0..x0 + s {
                 let item = buf.item(x, y);
-                if item == NO_ITEM || item == BACK {
+                if item == BACK {
                     continue;
                 }
                 let (u, v) = win.pixel_centre(x, y);
                 let dir = (self.view.forward + self.view.right * u + self.view.up * v).normalize();
+                if item == NO_ITEM {
+                    // No surface: the sky, refined at outlines as emitters are.
+                    let sky = post.sky(dir);
+                    if !sky.is_black() {
+                        sum += sky;
+                        emitters += 1;
+                    }
+                    continue;
+                }
                 let el = &post.elements[item as usize];
                 if el.emitter {
                     emitters += 1;

@@ -311,6 +311,7 @@ impl Postprocess<'_> {
             // Table rows run up from y = -ext, buffer rows down from the top.
             let item = buf.item(pixel % n, n - 1 - pixel / n);
             if item == NO_ITEM {
+                sum += self.sky(d) * w;
                 continue;
             }
             let el = &self.elements[item as usize];
