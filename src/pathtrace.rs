@@ -12,6 +12,14 @@
 //! interpolated shading normals on curved surfaces, and translucency maps
 //! (the same [`SpreadMap`] lookup), so both renderers see the same scene.
 //!
+//! Daylight ([`crate::light`]): a path that escapes sees the sky in its
+//! direction (reached by BSDF sampling only, so weight 1); suns and point
+//! or spot lights are delta lights, estimated at every diffuse bounce by a
+//! shadow ray (a disc sun: one direction uniform in its cone) and through
+//! glossy lobes by the lobe's density towards them (the postprocess's
+//! glint); BSDF sampling never hits them, so no MIS. Ideal mirrors do not
+//! see them.
+//!
 //! Deterministic: every sample's random numbers come from a hash of the
 //! seed, the pixel and the sample index, whatever the threads do.
 
@@ -221,6 +229,47 @@ impl<'a> Tracer<'a> {
         sum * std::f32::consts::FRAC_1_PI
     }
 
+    /// Next-event estimation of the suns and point lights through a glossy
+    /// lobe `shape` about `axis`, from `o` on the side `side_n` (unit): the
+    /// lobe's density towards each light times its irradiance there, the
+    /// postprocess's glint (a lobe sampled exactly reflects
+    /// `k * pdf(w) * L(w) dw`, so a delta light of irradiance E gives
+    /// `k * pdf * E`). Ideal mirrors (no lobe) never see a delta light.
+    fn glint(&self, o: Vec3, axis: Vec3, side_n: Vec3, shape: &Lobe, rng: &mut HashStream) -> Rgb {
+        let lights = self.daylight;
+        let mut sum = Rgb::BLACK;
+        let axis = axis.normalize();
+        for sun in &lights.suns {
+            let (u, v) = (rng.uniform(), rng.uniform());
+            let wi = sun.sample_direction(u, v);
+            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
+            if pdf > 0.0
+                && wi.dot(side_n) > 0.0
+                && !self.bvh.occluded(o, wi, self.eps, f32::INFINITY)
+            {
+                sum += sun.irradiance * pdf;
+            }
+        }
+        for light in &lights.points {
+            let to = light.position - o;
+            let dist2 = to.length_squared();
+            if dist2 <= 0.0 {
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let wi = to / dist;
+            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
+            if pdf <= 0.0 || wi.dot(side_n) <= 0.0 {
+                continue;
+            }
+            let i = light.intensity_towards(-wi);
+            if !i.is_black() && !self.bvh.occluded(o, to, self.eps / dist, 1.0 - 1e-4) {
+                sum += i * (pdf / dist2);
+            }
+        }
+        sum
+    }
+
     /// Radiance along one camera ray.
     fn radiance(&self, mut o: Vec3, mut d: Vec3, s: &PathSettings, rng: &mut HashStream) -> Rgb {
         let mut l = Rgb::BLACK;
@@ -304,7 +353,14 @@ impl<'a> Tracer<'a> {
                     };
                     (split.transmitted, spread, side)
                 };
-                let dir = match Lobe::new(spread) {
+                let shape = Lobe::new(spread);
+                if let Some(shape) = &shape {
+                    let g = self.glint(p + n * (self.eps * side), axis, n * side, shape, rng);
+                    if !g.is_black() {
+                        l += throughput * k * g / p_lobe;
+                    }
+                }
+                let dir = match shape {
                     Some(l) => {
                         Frame::from_normal(axis).to_world(l.sample(rng.uniform(), rng.uniform()))
                     }

@@ -23,6 +23,10 @@
 //! - a glossy surface (spread 0.3) under a uniform sky shows ks L, with
 //!   frusta ray cast or z-buffered, and the two agree under the CIE sky.
 //!
+//! Glint: a glossy floor shows a sun through its lobe, ks E pdf(alpha), in
+//! the postprocess at each pixel (1e-4) and in the path tracer on the
+//! image mean (2 %).
+//!
 //! The sun-and-sky room against Mitsuba 3 is in `daylight_room.rs`.
 
 use std::f32::consts::PI;
@@ -383,5 +387,50 @@ fn postprocess_glossy_surface_under_a_uniform_sky_is_ks_l() {
                 assert!(rel(pa.0[c], pb.0[c]) < 1e-4, "({x}, {y}): {pa:?} vs {pb:?}");
             }
         }
+    }
+}
+
+/// A glossy floor (ks 0.8, spread 0.3) under a sun near the mirror
+/// direction of the view: both renderers show the glint ks E pdf(alpha),
+/// alpha the angle between the pixel's mirror direction and the sun, pdf
+/// the lobe's density per solid angle (the glossy lobe's share of a delta
+/// light); black outside the lobe's cone.
+#[test]
+fn glossy_surfaces_show_the_sun_through_their_lobe() {
+    let cam = oblique_camera();
+    let e = Rgb::new(10.0, 20.0, 30.0);
+    let mut scene = plane_scene("kd = 0\nks = 0.8\nspread = 0.3");
+    // The mirror direction of the image centre, turned by 0.05 rad.
+    let centre = reflect(centre_dir(&cam, 12, 12), Vec3::Y);
+    let sun_dir = (centre + Vec3::X * 0.05).normalize();
+    scene.lights_mut().suns.push(Sun {
+        direction: sun_dir,
+        irradiance: e,
+        angular_diameter: 0.0,
+    });
+    let lobe = twopass::lobe::Lobe::new(0.3).unwrap();
+    let post = post_render(&scene, &cam, FrustumVisibility::Raycast);
+    let mut lit = 0;
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let r = reflect(centre_dir(&cam, x, y), Vec3::Y);
+            let want = e * (0.8 * lobe.pdf(r.dot(sun_dir) as f64) as f32);
+            let got = post.get(x, y);
+            for c in 0..3 {
+                assert!(
+                    (got.0[c] - want.0[c]).abs() <= 1e-4 * want.0[c].max(e.0[c] * 1e-3),
+                    "({x}, {y}): {got:?} vs {want:?}"
+                );
+            }
+            lit += (!want.is_black()) as usize;
+        }
+    }
+    assert!(lit > 20 && lit < 24 * 24 - 20, "{lit} pixels lit");
+    // The path tracer: the same on the image mean (its pixels are
+    // footprints, the postprocess's here are centres; 2 %).
+    let pt = trace(&scene, &cam, 64);
+    let (a, b) = (pt.mean(), post.mean());
+    for c in 0..3 {
+        assert!((a[c] / b[c] - 1.0).abs() < 0.02, "{a:?} vs {b:?}");
     }
 }

@@ -173,6 +173,7 @@ impl Postprocess<'_> {
         let mut out = Rgb::BLACK;
         if !split.reflect.is_black() {
             out += split.reflect * self.gather(p, ng, split.reflected, 1.0, m.spread, bounces, key);
+            out += split.reflect * self.glint(p, ng, split.reflected, 1.0, m.spread);
         }
         if !split.transmit.is_black() {
             let spread = self.specular.tspread(mesh, el, m, p);
@@ -187,12 +188,61 @@ impl Postprocess<'_> {
                     bounces,
                     hash_u64(key ^ 0x7f4a_7c15),
                 );
+            out += split.transmit * self.glint(p, ng, split.transmitted, side, spread);
         }
         if let Some(t0) = t0 {
             self.specular_nanos
                 .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
         }
         out
+    }
+
+    /// The suns and point lights seen through the lobe of `spread` about
+    /// `axis` at `p`, on `side` of `ng` (as [`Postprocess::gather`]): each
+    /// light's irradiance times the lobe's density towards it, where a
+    /// shadow ray reaches it. A frustum's pixels cannot see a delta light,
+    /// so this is its share of the lobe integral (the path tracer adds the
+    /// same); an ideal mirror (no lobe) sees none. A disc sun counts as a
+    /// point sun here.
+    fn glint(&self, p: Vec3, ng: Vec3, axis: Vec3, side: f32, spread: f32) -> Rgb {
+        let lights = self.solution.mesh().lights();
+        if lights.suns.is_empty() && lights.points.is_empty() {
+            return Rgb::BLACK;
+        }
+        let Some(lobe) = Lobe::new(spread) else {
+            return Rgb::BLACK;
+        };
+        let origin = p + ng * (self.eps * side);
+        let axis = axis.normalize();
+        let mut sum = Rgb::BLACK;
+        for sun in &lights.suns {
+            let wi = sun.direction;
+            let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
+            if pdf > 0.0
+                && wi.dot(ng) * side > 0.0
+                && !self.bvh.occluded(origin, wi, 0.0, f32::INFINITY)
+            {
+                sum += sun.irradiance * pdf;
+            }
+        }
+        for light in &lights.points {
+            let to = light.position - origin;
+            let dist2 = to.length_squared();
+            let dist = dist2.sqrt();
+            if dist <= 0.0 {
+                continue;
+            }
+            let wi = to / dist;
+            let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
+            if pdf <= 0.0 || wi.dot(ng) * side <= 0.0 {
+                continue;
+            }
+            let i = light.intensity_towards(-wi);
+            if !i.is_black() && !self.bvh.occluded(origin, to, 0.0, 1.0 - 1e-4) {
+                sum += i * (pdf / dist2);
+            }
+        }
+        sum
     }
 
     /// Radiance gathered at `p` by a frustum of `spread` about `axis` (one

@@ -1,0 +1,192 @@
+//! A room lit by a uniform sky and a sun through a window, against Mitsuba
+//! 3 (`tests/data/daylight/`: `room.toml` + `room_lights.json`, rendered by
+//! `bench/mitsuba/mitsuba_daylight.py` at 16384 spp into
+//! `room_mitsuba.exr`; the command is in that folder's README).
+//!
+//! Compared on 4 x 4 pixel bins (24 x 24 of the 96 x 96 image), so the
+//! path tracer's noise is averaged down: the relative L1 difference
+//! sum |a - b| / sum b over bins and bands, the image mean per band, and
+//! the mean over the sun patch (the pixels whose reference exceeds 1 in
+//! the red band, the floor and wall the sun reaches, less the patch's
+//! outline: pixels with a neighbour outside it).
+//!
+//! - Path tracer at 256 spp: L1 below 2 % (measured 1.2 %, its own noise),
+//!   means within 0.5 % (0.06 %), sun patch within 1 % (0.02 %).
+//! - Two-pass (the scene file's default preprocess + postprocess): L1
+//!   below 12 %, means within 4 %, sun patch within 5 %; bounds chosen
+//!   before a measurement could be made (to be tightened once measured).
+//!   Needs the preprocess's share of the daylight (branch i10-light):
+//!   ignored until it is merged.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use twopass::light::{Sky, Sun};
+use twopass::math::Vec3;
+use twopass::pathtrace::{self, PathSettings};
+use twopass::postprocess::Postprocess;
+use twopass::progress::Silent;
+use twopass::scene::file::{self, SceneFile};
+use twopass::{Image, Rgb, Solution};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/daylight")
+        .join(name)
+}
+
+fn rgb(v: &Value) -> Rgb {
+    Rgb::new(
+        v[0].as_f64().unwrap() as f32,
+        v[1].as_f64().unwrap() as f32,
+        v[2].as_f64().unwrap() as f32,
+    )
+}
+
+/// The room with its lights (the sky and sun of `room_lights.json`).
+fn room() -> SceneFile {
+    let path = data("room.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut f = file::parse(&text, &path).unwrap();
+    let lights: Value =
+        serde_json::from_str(&std::fs::read_to_string(data("room_lights.json")).unwrap()).unwrap();
+    let l = f.scene.lights_mut();
+    l.sky = Some(Sky::uniform(rgb(&lights["sky_radiance"])));
+    let d = rgb(&lights["sun_direction"]).0;
+    l.suns.push(Sun {
+        direction: Vec3::from(d).normalize(),
+        irradiance: rgb(&lights["sun_irradiance"]),
+        angular_diameter: 0.0,
+    });
+    f
+}
+
+/// Means of `k x k` bins, per band.
+fn bins(img: &Image, k: u32) -> Vec<[f64; 3]> {
+    let (w, h) = (img.width() / k, img.height() / k);
+    let mut out = vec![[0.0; 3]; (w * h) as usize];
+    for y in 0..h * k {
+        for x in 0..w * k {
+            let p = img.get(x, y);
+            let b = &mut out[((y / k) * w + x / k) as usize];
+            for c in 0..3 {
+                b[c] += p.0[c] as f64 / (k * k) as f64;
+            }
+        }
+    }
+    out
+}
+
+struct Figures {
+    l1: f64,
+    mean_ratio: [f64; 3],
+    patch_ratio: [f64; 3],
+}
+
+fn figures(test: &Image, reference: &Image) -> Figures {
+    assert_eq!(
+        (test.width(), test.height()),
+        (reference.width(), reference.height())
+    );
+    let (a, b) = (bins(test, 4), bins(reference, 4));
+    let (mut diff, mut total) = (0.0, 0.0);
+    for (p, q) in a.iter().zip(&b) {
+        for c in 0..3 {
+            diff += (p[c] - q[c]).abs();
+            total += q[c];
+        }
+    }
+    let (ma, mb) = (test.mean(), reference.mean());
+    // The sun patch, less its outline (pixels whose 3 x 3 neighbourhood is
+    // all in it): a mesh's shadow edges are smoother than the pixels'.
+    let (w, h) = (reference.width() as i64, reference.height() as i64);
+    let lit = |x: i64, y: i64| {
+        (0..w).contains(&x) && (0..h).contains(&y) && reference.get(x as u32, y as u32).0[0] > 1.0
+    };
+    let (mut pa, mut pb, mut n) = ([0.0; 3], [0.0; 3], 0);
+    for y in 0..h {
+        for x in 0..w {
+            if (-1..=1).all(|j| (-1..=1).all(|i| lit(x + i, y + j))) {
+                n += 1;
+                let (p, q) = (
+                    test.get(x as u32, y as u32),
+                    reference.get(x as u32, y as u32),
+                );
+                for c in 0..3 {
+                    pa[c] += p.0[c] as f64;
+                    pb[c] += q.0[c] as f64;
+                }
+            }
+        }
+    }
+    assert!(n > 100, "the sun patch's inside covers {n} pixels");
+    Figures {
+        l1: diff / total,
+        mean_ratio: [0, 1, 2].map(|c| ma[c] / mb[c]),
+        patch_ratio: [0, 1, 2].map(|c| pa[c] / pb[c]),
+    }
+}
+
+fn check(name: &str, f: &Figures, l1: f64, mean: f64, patch: f64) {
+    eprintln!(
+        "{name}: L1 {:.4}, mean ratio {:?}, sun patch ratio {:?}",
+        f.l1, f.mean_ratio, f.patch_ratio
+    );
+    assert!(f.l1 < l1, "{name}: binned L1 {}", f.l1);
+    for c in 0..3 {
+        assert!(
+            (f.mean_ratio[c] - 1.0).abs() < mean,
+            "{name}: mean ratio {:?}",
+            f.mean_ratio
+        );
+        assert!(
+            (f.patch_ratio[c] - 1.0).abs() < patch,
+            "{name}: sun patch ratio {:?}",
+            f.patch_ratio
+        );
+    }
+}
+
+fn reference() -> Image {
+    Image::read(&data("room_mitsuba.exr")).unwrap()
+}
+
+/// Writes `img` to `$TWOPASS_TEST_OUT/name` when that is set.
+fn keep(img: &Image, name: &str) {
+    if let Some(dir) = std::env::var_os("TWOPASS_TEST_OUT") {
+        img.write(&Path::new(&dir).join(name), 0.0).unwrap();
+    }
+}
+
+#[test]
+fn path_tracer_matches_mitsuba_in_the_sunlit_room() {
+    let f = room();
+    let cam = f.camera.unwrap();
+    let s = PathSettings {
+        spp: 256,
+        ..Default::default()
+    };
+    let (img, _) = pathtrace::render(&f.scene, &cam, &s, &Silent).unwrap();
+    keep(&img, "room_pathtrace.exr");
+    check(
+        "path tracer",
+        &figures(&img, &reference()),
+        0.02,
+        0.005,
+        0.01,
+    );
+}
+
+#[test]
+#[ignore = "needs the preprocess daylight (i10-light)"]
+fn two_pass_matches_mitsuba_in_the_sunlit_room() {
+    let f = room();
+    let cam = f.camera.unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let (img, _) = Postprocess::new(&sol, &f.settings.render)
+        .unwrap()
+        .render(&cam, &Silent)
+        .unwrap();
+    keep(&img, "room_twopass.exr");
+    check("two-pass", &figures(&img, &reference()), 0.12, 0.04, 0.05);
+}
