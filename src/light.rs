@@ -85,33 +85,6 @@ pub struct Sun {
     pub angular_diameter: f32,
 }
 
-/// Sampling the sun's disc (next-event estimation in the path tracer, the
-/// glint of a disc sun in mirrors).
-impl Sun {
-    /// Solid angle of the disc, sr (0 for a point sun).
-    pub fn solid_angle(&self) -> f32 {
-        let half = 0.5 * self.angular_diameter;
-        std::f32::consts::TAU * (1.0 - half.cos())
-    }
-
-    /// A direction towards the sun, uniform by solid angle over its disc
-    /// from two uniform numbers in [0, 1) (the direction itself for a point
-    /// sun). Each such direction carries the radiance
-    /// `irradiance / solid_angle()`.
-    pub fn sample_direction(&self, u: f32, v: f32) -> Vec3 {
-        if self.angular_diameter <= 0.0 {
-            return self.direction;
-        }
-        let cos_max = (0.5 * self.angular_diameter).cos();
-        let c = 1.0 - u * (1.0 - cos_max);
-        let s = (1.0 - c * c).max(0.0).sqrt();
-        let phi = std::f32::consts::TAU * v;
-        let f = crate::math::Frame::from_normal(self.direction);
-        f.to_world(Vec3::new(s * phi.cos(), s * phi.sin(), c))
-            .normalize()
-    }
-}
-
 /// A spot light's cone, as glTF defines it: full intensity inside
 /// `inner_cone`, none outside `outer_cone` (half-angles from the axis,
 /// radians), a smooth falloff between.
@@ -242,6 +215,58 @@ impl Lights {
             }
         }
         Ok(())
+    }
+}
+
+/// Sampling helpers the preprocesses and the renderers share.
+impl Sun {
+    /// The cosine of the disc's angular radius (1 for a point sun).
+    pub fn cos_radius(&self) -> f32 {
+        (0.5 * self.angular_diameter).cos()
+    }
+
+    /// A direction towards the sun from two uniform numbers in [0, 1):
+    /// uniform over the solid angle of its disc (the exact direction for a
+    /// point sun). Each sample carries the whole irradiance: the disc's
+    /// radiance times its solid angle is `irradiance`.
+    pub fn sample_direction(&self, u: f32, v: f32) -> Vec3 {
+        if self.angular_diameter <= 0.0 {
+            return self.direction;
+        }
+        let cos_max = self.cos_radius();
+        let c = 1.0 - u * (1.0 - cos_max);
+        let s = (1.0 - c * c).max(0.0).sqrt();
+        let phi = std::f32::consts::TAU * v;
+        crate::math::Frame::from_normal(self.direction)
+            .to_world(Vec3::new(s * phi.cos(), s * phi.sin(), c))
+            .normalize()
+    }
+
+    /// The disc's solid angle, sr (0 for a point sun).
+    pub fn solid_angle(&self) -> f32 {
+        std::f32::consts::TAU * (1.0 - self.cos_radius())
+    }
+}
+
+/// Shadow-ray helpers for point lights.
+impl PointLight {
+    /// The irradiance this light gives a surface at `p` with unit normal
+    /// `n`, ignoring occlusion: `I(d) cos / r^2`, and the vector from `p`
+    /// to the light (for the shadow ray). `None` when the surface faces
+    /// away or stands at the light.
+    pub fn irradiance_at(&self, p: Vec3, n: Vec3) -> Option<(Rgb, Vec3)> {
+        let w = self.position - p;
+        let r2 = w.length_squared();
+        if r2 <= 0.0 {
+            return None;
+        }
+        let r = r2.sqrt();
+        let cos = n.dot(w) / r;
+        if cos <= 0.0 {
+            return None;
+        }
+        let i = self.intensity_towards(-w / r);
+        (!i.is_black()).then(|| (i * (cos / r2), w))
     }
 }
 
