@@ -13,15 +13,22 @@
 //! - Path tracer at 256 spp: L1 below 2 % (measured 1.2 %, its own noise),
 //!   means within 0.5 % (0.06 %), sun patch within 1 % (0.02 %).
 //! - Two-pass (the scene file's default preprocess + postprocess): L1
-//!   below 12 %, means within 4 %, sun patch within 5 %; bounds chosen
-//!   before a measurement could be made (to be tightened once measured).
-//!   Needs the preprocess's share of the daylight (branch i10-light):
-//!   ignored until it is merged.
+//!   below 8 %, means within 3 %, sun patch within 6 % (measured on a
+//!   scratch merge with i10-light 9957bd2: 5.0 %, -1.6 %, -3.7 %; the
+//!   mesh's Gouraud shading softens the sun patch's hard edges). Needs the
+//!   preprocess's share of the daylight (branch i10-light): ignored until
+//!   it is merged.
+//! - The same room lit by a point light under its ceiling instead
+//!   (`room_point_lights.json`, Mitsuba `point`, 8192 spp,
+//!   `room_point_mitsuba.exr`; no sun patch): the path tracer at 256 spp
+//!   within the bounds above (measured L1 1.2 %, means 0.01 %), the
+//!   two-pass L1 below 3 %, means within 1 % (measured 1.2 %, 0.2 %;
+//!   ignored likewise: the light's first bounce is the preprocess's).
 
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
-use twopass::light::{Sky, Sun};
+use twopass::light::{PointLight, Sky, Sun};
 use twopass::math::Vec3;
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
@@ -43,21 +50,32 @@ fn rgb(v: &Value) -> Rgb {
     )
 }
 
-/// The room with its lights (the sky and sun of `room_lights.json`).
-fn room() -> SceneFile {
+/// The room with the lights of `lights` (a JSON file beside it: a uniform
+/// sky, a point sun, point lights; each optional).
+fn room(lights: &str) -> SceneFile {
     let path = data("room.toml");
     let text = std::fs::read_to_string(&path).unwrap();
     let mut f = file::parse(&text, &path).unwrap();
-    let lights: Value =
-        serde_json::from_str(&std::fs::read_to_string(data("room_lights.json")).unwrap()).unwrap();
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(data(lights)).unwrap()).unwrap();
     let l = f.scene.lights_mut();
-    l.sky = Some(Sky::uniform(rgb(&lights["sky_radiance"])));
-    let d = rgb(&lights["sun_direction"]).0;
-    l.suns.push(Sun {
-        direction: Vec3::from(d).normalize(),
-        irradiance: rgb(&lights["sun_irradiance"]),
-        angular_diameter: 0.0,
-    });
+    if !v["sky_radiance"].is_null() {
+        l.sky = Some(Sky::uniform(rgb(&v["sky_radiance"])));
+    }
+    if !v["sun_direction"].is_null() {
+        l.suns.push(Sun {
+            direction: Vec3::from(rgb(&v["sun_direction"]).0).normalize(),
+            irradiance: rgb(&v["sun_irradiance"]),
+            angular_diameter: 0.0,
+        });
+    }
+    for (k, p) in v["points"].as_array().into_iter().flatten().enumerate() {
+        l.points.push(PointLight {
+            name: format!("point{k}"),
+            position: Vec3::from(rgb(&p["position"]).0),
+            intensity: rgb(&p["intensity"]),
+            spot: None,
+        });
+    }
     f
 }
 
@@ -80,10 +98,11 @@ fn bins(img: &Image, k: u32) -> Vec<[f64; 3]> {
 struct Figures {
     l1: f64,
     mean_ratio: [f64; 3],
+    /// Over the sun patch's inside (1 without a sun).
     patch_ratio: [f64; 3],
 }
 
-fn figures(test: &Image, reference: &Image) -> Figures {
+fn figures(test: &Image, reference: &Image, sun: bool) -> Figures {
     assert_eq!(
         (test.width(), test.height()),
         (reference.width(), reference.height())
@@ -119,11 +138,11 @@ fn figures(test: &Image, reference: &Image) -> Figures {
             }
         }
     }
-    assert!(n > 100, "the sun patch's inside covers {n} pixels");
+    assert!(!sun || n > 100, "the sun patch's inside covers {n} pixels");
     Figures {
         l1: diff / total,
         mean_ratio: [0, 1, 2].map(|c| ma[c] / mb[c]),
-        patch_ratio: [0, 1, 2].map(|c| pa[c] / pb[c]),
+        patch_ratio: [0, 1, 2].map(|c| if sun { pa[c] / pb[c] } else { 1.0 }),
     }
 }
 
@@ -147,8 +166,8 @@ fn check(name: &str, f: &Figures, l1: f64, mean: f64, patch: f64) {
     }
 }
 
-fn reference() -> Image {
-    Image::read(&data("room_mitsuba.exr")).unwrap()
+fn reference(name: &str) -> Image {
+    Image::read(&data(name)).unwrap()
 }
 
 /// Writes `img` to `$TWOPASS_TEST_OUT/name` when that is set.
@@ -160,7 +179,7 @@ fn keep(img: &Image, name: &str) {
 
 #[test]
 fn path_tracer_matches_mitsuba_in_the_sunlit_room() {
-    let f = room();
+    let f = room("room_lights.json");
     let cam = f.camera.unwrap();
     let s = PathSettings {
         spp: 256,
@@ -170,7 +189,7 @@ fn path_tracer_matches_mitsuba_in_the_sunlit_room() {
     keep(&img, "room_pathtrace.exr");
     check(
         "path tracer",
-        &figures(&img, &reference()),
+        &figures(&img, &reference("room_mitsuba.exr"), true),
         0.02,
         0.005,
         0.01,
@@ -180,7 +199,7 @@ fn path_tracer_matches_mitsuba_in_the_sunlit_room() {
 #[test]
 #[ignore = "needs the preprocess daylight (i10-light)"]
 fn two_pass_matches_mitsuba_in_the_sunlit_room() {
-    let f = room();
+    let f = room("room_lights.json");
     let cam = f.camera.unwrap();
     let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
     let (img, _) = Postprocess::new(&sol, &f.settings.render)
@@ -188,5 +207,40 @@ fn two_pass_matches_mitsuba_in_the_sunlit_room() {
         .render(&cam, &Silent)
         .unwrap();
     keep(&img, "room_twopass.exr");
-    check("two-pass", &figures(&img, &reference()), 0.12, 0.04, 0.05);
+    check(
+        "two-pass",
+        &figures(&img, &reference("room_mitsuba.exr"), true),
+        0.08,
+        0.03,
+        0.06,
+    );
+}
+
+#[test]
+fn path_tracer_matches_mitsuba_in_the_room_lit_by_a_point_light() {
+    let f = room("room_point_lights.json");
+    let cam = f.camera.unwrap();
+    let s = PathSettings {
+        spp: 256,
+        ..Default::default()
+    };
+    let (img, _) = pathtrace::render(&f.scene, &cam, &s, &Silent).unwrap();
+    keep(&img, "room_point_pathtrace.exr");
+    let fig = figures(&img, &reference("room_point_mitsuba.exr"), false);
+    check("path tracer, point light", &fig, 0.02, 0.005, 1.0);
+}
+
+#[test]
+#[ignore = "needs the preprocess daylight (i10-light)"]
+fn two_pass_matches_mitsuba_in_the_room_lit_by_a_point_light() {
+    let f = room("room_point_lights.json");
+    let cam = f.camera.unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let (img, _) = Postprocess::new(&sol, &f.settings.render)
+        .unwrap()
+        .render(&cam, &Silent)
+        .unwrap();
+    keep(&img, "room_point_twopass.exr");
+    let fig = figures(&img, &reference("room_point_mitsuba.exr"), false);
+    check("two-pass, point light", &fig, 0.03, 0.01, 1.0);
 }
