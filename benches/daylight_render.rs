@@ -3,9 +3,10 @@
 //! rendered without lights other than the lamp, then with a uniform sky
 //! (escaping primary samples and frustum rays see it, outline refinement
 //! of the sky's edges) and with a sky and a sun (plus the glint's shadow
-//! ray per specular shading). The postprocess alone is timed, on the same
-//! solution for every variant (the preprocess's daylight is not what is
-//! measured here), best of 3; the path tracer at 16 spp, best of 2.
+//! ray per specular shading). The postprocess alone is timed (the
+//! preprocess's daylight is not what is measured here), best of 3, at the
+//! scene's settings and with the outline refinement off (`edge_spp` 0:
+//! the lookups alone); the path tracer at 16 spp, best of 2.
 //!
 //!     cargo bench --bench daylight_render
 //!
@@ -25,8 +26,8 @@ use twopass::{Rgb, Solution};
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     println!(
-        "{:<16} {:<10} {:>9} {:>8} {:>9} {:>12}",
-        "scene", "lights", "post s", "refined", "PT 16 s", "vs none"
+        "{:<16} {:<8} {:>7} {:>8} {:>9} {:>8} {:>7} {:>7} {:>7}",
+        "scene", "lights", "post s", "refined", "no-edge s", "PT 16 s", "post", "no-edge", "PT"
     );
     for name in ["cornell-box", "glossy-cornell"] {
         let f = file::load(&root.join("examples").join(name).join("scene.toml")).unwrap();
@@ -46,15 +47,22 @@ fn main() {
                 });
             }
             let sol = Solution::compute(&scene, &f.settings, &Silent).unwrap();
-            let post = Postprocess::new(&sol, &f.settings.render).unwrap();
-            let mut best = f64::INFINITY;
-            let mut refined = 0;
-            for _ in 0..3 {
-                let t0 = Instant::now();
-                let (_, rep) = post.render(&cam, &Silent).unwrap();
-                best = best.min(t0.elapsed().as_secs_f64());
-                refined = rep.refined_pixels;
-            }
+            let time = |edge_spp: u32| {
+                let mut settings = f.settings.render;
+                settings.edge_spp = edge_spp;
+                let post = Postprocess::new(&sol, &settings).unwrap();
+                let mut best = f64::INFINITY;
+                let mut refined = 0;
+                for _ in 0..3 {
+                    let t0 = Instant::now();
+                    let (_, rep) = post.render(&cam, &Silent).unwrap();
+                    best = best.min(t0.elapsed().as_secs_f64());
+                    refined = rep.refined_pixels;
+                }
+                (best, refined)
+            };
+            let (best, refined) = time(f.settings.render.edge_spp);
+            let (no_edge, _) = time(0);
             let s = PathSettings {
                 spp: 16,
                 ..Default::default()
@@ -65,16 +73,19 @@ fn main() {
                 pathtrace::render(&scene, &cam, &s, &Silent).unwrap();
                 pt = pt.min(t0.elapsed().as_secs_f64());
             }
-            let (b_post, b_pt) = *base.get_or_insert((best, pt));
+            let (b_post, b_edge, b_pt) = *base.get_or_insert((best, no_edge, pt));
+            let pct = |a: f64, b: f64| format!("{:+.1}%", 100.0 * (a / b - 1.0));
             println!(
-                "{:<16} {:<10} {:>9.3} {:>8} {:>9.3} {:>+5.1}% {:>+5.1}%",
+                "{:<16} {:<8} {:>7.3} {:>8} {:>9.3} {:>8.3} {:>7} {:>7} {:>7}",
                 name,
                 lights,
                 best,
                 refined,
+                no_edge,
                 pt,
-                100.0 * (best / b_post - 1.0),
-                100.0 * (pt / b_pt - 1.0)
+                pct(best, b_post),
+                pct(no_edge, b_edge),
+                pct(pt, b_pt)
             );
         }
     }

@@ -24,9 +24,11 @@
 //!
 //! A sample or frustum ray that meets no surface sees the sky
 //! ([`crate::light::Sky`]) in its direction, so mirrors and glossy surfaces
-//! reflect it and windows show it; samples that see a non-black sky count
-//! as emitter samples for the outline refinement. Suns and point lights are
-//! delta lights: not seen directly, nor in ideal mirrors.
+//! reflect it and windows show it; pixels whose samples see both the
+//! (non-black) sky and a surface are refined at `edge_spp` too (themselves
+//! only: the sky is large, so the emitters' dilation to the neighbours is
+//! not needed). Suns and point lights are delta lights: not seen directly,
+//! nor in ideal mirrors; glossy lobes show them (`specular::glint`).
 //!
 //! The backs of one-sided surfaces are black (seen from inside, a
 //! transmitting solid still shows what its frusta see); the back of a
@@ -65,6 +67,10 @@ enum Coverage {
     None,
     Partial,
     Full,
+    /// No emitter, but the samples see both the sky and a surface (a
+    /// window's or a silhouette's outline): refined itself, without the
+    /// emitters' dilation to its neighbours (the sky is no sliver).
+    SkyEdge,
 }
 
 /// How the render went.
@@ -310,10 +316,11 @@ impl<'a> Postprocess<'a> {
                 for py in 0..(y1 - y0) {
                     for px in 0..w {
                         let pixel = (y0 + py) as u64 * w as u64 + px as u64;
-                        let (value, emitters, n) =
+                        let (value, emitters, sky, n) =
                             primary.shade_block(&win, &buf, px * s, py * s, s, pixel, &mut glossy);
                         pixels.push(value);
                         mixed.push(match emitters {
+                            0 if sky > 0 && sky < n => Coverage::SkyEdge,
                             0 => Coverage::None,
                             e if e == n => Coverage::Full,
                             _ => Coverage::Partial,
@@ -341,12 +348,17 @@ impl<'a> Postprocess<'a> {
         for y in 0..h {
             for x in 0..w {
                 let c = coverage[(y * w + x) as usize];
-                let near_emitter = c == Coverage::Partial
-                    || (c == Coverage::None && {
+                let near_emitter = matches!(c, Coverage::Partial | Coverage::SkyEdge)
+                    || (matches!(c, Coverage::None | Coverage::SkyEdge) && {
                         let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
                         let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
                         (y0..=y1).any(|yy| {
-                            (x0..=x1).any(|xx| coverage[(yy * w + xx) as usize] != Coverage::None)
+                            (x0..=x1).any(|xx| {
+                                matches!(
+                                    coverage[(yy * w + xx) as usize],
+                                    Coverage::Partial | Coverage::Full
+                                )
+                            })
                         })
                     });
                 if near_emitter {
@@ -537,8 +549,9 @@ impl<'p, 'a> Primary<'p, 'a> {
     }
 
     /// Mean radiance of the `s x s` samples at `(x0, y0)` in `buf` (image
-    /// pixel `pixel`), the number of those that see an emitter, and the
-    /// sample count; `glossy` is scratch space.
+    /// pixel `pixel`), the numbers of those that see an emitter and that
+    /// see the (non-black) sky, and the sample count; `glossy` is scratch
+    /// space.
     #[allow(clippy::too_many_arguments)]
     fn shade_block(
         &self,
@@ -549,10 +562,11 @@ impl<'p, 'a> Primary<'p, 'a> {
         s: u32,
         pixel: u64,
         glossy: &mut Vec<SampleHit>,
-    ) -> (Rgb, u32, u32) {
+    ) -> (Rgb, u32, u32, u32) {
         let post = self.post;
         let mut sum = Rgb::BLACK;
         let mut emitters = 0;
+        let mut skies = 0;
         glossy.clear();
         let specular = post.settings.specular_depth > 0;
         let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
@@ -565,11 +579,11 @@ impl<'p, 'a> Primary<'p, 'a> {
                 let (u, v) = win.pixel_centre(x, y);
                 let dir = (self.view.forward + self.view.right * u + self.view.up * v).normalize();
                 if item == NO_ITEM {
-                    // No surface: the sky, refined at outlines as emitters are.
+                    // No surface: the sky (its outlines are refined).
                     let sky = post.sky(dir);
                     if !sky.is_black() {
                         sum += sky;
-                        emitters += 1;
+                        skies += 1;
                     }
                     continue;
                 }
@@ -623,7 +637,7 @@ impl<'p, 'a> Primary<'p, 'a> {
                 sum += spec * (m as f32 / k as f32);
             }
         }
-        (sum / (s * s) as f32, emitters, s * s)
+        (sum / (s * s) as f32, emitters, skies, s * s)
     }
 }
 

@@ -22,6 +22,8 @@
 //! - an ideal mirror of reflectance ks shows ks L_sky(mirror direction);
 //! - a glossy surface (spread 0.3) under a uniform sky shows ks L, with
 //!   frusta ray cast or z-buffered, and the two agree under the CIE sky.
+//! - the outline of a surface against the sky is refined at `edge_spp`
+//!   (only the pixels that straddle it) and shows its covered fraction.
 //!
 //! Glint: a glossy floor shows a sun through its lobe, ks E pdf(alpha), in
 //! the postprocess at each pixel (1e-4) and in the path tracer on the
@@ -432,5 +434,48 @@ fn glossy_surfaces_show_the_sun_through_their_lobe() {
     let (a, b) = (pt.mean(), post.mean());
     for c in 0..3 {
         assert!((a[c] / b[c] - 1.0).abs() < 0.02, "{a:?} vs {b:?}");
+    }
+}
+
+/// A black quad's edge crossing pixel column 8 at 30 % of its width, in
+/// front of a uniform sky: the outline pixels (and only they: no dilation,
+/// 16 of them) are refined at `edge_spp`, so they show 0.7 L within one
+/// sample column of the 16 x 16 grid (1/16), where the 2 x 2 grid alone
+/// gives 0.5 L.
+#[test]
+fn postprocess_refines_the_sky_outline() {
+    let x_edge = 2.0 * 8.3 / 16.0 - 1.0;
+    let text = format!(
+        r#"
+[materials.black]
+kd = 0
+[[objects]]
+polygon = [[-2, -2, -1], [{x_edge}, -2, -1], [{x_edge}, 2, -1], [-2, 2, -1]]
+material = "black"
+"#
+    );
+    let mut scene = file::parse(&text, Path::new("edge.toml")).unwrap().scene;
+    let l = Rgb::new(1.0, 2.0, 3.0);
+    scene.lights_mut().sky = Some(Sky::uniform(l));
+    let cam = camera([0.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0], 90.0, 16);
+    let mut settings = twopass::Settings::default();
+    settings.render.spp = 4;
+    settings.render.edge_spp = 256;
+    let sol = Solution::compute(&scene, &settings, &Silent).unwrap();
+    let (img, rep) = Postprocess::new(&sol, &settings.render)
+        .unwrap()
+        .render(&cam, &Silent)
+        .unwrap();
+    assert_eq!(rep.refined_pixels, 16);
+    for y in 0..16 {
+        for x in 0..16 {
+            let want = match x {
+                0..=7 => 0.0,
+                8 => 0.7,
+                _ => 1.0,
+            };
+            let got = img.get(x, y).0[0] / l.0[0];
+            assert!((got - want).abs() <= 1.0 / 16.0, "({x}, {y}): {got}");
+        }
     }
 }
