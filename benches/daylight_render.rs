@@ -3,17 +3,19 @@
 //! rendered without lights other than the lamp, then with a uniform sky
 //! (escaping primary samples and frustum rays see it, outline refinement
 //! of the sky's edges) and with a sky and a sun (plus the glint's shadow
-//! ray per specular shading). The postprocess alone is timed (the
-//! preprocess's daylight is not what is measured here), best of 3, at the
-//! scene's settings and with the outline refinement off (`edge_spp` 0:
-//! the lookups alone); the path tracer at 16 spp, best of 2.
+//! ray per specular shading). The postprocess alone is measured (the
+//! preprocess's daylight is not what is measured here), at the scene's
+//! settings and with the outline refinement off (`edge_spp` 0: the lookups
+//! alone); the path tracer at 16 spp. The figure is the process's CPU
+//! seconds (user + system, all threads, from /proc/self/stat) per render,
+//! averaged over 7 renders (path tracer: 4): the work done, which a machine
+//! shared with other jobs disturbs far less than the wall time.
 //!
 //!     cargo bench --bench daylight_render
 //!
 //! Figures go to BENCHMARKS.md ("Daylight in the renderers").
 
 use std::path::Path;
-use std::time::Instant;
 
 use twopass::light::{Sky, Sun};
 use twopass::math::Vec3;
@@ -23,11 +25,31 @@ use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::{Rgb, Solution};
 
+/// CPU seconds (user + system) this process has used so far (Linux).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
+    // Fields after the command name (which may hold spaces) in brackets.
+    let rest = &stat[stat.rfind(')').unwrap() + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the whole line.
+    let ticks: f64 = f[11].parse::<f64>().unwrap() + f[12].parse::<f64>().unwrap();
+    ticks / 100.0
+}
+
+/// Mean CPU seconds of `n` runs of `f`.
+fn cpu_mean(n: u32, mut f: impl FnMut()) -> f64 {
+    let c0 = cpu_seconds();
+    for _ in 0..n {
+        f();
+    }
+    (cpu_seconds() - c0) / n as f64
+}
+
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     println!(
         "{:<16} {:<8} {:>7} {:>8} {:>9} {:>8} {:>7} {:>7} {:>7}",
-        "scene", "lights", "post s", "refined", "no-edge s", "PT 16 s", "post", "no-edge", "PT"
+        "scene", "lights", "post cpu", "refined", "no-edge", "PT 16", "post", "no-edge", "PT"
     );
     for name in ["cornell-box", "glossy-cornell"] {
         let f = file::load(&root.join("examples").join(name).join("scene.toml")).unwrap();
@@ -51,15 +73,11 @@ fn main() {
                 let mut settings = f.settings.render;
                 settings.edge_spp = edge_spp;
                 let post = Postprocess::new(&sol, &settings).unwrap();
-                let mut best = f64::INFINITY;
                 let mut refined = 0;
-                for _ in 0..3 {
-                    let t0 = Instant::now();
-                    let (_, rep) = post.render(&cam, &Silent).unwrap();
-                    best = best.min(t0.elapsed().as_secs_f64());
-                    refined = rep.refined_pixels;
-                }
-                (best, refined)
+                let cpu = cpu_mean(7, || {
+                    refined = post.render(&cam, &Silent).unwrap().1.refined_pixels;
+                });
+                (cpu, refined)
             };
             let (best, refined) = time(f.settings.render.edge_spp);
             let (no_edge, _) = time(0);
@@ -67,12 +85,9 @@ fn main() {
                 spp: 16,
                 ..Default::default()
             };
-            let mut pt = f64::INFINITY;
-            for _ in 0..2 {
-                let t0 = Instant::now();
+            let pt = cpu_mean(4, || {
                 pathtrace::render(&scene, &cam, &s, &Silent).unwrap();
-                pt = pt.min(t0.elapsed().as_secs_f64());
-            }
+            });
             let (b_post, b_edge, b_pt) = *base.get_or_insert((best, no_edge, pt));
             let pct = |a: f64, b: f64| format!("{:+.1}%", 100.0 * (a / b - 1.0));
             println!(
