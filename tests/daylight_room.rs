@@ -24,12 +24,20 @@
 //!   within the bounds above (measured L1 1.2 %, means 0.01 %), the
 //!   two-pass L1 below 3 %, means within 1 % (measured 1.2 %, 0.2 %;
 //!   ignored likewise: the light's first bounce is the preprocess's).
+//! - A spot light instead (`room_spot_lights.json`, Mitsuba `spot`, 8192
+//!   spp, `room_spot_mitsuba.exr`), cones 0.5 and 0.501 rad: Mitsuba's
+//!   falloff between them is linear in the angle, glTF's t^2 in the cosine
+//!   with a 1e-3 floor on the cosines' difference, which gives 0.35 % less
+//!   flux; the path tracer's means, divided by that ratio (integrated over
+//!   the cone), within 0.3 % (measured 0.03 %), L1 below 2 % (1.5 %); the
+//!   two-pass (ignored likewise) L1 below 7 %, means within 2 % (measured
+//!   4.2 %, -1.0 %: the spot's hard edge on the mesh).
 
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
-use twopass::light::{PointLight, Sky, Sun};
-use twopass::math::Vec3;
+use twopass::light::{PointLight, Sky, Spot, Sun};
+use twopass::math::{Frame, Vec3};
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
 use twopass::progress::Silent;
@@ -51,7 +59,7 @@ fn rgb(v: &Value) -> Rgb {
 }
 
 /// The room with the lights of `lights` (a JSON file beside it: a uniform
-/// sky, a point sun, point lights; each optional).
+/// sky, a point sun, point and spot lights; each optional).
 fn room(lights: &str) -> SceneFile {
     let path = data("room.toml");
     let text = std::fs::read_to_string(&path).unwrap();
@@ -73,7 +81,11 @@ fn room(lights: &str) -> SceneFile {
             name: format!("point{k}"),
             position: Vec3::from(rgb(&p["position"]).0),
             intensity: rgb(&p["intensity"]),
-            spot: None,
+            spot: p.get("spot").map(|s| Spot {
+                direction: Vec3::from(rgb(&s["direction"]).0).normalize(),
+                inner_cone: s["inner_cone"].as_f64().unwrap() as f32,
+                outer_cone: s["outer_cone"].as_f64().unwrap() as f32,
+            }),
         });
     }
     f
@@ -243,4 +255,69 @@ fn two_pass_matches_mitsuba_in_the_room_lit_by_a_point_light() {
     keep(&img, "room_point_twopass.exr");
     let fig = figures(&img, &reference("room_point_mitsuba.exr"), false);
     check("two-pass, point light", &fig, 0.03, 0.01, 1.0);
+}
+
+/// The spot's flux by glTF's falloff ([`PointLight::intensity_towards`]:
+/// t^2, t linear in the cosine, with glTF's 1e-3 floor on the cosines'
+/// difference) over its flux by Mitsuba's (`spot`: linear in the angle
+/// from `beam_width` to `cutoff_angle`), integrated over the cone.
+fn spot_flux_ratio(light: &PointLight) -> f64 {
+    let s = light.spot.unwrap();
+    let (ti, to) = (s.inner_cone as f64, s.outer_cone as f64);
+    let (mut ours, mut theirs) = (0.0, 0.0);
+    let n = 100_000;
+    for k in 0..n {
+        let th = (k as f64 + 0.5) / n as f64 * (to + 0.1);
+        let d = Frame::from_normal(s.direction).to_world(Vec3::new(
+            th.sin() as f32,
+            0.0,
+            th.cos() as f32,
+        ));
+        let w = th.sin();
+        ours += light.intensity_towards(d).0[0] as f64 / light.intensity.0[0] as f64 * w;
+        theirs += if th > to {
+            0.0
+        } else if th <= ti {
+            1.0
+        } else {
+            (to - th) / (to - ti)
+        } * w;
+    }
+    ours / theirs
+}
+
+#[test]
+fn path_tracer_matches_mitsuba_in_the_room_lit_by_a_spot_light() {
+    let f = room("room_spot_lights.json");
+    let cam = f.camera.clone().unwrap();
+    let s = PathSettings {
+        spp: 256,
+        ..Default::default()
+    };
+    let (img, _) = pathtrace::render(&f.scene, &cam, &s, &Silent).unwrap();
+    keep(&img, "room_spot_pathtrace.exr");
+    let mut fig = figures(&img, &reference("room_spot_mitsuba.exr"), false);
+    // The falloffs differ between the cones (0.5 and 0.501 rad): -0.35 %
+    // of the flux, which the means follow.
+    let expected = spot_flux_ratio(&f.scene.lights().points[0]);
+    assert!((expected - 0.9965).abs() < 5e-4, "{expected}");
+    fig.mean_ratio = fig.mean_ratio.map(|r| r / expected);
+    check("path tracer, spot light", &fig, 0.02, 0.003, 1.0);
+}
+
+#[test]
+#[ignore = "needs the preprocess daylight (i10-light)"]
+fn two_pass_matches_mitsuba_in_the_room_lit_by_a_spot_light() {
+    let f = room("room_spot_lights.json");
+    let cam = f.camera.clone().unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let (img, _) = Postprocess::new(&sol, &f.settings.render)
+        .unwrap()
+        .render(&cam, &Silent)
+        .unwrap();
+    keep(&img, "room_spot_twopass.exr");
+    let mut fig = figures(&img, &reference("room_spot_mitsuba.exr"), false);
+    let expected = spot_flux_ratio(&f.scene.lights().points[0]);
+    fig.mean_ratio = fig.mean_ratio.map(|r| r / expected);
+    check("two-pass, spot light", &fig, 0.07, 0.02, 1.0);
 }

@@ -8,9 +8,14 @@ beside it:
   {"sky_radiance": [r, g, b],          # uniform sky: Mitsuba `constant`
    "sun_direction": [x, y, z],         # towards the sun (unit)
    "sun_irradiance": [r, g, b],        # W m^-2 facing it: Mitsuba `directional`
-   "points": [{"position": [x, y, z], "intensity": [r, g, b]}]}  # `point`
+   "points": [{"position": [x, y, z], "intensity": [r, g, b],  # `point`
+               "spot": {"direction": [x, y, z],                   # or `spot`
+                        "inner_cone": rad, "outer_cone": rad}}]}
 
-every key optional. The quads of each material are written as one OBJ in a
+every key optional. A spot's cones (glTF's half-angles) become Mitsuba's
+`beam_width` and `cutoff_angle`; the falloffs between them differ (glTF:
+t^2 with t linear in the cosine; Mitsuba: linear in the angle), so give
+nearly equal cones for a comparison. The quads of each material are written as one OBJ in a
 temporary folder and loaded with `face_normals` (flat, one-sided `diffuse`
 BSDFs, as twopass's one-sided surfaces). The render uses the `path`
 integrator (max_depth 65 = twopass's 64 bounces plus the emitter hit,
@@ -24,6 +29,7 @@ Usage (from the repository root):
 """
 import argparse
 import json
+import math
 import os
 import sys
 import tempfile
@@ -93,8 +99,19 @@ def build(mi, scene, lights, tmp, spp, seed):
         d["sun"] = {"type": "directional", "direction": [-s[0], -s[1], -s[2]],
                     "irradiance": {"type": "rgb", "value": rgb(lights["sun_irradiance"])}}
     for k, p in enumerate(lights.get("points", [])):
-        d["point%d" % k] = {"type": "point", "position": p["position"],
-                            "intensity": {"type": "rgb", "value": rgb(p["intensity"])}}
+        intensity = {"type": "rgb", "value": rgb(p["intensity"])}
+        if "spot" in p:
+            s = p["spot"]
+            pos = p["position"]
+            target = [pos[i] + s["direction"][i] for i in range(3)]
+            up = [1, 0, 0] if abs(s["direction"][0]) < 0.9 else [0, 1, 0]
+            d["light%d" % k] = {"type": "spot", "intensity": intensity,
+                                "cutoff_angle": math.degrees(s["outer_cone"]),
+                                "beam_width": math.degrees(s["inner_cone"]),
+                                "to_world": T().look_at(origin=pos, target=target, up=up)}
+        else:
+            d["light%d" % k] = {"type": "point", "position": p["position"],
+                                "intensity": intensity}
     return mi.load_dict(d)
 
 
