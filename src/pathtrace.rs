@@ -18,10 +18,13 @@
 //! shadow ray (a disc sun: one direction uniform in its cone) and through
 //! glossy lobes by the lobe's density towards them (the postprocess's
 //! glint); BSDF sampling never hits them, so no MIS. Ideal mirrors do not
-//! see them.
+//! see them. Their shadow rays pass thin clear sheets (window panes),
+//! weighted by the panes' transmittance (`pathtrace/daylight.rs`).
 //!
 //! Deterministic: every sample's random numbers come from a hash of the
 //! seed, the pixel and the sample index, whatever the threads do.
+
+mod daylight;
 
 use std::time::Instant;
 
@@ -187,87 +190,6 @@ impl<'a> Tracer<'a> {
     fn light_pdf_area(&self, id: u32) -> f32 {
         let t = &self.tris[id as usize];
         self.materials[t.material as usize].emission.sum() / self.light_total
-    }
-
-    /// Next-event estimation of the suns and point lights at a diffuse
-    /// bounce at `p` about the side normal `side`: the reflected radiance
-    /// per unit diffuse reflectance, sum of E_i cos_i / pi over the lights
-    /// a shadow ray reaches (the same any-hit visibility as the area
-    /// emitters'). A point sun is one shadow ray along its direction; a
-    /// disc sun one direction uniform in its cone, carrying E / Omega over
-    /// the density 1 / Omega (so again E cos / pi). Delta lights cannot be
-    /// hit by BSDF sampling, so there is no MIS weight.
-    fn direct_daylight(&self, p: Vec3, side: Vec3, rng: &mut HashStream) -> Rgb {
-        let lights = self.daylight;
-        let mut sum = Rgb::BLACK;
-        let o = p + side * self.eps;
-        for sun in &lights.suns {
-            let (u, v) = (rng.uniform(), rng.uniform());
-            let wi = sun.sample_direction(u, v);
-            let cos = wi.dot(side);
-            if cos > 0.0 && !self.bvh.occluded(o, wi, self.eps, f32::INFINITY) {
-                sum += sun.irradiance * cos;
-            }
-        }
-        for light in &lights.points {
-            let to = light.position - o;
-            let dist2 = to.length_squared();
-            if dist2 <= 0.0 {
-                continue;
-            }
-            let dist = dist2.sqrt();
-            let wi = to / dist;
-            let cos = wi.dot(side);
-            if cos <= 0.0 {
-                continue;
-            }
-            let i = light.intensity_towards(-wi);
-            if !i.is_black() && !self.bvh.occluded(o, to, self.eps / dist, 1.0 - 1e-4) {
-                sum += i * (cos / dist2);
-            }
-        }
-        sum * std::f32::consts::FRAC_1_PI
-    }
-
-    /// Next-event estimation of the suns and point lights through a glossy
-    /// lobe `shape` about `axis`, from `o` on the side `side_n` (unit): the
-    /// lobe's density towards each light times its irradiance there, the
-    /// postprocess's glint (a lobe sampled exactly reflects
-    /// `k * pdf(w) * L(w) dw`, so a delta light of irradiance E gives
-    /// `k * pdf * E`). Ideal mirrors (no lobe) never see a delta light.
-    fn glint(&self, o: Vec3, axis: Vec3, side_n: Vec3, shape: &Lobe, rng: &mut HashStream) -> Rgb {
-        let lights = self.daylight;
-        let mut sum = Rgb::BLACK;
-        let axis = axis.normalize();
-        for sun in &lights.suns {
-            let (u, v) = (rng.uniform(), rng.uniform());
-            let wi = sun.sample_direction(u, v);
-            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
-            if pdf > 0.0
-                && wi.dot(side_n) > 0.0
-                && !self.bvh.occluded(o, wi, self.eps, f32::INFINITY)
-            {
-                sum += sun.irradiance * pdf;
-            }
-        }
-        for light in &lights.points {
-            let to = light.position - o;
-            let dist2 = to.length_squared();
-            if dist2 <= 0.0 {
-                continue;
-            }
-            let dist = dist2.sqrt();
-            let wi = to / dist;
-            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
-            if pdf <= 0.0 || wi.dot(side_n) <= 0.0 {
-                continue;
-            }
-            let i = light.intensity_towards(-wi);
-            if !i.is_black() && !self.bvh.occluded(o, to, self.eps / dist, 1.0 - 1e-4) {
-                sum += i * (pdf / dist2);
-            }
-        }
-        sum
     }
 
     /// Radiance along one camera ray.

@@ -25,6 +25,10 @@
 //! - the outline of a surface against the sky is refined at `edge_spp`
 //!   (only the pixels that straddle it) and shows its covered fraction.
 //!
+//! Window panes: the sun through a thin filter of transmittance tf gives
+//! tf rho E cos / pi (exact), through thin clear glass (1 - R_slab(theta))
+//! rho E cos / pi (1 %, R_slab = 2r / (1 + r) from the Fresnel equations).
+//!
 //! Glint: a glossy floor shows a sun through its lobe, ks E pdf(alpha), in
 //! the postprocess at each pixel (1e-4) and in the path tracer on the
 //! image mean (2 %).
@@ -476,6 +480,79 @@ material = "black"
             };
             let got = img.get(x, y).0[0] / l.0[0];
             assert!((got - want).abs() <= 1.0 / 16.0, "({x}, {y}): {got}");
+        }
+    }
+}
+
+/// Unpolarised Fresnel reflectance of glass (n = 1.5) at incidence `cos_i`
+/// from air, and the thin slab's 2r / (1 + r) (the textbook formulas).
+fn thin_glass_reflectance(cos_i: f32) -> f32 {
+    let n = 1.5f32;
+    let sin_t = (1.0 - cos_i * cos_i).sqrt() / n;
+    let cos_t = (1.0 - sin_t * sin_t).sqrt();
+    let rs = ((cos_i - n * cos_t) / (cos_i + n * cos_t)).powi(2);
+    let rp = ((cos_t - n * cos_i) / (cos_t + n * cos_i)).powi(2);
+    let r = 0.5 * (rs + rp);
+    2.0 * r / (1.0 + r)
+}
+
+/// The sun through a window pane 1 above the plane: a thin filter of
+/// transmittance tf passes tf E (exact: it reflects nothing), thin clear
+/// glass 1 - R_slab(theta) (its reflections of the plane add rho R, under
+/// 1 % with rho 0.05); the path tracer's shadow rays weigh the panes they
+/// pass.
+#[test]
+fn path_tracer_sun_shines_through_window_panes() {
+    let e = Rgb::new(100.0, 200.0, 300.0);
+    let tf = [0.9f32, 0.5, 0.2];
+    for (pane, rho) in [
+        (format!("kd = 0\ntf = {tf:?}\nthin = true"), RHO),
+        (
+            "kd = 0\nks = 1\ntf = 1\nior = 1.5\ndielectric = true\nthin = true".to_string(),
+            [0.05; 3],
+        ),
+    ] {
+        for deg in [0.0f32, 50.0] {
+            let text = format!(
+                r#"
+[materials.m]
+kd = {rho:?}
+[materials.pane]
+{pane}
+[[objects]]
+quad = {{ corner = [-100, 0, -100], u = [0, 0, 200], v = [200, 0, 0] }}
+material = "m"
+[[objects]]
+quad = {{ corner = [-100, 1, -100], u = [0, 0, 200], v = [200, 0, 0] }}
+material = "pane"
+"#
+            );
+            let mut scene = file::parse(&text, Path::new("pane.toml")).unwrap().scene;
+            let th = deg.to_radians();
+            scene.lights_mut().suns.push(Sun {
+                direction: Vec3::new(th.sin(), th.cos(), 0.0),
+                irradiance: e,
+                angular_diameter: 0.0,
+            });
+            // From under the pane, looking down.
+            let cam = camera([0.0, 0.5, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 60.0, 12);
+            let img = trace(&scene, &cam, 16);
+            let mean = img.mean();
+            let glass = rho[0] == 0.05;
+            for c in 0..3 {
+                let t = if glass {
+                    1.0 - thin_glass_reflectance(th.cos())
+                } else {
+                    tf[c]
+                };
+                let want = (rho[c] * e.0[c] * th.cos() * t / PI) as f64;
+                let tol = if glass { 0.01 } else { 1e-5 };
+                assert!(
+                    (mean[c] / want - 1.0).abs() < tol,
+                    "{pane} at {deg} deg, band {c}: {} vs {want}",
+                    mean[c]
+                );
+            }
         }
     }
 }

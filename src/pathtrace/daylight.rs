@@ -1,0 +1,140 @@
+//! Next-event estimation of the delta lights (suns, point and spot
+//! lights) in the path tracer: at diffuse bounces and through glossy lobes
+//! (the glint), with shadow rays that pass thin clear sheets (window
+//! panes) weighted by their transmittance.
+
+use super::Tracer;
+use crate::color::Rgb;
+use crate::lobe::{Lobe, SpecularSplit};
+use crate::math::{HashStream, Vec3};
+
+/// Most thin sheets a shadow ray passes before it counts as blocked.
+const MAX_SHEETS: u32 = 16;
+
+impl Tracer<'_> {
+    /// Next-event estimation of the suns and point lights at a diffuse
+    /// bounce at `p` about the side normal `side`: the reflected radiance
+    /// per unit diffuse reflectance, sum of E_i cos_i / pi over the lights
+    /// a shadow ray reaches ([`Tracer::transmittance`]). A point sun is one shadow ray along its direction; a
+    /// disc sun one direction uniform in its cone, carrying E / Omega over
+    /// the density 1 / Omega (so again E cos / pi). Delta lights cannot be
+    /// hit by BSDF sampling, so there is no MIS weight.
+    pub(super) fn direct_daylight(&self, p: Vec3, side: Vec3, rng: &mut HashStream) -> Rgb {
+        let lights = self.daylight;
+        let mut sum = Rgb::BLACK;
+        let o = p + side * self.eps;
+        for sun in &lights.suns {
+            let (u, v) = (rng.uniform(), rng.uniform());
+            let wi = sun.sample_direction(u, v);
+            let cos = wi.dot(side);
+            if cos > 0.0 {
+                sum += sun.irradiance * self.transmittance(o, wi, f32::INFINITY) * cos;
+            }
+        }
+        for light in &lights.points {
+            let to = light.position - o;
+            let dist2 = to.length_squared();
+            if dist2 <= 0.0 {
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let wi = to / dist;
+            let cos = wi.dot(side);
+            if cos <= 0.0 {
+                continue;
+            }
+            let i = light.intensity_towards(-wi);
+            if !i.is_black() {
+                sum += i * self.transmittance(o, wi, dist * (1.0 - 1e-4)) * (cos / dist2);
+            }
+        }
+        sum * std::f32::consts::FRAC_1_PI
+    }
+
+    /// Next-event estimation of the suns and point lights through a glossy
+    /// lobe `shape` about `axis`, from `o` on the side `side_n` (unit): the
+    /// lobe's density towards each light times its irradiance there, the
+    /// postprocess's glint (a lobe sampled exactly reflects
+    /// `k * pdf(w) * L(w) dw`, so a delta light of irradiance E gives
+    /// `k * pdf * E`). Ideal mirrors (no lobe) never see a delta light.
+    pub(super) fn glint(
+        &self,
+        o: Vec3,
+        axis: Vec3,
+        side_n: Vec3,
+        shape: &Lobe,
+        rng: &mut HashStream,
+    ) -> Rgb {
+        let lights = self.daylight;
+        let mut sum = Rgb::BLACK;
+        let axis = axis.normalize();
+        for sun in &lights.suns {
+            let (u, v) = (rng.uniform(), rng.uniform());
+            let wi = sun.sample_direction(u, v);
+            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
+            if pdf > 0.0 && wi.dot(side_n) > 0.0 {
+                sum += sun.irradiance * self.transmittance(o, wi, f32::INFINITY) * pdf;
+            }
+        }
+        for light in &lights.points {
+            let to = light.position - o;
+            let dist2 = to.length_squared();
+            if dist2 <= 0.0 {
+                continue;
+            }
+            let dist = dist2.sqrt();
+            let wi = to / dist;
+            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
+            if pdf <= 0.0 || wi.dot(side_n) <= 0.0 {
+                continue;
+            }
+            let i = light.intensity_towards(-wi);
+            if !i.is_black() {
+                sum += i * self.transmittance(o, wi, dist * (1.0 - 1e-4)) * (pdf / dist2);
+            }
+        }
+        sum
+    }
+
+    /// The share of a delta light's radiance that reaches `o` along unit
+    /// `d` from up to `t_max` away: white when nothing is in the way, black
+    /// behind an opaque surface, and through thin clear sheets (window
+    /// panes: `thin`, transmission of spread 0, no translucency map) the
+    /// product of their specular transmittance at that angle (Fresnel of a
+    /// thin slab for a dielectric), the direction kept. BSDF sampling can
+    /// reach an area emitter through a pane but never a delta light, so
+    /// only these shadow rays pass panes; the area emitters' keep the
+    /// any-hit test.
+    pub(super) fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
+        let mut through = Rgb::WHITE;
+        for _ in 0..MAX_SHEETS {
+            let Some(hit) = self.bvh.intersect(o, d, self.eps, t_max) else {
+                return through;
+            };
+            let t = &self.tris[hit.id as usize];
+            let m = &self.materials[t.material as usize];
+            let clear = m.thin
+                && !m.tf.is_black()
+                && Lobe::new(m.tspread).is_none()
+                && self.maps[t.material as usize].is_none();
+            if !clear {
+                return Rgb::BLACK;
+            }
+            let n = if t.normal.dot(d) < 0.0 {
+                t.normal
+            } else {
+                -t.normal
+            };
+            through = through * SpecularSplit::new(m, d, n, n, false).transmit;
+            if through.is_black() {
+                return Rgb::BLACK;
+            }
+            o += d * hit.t;
+            t_max -= hit.t;
+            if t_max <= self.eps {
+                return through;
+            }
+        }
+        Rgb::BLACK
+    }
+}
