@@ -31,7 +31,8 @@
 //!
 //! Glint: a glossy floor shows a sun through its lobe, ks E pdf(alpha), in
 //! the postprocess at each pixel (1e-4) and in the path tracer on the
-//! image mean (2 %).
+//! image mean (2 %); seen through a thin filter pane of transmittance tf,
+//! tf^2 ks E pdf(alpha) (the light passes the pane both ways).
 //!
 //! The sun-and-sky room against Mitsuba 3 is in `daylight_room.rs`.
 
@@ -554,5 +555,63 @@ material = "pane"
                 );
             }
         }
+    }
+}
+
+/// The glint of `glossy_surfaces_show_the_sun_through_their_lobe` seen
+/// through a thin filter pane (tf 0.6) at height 0.5: the sun's light
+/// passes it on the way down and the reflection on the way up, tf^2 ks E
+/// pdf(alpha) at each pixel of the postprocess (the pane keeps directions)
+/// and on the path tracer's mean (2 %).
+#[test]
+fn the_glint_passes_window_panes() {
+    let cam = oblique_camera();
+    let e = Rgb::new(10.0, 20.0, 30.0);
+    let text = r#"
+[materials.m]
+kd = 0
+ks = 0.8
+spread = 0.3
+[materials.pane]
+kd = 0
+tf = 0.6
+thin = true
+[[objects]]
+quad = { corner = [-100, 0, -100], u = [0, 0, 200], v = [200, 0, 0] }
+material = "m"
+[[objects]]
+quad = { corner = [-100, 0.5, -100], u = [0, 0, 200], v = [200, 0, 0] }
+material = "pane"
+"#;
+    let mut scene = file::parse(text, Path::new("pane.toml")).unwrap().scene;
+    let centre = reflect(centre_dir(&cam, 12, 12), Vec3::Y);
+    let sun_dir = (centre + Vec3::X * 0.05).normalize();
+    scene.lights_mut().suns.push(Sun {
+        direction: sun_dir,
+        irradiance: e,
+        angular_diameter: 0.0,
+    });
+    let lobe = twopass::lobe::Lobe::new(0.3).unwrap();
+    let post = post_render(&scene, &cam, FrustumVisibility::Raycast);
+    let mut lit = 0;
+    for y in 0..cam.height {
+        for x in 0..cam.width {
+            let r = reflect(centre_dir(&cam, x, y), Vec3::Y);
+            let want = e * (0.36 * 0.8 * lobe.pdf(r.dot(sun_dir) as f64) as f32);
+            let got = post.get(x, y);
+            for c in 0..3 {
+                assert!(
+                    (got.0[c] - want.0[c]).abs() <= 1e-4 * want.0[c].max(e.0[c] * 1e-3),
+                    "({x}, {y}): {got:?} vs {want:?}"
+                );
+            }
+            lit += (!want.is_black()) as usize;
+        }
+    }
+    assert!(lit > 20, "{lit} pixels lit");
+    let pt = trace(&scene, &cam, 64);
+    let (a, b) = (pt.mean(), post.mean());
+    for c in 0..3 {
+        assert!((a[c] / b[c] - 1.0).abs() < 0.02, "{a:?} vs {b:?}");
     }
 }

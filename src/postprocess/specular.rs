@@ -200,7 +200,8 @@ impl Postprocess<'_> {
     /// The suns and point lights seen through the lobe of `spread` about
     /// `axis` at `p`, on `side` of `ng` (as [`Postprocess::gather`]): each
     /// light's irradiance times the lobe's density towards it, where a
-    /// shadow ray reaches it. A frustum's pixels cannot see a delta light,
+    /// shadow ray reaches it ([`Postprocess::transmittance`]: through
+    /// window panes). A frustum's pixels cannot see a delta light,
     /// so this is its share of the lobe integral (the path tracer adds the
     /// same); an ideal mirror (no lobe) sees none. A disc sun counts as a
     /// point sun here.
@@ -218,11 +219,8 @@ impl Postprocess<'_> {
         for sun in &lights.suns {
             let wi = sun.direction;
             let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
-            if pdf > 0.0
-                && wi.dot(ng) * side > 0.0
-                && !self.bvh.occluded(origin, wi, 0.0, f32::INFINITY)
-            {
-                sum += sun.irradiance * pdf;
+            if pdf > 0.0 && wi.dot(ng) * side > 0.0 {
+                sum += sun.irradiance * self.transmittance(origin, wi, f32::INFINITY) * pdf;
             }
         }
         for light in &lights.points {
@@ -238,11 +236,50 @@ impl Postprocess<'_> {
                 continue;
             }
             let i = light.intensity_towards(-wi);
-            if !i.is_black() && !self.bvh.occluded(origin, to, 0.0, 1.0 - 1e-4) {
-                sum += i * (pdf / dist2);
+            if !i.is_black() {
+                sum += i * self.transmittance(origin, wi, dist * (1.0 - 1e-4)) * (pdf / dist2);
             }
         }
         sum
+    }
+
+    /// The share of a delta light's radiance reaching `o` along unit `d`
+    /// from up to `t_max` away: black behind an opaque surface, through
+    /// thin clear sheets (`thin`, transmission spread 0, no translucency
+    /// map) their specular transmittance at that angle; the path tracer's
+    /// shadow rays do the same.
+    fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
+        let materials = self.solution.mesh().materials();
+        let mut through = Rgb::WHITE;
+        for _ in 0..16 {
+            let Some(hit) = self.bvh.intersect(o, d, 0.0, t_max) else {
+                return through;
+            };
+            let el = &self.elements[hit.id as usize];
+            let m = &materials[el.material as usize];
+            let clear = m.thin
+                && !m.tf.is_black()
+                && Lobe::new(m.tspread).is_none()
+                && self.specular.maps[el.material as usize].is_none();
+            if !clear {
+                return Rgb::BLACK;
+            }
+            let n = if el.normal.dot(d) < 0.0 {
+                el.normal
+            } else {
+                -el.normal
+            };
+            through = through * SpecularSplit::new(m, d, n, n, false).transmit;
+            if through.is_black() {
+                return Rgb::BLACK;
+            }
+            o += d * (hit.t + self.eps);
+            t_max -= hit.t + self.eps;
+            if t_max <= 0.0 {
+                return through;
+            }
+        }
+        Rgb::BLACK
     }
 
     /// Radiance gathered at `p` by a frustum of `spread` about `axis` (one
