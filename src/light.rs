@@ -321,6 +321,35 @@ mod tests {
         assert!(v > 0.1 && v < 0.9, "{v}");
     }
 
+    /// Disc samples stay within the disc's cone, fill it (mean cosine to
+    /// the axis as uniform solid-angle sampling gives), and a point sun
+    /// returns its direction.
+    #[test]
+    fn sun_disc_samples_fill_its_cone() {
+        let mut sun = Sun {
+            direction: Vec3::new(0.3, 0.9, 0.1).normalize(),
+            irradiance: Rgb::splat(1.0),
+            angular_diameter: 0.1,
+        };
+        let cos_max = 0.05f32.cos();
+        let mut mean = 0.0f64;
+        let n = 4096;
+        for i in 0..n {
+            let d =
+                sun.sample_direction((i as f32 + 0.5) / n as f32, (i * 37 % n) as f32 / n as f32);
+            let c = d.dot(sun.direction);
+            assert!(c >= cos_max - 1e-6 && (d.length() - 1.0).abs() < 1e-5);
+            mean += c as f64 / n as f64;
+        }
+        let want = 0.5 * (1.0 + cos_max as f64);
+        assert!((mean - want).abs() < 1e-5, "{mean} vs {want}");
+        let omega = sun.solid_angle() as f64;
+        assert!((omega - std::f64::consts::PI * 0.05f64.powi(2)).abs() < 1e-3 * omega);
+        sun.angular_diameter = 0.0;
+        assert_eq!(sun.sample_direction(0.3, 0.7), sun.direction);
+        assert_eq!(sun.solid_angle(), 0.0);
+    }
+
     #[test]
     fn bad_values_are_refused() {
         let at = Location::file("scene.toml");

@@ -14,8 +14,19 @@
 //! interpolated shading normals on curved surfaces, and translucency maps
 //! (the same [`SpreadMap`] lookup), so both renderers see the same scene.
 //!
+//! Daylight ([`crate::light`]): a path that escapes sees the sky in its
+//! direction (reached by BSDF sampling only, so weight 1); suns and point
+//! or spot lights are delta lights, estimated at every diffuse bounce by a
+//! shadow ray (a disc sun: one direction uniform in its cone) and through
+//! glossy lobes by the lobe's density towards them (the postprocess's
+//! glint); BSDF sampling never hits them, so no MIS. Ideal mirrors do not
+//! see them. Their shadow rays pass thin clear sheets (window panes),
+//! weighted by the panes' transmittance (`pathtrace/daylight.rs`).
+//!
 //! Deterministic: every sample's random numbers come from a hash of the
 //! seed, the pixel and the sample index, whatever the threads do.
+
+mod daylight;
 
 use std::time::Instant;
 
@@ -26,6 +37,7 @@ use crate::camera::Camera;
 use crate::color::Rgb;
 use crate::error::{Error, Result};
 use crate::image::Image;
+use crate::light::Lights;
 use crate::lobe::{Lobe, SpecularSplit};
 use crate::material::{Material, SpreadMap};
 use crate::math::{self, hash_u64, Frame, HashStream, Vec3};
@@ -89,6 +101,8 @@ struct Tracer<'a> {
     lights: Vec<u32>,
     light_cdf: Vec<f32>,
     light_total: f32,
+    /// The sky, suns and point lights.
+    daylight: &'a Lights,
     eps: f32,
 }
 
@@ -158,6 +172,7 @@ impl<'a> Tracer<'a> {
             lights,
             light_cdf,
             light_total: total,
+            daylight: scene.lights(),
             eps: scene.diagonal() * 1e-5,
         })
     }
@@ -198,6 +213,8 @@ impl<'a> Tracer<'a> {
         let mut last_pdf = 0.0f32;
         for depth in 0..s.max_depth {
             let Some(hit) = self.bvh.intersect(o, d, self.eps, f32::INFINITY) else {
+                // Escaped: the sky, reached only by BSDF sampling (weight 1).
+                l += throughput * self.daylight.sky_radiance(d.normalize());
                 break;
             };
             let t = &self.tris[hit.id as usize];
@@ -277,7 +294,14 @@ impl<'a> Tracer<'a> {
                     };
                     (split.transmitted, spread, side)
                 };
-                let dir = match Lobe::new(spread) {
+                let shape = Lobe::new(spread);
+                if let Some(shape) = &shape {
+                    let g = self.glint(p + n * (self.eps * side), axis, n * side, shape, rng);
+                    if !g.is_black() {
+                        l += throughput * k * g / p_lobe;
+                    }
+                }
+                let dir = match shape {
                     Some(l) => {
                         Frame::from_normal(axis).to_world(l.sample(rng.uniform(), rng.uniform()))
                     }
@@ -319,6 +343,10 @@ impl<'a> Tracer<'a> {
                             * le
                             * (std::f32::consts::FRAC_1_PI * cos / light_pdf * w / p_lobe);
                     }
+                }
+                let direct = self.direct_daylight(p, side, rng);
+                if !direct.is_black() {
+                    l += throughput * k * direct / p_lobe;
                 }
                 // Cosine-weighted direction on that side.
                 let (u1, u2) = (rng.uniform(), rng.uniform());

@@ -173,6 +173,7 @@ impl Postprocess<'_> {
         let mut out = Rgb::BLACK;
         if !split.reflect.is_black() {
             out += split.reflect * self.gather(p, ng, split.reflected, 1.0, m.spread, bounces, key);
+            out += split.reflect * self.glint(p, ng, split.reflected, 1.0, m.spread);
         }
         if !split.transmit.is_black() {
             let spread = self.specular.tspread(mesh, el, m, p);
@@ -187,12 +188,98 @@ impl Postprocess<'_> {
                     bounces,
                     hash_u64(key ^ 0x7f4a_7c15),
                 );
+            out += split.transmit * self.glint(p, ng, split.transmitted, side, spread);
         }
         if let Some(t0) = t0 {
             self.specular_nanos
                 .fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
         }
         out
+    }
+
+    /// The suns and point lights seen through the lobe of `spread` about
+    /// `axis` at `p`, on `side` of `ng` (as [`Postprocess::gather`]): each
+    /// light's irradiance times the lobe's density towards it, where a
+    /// shadow ray reaches it ([`Postprocess::transmittance`]: through
+    /// window panes). A frustum's pixels cannot see a delta light,
+    /// so this is its share of the lobe integral (the path tracer adds the
+    /// same); an ideal mirror (no lobe) sees none. A disc sun counts as a
+    /// point sun here.
+    fn glint(&self, p: Vec3, ng: Vec3, axis: Vec3, side: f32, spread: f32) -> Rgb {
+        let lights = self.solution.mesh().lights();
+        if lights.suns.is_empty() && lights.points.is_empty() {
+            return Rgb::BLACK;
+        }
+        let Some(lobe) = Lobe::new(spread) else {
+            return Rgb::BLACK;
+        };
+        let origin = p + ng * (self.eps * side);
+        let axis = axis.normalize();
+        let mut sum = Rgb::BLACK;
+        for sun in &lights.suns {
+            let wi = sun.direction;
+            let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
+            if pdf > 0.0 && wi.dot(ng) * side > 0.0 {
+                sum += sun.irradiance * self.transmittance(origin, wi, f32::INFINITY) * pdf;
+            }
+        }
+        for light in &lights.points {
+            let to = light.position - origin;
+            let dist2 = to.length_squared();
+            let dist = dist2.sqrt();
+            if dist <= 0.0 {
+                continue;
+            }
+            let wi = to / dist;
+            let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
+            if pdf <= 0.0 || wi.dot(ng) * side <= 0.0 {
+                continue;
+            }
+            let i = light.intensity_towards(-wi);
+            if !i.is_black() {
+                sum += i * self.transmittance(origin, wi, dist * (1.0 - 1e-4)) * (pdf / dist2);
+            }
+        }
+        sum
+    }
+
+    /// The share of a delta light's radiance reaching `o` along unit `d`
+    /// from up to `t_max` away: black behind an opaque surface, through
+    /// thin clear sheets (`thin`, transmission spread 0, no translucency
+    /// map) their specular transmittance at that angle; the path tracer's
+    /// shadow rays do the same.
+    fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
+        let materials = self.solution.mesh().materials();
+        let mut through = Rgb::WHITE;
+        for _ in 0..16 {
+            let Some(hit) = self.bvh.intersect(o, d, 0.0, t_max) else {
+                return through;
+            };
+            let el = &self.elements[hit.id as usize];
+            let m = &materials[el.material as usize];
+            let clear = m.thin
+                && !m.tf.is_black()
+                && Lobe::new(m.tspread).is_none()
+                && self.specular.maps[el.material as usize].is_none();
+            if !clear {
+                return Rgb::BLACK;
+            }
+            let n = if el.normal.dot(d) < 0.0 {
+                el.normal
+            } else {
+                -el.normal
+            };
+            through = through * SpecularSplit::new(m, d, n, n, false).transmit;
+            if through.is_black() {
+                return Rgb::BLACK;
+            }
+            o += d * (hit.t + self.eps);
+            t_max -= hit.t + self.eps;
+            if t_max <= 0.0 {
+                return through;
+            }
+        }
+        Rgb::BLACK
     }
 
     /// Radiance gathered at `p` by a frustum of `spread` about `axis` (one
@@ -311,6 +398,7 @@ impl Postprocess<'_> {
             // Table rows run up from y = -ext, buffer rows down from the top.
             let item = buf.item(pixel % n, n - 1 - pixel / n);
             if item == NO_ITEM {
+                sum += self.sky(d) * w;
                 continue;
             }
             let el = &self.elements[item as usize];

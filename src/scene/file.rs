@@ -402,7 +402,16 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
     }
     match lights_from_defs(def.sky.as_ref(), def.sun.as_ref(), &def.light) {
         Ok(lights) => match lights.validate(&at) {
-            Ok(()) => *scene.lights_mut() = lights,
+            // The file's lights join those its glTF objects brought; its
+            // sky replaces theirs.
+            Ok(()) => {
+                let l = scene.lights_mut();
+                if lights.sky.is_some() {
+                    l.sky = lights.sky;
+                }
+                l.suns.extend(lights.suns);
+                l.points.extend(lights.points);
+            }
             Err(e) => errors.push(e),
         },
         Err(problem) => errors.push(Error::invalid(at.clone(), problem)),
