@@ -86,6 +86,54 @@ impl Camera {
         Ok(())
     }
 
+    /// A view of the whole box `lo..hi` for scenes that bring no camera (a
+    /// glTF without one, OBJ files): from the front-right and a little
+    /// above, `up` being the scene's up (+Y, as glTF), at the distance
+    /// where the box's bounding sphere fills a 40-degree view.
+    pub fn framing(lo: Vec3, hi: Vec3, up: Vec3, width: u32, height: u32) -> Camera {
+        let centre = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-6);
+        let vfov_deg: f32 = 40.0;
+        let aspect = width as f32 / height as f32;
+        // The narrower of the two fields of view must hold the sphere.
+        let half = (vfov_deg.to_radians() * 0.5).tan() * aspect.min(1.0);
+        let distance = radius * (1.0 + half * half).sqrt() / half;
+        let side = if up.abs().dot(Vec3::Z) > 0.9 {
+            Vec3::X
+        } else {
+            Vec3::Z
+        };
+        let across = up.cross(side).normalize();
+        let dir = (side * 0.8 + across * 0.45 + up * 0.4).normalize();
+        let eye = centre + dir * distance;
+        Camera {
+            eye: eye.into(),
+            target: centre.into(),
+            up: up.into(),
+            vfov_deg,
+            width,
+            height,
+        }
+    }
+
+    /// Sets the image size from `--width`/`--height`: both given, both
+    /// taken; one given, the other follows the camera's aspect ratio.
+    pub fn resize(&mut self, width: Option<u32>, height: Option<u32>) {
+        let aspect = self.width as f64 / self.height.max(1) as f64;
+        match (width, height) {
+            (Some(w), Some(h)) => (self.width, self.height) = (w, h),
+            (Some(w), None) => {
+                self.width = w;
+                self.height = ((w as f64 / aspect).round() as u32).max(1);
+            }
+            (None, Some(h)) => {
+                self.height = h;
+                self.width = ((h as f64 * aspect).round() as u32).max(1);
+            }
+            (None, None) => {}
+        }
+    }
+
     /// The derived view basis (call after `validate`).
     pub fn view(&self) -> View {
         let eye = Vec3::from(self.eye);
@@ -173,6 +221,30 @@ mod tests {
         c.eye[1] = f32::NAN;
         assert!(c.validate(&at).is_err());
         assert!(cornell().validate(&at).is_ok());
+    }
+
+    #[test]
+    fn framing_sees_the_whole_box_and_resizing_keeps_the_aspect() {
+        let (lo, hi) = (Vec3::new(-1.0, 0.0, -2.0), Vec3::new(3.0, 2.0, 1.0));
+        let mut c = Camera::framing(lo, hi, Vec3::Y, 320, 200);
+        assert!(c.validate(&Location::file("")).is_ok());
+        let v = c.view();
+        for i in 0..8 {
+            let p = Vec3::new(
+                if i & 1 == 0 { lo.x } else { hi.x },
+                if i & 2 == 0 { lo.y } else { hi.y },
+                if i & 4 == 0 { lo.z } else { hi.z },
+            );
+            let q = v.to_view(p);
+            assert!(q.z > 0.0, "corner {p} behind the camera");
+            assert!((q.x / q.z).abs() < v.half_width && (q.y / q.z).abs() < v.half_height);
+        }
+        c.resize(Some(640), None);
+        assert_eq!((c.width, c.height), (640, 400));
+        c.resize(None, Some(100));
+        assert_eq!((c.width, c.height), (160, 100));
+        c.resize(Some(7), Some(9));
+        assert_eq!((c.width, c.height), (7, 9));
     }
 
     #[test]

@@ -704,3 +704,30 @@ fn raycast_is_deterministic_and_a_time_limit_gives_a_preview() {
         "{log}"
     );
 }
+
+/// A scene that brings no camera (OBJ files, a glTF without one) is framed
+/// whole, with a warning saying so; `--width` alone keeps the aspect ratio,
+/// and an absurd `--height` names the flag.
+#[test]
+fn a_scene_without_a_camera_is_framed_and_one_side_keeps_the_aspect() {
+    let dir = cornell_copy();
+    let out = dir.path().join("framed.png");
+    let mut args: Vec<String> = objs(dir.path());
+    args.insert(0, "render".into());
+    let tail = ["--width", "24", "--spp", "1", "-o", out.to_str().unwrap()];
+    args.extend(tail.iter().map(|s| s.to_string()));
+    let refs: Vec<&str> = args.iter().map(|s| s.as_str()).collect();
+    let o = twopass(&refs);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("framing the whole scene"),
+        "{}",
+        stderr(&o)
+    );
+    let img = image::open(&out).unwrap();
+    assert_eq!((img.width(), img.height()), (24, 24));
+    std::fs::remove_file(&out).unwrap();
+    let mut bad = refs.clone();
+    bad.extend(["--height", "0"]);
+    fails(&bad, dir.path(), &["--height 0", "outside"]);
+}

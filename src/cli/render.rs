@@ -99,16 +99,33 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let mut camera = match (&a.camera, file_camera) {
         (Some(p), _) => Camera::load(p)?,
         (None, Some(c)) => c,
+        (None, None) if saved => {
+            bail!("no camera: a saved solution renders with --camera camera.json")
+        }
         (None, None) => {
-            bail!("no camera: give --camera camera.json (or a [camera] table in a scene file)")
+            let (lo, hi) = scene.bounds();
+            let up = scene.lights().sky.map_or(twopass::math::Vec3::Y, |s| s.up);
+            let c = Camera::framing(lo, hi, up, 512, 512);
+            if !quiet {
+                eprintln!(
+                    "warning: no camera given: framing the whole scene from eye {:?} (give --camera camera.json to choose the view)",
+                    c.eye.map(|v| (v * 1000.0).round() / 1000.0)
+                );
+            }
+            c
         }
     };
-    if let Some(w) = a.width {
-        camera.width = w;
+    for (flag, v) in [("--width", a.width), ("--height", a.height)] {
+        if let Some(v) = v {
+            if v == 0 || v > twopass::camera::MAX_IMAGE_SIDE {
+                bail!(
+                    "{flag} {v} is outside 1..={} (image height and width)",
+                    twopass::camera::MAX_IMAGE_SIDE
+                );
+            }
+        }
     }
-    if let Some(h) = a.height {
-        camera.height = h;
-    }
+    camera.resize(a.width, a.height);
     camera
         .validate(&twopass::error::Location::file(
             a.camera.clone().unwrap_or_default(),
