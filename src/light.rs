@@ -218,6 +218,56 @@ impl Lights {
     }
 }
 
+/// A delta light (a sun or a point light) as one point sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct DeltaLight {
+    /// Unit direction from the point towards the light.
+    pub direction: Vec3,
+    /// The irradiance on a plane facing the light there (no cosine, no
+    /// occlusion), W m^-2.
+    pub irradiance: Rgb,
+    /// How far along `direction` a shadow ray must find nothing: infinite
+    /// for a sun, just short of a point light.
+    pub distance: f32,
+}
+
+impl Lights {
+    /// Every sun (a direction in its disc from `uv`, called once per sun)
+    /// and every point light as seen from `p`, for next-event estimation
+    /// and glints: what the renderers' shadow rays aim at. Point lights
+    /// that send nothing towards `p` (outside a spot's cone) are left out.
+    pub fn delta_lights<'a>(
+        &'a self,
+        p: Vec3,
+        mut uv: impl FnMut() -> (f32, f32) + 'a,
+    ) -> impl Iterator<Item = DeltaLight> + 'a {
+        let suns = self.suns.iter().map(move |s| {
+            let (u, v) = uv();
+            DeltaLight {
+                direction: s.sample_direction(u, v),
+                irradiance: s.irradiance,
+                distance: f32::INFINITY,
+            }
+        });
+        let points = self.points.iter().filter_map(move |l| {
+            let to = l.position - p;
+            let r2 = to.length_squared();
+            if r2 <= 0.0 {
+                return None;
+            }
+            let r = r2.sqrt();
+            let direction = to / r;
+            let i = l.intensity_towards(-direction);
+            (!i.is_black()).then(|| DeltaLight {
+                direction,
+                irradiance: i / r2,
+                distance: r * (1.0 - 1e-4),
+            })
+        });
+        suns.chain(points)
+    }
+}
+
 /// Sampling helpers the preprocesses and the renderers share.
 impl Sun {
     /// The cosine of the disc's angular radius (1 for a point sun).

@@ -153,6 +153,16 @@ pub fn spread_from_ns(ns: f32) -> f32 {
 }
 
 impl Material {
+    /// A thin clear sheet (a window pane: `thin`, specular transmission of
+    /// spread 0, no translucency map): the renderers' shadow rays to suns
+    /// and point lights pass it, weighted by its transmittance.
+    pub fn is_clear_pane(&self) -> bool {
+        self.thin
+            && !self.tf.is_black()
+            && crate::lobe::Lobe::new(self.tspread).is_none()
+            && self.tspread_map.is_none()
+    }
+
     /// The diffuse reflectance at texture coordinate `uv`: `kd` times the
     /// texel there (bilinear), `kd` without a texture. The one lookup the
     /// postprocess, the mesh's display and the path tracer share.

@@ -20,32 +20,15 @@ impl Tracer<'_> {
     /// the density 1 / Omega (so again E cos / pi). Delta lights cannot be
     /// hit by BSDF sampling, so there is no MIS weight.
     pub(super) fn direct_daylight(&self, p: Vec3, side: Vec3, rng: &mut HashStream) -> Rgb {
-        let lights = self.daylight;
         let mut sum = Rgb::BLACK;
         let o = p + side * self.eps;
-        for sun in &lights.suns {
-            let (u, v) = (rng.uniform(), rng.uniform());
-            let wi = sun.sample_direction(u, v);
-            let cos = wi.dot(side);
+        for l in self
+            .daylight
+            .delta_lights(o, || (rng.uniform(), rng.uniform()))
+        {
+            let cos = l.direction.dot(side);
             if cos > 0.0 {
-                sum += sun.irradiance * self.transmittance(o, wi, f32::INFINITY) * cos;
-            }
-        }
-        for light in &lights.points {
-            let to = light.position - o;
-            let dist2 = to.length_squared();
-            if dist2 <= 0.0 {
-                continue;
-            }
-            let dist = dist2.sqrt();
-            let wi = to / dist;
-            let cos = wi.dot(side);
-            if cos <= 0.0 {
-                continue;
-            }
-            let i = light.intensity_towards(-wi);
-            if !i.is_black() {
-                sum += i * self.transmittance(o, wi, dist * (1.0 - 1e-4)) * (cos / dist2);
+                sum += l.irradiance * self.transmittance(o, l.direction, l.distance) * cos;
             }
         }
         sum * std::f32::consts::FRAC_1_PI
@@ -65,32 +48,15 @@ impl Tracer<'_> {
         shape: &Lobe,
         rng: &mut HashStream,
     ) -> Rgb {
-        let lights = self.daylight;
         let mut sum = Rgb::BLACK;
         let axis = axis.normalize();
-        for sun in &lights.suns {
-            let (u, v) = (rng.uniform(), rng.uniform());
-            let wi = sun.sample_direction(u, v);
-            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
-            if pdf > 0.0 && wi.dot(side_n) > 0.0 {
-                sum += sun.irradiance * self.transmittance(o, wi, f32::INFINITY) * pdf;
-            }
-        }
-        for light in &lights.points {
-            let to = light.position - o;
-            let dist2 = to.length_squared();
-            if dist2 <= 0.0 {
-                continue;
-            }
-            let dist = dist2.sqrt();
-            let wi = to / dist;
-            let pdf = shape.pdf(wi.dot(axis) as f64) as f32;
-            if pdf <= 0.0 || wi.dot(side_n) <= 0.0 {
-                continue;
-            }
-            let i = light.intensity_towards(-wi);
-            if !i.is_black() {
-                sum += i * self.transmittance(o, wi, dist * (1.0 - 1e-4)) * (pdf / dist2);
+        for l in self
+            .daylight
+            .delta_lights(o, || (rng.uniform(), rng.uniform()))
+        {
+            let pdf = shape.pdf(l.direction.dot(axis) as f64) as f32;
+            if pdf > 0.0 && l.direction.dot(side_n) > 0.0 {
+                sum += l.irradiance * self.transmittance(o, l.direction, l.distance) * pdf;
             }
         }
         sum
@@ -113,11 +79,7 @@ impl Tracer<'_> {
             };
             let t = &self.tris[hit.id as usize];
             let m = &self.materials[t.material as usize];
-            let clear = m.thin
-                && !m.tf.is_black()
-                && Lobe::new(m.tspread).is_none()
-                && self.maps[t.material as usize].is_none();
-            if !clear {
+            if !m.is_clear_pane() {
                 return Rgb::BLACK;
             }
             let n = if t.normal.dot(d) < 0.0 {

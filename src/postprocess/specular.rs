@@ -216,28 +216,11 @@ impl Postprocess<'_> {
         let origin = p + ng * (self.eps * side);
         let axis = axis.normalize();
         let mut sum = Rgb::BLACK;
-        for sun in &lights.suns {
-            let wi = sun.direction;
-            let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
-            if pdf > 0.0 && wi.dot(ng) * side > 0.0 {
-                sum += sun.irradiance * self.transmittance(origin, wi, f32::INFINITY) * pdf;
-            }
-        }
-        for light in &lights.points {
-            let to = light.position - origin;
-            let dist2 = to.length_squared();
-            let dist = dist2.sqrt();
-            if dist <= 0.0 {
-                continue;
-            }
-            let wi = to / dist;
-            let pdf = lobe.pdf(wi.dot(axis) as f64) as f32;
-            if pdf <= 0.0 || wi.dot(ng) * side <= 0.0 {
-                continue;
-            }
-            let i = light.intensity_towards(-wi);
-            if !i.is_black() {
-                sum += i * self.transmittance(origin, wi, dist * (1.0 - 1e-4)) * (pdf / dist2);
+        // (0, 0) is the disc's centre: a disc sun counts as a point sun.
+        for l in lights.delta_lights(origin, || (0.0, 0.0)) {
+            let pdf = lobe.pdf(l.direction.dot(axis) as f64) as f32;
+            if pdf > 0.0 && l.direction.dot(ng) * side > 0.0 {
+                sum += l.irradiance * self.transmittance(origin, l.direction, l.distance) * pdf;
             }
         }
         sum
@@ -257,11 +240,7 @@ impl Postprocess<'_> {
             };
             let el = &self.elements[hit.id as usize];
             let m = &materials[el.material as usize];
-            let clear = m.thin
-                && !m.tf.is_black()
-                && Lobe::new(m.tspread).is_none()
-                && self.specular.maps[el.material as usize].is_none();
-            if !clear {
+            if !m.is_clear_pane() {
                 return Rgb::BLACK;
             }
             let n = if el.normal.dot(d) < 0.0 {
