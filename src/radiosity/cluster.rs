@@ -128,6 +128,24 @@ impl Clusters {
     pub fn members(&self, c: usize) -> &[u32] {
         &self.members[self.start[c]..self.start[c + 1]]
     }
+    /// Picks cluster `c`'s unburied elements by area (the starting points
+    /// of its transport rays and of its daylight shadow rays).
+    pub fn area_sampler<'a>(&'a self, c: usize, mesh: &Mesh, buried: &[bool]) -> AreaSampler<'a> {
+        let members = self.members(c);
+        let mut cdf = Vec::with_capacity(members.len());
+        let mut total = 0.0;
+        for &e in members {
+            if !buried[e as usize] {
+                total += mesh.elements()[e as usize].area;
+            }
+            cdf.push(total);
+        }
+        AreaSampler {
+            members,
+            cdf,
+            total,
+        }
+    }
     pub fn area(&self, c: usize) -> f64 {
         self.area[c]
     }
@@ -206,5 +224,28 @@ material = "red"
             }
         }
         assert!(seen.iter().all(|&k| k == 1));
+    }
+}
+
+/// Stratified picks of a cluster's unburied elements, each in proportion
+/// to its area ([`Clusters::area_sampler`]).
+#[derive(Debug)]
+pub struct AreaSampler<'a> {
+    members: &'a [u32],
+    cdf: Vec<f64>,
+    total: f64,
+}
+
+impl AreaSampler<'_> {
+    /// The unburied area; nothing can be picked when it is 0.
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// The element of stratum `k` of `n`, jittered by the uniform `u`.
+    pub fn pick(&self, k: u32, n: u32, u: f32) -> usize {
+        let x = (k as f64 + u as f64) / n as f64 * self.total;
+        let i = self.cdf.partition_point(|&v| v < x);
+        self.members[i.min(self.members.len() - 1)] as usize
     }
 }

@@ -198,23 +198,14 @@ pub(super) fn cluster_sun_and_points(
     (0..clusters.len())
         .into_par_iter()
         .map(|c| {
-            let members = clusters.members(c);
-            let mut cdf = Vec::with_capacity(members.len());
-            let mut acc = 0.0;
-            for &e in members {
-                if !buried[e as usize] {
-                    acc += mesh.elements()[e as usize].area;
-                }
-                cdf.push(acc);
-            }
-            if acc <= 0.0 {
+            let picks = clusters.area_sampler(c, mesh, buried);
+            if picks.total() <= 0.0 {
                 return (Rgb::BLACK, Rgb::BLACK);
             }
             let mut rng = stream(seed, 0x5c1, c as u64);
             let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
             for i in 0..k {
-                let x = (i as f64 + rng.uniform() as f64) / k as f64 * acc;
-                let e = members[cdf.partition_point(|&v| v < x).min(members.len() - 1)] as usize;
+                let e = picks.pick(i, k, rng.uniform());
                 let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
                 let n = mesh.surface_of(e).normal;
                 let (s, q) = at_point(tracer, lights, p, n, &mut rng);

@@ -58,17 +58,9 @@ pub(super) fn transport(
     let rows: Vec<(Row, Rgb)> = (0..n_c)
         .into_par_iter()
         .map(|c| {
-            let members = clusters.members(c);
-            let mut cdf = Vec::with_capacity(members.len());
-            let mut acc = 0.0;
-            for &e in members {
-                if !buried[e as usize] {
-                    acc += mesh.elements()[e as usize].area;
-                }
-                cdf.push(acc);
-            }
+            let picks = clusters.area_sampler(c, mesh, buried);
             progress.advance(1);
-            if acc <= 0.0 {
+            if picks.total() <= 0.0 {
                 return (Vec::new(), Rgb::BLACK);
             }
             let mut sky_sum = Rgb::BLACK;
@@ -76,8 +68,7 @@ pub(super) fn transport(
             let mut rng = stream(seed, 0x7a5, c as u64);
             let mut valid = 0u32;
             for k in 0..rays {
-                let x = (k as f64 + rng.uniform() as f64) / rays as f64 * acc;
-                let e = members[cdf.partition_point(|&v| v < x).min(members.len() - 1)] as usize;
+                let e = picks.pick(k, rays, rng.uniform());
                 let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
                 let n = mesh.surface_of(e).normal;
                 let d = cosine_direction(&Frame::from_normal(n), rng.uniform(), rng.uniform());
