@@ -1,0 +1,209 @@
+//! Gouraud display: an element's corners in a 2-D frame of its plane, and
+//! the interpolation of the vertex radiosities (bilinear on quads,
+//! barycentric on triangles) and shading normals at a point of it. Its own
+//! file because primary samples and frustum rays alike shade through it:
+//! it is the one place the postprocess turns a solution into radiance.
+
+use crate::color::Rgb;
+use crate::math::{Frame, Vec3};
+use crate::mesh::Mesh;
+
+use super::Postprocess;
+
+/// An element ready for interpolation: its plane, a 2-D frame in it, and its
+/// corners in that frame.
+#[derive(Clone, Copy)]
+pub(super) struct DisplayElement {
+    pub(super) normal: Vec3,
+    pub(super) origin: Vec3,
+    frame: Frame,
+    corners: [[f32; 2]; 4],
+    vertices: [u32; 4],
+    quad: bool,
+    pub(super) emitter: bool,
+    pub(super) material: u32,
+    pub(super) surface: u32,
+    pub(super) twin: u32,
+    /// Shown as its irradiance times a texture ([`Postprocess::diffuse_with`]).
+    textured: bool,
+}
+
+impl DisplayElement {
+    /// Element `e` of `mesh`, framed in its plane.
+    pub(super) fn new(mesh: &Mesh, e: usize) -> DisplayElement {
+        let el = &mesh.elements()[e];
+        let surface = mesh.surface_of(e);
+        let normal = surface.normal;
+        let frame = Frame::from_normal(normal);
+        let origin = mesh.positions()[el.vertices[0] as usize];
+        let mut corners = [[0f32; 2]; 4];
+        for (k, &v) in el.vertex_ids().iter().enumerate() {
+            let d = mesh.positions()[v as usize] - origin;
+            corners[k] = [d.dot(frame.t), d.dot(frame.b)];
+        }
+        DisplayElement {
+            normal,
+            origin,
+            frame,
+            corners,
+            vertices: el.vertices,
+            quad: el.n_vertices() == 4,
+            emitter: !surface.is_back && mesh.material_of(e).is_emitter(),
+            material: surface.material.0,
+            surface: mesh.patch_of(e).surface,
+            twin: el.twin,
+            textured: mesh.element_uvs(e).is_some(),
+        }
+    }
+}
+
+impl Postprocess<'_> {
+    /// Gouraud weights of the corners of `el` at the point `p` of its plane.
+    pub(super) fn weights(el: &DisplayElement, p: Vec3) -> [f32; 4] {
+        let d = p - el.origin;
+        let q = [d.dot(el.frame.t), d.dot(el.frame.b)];
+        if el.quad {
+            let (u, v) = inverse_bilinear(q, &el.corners);
+            [(1.0 - u) * (1.0 - v), u * (1.0 - v), u * v, (1.0 - u) * v]
+        } else {
+            let w = barycentric(q, &el.corners);
+            [w[0], w[1], w[2], 0.0]
+        }
+    }
+
+    /// Gouraud-interpolated diffuse radiance B / pi of element `e` (`el`)
+    /// at the point whose corner weights ([`Postprocess::weights`]) are
+    /// `w`; on a textured element, its irradiance times the texel's
+    /// reflectance there ([`crate::mesh::Mesh::textured_radiosity`]).
+    pub(super) fn diffuse_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
+        let b = self.solution.vertex_radiosity();
+        if el.textured {
+            if let Some(t) = self.solution.mesh().textured_radiosity(e as usize, b, w) {
+                return t * std::f32::consts::FRAC_1_PI;
+            }
+        }
+        let n = if el.quad { 4 } else { 3 };
+        let mut sum = Rgb::BLACK;
+        for k in 0..n {
+            sum += b[el.vertices[k] as usize] * w[k];
+        }
+        sum * std::f32::consts::FRAC_1_PI
+    }
+
+    /// The interpolated shading normal of `el` from the corner weights `w`
+    /// of a point, on its front side.
+    pub(super) fn shading_normal(&self, el: &DisplayElement, w: &[f32; 4]) -> Vec3 {
+        let normals = self.solution.mesh().normals();
+        let n = if el.quad { 4 } else { 3 };
+        let mut sum = Vec3::ZERO;
+        for k in 0..n {
+            sum += normals[el.vertices[k] as usize] * w[k];
+        }
+        let sum = if sum.dot(el.normal) < 0.0 { -sum } else { sum };
+        sum.try_normalize().unwrap_or(el.normal)
+    }
+}
+
+/// Barycentric weights of `p` in the triangle `c[0..3]`, clamped to it.
+fn barycentric(p: [f32; 2], c: &[[f32; 2]; 4]) -> [f32; 3] {
+    let cross = |a: [f32; 2], b: [f32; 2]| a[0] * b[1] - a[1] * b[0];
+    let sub = |a: [f32; 2], b: [f32; 2]| [a[0] - b[0], a[1] - b[1]];
+    let area = cross(sub(c[1], c[0]), sub(c[2], c[0]));
+    if area == 0.0 {
+        return [1.0 / 3.0; 3];
+    }
+    let w1 = cross(sub(p, c[0]), sub(c[2], c[0])) / area;
+    let w2 = cross(sub(c[1], c[0]), sub(p, c[0])) / area;
+    let w1 = w1.clamp(0.0, 1.0);
+    let w2 = w2.clamp(0.0, 1.0 - w1);
+    [1.0 - w1 - w2, w1, w2]
+}
+
+/// The bilinear coordinates `(u, v)` of `p` in the quad `c` (corners at
+/// (0,0), (1,0), (1,1), (0,1)), clamped to [0, 1].
+fn inverse_bilinear(p: [f32; 2], c: &[[f32; 2]; 4]) -> (f32, f32) {
+    let cross = |a: [f32; 2], b: [f32; 2]| a[0] * b[1] - a[1] * b[0];
+    let e = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+    let f = [c[3][0] - c[0][0], c[3][1] - c[0][1]];
+    let g = [
+        c[0][0] - c[1][0] + c[2][0] - c[3][0],
+        c[0][1] - c[1][1] + c[2][1] - c[3][1],
+    ];
+    let h = [p[0] - c[0][0], p[1] - c[0][1]];
+    let k2 = cross(g, f);
+    let k1 = cross(e, f) + cross(h, g);
+    let k0 = cross(h, e);
+    let scale = cross(e, f).abs().max(f32::MIN_POSITIVE);
+    let v = if k2.abs() < 1e-5 * scale {
+        // A parallelogram: the equation in v is linear.
+        if k1 == 0.0 {
+            0.0
+        } else {
+            -k0 / k1
+        }
+    } else {
+        let disc = (k1 * k1 - 4.0 * k0 * k2).max(0.0).sqrt();
+        let v1 = (-k1 - disc) / (2.0 * k2);
+        let v2 = (-k1 + disc) / (2.0 * k2);
+        if (-0.01..=1.01).contains(&v1) {
+            v1
+        } else {
+            v2
+        }
+    };
+    let den = [e[0] + g[0] * v, e[1] + g[1] * v];
+    let u = if den[0].abs() > den[1].abs() {
+        (h[0] - f[0] * v) / den[0]
+    } else if den[1] != 0.0 {
+        (h[1] - f[1] * v) / den[1]
+    } else {
+        0.0
+    };
+    (u.clamp(0.0, 1.0), v.clamp(0.0, 1.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inverse_bilinear_inverts_the_bilinear_map() {
+        let quads = [
+            [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]],
+            [[0.0, 0.0], [3.0, 0.0], [2.5, 2.0], [0.5, 2.0]],
+            [[0.0, 0.0], [1.0, 0.2], [1.3, 1.1], [-0.2, 0.9]],
+        ];
+        for c in &quads {
+            for i in 0..=10 {
+                for j in 0..=10 {
+                    let (u, v) = (i as f32 / 10.0, j as f32 / 10.0);
+                    let p = [
+                        c[0][0] * (1.0 - u) * (1.0 - v)
+                            + c[1][0] * u * (1.0 - v)
+                            + c[2][0] * u * v
+                            + c[3][0] * (1.0 - u) * v,
+                        c[0][1] * (1.0 - u) * (1.0 - v)
+                            + c[1][1] * u * (1.0 - v)
+                            + c[2][1] * u * v
+                            + c[3][1] * (1.0 - u) * v,
+                    ];
+                    let (a, b) = inverse_bilinear(p, c);
+                    assert!(
+                        (a - u).abs() < 1e-4 && (b - v).abs() < 1e-4,
+                        "{c:?} {u} {v} -> {a} {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn barycentric_weights_sum_to_one_and_hit_corners() {
+        let c = [[0.0, 0.0], [2.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
+        assert_eq!(barycentric([0.0, 0.0], &c), [1.0, 0.0, 0.0]);
+        let w = barycentric([2.0, 0.0], &c);
+        assert!((w[1] - 1.0).abs() < 1e-6);
+        let w = barycentric([0.5, 0.25], &c);
+        assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,280 @@
+//! Primary visibility of one view: the z-buffered image samples (the
+//! [`raster`] item buffer at the supersampled resolution, drawn in
+//! horizontal bands in parallel, each band drawing only the elements the
+//! BVH culls to its frustum) and the shading of a pixel's block of samples.
+//! Its own file because it is the one part of the postprocess that sees
+//! the camera: everything past a sample's hit point is shared with the
+//! frusta.
+
+use glam::Vec4;
+use rayon::prelude::*;
+
+use crate::camera::View;
+use crate::color::Rgb;
+use crate::image::Image;
+use crate::math::{hash_u64, Vec3};
+use crate::mesh::NO_TWIN;
+use crate::progress::Progress;
+use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
+
+use super::edges::Coverage;
+use super::Postprocess;
+
+/// Item id for the back of a one-sided element (black).
+const BACK: u32 = u32::MAX - 1;
+/// Pixel rows per parallel band.
+const BAND_ROWS: u32 = 8;
+
+/// One primary sample that hit a surface.
+#[derive(Clone, Copy)]
+pub(super) struct SampleHit {
+    element: u32,
+    point: Vec3,
+    dir: Vec3,
+    /// Gouraud weights of `point` in the element.
+    weights: [f32; 4],
+}
+
+/// Primary visibility of one view: the z-buffered image samples.
+pub(super) struct Primary<'p, 'a> {
+    post: &'p Postprocess<'a>,
+    view: View,
+    /// Mesh vertices in view coordinates.
+    view_positions: Vec<Vec3>,
+    /// Item drawn for each element: its index, BACK, or NO_ITEM (skipped).
+    items: Vec<u32>,
+    near: f32,
+}
+
+impl<'p, 'a> Primary<'p, 'a> {
+    pub(super) fn new(post: &'p Postprocess<'a>, view: View) -> Primary<'p, 'a> {
+        let mesh = post.solution.mesh();
+        let view_positions = mesh.positions().iter().map(|&p| view.to_view(p)).collect();
+        let items = post
+            .elements
+            .iter()
+            .enumerate()
+            .map(|(e, el)| {
+                let facing = el.normal.dot(view.eye - el.origin) > 0.0;
+                if post.hidden[e] {
+                    NO_ITEM
+                } else if facing {
+                    e as u32
+                } else if el.twin != NO_TWIN {
+                    NO_ITEM
+                } else {
+                    BACK
+                }
+            })
+            .collect();
+        Primary {
+            post,
+            view,
+            view_positions,
+            items,
+            near: mesh.diagonal() * 1e-6,
+        }
+    }
+
+    pub(super) fn window(&self) -> Window {
+        Window {
+            left: -self.view.half_width,
+            right: self.view.half_width,
+            bottom: -self.view.half_height,
+            top: self.view.half_height,
+            near: self.near,
+            width: self.view.width,
+            height: self.view.height,
+        }
+    }
+
+    /// Pass 1: every pixel of the view at `s x s` samples, with how much of
+    /// each pixel saw an emitter or the sky (row-major).
+    pub(super) fn first_pass(&self, s: u32, progress: &dyn Progress) -> (Image, Vec<Coverage>) {
+        let (w, h) = (self.view.width, self.view.height);
+        let window = self.window();
+        // Bands of at most ~4M samples each (and at most BAND_ROWS rows).
+        let band_rows = ((4 << 20) / (w as u64 * (s * s) as u64)).clamp(1, BAND_ROWS as u64) as u32;
+        let n_bands = h.div_ceil(band_rows);
+        progress.start("render", n_bands as u64);
+        let bands: Vec<(Vec<Rgb>, Vec<Coverage>)> = (0..n_bands)
+            .into_par_iter()
+            .map(|band| {
+                let y0 = band * band_rows;
+                let y1 = (y0 + band_rows).min(h);
+                let win = window.sub_window(0, y0, w, y1, s);
+                let mut buf = ItemBuffer::new(win.width, win.height);
+                let mut glossy = Vec::new();
+                self.draw(&win, &mut buf);
+                let mut pixels = Vec::with_capacity((w * (y1 - y0)) as usize);
+                let mut mixed = Vec::with_capacity(pixels.capacity());
+                for py in 0..(y1 - y0) {
+                    for px in 0..w {
+                        let pixel = (y0 + py) as u64 * w as u64 + px as u64;
+                        let (value, emitters, sky, n) =
+                            self.shade_block(&win, &buf, px * s, py * s, s, pixel, &mut glossy);
+                        pixels.push(value);
+                        mixed.push(Coverage::of(emitters, sky, n));
+                    }
+                }
+                progress.advance(1);
+                (pixels, mixed)
+            })
+            .collect();
+        progress.finish();
+        let mut image = Image::new(w, h);
+        let mut coverage = Vec::with_capacity((w * h) as usize);
+        for (band, (pixels, cov)) in bands.into_iter().enumerate() {
+            let y0 = band as u32 * band_rows;
+            for (k, p) in pixels.into_iter().enumerate() {
+                image.set(k as u32 % w, y0 + k as u32 / w, p);
+            }
+            coverage.extend(cov);
+        }
+        (image, coverage)
+    }
+
+    /// The world-space planes of the pyramid of `win` (and its near plane).
+    fn planes(&self, win: &Window) -> [Vec4; 5] {
+        let v = &self.view;
+        let dir = |x: f32, y: f32| v.forward + v.right * x + v.up * y;
+        let centre = dir(0.5 * (win.left + win.right), 0.5 * (win.bottom + win.top));
+        let corners = [
+            dir(win.left, win.bottom),
+            dir(win.right, win.bottom),
+            dir(win.right, win.top),
+            dir(win.left, win.top),
+        ];
+        let mut planes = [Vec4::ZERO; 5];
+        for k in 0..4 {
+            let mut n = corners[k].cross(corners[(k + 1) % 4]);
+            if n.dot(centre) < 0.0 {
+                n = -n;
+            }
+            planes[k] = n.extend(-n.dot(v.eye));
+        }
+        planes[4] = v.forward.extend(-v.forward.dot(v.eye) - self.near);
+        planes
+    }
+
+    /// Draws the elements the BVH culls to `win` (both sides of a pair).
+    pub(super) fn draw(&self, win: &Window, buf: &mut ItemBuffer) {
+        let mesh = self.post.solution.mesh();
+        let mut list = Vec::new();
+        self.post.bvh.cull(&self.planes(win), &mut list);
+        list.sort_unstable();
+        list.dedup();
+        let mut v = [Vec3::ZERO; 4];
+        let mut draw = |e: usize| {
+            let item = self.items[e];
+            if item == NO_ITEM {
+                return;
+            }
+            let el = &mesh.elements()[e];
+            let n = el.n_vertices();
+            for k in 0..n {
+                v[k] = self.view_positions[el.vertices[k] as usize];
+            }
+            raster::draw_polygon(win, buf, &v[..n], item);
+        };
+        for e in list {
+            draw(e as usize);
+            let twin = self.post.elements[e as usize].twin;
+            if twin != NO_TWIN {
+                draw(twin as usize);
+            }
+        }
+    }
+
+    /// Mean radiance of the `s x s` samples at `(x0, y0)` in `buf` (image
+    /// pixel `pixel`), the numbers of those that see an emitter and that
+    /// see the (non-black) sky, and the sample count; `glossy` is scratch
+    /// space.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn shade_block(
+        &self,
+        win: &Window,
+        buf: &ItemBuffer,
+        x0: u32,
+        y0: u32,
+        s: u32,
+        pixel: u64,
+        glossy: &mut Vec<SampleHit>,
+    ) -> (Rgb, u32, u32, u32) {
+        let post = self.post;
+        let mut sum = Rgb::BLACK;
+        let mut emitters = 0;
+        let mut skies = 0;
+        glossy.clear();
+        let specular = post.settings.specular_depth > 0;
+        let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
+        for y in y0..y0 + s {
+            for x in x0..x0 + s {
+                let item = buf.item(x, y);
+                if item == BACK {
+                    continue;
+                }
+                let (u, v) = win.pixel_centre(x, y);
+                let dir = (self.view.forward + self.view.right * u + self.view.up * v).normalize();
+                if item == NO_ITEM {
+                    // No surface: the sky (its outlines are refined).
+                    let sky = post.sky(dir);
+                    if !sky.is_black() {
+                        sum += sky;
+                        skies += 1;
+                    }
+                    continue;
+                }
+                let el = &post.elements[item as usize];
+                if el.emitter {
+                    emitters += 1;
+                }
+                let denom = el.normal.dot(dir);
+                let t = if denom != 0.0 {
+                    el.normal.dot(el.origin - self.view.eye) / denom
+                } else {
+                    0.0
+                };
+                let point = self.view.eye + dir * t;
+                let weights = Postprocess::weights(el, point);
+                sum += post.diffuse_with(item, el, &weights);
+                if specular && post.specular.is_specular(el.material) {
+                    if post.specular.is_glossy(el.material) {
+                        glossy.push(SampleHit {
+                            element: item,
+                            point,
+                            dir,
+                            weights,
+                        });
+                    } else {
+                        // Ideal mirrors and clear glass: a ray per sample.
+                        let k = hash_u64(key ^ ((y * s + x) as u64));
+                        sum += post.specular_with(item, point, dir, 0, k, false, &weights);
+                    }
+                }
+            }
+        }
+        // Glossy samples: `frusta_per_pixel` frusta, evenly spread over
+        // them, each standing for its share.
+        if !glossy.is_empty() {
+            let m = glossy.len();
+            let k = (post.settings.frusta_per_pixel as usize).min(m);
+            let offset = crate::math::hash_unit(key, 1);
+            for j in 0..k {
+                let idx = (((j as f32 + offset) * m as f32 / k as f32) as usize).min(m - 1);
+                let hit = glossy[idx];
+                let spec = post.specular_with(
+                    hit.element,
+                    hit.point,
+                    hit.dir,
+                    0,
+                    hash_u64(key ^ j as u64),
+                    false,
+                    &hit.weights,
+                );
+                sum += spec * (m as f32 / k as f32);
+            }
+        }
+        (sum / (s * s) as f32, emitters, skies, s * s)
+    }
+}
