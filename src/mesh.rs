@@ -15,11 +15,23 @@
 //! Invariants (tested below): element areas sum to their patch's area and
 //! patch areas to their polygon's; no element is larger than the requested
 //! size; each patch's elements are contiguous.
+//!
+//! This file holds the mesh's vocabulary (surfaces, patches, elements), its
+//! accessors and [`Mesh::build`], which runs the stages kept in submodules:
+//! `pieces` (a polygon into convex planar pieces), `lattice` (a piece into
+//! patches and elements), `weld` (shared vertices), `twins` (the back faces
+//! of two-sided polygons), `windows` (mirrors and filters for 3.12),
+//! `texture` (UVs and mean reflectances) and `subdivide` (adaptive
+//! refinement).
 
+mod lattice;
+mod pieces;
 pub mod subdivide;
 mod texture;
+mod twins;
+mod weld;
+mod windows;
 
-use std::collections::HashMap;
 use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
@@ -31,6 +43,10 @@ use crate::math::{self, Vec3};
 use crate::scene::{MaterialId, ObjectId, Scene};
 use crate::settings::{MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVISOR, MAX_ELEMENTS};
 use crate::texture::Vec2;
+use lattice::{planned_elements, Sizes};
+use pieces::{polygon_pieces, Piece};
+use weld::{WeldClass, Welder};
+pub use windows::MirrorSurface;
 
 /// Marks the unused fourth corner of a triangle.
 pub const NO_VERTEX: u32 = u32::MAX;
@@ -52,18 +68,6 @@ pub struct Surface {
     pub point: Vec3,
     /// The surface's patches, contiguous.
     pub patches: Range<u32>,
-}
-
-/// A planar specular surface seen as a window into a virtual world.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct MirrorSurface {
-    pub surface: u32,
-    pub point: Vec3,
-    pub normal: Vec3,
-    pub patches: Range<u32>,
-    /// A mirror (the world reflected through its plane) rather than a
-    /// filter (the world behind it, as it is).
-    pub reflect: bool,
 }
 
 /// A shooter: a planar triangle or quad, the unit of the hemi-cube's item
@@ -151,28 +155,6 @@ pub struct Mesh {
     vertex_inv_reflectance: Vec<crate::color::Rgb>,
 }
 
-/// Sizes actually used for one polygon.
-#[derive(Debug, Clone, Copy)]
-struct Sizes {
-    patch: f32,
-    element: f32,
-}
-
-/// The corners of a convex planar piece of a polygon: positions, shading
-/// normals and, on a textured surface, UVs.
-#[derive(Clone, Copy)]
-struct Corners<const N: usize> {
-    p: [Vec3; N],
-    n: [Vec3; N],
-    uv: Option<[Vec2; N]>,
-}
-
-/// A convex planar piece of a polygon.
-enum Piece {
-    Quad(Corners<4>),
-    Tri(Corners<3>),
-}
-
 impl Mesh {
     /// Meshes a validated scene.
     pub fn build(scene: &Scene, settings: &MeshSettings) -> Result<Mesh> {
@@ -199,27 +181,7 @@ impl Mesh {
                 return Err(Error::invalid(poly.source.clone(), "degenerate polygon"));
             };
             let material = scene.material(poly.material);
-            // Shading normals: the file's, turned to the front side, else the plane's.
-            let corner_normals: Vec<Vec3> = match &poly.normals {
-                Some(ns) => ns
-                    .iter()
-                    .map(|n| {
-                        let n = n.normalize_or(normal);
-                        if n.dot(normal) < 0.0 {
-                            -n
-                        } else {
-                            n
-                        }
-                    })
-                    .collect(),
-                None => vec![normal; poly.vertices.len()],
-            };
-            // UVs only where they are used: a textured material.
-            let uvs = poly
-                .uvs
-                .as_ref()
-                .filter(|uv| material.kd_map.is_some() && uv.len() == poly.vertices.len());
-            let ps = split_into_pieces(&poly.vertices, &corner_normals, uvs, normal);
+            let ps = polygon_pieces(poly, material, normal);
             let sides = if material.two_sided { 2.0 } else { 1.0 };
             for p in &ps {
                 planned += sides * planned_elements(p, sizes);
@@ -430,110 +392,6 @@ impl Mesh {
         (c, n)
     }
 
-    /// The back face of surface `front`, whose patches and elements start at
-    /// `p0` and `e0`: the same patches and elements with the winding
-    /// reversed and vertices of their own, each element the twin of its
-    /// front one.
-    fn add_back_twin(&mut self, front: u32, p0: usize, e0: usize, w: &mut Welder) {
-        let mut back = self.surfaces[front as usize].clone();
-        back.normal = -back.normal;
-        back.is_back = true;
-        let bid = self.surfaces.len() as u32;
-        let material = back.material;
-        self.surfaces.push(back);
-        let (p1, e1) = (self.patches.len(), self.elements.len());
-        for p in p0..p1 {
-            let src = self.patches[p].clone();
-            let mut c: Vec<Vec3> = src.corners[..src.n_corners as usize].to_vec();
-            c.reverse();
-            let patch = self.push_patch(&c, bid);
-            for e in src.elements.start..src.elements.end {
-                let el = self.elements[e as usize];
-                let mut vs = [NO_VERTEX; 4];
-                let n = el.n_vertices();
-                for k in 0..n {
-                    let src = el.vertices[n - 1 - k] as usize;
-                    let (pos, nrm) = (self.positions[src], -self.normals[src]);
-                    vs[k] = self.vertex(w, pos, nrm, material);
-                }
-                let uv = self.element_uvs(e as usize).map(|uv| {
-                    let mut r = [Vec2::ZERO; 4];
-                    for k in 0..n {
-                        r[k] = uv[n - 1 - k];
-                    }
-                    r
-                });
-                self.push_element(vs, patch, uv);
-                let b = self.elements.len() - 1;
-                self.elements[b].twin = e;
-                self.elements[e as usize].twin = b as u32;
-            }
-        }
-        debug_assert_eq!(self.elements.len() - e1, e1 - e0);
-        self.surfaces[bid as usize].patches = p1 as u32..self.patches.len() as u32;
-    }
-
-    /// Planar specular surfaces that act as windows into a virtual world
-    /// for the preprocess (the paper's 3.12): mirrors (specular
-    /// reflectance with a spread at most `max_spread`; both faces of a
-    /// two-sided one) and
-    /// filters (specular transmittance on a thin sheet: the world behind,
-    /// unreflected). Facets of curved surfaces (shading normals off the
-    /// plane) are not windows: a facet would reflect as a flat mirror,
-    /// which the curved surface does not.
-    pub fn mirror_surfaces(&self, max_spread: f32) -> Vec<MirrorSurface> {
-        let mut out = Vec::new();
-        for (i, s) in self.surfaces.iter().enumerate() {
-            let m = &self.materials[s.material.0 as usize];
-            let specular = m.ks.max_component() > 0.0 || m.tf.max_component() > 0.0;
-            if !specular || self.is_curved(s) {
-                continue;
-            }
-            if m.ks.max_component() > 0.0 && m.spread <= max_spread {
-                out.push(MirrorSurface {
-                    surface: i as u32,
-                    point: s.point,
-                    normal: s.normal,
-                    patches: s.patches.clone(),
-                    reflect: true,
-                });
-            }
-            if m.tf.max_component() > 0.0 && m.thin && m.tspread <= max_spread {
-                out.push(MirrorSurface {
-                    surface: i as u32,
-                    point: s.point,
-                    normal: s.normal,
-                    patches: s.patches.clone(),
-                    reflect: false,
-                });
-            }
-        }
-        out
-    }
-
-    /// Whether any vertex of surface `s` has a shading normal off its plane.
-    fn is_curved(&self, s: &Surface) -> bool {
-        s.patches.clone().any(|p| {
-            self.patches[p as usize].elements.clone().any(|e| {
-                self.elements[e as usize]
-                    .vertex_ids()
-                    .iter()
-                    .any(|&v| self.normals[v as usize].dot(s.normal) < 0.9999)
-            })
-        })
-    }
-
-    /// The vertex at `p` with shading normal `n`, shared with any earlier
-    /// one of the same material and (nearly) the same normal there.
-    fn vertex(&mut self, w: &mut Welder, p: Vec3, n: Vec3, material: MaterialId) -> u32 {
-        let before = self.positions.len();
-        let id = w.vertex(&mut self.positions, p, WeldClass::new(material, n));
-        if self.positions.len() > before {
-            self.normals.push(n);
-        }
-        id
-    }
-
     fn push_patch(&mut self, corners: &[Vec3], surface: u32) -> u32 {
         let mut c = [Vec3::ZERO; 4];
         c[..corners.len()].copy_from_slice(corners);
@@ -570,289 +428,6 @@ impl Mesh {
             twin: NO_TWIN,
         });
         self.patches[patch as usize].elements.end = self.elements.len() as u32;
-    }
-
-    fn mesh_quad(
-        &mut self,
-        piece: Corners<4>,
-        surface: u32,
-        s: Sizes,
-        material: MaterialId,
-        w: &mut Welder,
-    ) {
-        let (q, qn) = (piece.p, piece.n);
-        let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
-        let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
-        let (pu, ku) = divisions(lu, s);
-        let (pv, kv) = divisions(lv, s);
-        let (nu, nv) = (pu * ku, pv * kv);
-        let point = |i: u32, j: u32| {
-            let (a, b) = (i as f32 / nu as f32, j as f32 / nv as f32);
-            let lo = q[0] * (1.0 - a) + q[1] * a;
-            let hi = q[3] * (1.0 - a) + q[2] * a;
-            lo * (1.0 - b) + hi * b
-        };
-        let normal_at = |i: u32, j: u32| {
-            let (a, b) = (i as f32 / nu as f32, j as f32 / nv as f32);
-            let lo = qn[0] * (1.0 - a) + qn[1] * a;
-            let hi = qn[3] * (1.0 - a) + qn[2] * a;
-            (lo * (1.0 - b) + hi * b).normalize_or(qn[0])
-        };
-        let mut ids = vec![0u32; ((nu + 1) * (nv + 1)) as usize];
-        for j in 0..=nv {
-            for i in 0..=nu {
-                ids[(j * (nu + 1) + i) as usize] =
-                    self.vertex(w, point(i, j), normal_at(i, j), material);
-            }
-        }
-        let id = |i: u32, j: u32| ids[(j * (nu + 1) + i) as usize];
-        let uvs = |c: [(u32, u32); 4]| {
-            piece.uv.map(|uv| {
-                c.map(|(i, j)| texture::quad_uv(&uv, i as f32 / nu as f32, j as f32 / nv as f32))
-            })
-        };
-        for pj in 0..pv {
-            for pi in 0..pu {
-                let (i0, j0) = (pi * ku, pj * kv);
-                let corners = [
-                    point(i0, j0),
-                    point(i0 + ku, j0),
-                    point(i0 + ku, j0 + kv),
-                    point(i0, j0 + kv),
-                ];
-                let patch = self.push_patch(&corners, surface);
-                for j in j0..j0 + kv {
-                    for i in i0..i0 + ku {
-                        let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
-                        self.push_element(c.map(|(i, j)| id(i, j)), patch, uvs(c));
-                    }
-                }
-            }
-        }
-    }
-
-    fn mesh_triangle(
-        &mut self,
-        piece: Corners<3>,
-        surface: u32,
-        s: Sizes,
-        material: MaterialId,
-        w: &mut Welder,
-    ) {
-        let (t, tn) = (piece.p, piece.n);
-        let l = (t[1] - t[0])
-            .length()
-            .max((t[2] - t[1]).length())
-            .max((t[0] - t[2]).length());
-        let (np, ke) = divisions(l, s);
-        let n = np * ke;
-        let point = |i: u32, j: u32| {
-            let (a, b) = (i as f32 / n as f32, j as f32 / n as f32);
-            t[0] * (1.0 - a - b).max(0.0) + t[1] * a + t[2] * b
-        };
-        let normal_at = |i: u32, j: u32| {
-            let (a, b) = (i as f32 / n as f32, j as f32 / n as f32);
-            (tn[0] * (1.0 - a - b).max(0.0) + tn[1] * a + tn[2] * b).normalize_or(tn[0])
-        };
-        let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
-        for j in 0..=n {
-            for i in 0..=n - j {
-                let v = self.vertex(w, point(i, j), normal_at(i, j), material);
-                ids.insert((i, j), v);
-            }
-        }
-        let id = |i: u32, j: u32| ids[&(i, j)];
-        // Lattice corners of the "up" and "down" triangles at (i, j).
-        let up = |i: u32, j: u32| [(i, j), (i + 1, j), (i, j + 1)];
-        let down = |i: u32, j: u32| [(i + 1, j), (i + 1, j + 1), (i, j + 1)];
-        let ids_of = |c: [(u32, u32); 3]| {
-            let [a, b, d] = c.map(|(i, j)| id(i, j));
-            [a, b, d, NO_VERTEX]
-        };
-        let uvs = |c: [(u32, u32); 3]| -> Option<[Vec2; 4]> {
-            let uv = piece.uv?;
-            let at = |(i, j): (u32, u32)| {
-                texture::triangle_uv(&uv, i as f32 / n as f32, j as f32 / n as f32)
-            };
-            Some([at(c[0]), at(c[1]), at(c[2]), Vec2::ZERO])
-        };
-        let element = |m: &mut Mesh, c: [(u32, u32); 3], patch: u32| {
-            m.push_element(ids_of(c), patch, uvs(c));
-        };
-        for cj in 0..np {
-            for ci in 0..np - cj {
-                let (i0, j0) = (ci * ke, cj * ke);
-                // The coarse "up" triangle (ci, cj).
-                let corners = [point(i0, j0), point(i0 + ke, j0), point(i0, j0 + ke)];
-                let patch = self.push_patch(&corners, surface);
-                for b in 0..ke {
-                    for a in 0..ke - b {
-                        element(self, up(i0 + a, j0 + b), patch);
-                        if a + b + 1 < ke {
-                            element(self, down(i0 + a, j0 + b), patch);
-                        }
-                    }
-                }
-                // The coarse "down" triangle (ci, cj), where it exists.
-                if ci + cj + 1 < np {
-                    let corners = [
-                        point(i0 + ke, j0),
-                        point(i0 + ke, j0 + ke),
-                        point(i0, j0 + ke),
-                    ];
-                    let patch = self.push_patch(&corners, surface);
-                    for b in 0..ke {
-                        for a in 0..ke {
-                            if a + b + 1 >= ke {
-                                element(self, down(i0 + a, j0 + b), patch);
-                            }
-                            if a + b >= ke {
-                                element(self, up(i0 + a, j0 + b), patch);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// Patches along a length, and elements per patch along it.
-fn divisions(length: f32, s: Sizes) -> (u32, u32) {
-    let np = (length / s.patch).ceil().max(1.0) as u32;
-    let ke = (length / np as f32 / s.element).ceil().max(1.0) as u32;
-    (np, ke)
-}
-
-fn planned_elements(p: &Piece, s: Sizes) -> f64 {
-    match p {
-        Piece::Quad(Corners { p: q, .. }) => {
-            let lu = (q[1] - q[0]).length().max((q[2] - q[3]).length());
-            let lv = (q[3] - q[0]).length().max((q[2] - q[1]).length());
-            let ((a, b), (c, d)) = (divisions_f(lu, s), divisions_f(lv, s));
-            a * b * c * d
-        }
-        Piece::Tri(Corners { p: t, .. }) => {
-            let l = (t[1] - t[0])
-                .length()
-                .max((t[2] - t[1]).length())
-                .max((t[0] - t[2]).length());
-            let (a, b) = divisions_f(l, s);
-            (a * b) * (a * b)
-        }
-    }
-}
-
-/// As [`divisions`], in f64 so that absurd sizes do not overflow.
-fn divisions_f(length: f32, s: Sizes) -> (f64, f64) {
-    let np = (length as f64 / s.patch as f64).ceil().max(1.0);
-    let ke = (length as f64 / np / s.element as f64).ceil().max(1.0);
-    (np, ke)
-}
-
-/// Splits a polygon into convex planar quads and triangles, each corner
-/// with its shading normal and (when `uvs` is given) its UV.
-fn split_into_pieces(
-    vs: &[Vec3],
-    ns: &[Vec3],
-    uvs: Option<&Vec<Vec2>>,
-    normal: Vec3,
-) -> Vec<Piece> {
-    let tri = |a: usize, b: usize, c: usize| {
-        Piece::Tri(Corners {
-            p: [vs[a], vs[b], vs[c]],
-            n: [ns[a], ns[b], ns[c]],
-            uv: uvs.map(|uv| [uv[a], uv[b], uv[c]]),
-        })
-    };
-    if vs.len() == 3 {
-        return vec![tri(0, 1, 2)];
-    }
-    let flat_convex = math::is_convex(vs, normal) && math::non_planarity(vs, normal) < 1e-5;
-    if vs.len() == 4 && flat_convex {
-        return vec![Piece::Quad(Corners {
-            p: [vs[0], vs[1], vs[2], vs[3]],
-            n: [ns[0], ns[1], ns[2], ns[3]],
-            uv: uvs.map(|uv| [uv[0], uv[1], uv[2], uv[3]]),
-        })];
-    }
-    if vs.len() > 4 && flat_convex {
-        // A fan from the centroid keeps the triangles well shaped (a
-        // polygonal disk becomes pie slices, not slivers).
-        let c = math::polygon_centroid(vs);
-        let nc = ns.iter().copied().sum::<Vec3>().normalize_or(normal);
-        let uc = uvs.map(|uv| texture::uv_of_point(vs, uv, c, normal));
-        let m = vs.len();
-        return (0..m)
-            .map(|k| {
-                let j = (k + 1) % m;
-                Piece::Tri(Corners {
-                    p: [c, vs[k], vs[j]],
-                    n: [nc, ns[k], ns[j]],
-                    uv: uvs.zip(uc).map(|(uv, uc)| [uc, uv[k], uv[j]]),
-                })
-            })
-            .collect();
-    }
-    math::triangulate(vs, normal)
-        .into_iter()
-        .filter(|&[a, b, c]| math::polygon_area(&[vs[a], vs[b], vs[c]]) > 0.0)
-        .map(|[a, b, c]| tri(a, b, c))
-        .collect()
-}
-
-/// Vertices are shared between polygons of the same material facing the same
-/// way.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-struct WeldClass {
-    material: u32,
-    normal: [i32; 3],
-}
-
-impl WeldClass {
-    fn new(material: MaterialId, n: Vec3) -> WeldClass {
-        let q = |v: f32| (v * 1000.0).round() as i32;
-        WeldClass {
-            material: material.0,
-            normal: [q(n.x), q(n.y), q(n.z)],
-        }
-    }
-}
-
-#[derive(Debug, Clone)]
-struct Welder {
-    step: f32,
-    map: HashMap<(WeldClass, [i64; 3]), u32>,
-}
-
-impl Welder {
-    fn empty() -> Welder {
-        Welder::new(1.0)
-    }
-
-    fn new(diagonal: f32) -> Welder {
-        Welder {
-            step: (diagonal * 1e-6).max(f32::MIN_POSITIVE),
-            map: HashMap::new(),
-        }
-    }
-
-    fn key(&self, p: Vec3, class: WeldClass) -> (WeldClass, [i64; 3]) {
-        let q = |v: f32| (v / self.step).round() as i64;
-        (class, [q(p.x), q(p.y), q(p.z)])
-    }
-
-    /// The vertex already at `p`, if any.
-    fn find(&self, p: Vec3, class: WeldClass) -> Option<u32> {
-        self.map.get(&self.key(p, class)).copied()
-    }
-
-    fn vertex(&mut self, positions: &mut Vec<Vec3>, p: Vec3, class: WeldClass) -> u32 {
-        let key = self.key(p, class);
-        *self.map.entry(key).or_insert_with(|| {
-            positions.push(p);
-            positions.len() as u32 - 1
-        })
     }
 }
 
