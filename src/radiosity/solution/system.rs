@@ -1,0 +1,203 @@
+//! The hemi-cube preprocess's linear system from a mesh and its form
+//! factors: each element's patch, area, reflectance (textured or not),
+//! transmittance to its twin and emission; each patch's shooting area;
+//! the attenuation of every path through mirror and filter windows; and the
+//! exact first bounce of the sky, suns and point lights. Then it is solved
+//! by progressive refinement ([`solve_progressive`]).
+//!
+//! Its own file because it is where mesh and materials become the solver's
+//! flat arrays, run once per adaptive pass, apart from driving the passes.
+
+use std::time::Instant;
+
+use crate::color::Rgb;
+use crate::hemicube::decode_mirror_chain;
+use crate::mesh::Mesh;
+use crate::progress::Progress;
+use crate::radiosity::raycast::daylight::element_direct_light;
+use crate::radiosity::{solve_progressive, FormFactors, SolveReport, System};
+use crate::settings::Settings;
+
+/// The area each patch shoots from: the part of it that is not buried (a
+/// wholly buried patch keeps its area; it receives nothing and never shoots).
+fn shooting_areas(mesh: &Mesh, ff: &FormFactors) -> Vec<f64> {
+    let mut area = vec![0f64; mesh.patches().len()];
+    for (e, el) in mesh.elements().iter().enumerate() {
+        if !ff.is_buried(e) {
+            area[el.patch as usize] += el.area;
+        }
+    }
+    for (a, p) in area.iter_mut().zip(mesh.patches()) {
+        if *a <= 0.0 {
+            *a = p.area;
+        }
+    }
+    area
+}
+
+/// Solves the mesh's system with the given factors.
+pub fn solve_mesh(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    settings: &Settings,
+    progress: &dyn Progress,
+) -> (Vec<Rgb>, SolveReport) {
+    let n = mesh.elements().len();
+    let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
+    let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
+    let patch_area = shooting_areas(mesh, ff);
+    let mut reflectance = Vec::with_capacity(n);
+    let mut transmittance = Vec::with_capacity(n);
+    let mut emission = Vec::with_capacity(n);
+    let twin: Vec<u32> = mesh.elements().iter().map(|e| e.twin).collect();
+    for e in 0..n {
+        let m = mesh.material_of(e);
+        reflectance.push(mesh.reflectance(e));
+        transmittance.push(m.td);
+        emission.push(mesh.emitted_radiosity(e));
+    }
+    // Each path through windows is attenuated by the product of the
+    // windows' specular reflectance (mirrors) or transmittance (filters),
+    // Fresnel-weighted at normal incidence for dielectrics.
+    let windows = ff.windows();
+    let mut chain_attenuation = std::collections::HashMap::new();
+    for e in 0..n {
+        let sky_chains = ff.sky_through_windows(e).iter().map(|x| x.0);
+        for chain in ff.through_row(e).iter().map(|x| x.0).chain(sky_chains) {
+            chain_attenuation.entry(chain).or_insert_with(|| {
+                decode_mirror_chain(chain, windows.len())
+                    .into_iter()
+                    .fold(Rgb::WHITE, |acc, w| {
+                        let m = &mesh.materials()
+                            [mesh.surfaces()[windows[w].surface as usize].material.0 as usize];
+                        let (reflect, filter) = m.window_weights();
+                        acc * if windows[w].reflect { reflect } else { filter }
+                    })
+            });
+        }
+    }
+    // What a window element passes on specularly is not absorbed there.
+    let mut forward = vec![Rgb::BLACK; if windows.is_empty() { 0 } else { n }];
+    for w in windows {
+        let m = &mesh.materials()[mesh.surfaces()[w.surface as usize].material.0 as usize];
+        for p in w.patches.clone() {
+            for e in mesh.patches()[p as usize].elements.clone() {
+                let (reflect, filter) = m.window_weights();
+                forward[e as usize] += if w.reflect { reflect } else { filter };
+            }
+        }
+    }
+    // The exact first bounce of the sky (the hemi-cubes' empty pixels),
+    // the suns and the point lights (shadow rays).
+    let t = Instant::now();
+    let sky = sky_with_windows(mesh, ff, &chain_attenuation);
+    let direct = element_direct_light(mesh, settings, &sky);
+    if !direct.is_empty() {
+        log::info!(
+            "direct light from the sky, suns and point lights: {:.2} s",
+            t.elapsed().as_secs_f64()
+        );
+    }
+    let sys = System {
+        element_patch: &element_patch,
+        element_area: &element_area,
+        patch_area: &patch_area,
+        reflectance: &reflectance,
+        transmittance: &transmittance,
+        twin: &twin,
+        emission: &emission,
+        form_factors: ff,
+        chain_attenuation: &chain_attenuation,
+        forward: &forward,
+        direct: &direct,
+    };
+    solve_progressive(&sys, &settings.solver, progress)
+}
+
+/// Each element's sky irradiance: what its hemi-cube saw in its empty
+/// pixels, plus, for a uniform sky, `pi L` times the factor to the empty
+/// pixels beyond each mirror or filter chain, attenuated by the chain (a
+/// CIE sky is not looked up beyond windows: that part is left out).
+fn sky_with_windows(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    chain_attenuation: &std::collections::HashMap<u32, Rgb>,
+) -> Vec<Rgb> {
+    let mut sky = ff.sky_irradiance().to_vec();
+    let Some(crate::light::Sky {
+        model: crate::light::SkyModel::Uniform { radiance },
+        ..
+    }) = mesh.lights().sky
+    else {
+        return sky;
+    };
+    for (e, h) in sky.iter_mut().enumerate() {
+        for &(chain, f) in ff.sky_through_windows(e) {
+            let att = chain_attenuation.get(&chain).copied().unwrap_or(Rgb::BLACK);
+            *h += radiance * att * (std::f32::consts::PI * f);
+        }
+    }
+    sky
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::progress::Silent;
+    use crate::scene::file;
+
+    #[test]
+    fn zero_transmittance_is_bitwise_the_opaque_solver() {
+        let text = r#"
+[materials.wall]
+kd = 0.6
+[materials.lamp]
+kd = 0.5
+emission = 1.0
+[materials.sheet]
+kd = 0.3
+two_sided = true
+[[objects]]
+box = { min = [0, 0, 0], max = [2, 1, 1], inward = true }
+material = "wall"
+[[objects]]
+quad = { corner = [0.2, 0.001, 0.2], u = [0, 0, 0.6], v = [0.6, 0, 0] }
+material = "lamp"
+[[objects]]
+polygon = [[1, 0.2, 0.2], [1, 0.8, 0.2], [1, 0.8, 0.8], [1, 0.2, 0.8]]
+material = "sheet"
+"#;
+        let f = file::parse(text, std::path::Path::new("t.toml")).unwrap();
+        let mut settings = Settings::default();
+        settings.mesh.max_element_size = Some(0.15);
+        let mesh = Mesh::build(&f.scene, &settings.mesh).unwrap();
+        let ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, &Silent);
+        let (with_path, _) = solve_mesh(&mesh, &ff, &settings, &Silent);
+        // The same system without any transmission data.
+        let n = mesh.elements().len();
+        let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
+        let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
+        let patch_area = shooting_areas(&mesh, &ff);
+        let reflectance: Vec<Rgb> = (0..n).map(|e| mesh.reflectance(e)).collect();
+        let emission: Vec<Rgb> = (0..n).map(|e| mesh.emitted_radiosity(e)).collect();
+        let sys = System {
+            element_patch: &element_patch,
+            element_area: &element_area,
+            patch_area: &patch_area,
+            reflectance: &reflectance,
+            transmittance: &[],
+            twin: &[],
+            emission: &emission,
+            form_factors: &ff,
+            chain_attenuation: &Default::default(),
+            forward: &[],
+            direct: &[],
+        };
+        let (opaque, _) = solve_progressive(&sys, &settings.solver, &Silent);
+        assert!(mesh
+            .elements()
+            .iter()
+            .any(|e| e.twin != crate::mesh::NO_TWIN));
+        assert_eq!(with_path, opaque);
+    }
+}
