@@ -126,7 +126,7 @@ pub fn info(a: &InfoArgs) -> Result<()> {
             "camera     eye {:?} target {:?} {}x{}",
             c.eye, c.target, c.width, c.height
         ),
-        None => println!("camera     none (give --camera to render)"),
+        None => println!("camera     none (render frames the whole scene; give --camera to choose the view)"),
     }
     Ok(())
 }
