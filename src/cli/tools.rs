@@ -126,7 +126,9 @@ pub fn info(a: &InfoArgs) -> Result<()> {
             "camera     eye {:?} target {:?} {}x{}",
             c.eye, c.target, c.width, c.height
         ),
-        None => println!("camera     none (render frames the whole scene; give --camera to choose the view)"),
+        None => println!(
+            "camera     none (render frames the whole scene; give --camera to choose the view)"
+        ),
     }
     Ok(())
 }
