@@ -11,7 +11,7 @@
 //!   mirror's plane, emitting ks times the lamp's radiance). The two differ
 //!   by what the reference leaves out: light of the other surfaces reflected
 //!   by the mirror (the lamp-lit wall around the lamp, the top itself) and
-//!   the mirror's own kd of 0.02; the bound is 10 % of the extra light (measured: 3.7 %).
+//!   the mirror's own kd of 0.02; the bound is 10 % of the extra light (measured: 2.6 %).
 
 use std::path::Path;
 
@@ -51,7 +51,7 @@ fn without(text: &str, name: &str) -> String {
 }
 
 /// The reference room: no mirror; the back wall with a hole where the
-/// mirror was (x 60..240, y 86..210); behind it the lamp's image.
+/// mirror was (x 60..240, y 86..186); behind it the lamp's image.
 fn mirrored_lamp_room() -> String {
     let mut t = without(&without(SCENE, "mirror"), "back-wall");
     let image_z = 2.0 * MIRROR_Z - LAMP_Z;
@@ -72,9 +72,9 @@ material = "image-bulb"
     // The back wall around the hole, facing -z (u x v).
     for (i, (corner, u, v)) in [
         ([0, 0, 300], [0, 86, 0], [300, 0, 0]),
-        ([0, 210, 300], [0, 40, 0], [300, 0, 0]),
-        ([0, 86, 300], [0, 124, 0], [60, 0, 0]),
-        ([240, 86, 300], [0, 124, 0], [60, 0, 0]),
+        ([0, 186, 300], [0, 64, 0], [300, 0, 0]),
+        ([0, 86, 300], [0, 100, 0], [60, 0, 0]),
+        ([240, 86, 300], [0, 100, 0], [60, 0, 0]),
     ]
     .iter()
     .enumerate()
