@@ -3,7 +3,8 @@
 //! subsequently reflected by the mirror".
 //!
 //! - The vanity top's mean radiosity rises from mode direct (10a) to
-//!   diffuse (10b) to full (10c).
+//!   diffuse (10b) to full (10c), and the jar, the bottle and the soap box
+//!   on it get more than half again as much light in full as in diffuse.
 //! - Full's extra light there (full - diffuse) equals what the mirror brings,
 //!   computed independently of the mirror mechanism: the same room solved in
 //!   mode diffuse with the mirror replaced by a hole in the back wall and,
@@ -28,17 +29,25 @@ const MIRROR_Z: f32 = 299.5;
 const LAMP_Z: f32 = 270.2;
 const KS: f32 = 0.9;
 
-/// The vanity top's mean radiosity (green band) of `text` solved in `mode`
-/// at a coarse test resolution.
-fn top(text: &str, mode: Mode) -> f32 {
+/// `text` solved in `mode` at a coarse test resolution.
+fn solve(text: &str, mode: Mode) -> Solution {
     let f = file::parse(text, Path::new("examples/vanity/scene.toml")).unwrap();
-    let mut s = f.settings.clone();
+    let mut s = f.settings;
     s.mesh.max_patch_size = Some(50.0);
     s.mesh.max_element_size = Some(25.0);
     s.hemicube.resolution = 100;
     s.solver.mode = mode;
-    let sol = Solution::compute(&f.scene, &s, &Silent).unwrap();
-    sol.object_mean_radiosity("vanity-top").unwrap().g()
+    Solution::compute(&f.scene, &s, &Silent).unwrap()
+}
+
+/// The mean radiosity (green band) of the object `name`.
+fn mean(sol: &Solution, name: &str) -> f32 {
+    sol.object_mean_radiosity(name).unwrap().g()
+}
+
+/// The vanity top's mean radiosity of `text` solved in `mode`.
+fn top(text: &str, mode: Mode) -> f32 {
+    mean(&solve(text, mode), "vanity-top")
 }
 
 /// Removes the `[[objects]]` block named `name` from the scene text.
@@ -89,8 +98,13 @@ material = "image-bulb"
 #[test]
 fn the_vanity_top_is_lit_through_the_mirror() {
     let direct = top(SCENE, Mode::Direct);
-    let diffuse = top(SCENE, Mode::Diffuse);
-    let full = top(SCENE, Mode::Full);
+    let (b, c) = (solve(SCENE, Mode::Diffuse), solve(SCENE, Mode::Full));
+    let (diffuse, full) = (mean(&b, "vanity-top"), mean(&c, "vanity-top"));
+    // The objects on the top get most of their light through the mirror.
+    for name in ["jar", "bottle", "soap-box"] {
+        let (b, c) = (mean(&b, name), mean(&c, name));
+        assert!(c > 1.5 * b, "{name}: full {c}, diffuse {b}");
+    }
     assert!(
         direct < diffuse && diffuse < full,
         "direct {direct}, diffuse {diffuse}, full {full}"
