@@ -652,7 +652,7 @@ fn every_example_scene_loads() {
             }
         }
     }
-    assert!(n >= 7, "{n} example scenes");
+    assert!(n >= 11, "{n} example scenes");
 }
 
 /// The ray-cast preprocess gives the same image on one and two threads, and
