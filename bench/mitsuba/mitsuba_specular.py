@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""Mitsuba 3 reference of a twopass TOML scene with ideal mirrors (issue 12).
+
+Reads a twopass scene file whose objects are OBJ files (one `usemtl` each,
+materials from the MTL beside them: Kd, Ke; Lambertian, one-sided) and
+`quad`s (corner, u, v; front face u x v) with TOML materials made of `kd`
+(Lambertian) plus `ks` with `spread = 0` (an ideal mirror, reflectance ks,
+no Fresnel term). A mirror material kd + ks is written as Mitsuba's
+`blendbsdf` of a `diffuse` and a `conductor` (`material` none: Fresnel
+factor 1, `specular_reflectance` the reflectance), weight w = ks / (kd + ks)
+and each part's reflectance divided by its weight, so the sum is exactly
+kd Lambert + ks mirror (the twopass material; docs/architecture.md). A
+spread > 0 (a glossy lobe) is refused: that lobe is no Mitsuba BSDF.
+
+The camera is the file's, at --res x --res. The render uses the `path`
+integrator (max_depth 65, rr_depth 5), a box pixel filter, and is the mean
+of two independent renders of --spp / 2 samples; the reference's clamped
+noise (half the RMS difference of the halves, clamped to [0, 1]) goes in
+a JSON beside the EXR. --no-specular sets every TOML material's ks to 0
+(the same scene without its mirrors' light).
+
+Usage (from the repository root):
+  /work/venv/bin/python bench/mitsuba/mitsuba_specular.py \
+      examples/mirror-room/scene.toml --res 64 --spp 8192 \
+      --out tests/data/mirror_room/reference.exr
+"""
+import argparse
+import json
+import os
+import sys
+import tempfile
+import time
+import tomllib
+
+
+def mtl_materials(path):
+    mats, cur = {}, None
+    for line in open(path):
+        t = line.split()
+        if not t or t[0].startswith("#"):
+            continue
+        if t[0] == "newmtl":
+            cur = mats.setdefault(t[1], {})
+        elif t[0] in ("Kd", "Ke", "Ks"):
+            cur[t[0]] = [float(x) for x in t[1:4]]
+    return mats
+
+
+def obj_material(path):
+    names = [l.split()[1] for l in open(path) if l.startswith("usemtl")]
+    if len(set(names)) != 1:
+        raise SystemExit("%s: one usemtl expected, got %r" % (path, names))
+    lib = [l.split()[1] for l in open(path) if l.startswith("mtllib")][0]
+    return mtl_materials(os.path.join(os.path.dirname(path), lib))[names[0]]
+
+
+def rgb(v):
+    return [float(v)] * 3 if isinstance(v, (int, float)) else [float(x) for x in v]
+
+
+def colour(v):
+    return {"type": "rgb", "value": rgb(v)}
+
+
+def toml_bsdf(name, m):
+    for key in m:
+        if key not in ("kd", "ks", "spread"):
+            raise SystemExit("material %r: key %r not supported" % (name, key))
+    kd, ks = rgb(m.get("kd", 0.0)), rgb(m.get("ks", 0.0))
+    if max(ks) == 0.0:
+        return {"type": "diffuse", "reflectance": colour(kd)}
+    if float(m.get("spread", 0.0)) != 0.0:
+        raise SystemExit("material %r: spread > 0 (a glossy lobe) is no Mitsuba BSDF" % name)
+    if len(set(kd)) != 1 or len(set(ks)) != 1:
+        raise SystemExit("material %r: grey kd and ks only" % name)
+    w = ks[0] / (kd[0] + ks[0])
+    mirror = {"type": "conductor", "material": "none",
+              "specular_reflectance": colour(ks[0] / w)}
+    if kd[0] == 0.0:
+        return mirror
+    return {"type": "blendbsdf", "weight": w,
+            "bsdf_0": {"type": "diffuse", "reflectance": colour(kd[0] / (1.0 - w))},
+            "bsdf_1": mirror}
+
+
+def build(mi, path, res, tmp, no_specular=False):
+    scene = tomllib.load(open(path, "rb"))
+    if no_specular:
+        for m in scene.get("materials", {}).values():
+            m["ks"] = 0.0
+    here = os.path.dirname(path)
+    cam = scene["camera"]
+    T = mi.ScalarTransform4f
+    d = {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 65, "rr_depth": 5, "hide_emitters": False},
+        "sensor": {
+            "type": "perspective", "fov_axis": "y", "fov": float(cam["vfov_deg"]),
+            "near_clip": 1.0, "far_clip": 1e5,
+            "to_world": T().look_at(origin=cam["eye"], target=cam["target"], up=cam["up"]),
+            "sampler": {"type": "independent", "sample_count": 4},
+            "film": {"type": "hdrfilm", "width": res, "height": res,
+                     "pixel_format": "rgb", "component_format": "float32",
+                     "rfilter": {"type": "box"}},
+        },
+    }
+    mats = scene.get("materials", {})
+    for k, o in enumerate(scene["objects"]):
+        if "obj" in o:
+            f = os.path.join(here, o["obj"])
+            m = obj_material(f)
+            shape = {"type": "obj", "filename": f, "face_normals": True,
+                     "bsdf": {"type": "diffuse", "reflectance": colour(m.get("Kd", 0.0))}}
+            if max(m.get("Ke", [0.0])) > 0.0:
+                shape["emitter"] = {"type": "area", "radiance": colour(m["Ke"])}
+        elif "quad" in o:
+            q = o["quad"]
+            c, u, v = q["corner"], q["u"], q["v"]
+            pts = [c, [c[i] + u[i] for i in range(3)],
+                   [c[i] + u[i] + v[i] for i in range(3)], [c[i] + v[i] for i in range(3)]]
+            f = os.path.join(tmp, "quad%d.obj" % k)
+            with open(f, "w") as out:
+                for p in pts:
+                    out.write("v %.9g %.9g %.9g\n" % tuple(p))
+                out.write("f 1 2 3 4\n")
+            name = o["material"]
+            shape = {"type": "obj", "filename": f, "face_normals": True,
+                     "bsdf": toml_bsdf(name, mats[name])}
+        else:
+            raise SystemExit("object %d: only `obj` and `quad` objects are supported" % k)
+        d["shape%d" % k] = shape
+    return mi.load_dict(d)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("scene")
+    ap.add_argument("--res", type=int, default=64)
+    ap.add_argument("--spp", type=int, default=8192)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--no-specular", action="store_true",
+                    help="set every TOML material's ks to 0 (the scene without its mirrors' light)")
+    args = ap.parse_args(argv)
+    import drjit as dr
+    import mitsuba as mi
+    import numpy as np
+    mi.set_variant(args.variant)
+    with tempfile.TemporaryDirectory() as tmp:
+        sc = build(mi, args.scene, args.res, tmp, args.no_specular)
+        t0 = time.perf_counter()
+        halves = []
+        for seed in (1, 2):
+            img = mi.render(sc, spp=args.spp // 2, seed=seed)
+            dr.eval(img)
+            halves.append(np.array(img, dtype=np.float64))
+        secs = time.perf_counter() - t0
+    mean = 0.5 * (halves[0] + halves[1])
+    mi.Bitmap(mean.astype(np.float32)).write(args.out)
+    c = [np.clip(h, 0, 1) for h in halves]
+    info = dict(renderer="Mitsuba %s (drjit %s), variant %s" % (mi.__version__, dr.__version__,
+                                                               mi.variant()),
+                scene=args.scene, spp=args.spp, res=args.res, seconds=round(secs, 1),
+                integrator="path, max_depth 65, rr_depth 5, box filter, mean of two seeds",
+                noise_clamped_abs=float(np.sqrt(np.mean((c[0] - c[1]) ** 2)) / 2.0),
+                mean_clamped=float(np.mean(np.clip(mean, 0, 1))),
+                made_by="bench/mitsuba/mitsuba_specular.py %s --res %d --spp %d --out %s%s"
+                % (args.scene, args.res, args.spp, args.out,
+                   " --no-specular" if args.no_specular else ""))
+    with open(os.path.splitext(args.out)[0] + ".json", "w") as f:
+        json.dump(info, f, indent=2)
+        f.write("\n")
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

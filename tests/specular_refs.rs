@@ -1,0 +1,214 @@
+//! Specular transport against Mitsuba 3 (issue 12): the example scenes,
+//! rendered by `bench/mitsuba/mitsuba_specular.py` (commands and versions
+//! in `tests/data/mirror_room/README.md`), compared with both of our
+//! renderers at 64 x 64.
+//!
+//! Figures: the clamped relative RMSE with the reference's own noise
+//! removed in quadrature (`image::compare`), the relative L1 difference
+//! of 4 x 4 pixel bins (sum |a - b| / sum b over bins and bands: the path
+//! tracer's noise averages down), and the mean over named image regions
+//! per band.
+
+mod common;
+
+use std::path::Path;
+
+use twopass::image::{compare, masked_mean};
+use twopass::pathtrace::{self, PathSettings};
+use twopass::progress::Silent;
+use twopass::scene::file;
+use twopass::{Image, Solution};
+
+const RES: u32 = 64;
+
+/// Both renders of the example `name` at RES x RES: (two-pass, path
+/// tracer at `spp`), its scene text passed through `edit` first.
+fn renders(name: &str, spp: u32, edit: impl Fn(String) -> String) -> (Image, Image) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+        .join("scene.toml");
+    let text = edit(std::fs::read_to_string(&path).unwrap());
+    let f = file::parse(&text, &path).unwrap();
+    let mut camera = f.camera.clone().unwrap();
+    camera.width = RES;
+    camera.height = RES;
+    let solution = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let (tp, _) =
+        twopass::postprocess::render(&solution, &camera, &f.settings.render, &Silent).unwrap();
+    let ps = PathSettings {
+        spp,
+        ..Default::default()
+    };
+    let (pt, _) = pathtrace::render(&f.scene, &camera, &ps, &Silent).unwrap();
+    (tp, pt)
+}
+
+/// Relative L1 difference of 4 x 4 bins.
+fn binned_l1(test: &Image, reference: &Image) -> f64 {
+    let (w, h) = (reference.width(), reference.height());
+    let (mut diff, mut total) = (0.0, 0.0);
+    for by in 0..h / 4 {
+        for bx in 0..w / 4 {
+            for c in 0..3 {
+                let (mut a, mut b) = (0.0, 0.0);
+                for y in by * 4..by * 4 + 4 {
+                    for x in bx * 4..bx * 4 + 4 {
+                        a += test.get(x, y).0[c] as f64;
+                        b += reference.get(x, y).0[c] as f64;
+                    }
+                }
+                diff += (a - b).abs();
+                total += b;
+            }
+        }
+    }
+    diff / total
+}
+
+/// Pixels of rows `y0..y1`, columns `x0..x1`.
+fn rect(x0: u32, x1: u32, y0: u32, y1: u32) -> Vec<bool> {
+    (0..RES * RES)
+        .map(|i| (y0..y1).contains(&(i / RES)) && (x0..x1).contains(&(i % RES)))
+        .collect()
+}
+
+struct Bounds {
+    rmse: f64,
+    l1: f64,
+    /// Per region: |ours / theirs - 1| below this in every band.
+    regions: Vec<f64>,
+}
+
+/// Compares `img` with `reference` and returns a line of figures, or the
+/// line as an error when a bound fails (the image is then written to
+/// target/test-evidence).
+fn check(
+    label: &str,
+    img: &Image,
+    reference: &Image,
+    noise: f64,
+    regions: &[(&str, Vec<bool>)],
+    b: &Bounds,
+) -> Result<String, String> {
+    let m = compare(img, reference, noise).unwrap();
+    let l1 = binned_l1(img, reference);
+    let mut ok = m.rel_rmse_clamped_debiased < b.rmse && l1 < b.l1;
+    let mut line = format!(
+        "{label}: clamped rel RMSE {:.4} (debiased {:.4}), binned L1 {l1:.4}",
+        m.rel_rmse_clamped, m.rel_rmse_clamped_debiased
+    );
+    for ((name, mask), bound) in regions.iter().zip(&b.regions) {
+        let (a, r) = (masked_mean(img, mask), masked_mean(reference, mask));
+        let ratio: Vec<f64> = a.iter().zip(&r).map(|(a, r)| a / r - 1.0).collect();
+        ok &= ratio.iter().all(|d| d.abs() < *bound);
+        line += &format!(
+            ", {name} {:+.4} {:+.4} {:+.4}",
+            ratio[0], ratio[1], ratio[2]
+        );
+    }
+    eprintln!("{line}");
+    if ok {
+        return Ok(line);
+    }
+    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/test-evidence");
+    std::fs::create_dir_all(&out).unwrap();
+    img.write(&out.join(format!("{}.exr", label.replace(' ', "-"))), 0.0)
+        .unwrap();
+    Err(line)
+}
+
+/// The mirror room (examples/mirror-room: the Cornell box with a mirror
+/// kd 0.05 + ks 0.9, spread 0, on its back wall) against Mitsuba 3
+/// (`tests/data/mirror_room/reference.exr`, 32768 spp; the mirror a
+/// `blendbsdf` of `diffuse` and a Fresnel-free `conductor` summing to
+/// exactly kd Lambert + ks mirror). An ideal mirror has no lobe shape, so
+/// this checks the mirror transport of both renderers (the postprocess's
+/// mirror rays, the preprocess's mirror windows; the path tracer's
+/// specular bounce) against an independent renderer.
+///
+/// Regions (rows, columns at 64 x 64): the mirror clear of the blocks,
+/// the red wall's lower part beside the tall block (which the mirror's
+/// light doubles: Mitsuba's image with and without ks), the short
+/// block's top (likewise +90 %), the floor's bottom rows.
+/// - Two-pass (the scene file's settings): clamped relative RMSE below
+///   7 % (measured 5.0 %), binned L1 below 2 % (1.1 %), regions within
+///   2 / 8 / 3 / 5 % (measured +0.6, +5.2, -1.2, +3.2 % at worst; the
+///   plain box's floor and walls show the same +2 to +5 %: the method's
+///   bias at these mesh sizes, not the mirror's).
+/// - Path tracer at 1024 spp: RMSE below 16 % (12.1 %: its noise, mostly
+///   the light that reaches a wall through the mirror, a caustic path it
+///   finds only by chance), L1 below 2 % (1.0 %), regions within 9 / 15
+///   / 6 / 1 % (measured 6.0, 9.7, 3.6, 0.45 %).
+/// - The mirror's light alone (each image less the same scene with ks 0,
+///   Mitsuba's `no_specular.exr`, 16384 spp) on the red wall and the block
+///   top: the two-pass within 6 % of Mitsuba's (measured 3.3 % at worst),
+///   the path tracer within 20 % (13.5 %, the blue band on the red wall,
+///   its caustic noise).
+#[test]
+fn mirror_room_matches_mitsuba() {
+    let dir = common::data("mirror_room");
+    let reference = Image::read(&dir.join("reference.exr")).unwrap();
+    let info = common::json("mirror_room/reference.json");
+    let noise = info["noise_clamped_abs"].as_f64().unwrap();
+    let (tp, pt) = renders("mirror-room", 1024, |t| t);
+    let regions = [
+        ("mirror", rect(33, 44, 22, 34)),
+        ("red wall in the mirror's light", rect(10, 18, 44, 54)),
+        ("short block top", rect(34, 44, 38, 42)),
+        ("floor", rect(4, 60, 60, 63)),
+    ];
+    let mut failures = Vec::new();
+    for (label, img, b) in [
+        (
+            "mirror-room two-pass",
+            &tp,
+            Bounds {
+                rmse: 0.07,
+                l1: 0.02,
+                regions: vec![0.02, 0.08, 0.03, 0.05],
+            },
+        ),
+        (
+            "mirror-room path tracer",
+            &pt,
+            Bounds {
+                rmse: 0.16,
+                l1: 0.02,
+                regions: vec![0.09, 0.15, 0.06, 0.01],
+            },
+        ),
+    ] {
+        if let Err(e) = check(label, img, &reference, noise, &regions, &b) {
+            failures.push(e);
+        }
+    }
+    // The mirror's light alone: each renderer's block front less the
+    // same without the mirror's ks, against Mitsuba's likewise
+    // (no_specular.exr: --no-specular).
+    let plain = Image::read(&dir.join("no_specular.exr")).unwrap();
+    let (tp0, pt0) = renders("mirror-room", 1024, |t| t.replace("ks = 0.9", "ks = 0.0"));
+    let front = &regions[1].1;
+    let top = &regions[2].1;
+    let gain = |full: &Image, without: &Image, m: &[bool]| {
+        let (a, b) = (masked_mean(full, m), masked_mean(without, m));
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    };
+    for (label, full, without, bound) in [
+        ("two-pass", &tp, &tp0, 0.06),
+        ("path tracer", &pt, &pt0, 0.2),
+    ] {
+        for (name, m) in [("red wall", front), ("block top", top)] {
+            let theirs = gain(&reference, &plain, m);
+            let ours = gain(full, without, m);
+            let r: Vec<f64> = ours.iter().zip(&theirs).map(|(a, b)| a / b - 1.0).collect();
+            let line =
+                format!("{label}: the mirror's light on the {name}, ours / theirs - 1: {r:+.4?}");
+            eprintln!("{line}");
+            if r.iter().any(|d| d.abs() >= bound) {
+                failures.push(line);
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
