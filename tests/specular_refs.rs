@@ -1,6 +1,7 @@
 //! Specular transport against Mitsuba 3 (issue 12): the example scenes,
 //! rendered by `bench/mitsuba/mitsuba_specular.py` (commands and versions
-//! in `tests/data/mirror_room/README.md`), compared with both of our
+//! in `tests/data/mirror_room/README.md` and
+//! `tests/data/glass_spheres/README.md`), compared with both of our
 //! renderers at 64 x 64.
 //!
 //! Figures: the clamped relative RMSE with the reference's own noise
@@ -76,8 +77,13 @@ fn rect(x0: u32, x1: u32, y0: u32, y1: u32) -> Vec<bool> {
 struct Bounds {
     rmse: f64,
     l1: f64,
-    /// Per region: |ours / theirs - 1| below this in every band.
-    regions: Vec<f64>,
+    /// Per region: ours / theirs - 1 inside (lo, hi) in every band.
+    regions: Vec<(f64, f64)>,
+}
+
+/// Symmetric region bounds.
+fn sym(b: &[f64]) -> Vec<(f64, f64)> {
+    b.iter().map(|&b| (-b, b)).collect()
 }
 
 /// Compares `img` with `reference` and returns a line of figures, or the
@@ -101,7 +107,7 @@ fn check(
     for ((name, mask), bound) in regions.iter().zip(&b.regions) {
         let (a, r) = (masked_mean(img, mask), masked_mean(reference, mask));
         let ratio: Vec<f64> = a.iter().zip(&r).map(|(a, r)| a / r - 1.0).collect();
-        ok &= ratio.iter().all(|d| d.abs() < *bound);
+        ok &= ratio.iter().all(|d| bound.0 < *d && *d < bound.1);
         line += &format!(
             ", {name} {:+.4} {:+.4} {:+.4}",
             ratio[0], ratio[1], ratio[2]
@@ -166,7 +172,7 @@ fn mirror_room_matches_mitsuba() {
             Bounds {
                 rmse: 0.07,
                 l1: 0.02,
-                regions: vec![0.02, 0.08, 0.03, 0.05],
+                regions: sym(&[0.02, 0.08, 0.03, 0.05]),
             },
         ),
         (
@@ -175,7 +181,7 @@ fn mirror_room_matches_mitsuba() {
             Bounds {
                 rmse: 0.16,
                 l1: 0.02,
-                regions: vec![0.09, 0.15, 0.06, 0.01],
+                regions: sym(&[0.09, 0.15, 0.06, 0.01]),
             },
         ),
     ] {
@@ -208,6 +214,79 @@ fn mirror_room_matches_mitsuba() {
             if r.iter().any(|d| d.abs() >= bound) {
                 failures.push(line);
             }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The glass spheres (examples/glass-spheres: a dielectric sphere of index
+/// 1.5 and a mirror sphere kd 0.02 + ks 0.9 in the Cornell box; both UV
+/// meshes of 16 x 24 with exact vertex normals, written for Mitsuba as the
+/// same mesh) against Mitsuba 3 (`tests/data/glass_spheres/reference.exr`,
+/// 16384 spp; `dielectric` int_ior 1.5, the mirror as in the mirror room).
+///
+/// Regions (rows, columns at 64 x 64): the glass sphere's inside, the
+/// mirror sphere's inside, the caustic under the glass sphere, the walls
+/// and ceiling above the spheres (rows 2..34), the floor's left corner.
+/// - Path tracer at 1024 spp: clamped relative RMSE below 16 % (measured
+///   12.5 %, its noise: the caustic), binned L1 below 2 % (1.2 %), regions
+///   within 3 / 4 / 5 / 1 / 1.5 % (measured 1.6, 2.6, 2.8, 0.17, 0.57 %).
+/// - Two-pass (the scene file's settings): the method's known bias, bounded
+///   from both sides. Its preprocess treats the curved specular objects as
+///   opaque (no light through the glass, none off the mirror ball:
+///   specular-to-diffuse transfer only through planar mirrors), so it
+///   shows the glass sphere's shadow where the caustic is (measured -94 %
+///   there: bound [-100 %, -85 %]), the room darker by the light the spheres
+///   pass or reflect onto it (walls and ceiling -2.5 to -4.6 %, bound
+///   [-8 %, 0]; the ceiling alone -20 to -40 % pixel by pixel; the
+///   floor's corner -6 to -10 %, bound [-15 %, -2 %]), and the glass
+///   sphere, which shows that darker room and the shadow, -12 to -14 %
+///   (bound [-20 %, -5 %]); the mirror ball -1.6 to -5.5 % (bound
+///   [-10 %, +2 %]). Binned L1 below 12 % (measured 8.9 %); the clamped
+///   RMSE (54 %, the missing caustic) is not bounded.
+#[test]
+fn glass_spheres_match_mitsuba() {
+    let dir = common::data("glass_spheres");
+    let reference = Image::read(&dir.join("reference.exr")).unwrap();
+    let info = common::json("glass_spheres/reference.json");
+    let noise = info["noise_clamped_abs"].as_f64().unwrap();
+    let (tp, pt) = renders("glass-spheres", 1024, |t| t);
+    let regions = [
+        ("glass", rect(36, 49, 41, 54)),
+        ("mirror ball", rect(18, 30, 40, 50)),
+        ("caustic", rect(39, 46, 56, 60)),
+        ("walls", rect(2, 62, 2, 34)),
+        ("floor corner", rect(2, 16, 54, 63)),
+    ];
+    let mut failures = Vec::new();
+    for (label, img, b) in [
+        (
+            "glass-spheres two-pass",
+            &tp,
+            Bounds {
+                rmse: f64::INFINITY,
+                l1: 0.12,
+                regions: vec![
+                    (-0.20, -0.05),
+                    (-0.10, 0.02),
+                    (-1.0, -0.85),
+                    (-0.08, 0.0),
+                    (-0.15, -0.02),
+                ],
+            },
+        ),
+        (
+            "glass-spheres path tracer",
+            &pt,
+            Bounds {
+                rmse: 0.16,
+                l1: 0.02,
+                regions: sym(&[0.03, 0.04, 0.05, 0.01, 0.015]),
+            },
+        ),
+    ] {
+        if let Err(e) = check(label, img, &reference, noise, &regions, &b) {
+            failures.push(e);
         }
     }
     assert!(failures.is_empty(), "{failures:?}");

@@ -2,15 +2,18 @@
 """Mitsuba 3 reference of a twopass TOML scene with ideal mirrors (issue 12).
 
 Reads a twopass scene file whose objects are OBJ files (one `usemtl` each,
-materials from the MTL beside them: Kd, Ke; Lambertian, one-sided) and
-`quad`s (corner, u, v; front face u x v) with TOML materials made of `kd`
+materials from the MTL beside them: Kd, Ke; Lambertian, one-sided),
+`quad`s (corner, u, v; front face u x v) and `sphere`s (the same UV mesh
+as twopass's, with its exact vertex normals) with TOML materials made of `kd`
 (Lambertian) plus `ks` with `spread = 0` (an ideal mirror, reflectance ks,
 no Fresnel term). A mirror material kd + ks is written as Mitsuba's
 `blendbsdf` of a `diffuse` and a `conductor` (`material` none: Fresnel
 factor 1, `specular_reflectance` the reflectance), weight w = ks / (kd + ks)
 and each part's reflectance divided by its weight, so the sum is exactly
 kd Lambert + ks mirror (the twopass material; docs/architecture.md). A
-spread > 0 (a glossy lobe) is refused: that lobe is no Mitsuba BSDF.
+spread > 0 (a glossy lobe) is refused: that lobe is no Mitsuba BSDF. A
+`dielectric` (kd 0, ks 1, tf 1: Fresnel reflection and Snell refraction)
+is Mitsuba's `dielectric`, int_ior the material's ior, ext_ior 1.
 
 The camera is the file's, at --res x --res. The render uses the `path`
 integrator (max_depth 65, rr_depth 5), a box pixel filter, and is the mean
@@ -26,6 +29,7 @@ Usage (from the repository root):
 """
 import argparse
 import json
+import math
 import os
 import sys
 import tempfile
@@ -64,9 +68,15 @@ def colour(v):
 
 def toml_bsdf(name, m):
     for key in m:
-        if key not in ("kd", "ks", "spread"):
+        if key not in ("kd", "ks", "spread", "tf", "ior", "dielectric"):
             raise SystemExit("material %r: key %r not supported" % (name, key))
     kd, ks = rgb(m.get("kd", 0.0)), rgb(m.get("ks", 0.0))
+    if m.get("dielectric", False):
+        if max(kd) != 0.0 or ks != [1.0] * 3 or rgb(m.get("tf", 0.0)) != [1.0] * 3:
+            raise SystemExit("material %r: a dielectric with kd 0, ks 1, tf 1 only" % name)
+        return {"type": "dielectric", "int_ior": float(m.get("ior", 1.5)), "ext_ior": 1.0}
+    if max(rgb(m.get("tf", 0.0))) != 0.0:
+        raise SystemExit("material %r: tf without dielectric is not supported" % name)
     if max(ks) == 0.0:
         return {"type": "diffuse", "reflectance": colour(kd)}
     if float(m.get("spread", 0.0)) != 0.0:
@@ -81,6 +91,41 @@ def toml_bsdf(name, m):
     return {"type": "blendbsdf", "weight": w,
             "bsdf_0": {"type": "diffuse", "reflectance": colour(kd[0] / (1.0 - w))},
             "bsdf_1": mirror}
+
+
+def write_sphere(path, c, r, stacks, slices):
+    """The UV sphere twopass makes of a `sphere` object (docs/scene-format.md:
+    quads between latitudes, triangles at the poles, every corner with the
+    sphere's exact normal), each quad as two triangles; Mitsuba interpolates
+    the vertex normals (shading normals) as twopass does."""
+    def d(i, j):
+        th = math.pi * i / stacks
+        ph = 2.0 * math.pi * (j % slices) / slices
+        return (math.sin(th) * math.cos(ph), math.cos(th), math.sin(th) * math.sin(ph))
+    vs, faces = [], []
+
+    def vert(i, j):
+        vs.append(d(i, j))
+        return len(vs)
+    for i in range(stacks):
+        for j in range(slices):
+            if i == 0:
+                ring = [(0, 0), (1, j + 1), (1, j)]
+            elif i == stacks - 1:
+                ring = [(i, j), (i, j + 1), (stacks, 0)]
+            else:
+                ring = [(i, j), (i, j + 1), (i + 1, j + 1), (i + 1, j)]
+            ids = [vert(*p) for p in ring]
+            faces.append(ids[:3])
+            if len(ids) == 4:
+                faces.append([ids[0], ids[2], ids[3]])
+    with open(path, "w") as f:
+        for n in vs:
+            f.write("v %.9g %.9g %.9g\n" % tuple(c[k] + r * n[k] for k in range(3)))
+        for n in vs:
+            f.write("vn %.9g %.9g %.9g\n" % n)
+        for t in faces:
+            f.write("f %d//%d %d//%d %d//%d\n" % (t[0], t[0], t[1], t[1], t[2], t[2]))
 
 
 def build(mi, path, res, tmp, no_specular=False):
@@ -126,8 +171,16 @@ def build(mi, path, res, tmp, no_specular=False):
             name = o["material"]
             shape = {"type": "obj", "filename": f, "face_normals": True,
                      "bsdf": toml_bsdf(name, mats[name])}
+        elif "sphere" in o:
+            q = o["sphere"]
+            f = os.path.join(tmp, "sphere%d.obj" % k)
+            write_sphere(f, q["center"], float(q["radius"]), int(q.get("stacks", 16)),
+                         int(q.get("slices", 24)))
+            name = o["material"]
+            shape = {"type": "obj", "filename": f, "face_normals": False,
+                     "bsdf": toml_bsdf(name, mats[name])}
         else:
-            raise SystemExit("object %d: only `obj` and `quad` objects are supported" % k)
+            raise SystemExit("object %d: only `obj`, `quad` and `sphere` objects are supported" % k)
         d["shape%d" % k] = shape
     return mi.load_dict(d)
 
