@@ -80,7 +80,11 @@ def toml_bsdf(name, m):
     if max(ks) == 0.0:
         return {"type": "diffuse", "reflectance": colour(kd)}
     if float(m.get("spread", 0.0)) != 0.0:
-        raise SystemExit("material %r: spread > 0 (a glossy lobe) is no Mitsuba BSDF" % name)
+        if len(set(ks)) != 1:
+            raise SystemExit("material %r: grey ks only" % name)
+        register_lobe()
+        return {"type": "twopass_lobe", "kd_r": kd[0], "kd_g": kd[1], "kd_b": kd[2],
+                "ks": ks[0], "spread": float(m["spread"])}
     if len(set(kd)) != 1 or len(set(ks)) != 1:
         raise SystemExit("material %r: grey kd and ks only" % name)
     w = ks[0] / (kd[0] + ks[0])
@@ -91,6 +95,96 @@ def toml_bsdf(name, m):
     return {"type": "blendbsdf", "weight": w,
             "bsdf_0": {"type": "diffuse", "reflectance": colour(kd[0] / (1.0 - w))},
             "bsdf_1": mirror}
+
+
+_REGISTERED = []
+
+
+def register_lobe():
+    """Registers `twopass_lobe`: kd Lambert plus ks times the lobe of
+    docs/architecture.md ("The lobe"), written from that definition: about
+    the mirror direction r, density p(alpha) = cos^N(alpha) (N + 1) /
+    (2 pi (1 - cos^(N+1) h)) for alpha <= h = spread / 2, 0 beyond,
+    N = ln(1/16) / ln cos h; the cosine to the normal taken as constant over
+    the lobe, so light from a direction at alpha from r reflects as
+    ks p(alpha) L d(omega) (the BSDF times the cosine is ks p(alpha)), and
+    directions below the surface bring nothing. Sampled by the lobe (inverse
+    CDF in cos alpha) or the cosine, mixed by ks : mean(kd)."""
+    if _REGISTERED:
+        return
+    import drjit as dr
+    import mitsuba as mi
+
+    class TwopassLobe(mi.BSDF):
+        def __init__(self, props):
+            mi.BSDF.__init__(self, props)
+            self.kd = mi.Color3f(props["kd_r"], props["kd_g"], props["kd_b"])
+            self.ks = props["ks"]
+            h = 0.5 * props["spread"]
+            self.cos_h = math.cos(h)
+            self.n = math.log(1.0 / 16.0) / math.log(self.cos_h)
+            self.mass = 1.0 - self.cos_h ** (self.n + 1.0)
+            kd_mean = (props["kd_r"] + props["kd_g"] + props["kd_b"]) / 3.0
+            self.p_lobe = self.ks / (self.ks + kd_mean)
+            flags = (mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.GlossyReflection
+                     | mi.BSDFFlags.FrontSide)
+            self.m_components = [mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.FrontSide,
+                                 mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide]
+            self.m_flags = flags
+
+        def lobe_pdf(self, c):
+            v = dr.power(dr.maximum(c, 1e-9), self.n) * (self.n + 1.0) / (2.0 * dr.pi * self.mass)
+            return dr.select(c >= self.cos_h, v, 0.0)
+
+        def both_pdf(self, wi, wo):
+            r = mi.Vector3f(-wi.x, -wi.y, wi.z)
+            cos_o = mi.Frame3f.cos_theta(wo)
+            return (self.p_lobe * self.lobe_pdf(dr.dot(wo, r))
+                    + (1.0 - self.p_lobe) * dr.maximum(cos_o, 0.0) / dr.pi)
+
+        def value_cos(self, wi, wo):
+            r = mi.Vector3f(-wi.x, -wi.y, wi.z)
+            cos_o = mi.Frame3f.cos_theta(wo)
+            v = self.kd * dr.maximum(cos_o, 0.0) / dr.pi + self.ks * self.lobe_pdf(dr.dot(wo, r))
+            ok = (mi.Frame3f.cos_theta(wi) > 0.0) & (cos_o > 0.0)
+            return dr.select(ok, v, 0.0)
+
+        def sample(self, ctx, si, sample1, sample2, active):
+            wi = si.wi
+            r = mi.Vector3f(-wi.x, -wi.y, wi.z)
+            c = dr.power(1.0 - sample2.x * self.mass, 1.0 / (self.n + 1.0))
+            c = dr.clip(c, self.cos_h, 1.0)
+            s = dr.sqrt(dr.maximum(1.0 - c * c, 0.0))
+            phi = 2.0 * dr.pi * sample2.y
+            lobe_dir = mi.Frame3f(r).to_world(mi.Vector3f(s * dr.cos(phi), s * dr.sin(phi), c))
+            diff_dir = mi.warp.square_to_cosine_hemisphere(sample2)
+            pick = sample1 < self.p_lobe
+            wo = dr.select(pick, lobe_dir, diff_dir)
+            bs = mi.BSDFSample3f()
+            bs.wo = wo
+            bs.pdf = self.both_pdf(wi, wo)
+            bs.eta = 1.0
+            bs.sampled_type = mi.UInt32(dr.select(pick, mi.UInt32(+mi.BSDFFlags.GlossyReflection),
+                                                  mi.UInt32(+mi.BSDFFlags.DiffuseReflection)))
+            bs.sampled_component = dr.select(pick, mi.UInt32(1), mi.UInt32(0))
+            ok = active & (mi.Frame3f.cos_theta(wi) > 0.0) & (bs.pdf > 0.0)
+            value = dr.select(ok, self.value_cos(wi, wo) / dr.maximum(bs.pdf, 1e-20), 0.0)
+            return (bs, value)
+
+        def eval(self, ctx, si, wo, active):
+            return self.value_cos(si.wi, wo)
+
+        def pdf(self, ctx, si, wo, active):
+            return self.both_pdf(si.wi, wo)
+
+        def eval_pdf(self, ctx, si, wo, active):
+            return self.value_cos(si.wi, wo), self.both_pdf(si.wi, wo)
+
+        def to_string(self):
+            return "TwopassLobe[ks=%g, N=%g]" % (self.ks, self.n)
+
+    mi.register_bsdf("twopass_lobe", lambda props: TwopassLobe(props))
+    _REGISTERED.append(True)
 
 
 def write_sphere(path, c, r, stacks, slices):
