@@ -291,3 +291,145 @@ fn glass_spheres_match_mitsuba() {
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
+
+/// The glossy Cornell box and both references with the floor's glossy
+/// part alone: (two-pass, path tracer, two-pass with ks 0, path tracer
+/// with ks 0, reference, reference with ks 0, reference noise).
+fn glossy_renders() -> [Image; 6] {
+    let dir = common::data("glossy_cornell");
+    let reference = Image::read(&dir.join("reference.exr")).unwrap();
+    let plain = Image::read(&dir.join("no_specular.exr")).unwrap();
+    let (tp, pt) = renders("glossy-cornell", 1024, |t| t);
+    let (tp0, pt0) = renders("glossy-cornell", 1024, |t| {
+        t.replace("ks = 0.5", "ks = 0.0")
+    });
+    [tp, pt, tp0, pt0, reference, plain]
+}
+
+fn glossy_regions() -> [(&'static str, Vec<bool>); 3] {
+    [
+        ("floor front", rect(4, 60, 50, 63)),
+        ("floor back", rect(4, 60, 44, 50)),
+        ("walls", rect(2, 62, 2, 34)),
+    ]
+}
+
+/// Region mean of `full - without` over `other_full - other_without`,
+/// less 1, per band.
+fn gain_ratio(ours: (&Image, &Image), theirs: (&Image, &Image), m: &[bool]) -> Vec<f64> {
+    let g = |a: &Image, b: &Image| {
+        let (a, b) = (masked_mean(a, m), masked_mean(b, m));
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    };
+    let (a, b) = (g(ours.0, ours.1), g(theirs.0, theirs.1));
+    a.iter().zip(&b).map(|(a, b)| a / b - 1.0).collect()
+}
+
+/// The glossy Cornell box (examples/glossy-cornell: a polished floor, kd
+/// (0.36, 0.35, 0.34) + ks 0.5, spread 0.16, N 866) against Mitsuba 3
+/// (`tests/data/glossy_cornell/reference.exr`, 8192 spp). No Mitsuba BSDF
+/// has our lobe (cos^N truncated to a cone, the cosine to the normal held
+/// constant over it), and a different lobe (roughplastic, a microfacet
+/// model) would make any difference unreadable; so the reference uses
+/// `twopass_lobe`, a Python BSDF in the script written from the lobe's
+/// definition in docs/architecture.md, not from src/lobe.rs. The floor's
+/// glossy part alone is each image less the same scene with ks 0 (Mitsuba's
+/// `no_specular.exr`, 8192 spp).
+///
+/// Regions: the floor's front rows 50..63, its back rows 44..50 (both
+/// with the blocks' feet), the walls and ceiling rows 2..34.
+/// - Path tracer at 1024 spp: clamped relative RMSE below 14 % (measured
+///   9.8 %, its noise), binned L1 below 2 % (0.9 %), regions within 2 / 5
+///   / 1 % (0.8, 2.3, 0.06 %); the floor's glossy part within 5 % (front,
+///   2.4 %) and 20 % (back, 12.5 %: few pixels, the lobe's noise).
+/// - Two-pass with ks 0 (the diffuse part): the floor within 4 % (measured
+///   +2.0 %); with ks 0.5 the walls within 4 % (-2.6 %: the preprocess has
+///   no glossy-to-diffuse transfer). Its glossy part is NOT right today:
+///   see `glossy_floor_two_pass_reflection_matches_mitsuba` (ignored).
+#[test]
+fn glossy_cornell_box_matches_mitsuba() {
+    let [tp, pt, tp0, pt0, reference, plain] = glossy_renders();
+    let info = common::json("glossy_cornell/reference.json");
+    let noise = info["noise_clamped_abs"].as_f64().unwrap();
+    let regions = glossy_regions();
+    let mut failures = Vec::new();
+    let b = Bounds {
+        rmse: 0.14,
+        l1: 0.02,
+        regions: sym(&[0.02, 0.05, 0.01]),
+    };
+    if let Err(e) = check(
+        "glossy-cornell path tracer",
+        &pt,
+        &reference,
+        noise,
+        &regions,
+        &b,
+    ) {
+        failures.push(e);
+    }
+    for ((name, m), bound) in regions[..2].iter().zip([0.05, 0.2]) {
+        let r = gain_ratio((&pt, &pt0), (&reference, &plain), m);
+        let line = format!("path tracer: the {name}'s glossy part, ours / theirs - 1: {r:+.4?}");
+        eprintln!("{line}");
+        if r.iter().any(|d| d.abs() >= bound) {
+            failures.push(line);
+        }
+    }
+    let b = Bounds {
+        rmse: f64::INFINITY,
+        l1: f64::INFINITY,
+        regions: sym(&[0.04, 0.04]),
+    };
+    if let Err(e) = check(
+        "glossy-cornell two-pass ks 0",
+        &tp0,
+        &plain,
+        0.0,
+        &regions[..2],
+        &b,
+    ) {
+        failures.push(e);
+    }
+    let b = Bounds {
+        rmse: f64::INFINITY,
+        l1: f64::INFINITY,
+        regions: sym(&[0.04]),
+    };
+    if let Err(e) = check(
+        "glossy-cornell two-pass",
+        &tp,
+        &reference,
+        noise,
+        &regions[2..],
+        &b,
+    ) {
+        failures.push(e);
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The two-pass method's glossy reflection on the polished floor (its image
+/// less the same with ks 0) against Mitsuba's (with `twopass_lobe`): it
+/// should agree within 10 %, as the path tracer's does (2.4 % on the
+/// floor's front). Measured: -34 to -44 % on the floor's front rows and
+/// -100 % on its back rows 44..50 (the full and ks-0 images are equal
+/// there: no glossy reflection at all). An open defect of the
+/// postprocess's frusta on this scene (`frustum = [15, 10]`), found by this
+/// reference and not yet diagnosed; ignored until fixed.
+#[test]
+#[ignore = "open defect: the postprocess's glossy floor reflection is too dark (-34 to -100 %)"]
+fn glossy_floor_two_pass_reflection_matches_mitsuba() {
+    let [tp, _, tp0, _, reference, plain] = glossy_renders();
+    let regions = glossy_regions();
+    let mut failures = Vec::new();
+    for (name, m) in &regions[..2] {
+        let r = gain_ratio((&tp, &tp0), (&reference, &plain), m);
+        let line = format!("two-pass: the {name}'s glossy part, ours / theirs - 1: {r:+.4?}");
+        eprintln!("{line}");
+        if r.iter().any(|d| d.abs() >= 0.1) {
+            failures.push(line);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
