@@ -1,0 +1,325 @@
+#!/usr/bin/env python3
+"""Mitsuba 3 reference of a twopass TOML scene with ideal mirrors (issue 12).
+
+Reads a twopass scene file whose objects are OBJ files (one `usemtl` each,
+materials from the MTL beside them: Kd, Ke; Lambertian, one-sided),
+`quad`s (corner, u, v; front face u x v) and `sphere`s (the same UV mesh
+as twopass's, with its exact vertex normals) with TOML materials made of `kd`
+(Lambertian) plus `ks` with `spread = 0` (an ideal mirror, reflectance ks,
+no Fresnel term). A mirror material kd + ks is written as Mitsuba's
+`blendbsdf` of a `diffuse` and a `conductor` (`material` none: Fresnel
+factor 1, `specular_reflectance` the reflectance), weight w = ks / (kd + ks)
+and each part's reflectance divided by its weight, so the sum is exactly
+kd Lambert + ks mirror (the twopass material; docs/architecture.md). A
+spread > 0 (a glossy lobe) is refused: that lobe is no Mitsuba BSDF. A
+`dielectric` (kd 0, ks 1, tf 1: Fresnel reflection and Snell refraction)
+is Mitsuba's `dielectric`, int_ior the material's ior, ext_ior 1.
+
+The camera is the file's, at --res x --res. The render uses the `path`
+integrator (max_depth 65, rr_depth 5), a box pixel filter, and is the mean
+of two independent renders of --spp / 2 samples; the reference's clamped
+noise (half the RMS difference of the halves, clamped to [0, 1]) goes in
+a JSON beside the EXR. --no-specular sets every TOML material's ks to 0
+(the same scene without its mirrors' light).
+
+Usage (from the repository root):
+  /work/venv/bin/python bench/mitsuba/mitsuba_specular.py \
+      examples/mirror-room/scene.toml --res 64 --spp 8192 \
+      --out tests/data/mirror_room/reference.exr
+"""
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+import tomllib
+
+
+def mtl_materials(path):
+    mats, cur = {}, None
+    for line in open(path):
+        t = line.split()
+        if not t or t[0].startswith("#"):
+            continue
+        if t[0] == "newmtl":
+            cur = mats.setdefault(t[1], {})
+        elif t[0] in ("Kd", "Ke", "Ks"):
+            cur[t[0]] = [float(x) for x in t[1:4]]
+    return mats
+
+
+def obj_material(path):
+    names = [l.split()[1] for l in open(path) if l.startswith("usemtl")]
+    if len(set(names)) != 1:
+        raise SystemExit("%s: one usemtl expected, got %r" % (path, names))
+    lib = [l.split()[1] for l in open(path) if l.startswith("mtllib")][0]
+    return mtl_materials(os.path.join(os.path.dirname(path), lib))[names[0]]
+
+
+def rgb(v):
+    return [float(v)] * 3 if isinstance(v, (int, float)) else [float(x) for x in v]
+
+
+def colour(v):
+    return {"type": "rgb", "value": rgb(v)}
+
+
+def toml_bsdf(name, m):
+    for key in m:
+        if key not in ("kd", "ks", "spread", "tf", "ior", "dielectric"):
+            raise SystemExit("material %r: key %r not supported" % (name, key))
+    kd, ks = rgb(m.get("kd", 0.0)), rgb(m.get("ks", 0.0))
+    if m.get("dielectric", False):
+        if max(kd) != 0.0 or ks != [1.0] * 3 or rgb(m.get("tf", 0.0)) != [1.0] * 3:
+            raise SystemExit("material %r: a dielectric with kd 0, ks 1, tf 1 only" % name)
+        return {"type": "dielectric", "int_ior": float(m.get("ior", 1.5)), "ext_ior": 1.0}
+    if max(rgb(m.get("tf", 0.0))) != 0.0:
+        raise SystemExit("material %r: tf without dielectric is not supported" % name)
+    if max(ks) == 0.0:
+        return {"type": "diffuse", "reflectance": colour(kd)}
+    if float(m.get("spread", 0.0)) != 0.0:
+        if len(set(ks)) != 1:
+            raise SystemExit("material %r: grey ks only" % name)
+        register_lobe()
+        return {"type": "twopass_lobe", "kd_r": kd[0], "kd_g": kd[1], "kd_b": kd[2],
+                "ks": ks[0], "spread": float(m["spread"])}
+    if len(set(kd)) != 1 or len(set(ks)) != 1:
+        raise SystemExit("material %r: grey kd and ks only" % name)
+    w = ks[0] / (kd[0] + ks[0])
+    mirror = {"type": "conductor", "material": "none",
+              "specular_reflectance": colour(ks[0] / w)}
+    if kd[0] == 0.0:
+        return mirror
+    return {"type": "blendbsdf", "weight": w,
+            "bsdf_0": {"type": "diffuse", "reflectance": colour(kd[0] / (1.0 - w))},
+            "bsdf_1": mirror}
+
+
+_REGISTERED = []
+
+
+def register_lobe():
+    """Registers `twopass_lobe`: kd Lambert plus ks times the lobe of
+    docs/architecture.md ("The lobe"), written from that definition: about
+    the mirror direction r, density p(alpha) = cos^N(alpha) (N + 1) /
+    (2 pi (1 - cos^(N+1) h)) for alpha <= h = spread / 2, 0 beyond,
+    N = ln(1/16) / ln cos h; the cosine to the normal taken as constant over
+    the lobe, so light from a direction at alpha from r reflects as
+    ks p(alpha) L d(omega) (the BSDF times the cosine is ks p(alpha)), and
+    directions below the surface bring nothing. Sampled by the lobe (inverse
+    CDF in cos alpha) or the cosine, mixed by ks : mean(kd)."""
+    if _REGISTERED:
+        return
+    import drjit as dr
+    import mitsuba as mi
+
+    class TwopassLobe(mi.BSDF):
+        def __init__(self, props):
+            mi.BSDF.__init__(self, props)
+            self.kd = mi.Color3f(props["kd_r"], props["kd_g"], props["kd_b"])
+            self.ks = props["ks"]
+            h = 0.5 * props["spread"]
+            self.cos_h = math.cos(h)
+            self.n = math.log(1.0 / 16.0) / math.log(self.cos_h)
+            self.mass = 1.0 - self.cos_h ** (self.n + 1.0)
+            kd_mean = (props["kd_r"] + props["kd_g"] + props["kd_b"]) / 3.0
+            self.p_lobe = self.ks / (self.ks + kd_mean)
+            flags = (mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.GlossyReflection
+                     | mi.BSDFFlags.FrontSide)
+            self.m_components = [mi.BSDFFlags.DiffuseReflection | mi.BSDFFlags.FrontSide,
+                                 mi.BSDFFlags.GlossyReflection | mi.BSDFFlags.FrontSide]
+            self.m_flags = flags
+
+        def lobe_pdf(self, c):
+            v = dr.power(dr.maximum(c, 1e-9), self.n) * (self.n + 1.0) / (2.0 * dr.pi * self.mass)
+            return dr.select(c >= self.cos_h, v, 0.0)
+
+        def both_pdf(self, wi, wo):
+            r = mi.Vector3f(-wi.x, -wi.y, wi.z)
+            cos_o = mi.Frame3f.cos_theta(wo)
+            return (self.p_lobe * self.lobe_pdf(dr.dot(wo, r))
+                    + (1.0 - self.p_lobe) * dr.maximum(cos_o, 0.0) / dr.pi)
+
+        def value_cos(self, wi, wo):
+            r = mi.Vector3f(-wi.x, -wi.y, wi.z)
+            cos_o = mi.Frame3f.cos_theta(wo)
+            v = self.kd * dr.maximum(cos_o, 0.0) / dr.pi + self.ks * self.lobe_pdf(dr.dot(wo, r))
+            ok = (mi.Frame3f.cos_theta(wi) > 0.0) & (cos_o > 0.0)
+            return dr.select(ok, v, 0.0)
+
+        def sample(self, ctx, si, sample1, sample2, active):
+            wi = si.wi
+            r = mi.Vector3f(-wi.x, -wi.y, wi.z)
+            c = dr.power(1.0 - sample2.x * self.mass, 1.0 / (self.n + 1.0))
+            c = dr.clip(c, self.cos_h, 1.0)
+            s = dr.sqrt(dr.maximum(1.0 - c * c, 0.0))
+            phi = 2.0 * dr.pi * sample2.y
+            lobe_dir = mi.Frame3f(r).to_world(mi.Vector3f(s * dr.cos(phi), s * dr.sin(phi), c))
+            diff_dir = mi.warp.square_to_cosine_hemisphere(sample2)
+            pick = sample1 < self.p_lobe
+            wo = dr.select(pick, lobe_dir, diff_dir)
+            bs = mi.BSDFSample3f()
+            bs.wo = wo
+            bs.pdf = self.both_pdf(wi, wo)
+            bs.eta = 1.0
+            bs.sampled_type = mi.UInt32(dr.select(pick, mi.UInt32(+mi.BSDFFlags.GlossyReflection),
+                                                  mi.UInt32(+mi.BSDFFlags.DiffuseReflection)))
+            bs.sampled_component = dr.select(pick, mi.UInt32(1), mi.UInt32(0))
+            ok = active & (mi.Frame3f.cos_theta(wi) > 0.0) & (bs.pdf > 0.0)
+            value = dr.select(ok, self.value_cos(wi, wo) / dr.maximum(bs.pdf, 1e-20), 0.0)
+            return (bs, value)
+
+        def eval(self, ctx, si, wo, active):
+            return self.value_cos(si.wi, wo)
+
+        def pdf(self, ctx, si, wo, active):
+            return self.both_pdf(si.wi, wo)
+
+        def eval_pdf(self, ctx, si, wo, active):
+            return self.value_cos(si.wi, wo), self.both_pdf(si.wi, wo)
+
+        def to_string(self):
+            return "TwopassLobe[ks=%g, N=%g]" % (self.ks, self.n)
+
+    mi.register_bsdf("twopass_lobe", lambda props: TwopassLobe(props))
+    _REGISTERED.append(True)
+
+
+def write_sphere(path, c, r, stacks, slices):
+    """The UV sphere twopass makes of a `sphere` object (docs/scene-format.md:
+    quads between latitudes, triangles at the poles, every corner with the
+    sphere's exact normal), each quad as two triangles; Mitsuba interpolates
+    the vertex normals (shading normals) as twopass does."""
+    def d(i, j):
+        th = math.pi * i / stacks
+        ph = 2.0 * math.pi * (j % slices) / slices
+        return (math.sin(th) * math.cos(ph), math.cos(th), math.sin(th) * math.sin(ph))
+    vs, faces = [], []
+
+    def vert(i, j):
+        vs.append(d(i, j))
+        return len(vs)
+    for i in range(stacks):
+        for j in range(slices):
+            if i == 0:
+                ring = [(0, 0), (1, j + 1), (1, j)]
+            elif i == stacks - 1:
+                ring = [(i, j), (i, j + 1), (stacks, 0)]
+            else:
+                ring = [(i, j), (i, j + 1), (i + 1, j + 1), (i + 1, j)]
+            ids = [vert(*p) for p in ring]
+            faces.append(ids[:3])
+            if len(ids) == 4:
+                faces.append([ids[0], ids[2], ids[3]])
+    with open(path, "w") as f:
+        for n in vs:
+            f.write("v %.9g %.9g %.9g\n" % tuple(c[k] + r * n[k] for k in range(3)))
+        for n in vs:
+            f.write("vn %.9g %.9g %.9g\n" % n)
+        for t in faces:
+            f.write("f %d//%d %d//%d %d//%d\n" % (t[0], t[0], t[1], t[1], t[2], t[2]))
+
+
+def build(mi, path, res, tmp, no_specular=False):
+    scene = tomllib.load(open(path, "rb"))
+    if no_specular:
+        for m in scene.get("materials", {}).values():
+            m["ks"] = 0.0
+    here = os.path.dirname(path)
+    cam = scene["camera"]
+    T = mi.ScalarTransform4f
+    d = {
+        "type": "scene",
+        "integrator": {"type": "path", "max_depth": 65, "rr_depth": 5, "hide_emitters": False},
+        "sensor": {
+            "type": "perspective", "fov_axis": "y", "fov": float(cam["vfov_deg"]),
+            "near_clip": 1.0, "far_clip": 1e5,
+            "to_world": T().look_at(origin=cam["eye"], target=cam["target"], up=cam["up"]),
+            "sampler": {"type": "independent", "sample_count": 4},
+            "film": {"type": "hdrfilm", "width": res, "height": res,
+                     "pixel_format": "rgb", "component_format": "float32",
+                     "rfilter": {"type": "box"}},
+        },
+    }
+    mats = scene.get("materials", {})
+    for k, o in enumerate(scene["objects"]):
+        if "obj" in o:
+            f = os.path.join(here, o["obj"])
+            m = obj_material(f)
+            shape = {"type": "obj", "filename": f, "face_normals": True,
+                     "bsdf": {"type": "diffuse", "reflectance": colour(m.get("Kd", 0.0))}}
+            if max(m.get("Ke", [0.0])) > 0.0:
+                shape["emitter"] = {"type": "area", "radiance": colour(m["Ke"])}
+        elif "quad" in o:
+            q = o["quad"]
+            c, u, v = q["corner"], q["u"], q["v"]
+            pts = [c, [c[i] + u[i] for i in range(3)],
+                   [c[i] + u[i] + v[i] for i in range(3)], [c[i] + v[i] for i in range(3)]]
+            f = os.path.join(tmp, "quad%d.obj" % k)
+            with open(f, "w") as out:
+                for p in pts:
+                    out.write("v %.9g %.9g %.9g\n" % tuple(p))
+                out.write("f 1 2 3 4\n")
+            name = o["material"]
+            shape = {"type": "obj", "filename": f, "face_normals": True,
+                     "bsdf": toml_bsdf(name, mats[name])}
+        elif "sphere" in o:
+            q = o["sphere"]
+            f = os.path.join(tmp, "sphere%d.obj" % k)
+            write_sphere(f, q["center"], float(q["radius"]), int(q.get("stacks", 16)),
+                         int(q.get("slices", 24)))
+            name = o["material"]
+            shape = {"type": "obj", "filename": f, "face_normals": False,
+                     "bsdf": toml_bsdf(name, mats[name])}
+        else:
+            raise SystemExit("object %d: only `obj`, `quad` and `sphere` objects are supported" % k)
+        d["shape%d" % k] = shape
+    return mi.load_dict(d)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("scene")
+    ap.add_argument("--res", type=int, default=64)
+    ap.add_argument("--spp", type=int, default=8192)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--no-specular", action="store_true",
+                    help="set every TOML material's ks to 0 (the scene without its mirrors' light)")
+    args = ap.parse_args(argv)
+    import drjit as dr
+    import mitsuba as mi
+    import numpy as np
+    mi.set_variant(args.variant)
+    with tempfile.TemporaryDirectory() as tmp:
+        sc = build(mi, args.scene, args.res, tmp, args.no_specular)
+        t0 = time.perf_counter()
+        halves = []
+        for seed in (1, 2):
+            img = mi.render(sc, spp=args.spp // 2, seed=seed)
+            dr.eval(img)
+            halves.append(np.array(img, dtype=np.float64))
+        secs = time.perf_counter() - t0
+    mean = 0.5 * (halves[0] + halves[1])
+    mi.Bitmap(mean.astype(np.float32)).write(args.out)
+    c = [np.clip(h, 0, 1) for h in halves]
+    info = dict(renderer="Mitsuba %s (drjit %s), variant %s" % (mi.__version__, dr.__version__,
+                                                               mi.variant()),
+                scene=args.scene, spp=args.spp, res=args.res, seconds=round(secs, 1),
+                integrator="path, max_depth 65, rr_depth 5, box filter, mean of two seeds",
+                noise_clamped_abs=float(np.sqrt(np.mean((c[0] - c[1]) ** 2)) / 2.0),
+                mean_clamped=float(np.mean(np.clip(mean, 0, 1))),
+                made_by="bench/mitsuba/mitsuba_specular.py %s --res %d --spp %d --out %s%s"
+                % (args.scene, args.res, args.spp, args.out,
+                   " --no-specular" if args.no_specular else ""))
+    with open(os.path.splitext(args.out)[0] + ".json", "w") as f:
+        json.dump(info, f, indent=2)
+        f.write("\n")
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
