@@ -46,7 +46,12 @@ impl Camera {
     /// Reads a camera JSON file; unknown or missing fields are errors.
     pub fn load(path: &Path) -> Result<Camera> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let cam: Camera = serde_json::from_str(&text).map_err(|e| {
+        Camera::parse(&text, path)
+    }
+
+    /// Parses camera JSON text; `path` names it in errors.
+    pub fn parse(text: &str, path: &Path) -> Result<Camera> {
+        let cam: Camera = serde_json::from_str(text).map_err(|e| {
             Error::parse(Location::line(path, e.line()), format!("camera JSON: {e}"))
         })?;
         cam.validate(&Location::file(path))?;

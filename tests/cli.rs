@@ -500,7 +500,24 @@ fn a_saved_solution_renders_the_same_image_and_bad_ones_are_refused() {
     // A damaged or foreign file.
     let bad = write_file(d, "bad.tpsol", "twopass-solution 1\n{\"mesh\": 3}");
     let foreign = write_file(d, "foreign.tpsol", "hello\n");
-    for f in [&bad, &foreign] {
+    // The real file truncated, and with one byte of its body flipped: the
+    // header's length and checksum refuse both.
+    let good = std::fs::read(&sol).unwrap();
+    let cut = d.join("cut.tpsol");
+    std::fs::write(&cut, &good[..good.len() - 7]).unwrap();
+    let cut = cut.to_str().unwrap().to_string();
+    let mut bytes = good.clone();
+    let mid = bytes.len() - bytes.len() / 3;
+    bytes[mid] ^= 0x04;
+    let flip = d.join("flip.tpsol");
+    std::fs::write(&flip, &bytes).unwrap();
+    let flip = flip.to_str().unwrap().to_string();
+    for (f, why) in [
+        (&bad, "re-solve"),
+        (&foreign, "not a twopass solution"),
+        (&cut, "truncated"),
+        (&flip, "checksum"),
+    ] {
         let o = twopass(&[
             "render",
             f,
@@ -511,6 +528,7 @@ fn a_saved_solution_renders_the_same_image_and_bad_ones_are_refused() {
         ]);
         assert_eq!(o.status.code(), Some(1));
         assert!(stderr(&o).contains(".tpsol"), "{}", stderr(&o));
+        assert!(stderr(&o).contains(why), "{}", stderr(&o));
     }
     assert!(!d.join("x.exr").exists());
 }

@@ -10,6 +10,7 @@
 
 mod adaptive;
 mod save;
+pub use save::fnv1a64;
 mod system;
 mod vertex;
 

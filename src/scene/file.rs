@@ -131,7 +131,10 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
     if let Some(c) = &def.camera {
         c.validate(&at)?;
     }
-    scene.validate()?;
+    // The scene's own checks know no file: name this one.
+    scene
+        .validate()
+        .map_err(|e| Error::invalid(at.clone(), e.to_string().replace("<input>: ", "")))?;
     Ok(SceneFile {
         scene,
         camera: def.camera,
