@@ -418,3 +418,25 @@ fn an_empty_scene_is_refused_naming_its_file() {
         "{msg}"
     );
 }
+
+/// Found by the fuzzer (after 103 262 cases): an image with neither a
+/// `uri` nor a `bufferView`, or a `bufferView` without a `mimeType`,
+/// panicked inside the gltf crate (`Image::source` unwraps them).
+#[test]
+fn a_gltf_image_without_a_source_is_refused() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf");
+    let text = std::fs::read_to_string(root.join("features.gltf")).unwrap();
+    let uri = text
+        .lines()
+        .find(|l| l.contains("\"uri\": \"data:image"))
+        .unwrap();
+    let cases = [
+        (text.replace(uri, ""), "neither a uri nor a bufferView"),
+        (text.replace(uri, "\"bufferView\": 0"), "no mimeType"),
+    ];
+    for (t, why) in cases {
+        let e = gltf::parse(t.as_bytes(), &root.join("fuzz.gltf")).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.contains("fuzz.gltf") && msg.contains(why), "{msg}");
+    }
+}

@@ -120,6 +120,17 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(Scene, Option<Camera>)> {
             }
         }
     }
+    // gltf 1.4.1's `Image::source` unwraps these without validation.
+    for (i, img) in json.images.iter().enumerate() {
+        let problem = match (&img.buffer_view, &img.mime_type, &img.uri) {
+            (Some(_), None, _) => Some("has a bufferView but no mimeType"),
+            (None, _, None) => Some("has neither a uri nor a bufferView"),
+            _ => None,
+        };
+        if let Some(p) = problem {
+            return Err(Error::invalid(at, format!("image {i} {p}")));
+        }
+    }
     let blob = raw.blob;
     let doc = Document::from_json(raw.document.into_json())
         .map_err(|e| Error::invalid(at.clone(), format!("invalid glTF: {e}")))?;

@@ -174,8 +174,16 @@ pub(super) fn image_source(
     };
     match image.source() {
         ::gltf::image::Source::View { view, .. } => {
-            let b = &buffers[view.buffer().index()];
-            let bytes = b[view.offset()..view.offset() + view.length()].to_vec();
+            let bytes = buffers
+                .get(view.buffer().index())
+                .and_then(|b| b.get(view.offset()..view.offset().checked_add(view.length())?))
+                .ok_or_else(|| {
+                    Error::invalid(
+                        at.clone(),
+                        format!("image {i}: its bufferView lies outside its buffer"),
+                    )
+                })?
+                .to_vec();
             Ok(TextureSource::Embedded {
                 name,
                 bytes: Arc::new(bytes),
