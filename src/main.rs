@@ -202,7 +202,7 @@ struct RenderArgs {
     /// Image height in pixels (overrides the camera's).
     #[arg(long)]
     height: Option<u32>,
-    /// Samples per pixel, a perfect square [default: 64].
+    /// Samples per pixel [default: 64]: a perfect square up to 1024 for the two-pass method; any count up to 1000000 for --method pathtrace (stratified).
     #[arg(long)]
     spp: Option<u32>,
     /// Samples per pixel on pixels straddling an emitter's outline, a perfect square; 0 = off [default: 256].

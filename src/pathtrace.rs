@@ -47,7 +47,7 @@ use crate::scene::Scene;
 /// Settings of a path-traced render.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PathSettings {
-    /// Samples per pixel (1..=1_000_000).
+    /// Samples per pixel (1..=1_000_000, any count; stratified by [`pixel_offset`]).
     pub spp: u32,
     /// Longest path, in bounces.
     pub max_depth: u32,
@@ -368,8 +368,63 @@ impl<'a> Tracer<'a> {
     }
 }
 
+/// Where in its pixel sample `k` of `n` lands, stratified for any `n`: the
+/// largest square grid of `s * s <= n` cells takes the first `s * s`
+/// samples, one a cell, jittered by `(u, v)`, in an order permuted per pixel
+/// by `key` (so a time limit that stops early still samples the pixel
+/// uniformly); the remaining `n - s * s` samples are uniform in the pixel.
+pub fn pixel_offset(k: u32, n: u32, key: u64, u: f32, v: f32) -> (f32, f32) {
+    let s = (n as f64).sqrt().floor() as u32;
+    let cells = s * s;
+    if k >= cells || cells == 0 {
+        return (u, v);
+    }
+    let c = permute(k, cells, key as u32);
+    let (cx, cy) = (c % s, c / s);
+    let side = s as f32;
+    // Below 1 even where the jitter rounds up.
+    let at = |c: u32, t: f32| ((c as f32 + t) / side).min(1.0 - f32::EPSILON);
+    (at(cx, u), at(cy, v))
+}
+
+/// A pseudo-random permutation of `0..len` keyed by `key`: Kensler's
+/// hash-based permutation ("Correlated Multi-Jittered Sampling", Pixar
+/// 2013), cycle-walking to stay below `len`.
+pub fn permute(mut i: u32, len: u32, key: u32) -> u32 {
+    let mut w = len - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    let p = key;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | p >> 27);
+        i = i.wrapping_mul(0x6935fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dcb303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e501cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < len {
+            return (i.wrapping_add(p)) % len;
+        }
+    }
+}
+
 /// Path-traces `scene` as seen by `camera`: box-filtered pixels, linear
-/// radiance.
+/// radiance, the samples of a pixel stratified ([`pixel_offset`]).
 pub fn render(
     scene: &Scene,
     camera: &Camera,
@@ -404,7 +459,10 @@ pub fn render(
                         let mut rng = HashStream(hash_u64(
                             settings.seed ^ hash_u64(pixel ^ ((k as u64) << 32)),
                         ));
-                        let (sx, sy) = (x as f32 + rng.uniform(), y as f32 + rng.uniform());
+                        let (u, v) = (rng.uniform(), rng.uniform());
+                        let (ox, oy) =
+                            pixel_offset(k, settings.spp, hash_u64(settings.seed ^ pixel), u, v);
+                        let (sx, sy) = (x as f32 + ox, y as f32 + oy);
                         *px +=
                             tracer.radiance(view.eye, view.direction(sx, sy), settings, &mut rng);
                     }
@@ -428,4 +486,44 @@ pub fn render(
             seconds: t0.elapsed().as_secs_f64(),
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_is_a_bijection_for_any_length() {
+        for len in [1, 2, 3, 7, 49, 64, 100, 1000, 4096] {
+            for key in [0, 1, 0xdead_beef, u32::MAX] {
+                let mut seen = vec![false; len as usize];
+                for i in 0..len {
+                    let j = permute(i, len, key) as usize;
+                    assert!(!seen[j], "len {len} key {key}: {j} twice");
+                    seen[j] = true;
+                }
+            }
+        }
+    }
+
+    /// 50 samples: the first 49 fall one in each cell of a 7 x 7 grid, the
+    /// 50th anywhere in the pixel; every offset lies in [0, 1).
+    #[test]
+    fn non_square_counts_are_stratified() {
+        for n in [50u32, 10000, 4096, 2] {
+            let s = (n as f64).sqrt().floor() as u32;
+            let mut rng = HashStream(hash_u64(n as u64));
+            let mut hit = vec![0u32; (s * s) as usize];
+            for k in 0..n {
+                let (u, v) = (rng.uniform(), rng.uniform());
+                let (x, y) = pixel_offset(k, n, 12345, u, v);
+                assert!((0.0..1.0).contains(&x) && (0.0..1.0).contains(&y));
+                if k < s * s {
+                    let c = (y * s as f32) as u32 * s + (x * s as f32) as u32;
+                    hit[c as usize] += 1;
+                }
+            }
+            assert!(hit.iter().all(|&h| h == 1), "n = {n}");
+        }
+    }
 }

@@ -749,3 +749,25 @@ fn a_scene_without_a_camera_is_framed_and_one_side_keeps_the_aspect() {
     bad.extend(["--height", "0"]);
     fails(&bad, dir.path(), &["--height 0", "outside"]);
 }
+
+/// The path tracer takes any sample count (here 10, not a square), and
+/// reports it; the two-pass method still refuses a non-square spp.
+#[test]
+fn the_path_tracer_takes_any_sample_count() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let cam = d.join("camera.json");
+    let scene = objs(d);
+    let out = d.join("pt.exr");
+    let mut args: Vec<&str> = vec!["render"];
+    args.extend(scene.iter().map(|s| s.as_str()));
+    args.extend(["--camera", cam.to_str().unwrap(), "--width", "16"]);
+    args.extend(["--height", "16", "-o", out.to_str().unwrap(), "--spp", "10"]);
+    let o = twopass(&[&args[..], &["--method", "pathtrace"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("at 10 spp"), "{}", stderr(&o));
+    assert!(out.exists());
+    let o = twopass(&args);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("perfect square"), "{}", stderr(&o));
+}

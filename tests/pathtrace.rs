@@ -67,6 +67,45 @@ fn cornell_box_converges_to_the_reference() {
     }
 }
 
+/// Any sample count: 50 spp (not a square; a 7 x 7 grid plus one) falls
+/// between the 16 and 64 spp errors as 1/sqrt(spp) predicts (the error
+/// times sqrt(spp) within 15 % of 64 spp's), and the floor's mean is
+/// within 1 % of Mitsuba's.
+#[test]
+fn a_non_square_sample_count_converges() {
+    let scene = cornell_scene();
+    let camera = Camera::load(&data("cornell").join("camera.json")).unwrap();
+    let reference = Image::read(&data("cornell").join("reference.exr")).unwrap();
+    let run = |spp| {
+        let settings = PathSettings {
+            spp,
+            ..Default::default()
+        };
+        let (img, rep) = render(&scene, &camera, &settings, &Silent).unwrap();
+        assert_eq!(rep.spp, spp);
+        let e = compare(&img, &reference, 0.00053)
+            .unwrap()
+            .rel_rmse_clamped_debiased;
+        (e, img)
+    };
+    let (e50, img) = run(50);
+    let (e64, _) = run(64);
+    let scaled = (e50 * 50f64.sqrt()) / (e64 * 64f64.sqrt());
+    assert!(
+        (0.85..1.15).contains(&scaled),
+        "{e50} at 50 spp, {e64} at 64"
+    );
+    let (_, _, mask) = read_pgm_mask(&data("cornell").join("floor_mask.pgm")).unwrap();
+    let (a, b) = (masked_mean(&img, &mask), masked_mean(&reference, &mask));
+    for c in 0..3 {
+        assert!(
+            (a[c] / b[c] - 1.0).abs() < 0.01,
+            "floor band {c}: {}",
+            a[c] / b[c]
+        );
+    }
+}
+
 const FURNACE: &str = r#"
 [camera]
 eye = [0.5, 0.5, 0.05]

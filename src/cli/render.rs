@@ -65,7 +65,9 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let t_scene = t0.elapsed().as_secs_f64();
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
-    if let Some(v) = a.spp {
+    // The postprocess's spp (a perfect square); the path tracer takes any
+    // count (below).
+    if let (Some(v), false) = (a.spp, a.method == MethodArg::Pathtrace) {
         settings.render.spp = v;
     }
     if let Some(v) = a.edge_spp {
