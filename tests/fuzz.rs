@@ -363,7 +363,7 @@ fn gltf_reader_survives_anything() {
 /// A small solution of the Cornell box, saved, as bytes.
 fn solution_bytes() -> Vec<u8> {
     let scene = file::load(&Path::new(CORNELL).join("scene.toml")).unwrap();
-    let mut settings = scene.settings.clone();
+    let mut settings = scene.settings;
     settings.mesh.max_patch_size = Some(200.0);
     settings.mesh.max_element_size = Some(200.0);
     settings.hemicube.resolution = 16;
