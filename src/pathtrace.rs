@@ -418,7 +418,8 @@ pub fn permute(mut i: u32, len: u32, key: u32) -> u32 {
         i &= w;
         i ^= i >> 5;
         if i < len {
-            return (i.wrapping_add(p)) % len;
+            // In 64 bits: Kensler's 32-bit `(i + p) % l` wraps for large p.
+            return ((u64::from(i) + u64::from(p)) % u64::from(len)) as u32;
         }
     }
 }
