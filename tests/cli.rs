@@ -500,7 +500,24 @@ fn a_saved_solution_renders_the_same_image_and_bad_ones_are_refused() {
     // A damaged or foreign file.
     let bad = write_file(d, "bad.tpsol", "twopass-solution 1\n{\"mesh\": 3}");
     let foreign = write_file(d, "foreign.tpsol", "hello\n");
-    for f in [&bad, &foreign] {
+    // The real file truncated, and with one byte of its body flipped: the
+    // header's length and checksum refuse both.
+    let good = std::fs::read(&sol).unwrap();
+    let cut = d.join("cut.tpsol");
+    std::fs::write(&cut, &good[..good.len() - 7]).unwrap();
+    let cut = cut.to_str().unwrap().to_string();
+    let mut bytes = good.clone();
+    let mid = bytes.len() - bytes.len() / 3;
+    bytes[mid] ^= 0x04;
+    let flip = d.join("flip.tpsol");
+    std::fs::write(&flip, &bytes).unwrap();
+    let flip = flip.to_str().unwrap().to_string();
+    for (f, why) in [
+        (&bad, "re-solve"),
+        (&foreign, "not a twopass solution"),
+        (&cut, "truncated"),
+        (&flip, "checksum"),
+    ] {
         let o = twopass(&[
             "render",
             f,
@@ -511,6 +528,7 @@ fn a_saved_solution_renders_the_same_image_and_bad_ones_are_refused() {
         ]);
         assert_eq!(o.status.code(), Some(1));
         assert!(stderr(&o).contains(".tpsol"), "{}", stderr(&o));
+        assert!(stderr(&o).contains(why), "{}", stderr(&o));
     }
     assert!(!d.join("x.exr").exists());
 }
@@ -730,4 +748,26 @@ fn a_scene_without_a_camera_is_framed_and_one_side_keeps_the_aspect() {
     let mut bad = refs.clone();
     bad.extend(["--height", "0"]);
     fails(&bad, dir.path(), &["--height 0", "outside"]);
+}
+
+/// The path tracer takes any sample count (here 10, not a square), and
+/// reports it; the two-pass method still refuses a non-square spp.
+#[test]
+fn the_path_tracer_takes_any_sample_count() {
+    let dir = cornell_copy();
+    let d = dir.path();
+    let cam = d.join("camera.json");
+    let scene = objs(d);
+    let out = d.join("pt.exr");
+    let mut args: Vec<&str> = vec!["render"];
+    args.extend(scene.iter().map(|s| s.as_str()));
+    args.extend(["--camera", cam.to_str().unwrap(), "--width", "16"]);
+    args.extend(["--height", "16", "-o", out.to_str().unwrap(), "--spp", "10"]);
+    let o = twopass(&[&args[..], &["--method", "pathtrace"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("at 10 spp"), "{}", stderr(&o));
+    assert!(out.exists());
+    let o = twopass(&args);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("perfect square"), "{}", stderr(&o));
 }
