@@ -268,6 +268,17 @@ struct ViewFactorArgs {
     /// Seed of the hemi-cube rotations.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// hemicube: hemi-cubes at element centres, made reciprocal (fast);
+    /// exact: exact contour integrals, adaptively area-integrated, with
+    /// ray-cast obstruction (--resolution and --subdivisions unused).
+    #[arg(long, value_enum, default_value_t = VfAccuracy::Hemicube)]
+    accuracy: VfAccuracy,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VfAccuracy {
+    Hemicube,
+    Exact,
 }
 
 #[derive(Args)]

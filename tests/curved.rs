@@ -85,6 +85,7 @@ material = "w"
         resolution: 128,
         subdivisions: 12,
         seed: 0,
+        ..Default::default()
     };
     let vf = viewfactors::compute(&f.scene, &s, &Silent).unwrap();
     let check = |from: &str, to: &str, want: f64| {

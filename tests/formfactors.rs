@@ -87,6 +87,7 @@ fn every_closed_form_case_agrees_with_the_hemicube() {
         resolution: 128,
         subdivisions: 12,
         seed: 0,
+        ..Default::default()
     };
     let mut report = String::new();
     for case in cases["cases"].as_array().unwrap() {
@@ -190,6 +191,7 @@ fn area_factor_error_falls_as_subdivision_grows() {
                 resolution: res,
                 subdivisions: sub,
                 seed: 0,
+                ..Default::default()
             };
             (viewfactors::compute(&scene, &s, &Silent)
                 .unwrap()
@@ -287,6 +289,7 @@ fn enclosure_rows_close_and_factors_are_reciprocal() {
         resolution: 128,
         subdivisions: 12,
         seed: 0,
+        ..Default::default()
     };
     let vf = viewfactors::compute(&scene, &s, &Silent).unwrap();
     for (i, row) in vf.f.iter().enumerate() {

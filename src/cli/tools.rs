@@ -2,11 +2,11 @@
 
 use anyhow::{bail, Result};
 
-use twopass::viewfactors::ViewFactorSettings;
+use twopass::viewfactors::{Accuracy, ViewFactorSettings};
 use twopass::Scene;
 
 use super::{apply, apply_lights, load_inputs, warn_all, Bar};
-use crate::{CompareArgs, InfoArgs, VfFormat, ViewFactorArgs};
+use crate::{CompareArgs, InfoArgs, VfAccuracy, VfFormat, ViewFactorArgs};
 
 pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
     let scene = match a.inputs.as_slice() {
@@ -18,8 +18,15 @@ pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
         resolution: a.resolution,
         subdivisions: a.subdivisions,
         seed: a.seed,
+        accuracy: match a.accuracy {
+            VfAccuracy::Hemicube => Accuracy::Hemicube,
+            VfAccuracy::Exact => Accuracy::Exact,
+        },
     };
     let vf = twopass::viewfactors::compute(&scene, &settings, progress)?;
+    if !progress.quiet {
+        eprintln!("viewfactors: {}", vf.summary());
+    }
     let text = match a.format {
         VfFormat::Json => serde_json::to_string_pretty(&vf)? + "\n",
         VfFormat::Csv => vf.to_csv(),

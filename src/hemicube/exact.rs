@@ -14,31 +14,47 @@ use crate::math::{DVec3, Vec3};
 /// `polygon`, ignoring occlusion and the polygon's orientation (both faces
 /// receive). Computed in f64.
 pub fn point_to_polygon(p: Vec3, n: Vec3, polygon: &[Vec3]) -> f64 {
-    let p = p.as_dvec3();
-    let n = n.as_dvec3().normalize();
+    let poly: Vec<DVec3> = polygon.iter().map(|v| v.as_dvec3()).collect();
+    point_to_polygon_f64(p.as_dvec3(), n.as_dvec3().normalize(), &poly)
+}
+
+/// [`point_to_polygon`] in f64 throughout: `n` must be a unit vector.
+pub fn point_to_polygon_f64(p: DVec3, n: DVec3, polygon: &[DVec3]) -> f64 {
     // Clip to the upper half-space: keep the part with (v - p) . n >= 0.
-    let mut clipped: Vec<DVec3> = Vec::with_capacity(polygon.len() + 2);
+    let mut clipped = [DVec3::ZERO; 16];
+    let mut k = 0;
     let m = polygon.len();
+    let mut heap: Vec<DVec3> = Vec::new();
+    let big = m + 2 > clipped.len();
     for i in 0..m {
-        let a = polygon[i].as_dvec3() - p;
-        let b = polygon[(i + 1) % m].as_dvec3() - p;
+        let a = polygon[i] - p;
+        let b = polygon[(i + 1) % m] - p;
         let (da, db) = (a.dot(n), b.dot(n));
+        let mut push = |v: DVec3| {
+            if big {
+                heap.push(v);
+            } else {
+                clipped[k] = v;
+                k += 1;
+            }
+        };
         if da >= 0.0 {
-            clipped.push(a);
+            push(a);
         }
         if (da >= 0.0) != (db >= 0.0) {
             let t = da / (da - db);
-            clipped.push(a + (b - a) * t);
+            push(a + (b - a) * t);
         }
     }
-    if clipped.len() < 3 {
+    let pts: &[DVec3] = if big { &heap } else { &clipped[..k] };
+    if pts.len() < 3 {
         return 0.0;
     }
     let mut sum = 0.0;
-    let k = clipped.len();
+    let k = pts.len();
     for i in 0..k {
-        let a = clipped[i];
-        let b = clipped[(i + 1) % k];
+        let a = pts[i];
+        let b = pts[(i + 1) % k];
         let c = a.cross(b);
         let len = c.length();
         if len < 1e-300 {

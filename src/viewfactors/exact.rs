@@ -1,0 +1,320 @@
+//! The accurate mode of `viewfactors`: the factor between two polygons by
+//! area integration of the exact point-to-polygon factor (Lambert's contour
+//! integral, [`crate::hemicube::exact`]), as NIST's View3D does.
+//!
+//! For each pair of polygons `p`, `q` the product `A_p F_pq = A_q F_qp` is
+//! computed once, integrating over the smaller of the two:
+//!
+//!   A_p F_pq = int_p F(dA_x -> q) V(x, q) dA_x,
+//!
+//! with a degree-5 7-point Gauss rule on triangles, refined adaptively (each
+//! triangle split in four where the split changes the estimate by more
+//! than its share of the tolerance): the integrand is smooth except near a
+//! shared edge or a small gap (a log singularity), where the refinement
+//! concentrates. The result is reciprocal by construction.
+//!
+//! Obstruction. Triangles of other polygons whose bounds meet the bounds of
+//! the pair and that are not entirely behind (or in) the plane of `p` or of
+//! `q` are candidate blockers. Without candidates the contour integral is
+//! used as it is (exact). With them, `V(x, q)` is the visible fraction of
+//! the kernel `cos cos / r^2` over Gauss points of `q` (28 per triangle of
+//! `q`), each tested by an any-hit ray through the BVH: a ratio estimator
+//! that is exact where the pair is fully visible or fully hidden from `x`.
+//!
+//! Surfaces are one-sided (front faces emit and receive). Work is spread
+//! over all cores by pair; sums are taken in a fixed order (deterministic).
+
+use rayon::prelude::*;
+
+use crate::accel::Bvh;
+use crate::hemicube::exact::point_to_polygon_f64;
+use crate::math::{DVec3, Vec3};
+use crate::progress::Progress;
+use glam::Vec4;
+
+/// Dunavant's degree-5 rule: (barycentric a, b, weight) for the orbit
+/// (a, b, b) and its permutations, after the centroid.
+const W0: f64 = 0.225;
+const ORBITS: [(f64, f64, f64); 2] = [
+    (
+        0.059_715_871_789_770,
+        0.470_142_064_105_115,
+        0.132_394_152_788_506,
+    ),
+    (
+        0.797_426_985_353_087,
+        0.101_286_507_323_456,
+        0.125_939_180_544_827,
+    ),
+];
+
+/// Relative tolerance of each pair's integral, and the absolute floor
+/// (on `F`, times the integration area).
+const REL_TOL: f64 = 2e-6;
+const ABS_TOL: f64 = 1e-9;
+/// Deepest refinement (4^depth triangles), unobstructed and obstructed.
+const MAX_DEPTH: u32 = 12;
+const MAX_DEPTH_OBSTRUCTED: u32 = 5;
+
+/// The 7 Gauss points and weights (summing to 1) of a triangle.
+fn gauss(t: &[DVec3; 3]) -> [(DVec3, f64); 7] {
+    let at = |a: f64, b: f64, c: f64| t[0] * a + t[1] * b + t[2] * c;
+    let mut out = [(at(1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0), W0); 7];
+    let mut k = 1;
+    for &(a, b, w) in &ORBITS {
+        out[k] = (at(a, b, b), w);
+        out[k + 1] = (at(b, a, b), w);
+        out[k + 2] = (at(b, b, a), w);
+        k += 3;
+    }
+    out
+}
+
+fn split(t: &[DVec3; 3]) -> [[DVec3; 3]; 4] {
+    let (m01, m12, m20) = (
+        (t[0] + t[1]) / 2.0,
+        (t[1] + t[2]) / 2.0,
+        (t[2] + t[0]) / 2.0,
+    );
+    [
+        [t[0], m01, m20],
+        [m01, t[1], m12],
+        [m20, m12, t[2]],
+        [m01, m12, m20],
+    ]
+}
+
+fn tri_area(t: &[DVec3; 3]) -> f64 {
+    (t[1] - t[0]).cross(t[2] - t[0]).length() / 2.0
+}
+
+/// One polygon, prepared.
+#[derive(Debug, Clone)]
+pub struct Poly {
+    pub vertices: Vec<DVec3>,
+    pub normal: DVec3,
+    pub area: f64,
+    /// Its fan triangles.
+    tris: Vec<[DVec3; 3]>,
+    /// Inner-rule points of the obstructed case: (point, weight x area).
+    inner: Vec<(DVec3, f64)>,
+    lo: DVec3,
+    hi: DVec3,
+}
+
+impl Poly {
+    pub fn new(vertices: &[Vec3]) -> Poly {
+        let v: Vec<DVec3> = vertices.iter().map(|p| p.as_dvec3()).collect();
+        let nn = crate::math::newell(vertices);
+        let area = nn.length() / 2.0;
+        let normal = nn.normalize_or_zero();
+        let tris: Vec<[DVec3; 3]> = (1..v.len().saturating_sub(1))
+            .map(|k| [v[0], v[k], v[k + 1]])
+            .collect();
+        let inner = tris
+            .iter()
+            .flat_map(|t| split(t).into_iter())
+            .flat_map(|t| {
+                let a = tri_area(&t);
+                gauss(&t).into_iter().map(move |(p, w)| (p, w * a))
+            })
+            .collect();
+        let lo = v.iter().fold(DVec3::INFINITY, |a, &b| a.min(b));
+        let hi = v.iter().fold(DVec3::NEG_INFINITY, |a, &b| a.max(b));
+        Poly {
+            vertices: v,
+            normal,
+            area,
+            tris,
+            inner,
+            lo,
+            hi,
+        }
+    }
+
+    /// Height of `x` above the plane (along the normal).
+    fn height(&self, x: DVec3) -> f64 {
+        (x - self.vertices[0]).dot(self.normal)
+    }
+
+    /// Whether every vertex of `other` lies on or behind this plane.
+    fn all_behind(&self, other: &[DVec3], eps: f64) -> bool {
+        other.iter().all(|&v| self.height(v) <= eps)
+    }
+}
+
+/// What integrating one pair needs.
+struct Pair<'a> {
+    /// Integrated over (the smaller).
+    outer: &'a Poly,
+    /// Seen (the contour).
+    inner: &'a Poly,
+    bvh: &'a Bvh,
+    obstructed: bool,
+    eps: f64,
+}
+
+impl Pair<'_> {
+    /// `F(dA_x -> inner)` with visibility.
+    fn point(&self, x: DVec3) -> f64 {
+        if self.inner.height(x) <= 0.0 {
+            return 0.0;
+        }
+        let f = point_to_polygon_f64(x, self.outer.normal, &self.inner.vertices);
+        if !self.obstructed || f == 0.0 {
+            return f;
+        }
+        let (mut seen, mut all) = (0.0, 0.0);
+        for &(y, w) in &self.inner.inner {
+            let d = y - x;
+            let r2 = d.length_squared();
+            let k = w * d.dot(self.outer.normal).max(0.0) * (-d).dot(self.inner.normal).max(0.0)
+                / (r2 * r2);
+            if k == 0.0 {
+                continue;
+            }
+            all += k;
+            // Rays stop short of both ends (t in (eps, 1 - eps) of the segment).
+            let t0 = (self.eps / r2.sqrt()).min(0.25) as f32;
+            let o = x.as_vec3();
+            if !self.bvh.occluded(o, d.as_vec3(), t0, 1.0 - t0) {
+                seen += k;
+            }
+        }
+        if all > 0.0 {
+            f * seen / all
+        } else {
+            f
+        }
+    }
+
+    fn rule(&self, t: &[DVec3; 3]) -> f64 {
+        let a = tri_area(t);
+        gauss(t)
+            .iter()
+            .map(|&(p, w)| w * self.point(p))
+            .sum::<f64>()
+            * a
+    }
+
+    /// Adaptive integral over `t` to within `tol`, given its coarse estimate.
+    fn adapt(&self, t: &[DVec3; 3], coarse: f64, tol: f64, depth: u32) -> f64 {
+        let kids = split(t);
+        let fine: [f64; 4] = kids.map(|k| self.rule(&k));
+        let sum: f64 = fine.iter().sum();
+        let limit = if self.obstructed {
+            MAX_DEPTH_OBSTRUCTED
+        } else {
+            MAX_DEPTH
+        };
+        if (sum - coarse).abs() <= tol || depth >= limit {
+            return sum;
+        }
+        kids.iter()
+            .zip(fine)
+            .map(|(k, c)| self.adapt(k, c, tol / 4.0, depth + 1))
+            .sum()
+    }
+
+    /// `A_outer F(outer -> inner)`.
+    fn integrate(&self) -> f64 {
+        let coarse: Vec<f64> = self.outer.tris.iter().map(|t| self.rule(t)).collect();
+        let total: f64 = coarse.iter().sum();
+        let tol = REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+        self.outer
+            .tris
+            .iter()
+            .zip(coarse)
+            .map(|(t, c)| {
+                let share = tri_area(t) / self.outer.area.max(f64::MIN_POSITIVE);
+                self.adapt(t, c, tol * share, 0)
+            })
+            .sum()
+    }
+}
+
+/// The products `A_p F_pq` (= `A_q F_qp`) for the given pairs of `polys`,
+/// `p < q`; `bvh` holds the triangles of every polygon, with the polygon's
+/// index as id, for the obstruction tests.
+pub fn pair_products(
+    polys: &[Poly],
+    bvh: &Bvh,
+    pairs: &[(u32, u32)],
+    scale: f64,
+    progress: &dyn Progress,
+) -> Vec<f64> {
+    let eps = 1e-6 * scale;
+    progress.start("exact view factors", pairs.len() as u64);
+    let out = pairs
+        .par_iter()
+        .map(|&(i, j)| {
+            let (p, q) = (&polys[i as usize], &polys[j as usize]);
+            let v = pair(p, q, i, j, bvh, eps);
+            progress.advance(1);
+            v
+        })
+        .collect();
+    progress.finish();
+    out
+}
+
+fn pair(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> f64 {
+    if p.area <= 0.0
+        || q.area <= 0.0
+        || p.all_behind(&q.vertices, eps)
+        || q.all_behind(&p.vertices, eps)
+    {
+        return 0.0;
+    }
+    let obstructed = has_blocker(p, q, i, j, bvh, eps);
+    let (outer, inner) = if p.area <= q.area { (p, q) } else { (q, p) };
+    Pair {
+        outer,
+        inner,
+        bvh,
+        obstructed,
+        eps,
+    }
+    .integrate()
+}
+
+/// Whether any triangle other than `p`'s and `q`'s may lie between them.
+fn has_blocker(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> bool {
+    let (lo, hi) = (p.lo.min(q.lo) + eps, p.hi.max(q.hi) - eps);
+    let (lo, hi) = (lo.min(hi), hi.max(lo));
+    let mut planes = vec![
+        Vec4::new(1.0, 0.0, 0.0, -lo.x as f32),
+        Vec4::new(-1.0, 0.0, 0.0, hi.x as f32),
+        Vec4::new(0.0, 1.0, 0.0, -lo.y as f32),
+        Vec4::new(0.0, -1.0, 0.0, hi.y as f32),
+        Vec4::new(0.0, 0.0, 1.0, -lo.z as f32),
+        Vec4::new(0.0, 0.0, -1.0, hi.z as f32),
+    ];
+    for s in [p, q] {
+        let n = s.normal;
+        let d = -n.dot(s.vertices[0]) - eps;
+        planes.push(Vec4::new(n.x as f32, n.y as f32, n.z as f32, d as f32));
+    }
+    let mut ids = Vec::new();
+    bvh.cull(&planes, &mut ids);
+    ids.iter().any(|&id| id != i && id != j)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rule_integrates_quintics_exactly() {
+        let t = [
+            DVec3::ZERO,
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        // int over the triangle of x^5 = 2 * 1 * 2^5 / (6 * 7) ... by the
+        // formula int x^a = 2A a! / (a + 2)! x1^a for a vertex at (x1, 0).
+        let got: f64 = gauss(&t).iter().map(|(p, w)| w * p.x.powi(5)).sum::<f64>() * tri_area(&t);
+        let want = 2.0 * 1.0 * 120.0 / 5040.0 * 32.0;
+        assert!((got - want).abs() < 1e-12, "{got} {want}");
+    }
+}
