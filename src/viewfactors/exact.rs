@@ -54,7 +54,7 @@ const REL_TOL: f64 = 2e-6;
 const ABS_TOL: f64 = 1e-9;
 /// Deepest refinement (4^depth triangles), unobstructed and obstructed.
 const MAX_DEPTH: u32 = 12;
-const MAX_DEPTH_OBSTRUCTED: u32 = 5;
+const MAX_DEPTH_OBSTRUCTED: u32 = 1;
 
 /// The 7 Gauss points and weights (summing to 1) of a triangle.
 fn gauss(t: &[DVec3; 3]) -> [(DVec3, f64); 7] {
