@@ -1,6 +1,6 @@
 //! `viewfactors --accuracy exact` on a 100-surface room: a 5 x 4 x 3 room
 //! whose faces are split into 1 m squares (94 surfaces, inward) and a
-//! 1 x 1 x 0.8 box standing on the floor (6 surfaces, outward), so that
+//! 1 x 1 x 0.8 box 0.1 above the floor (6 surfaces, outward), so that
 //! obstruction is exercised. Prints the time (all threads) and the worst
 //! row closure (rows of a closed enclosure sum to 1).
 //!
@@ -56,7 +56,7 @@ fn room() -> String {
             }
         }
     }
-    let (lo, hi) = ([2.0, 1.5, 0.0], [3.0, 2.5, 0.8]);
+    let (lo, hi) = ([2.0, 1.5, 0.1], [3.0, 2.5, 0.9]);
     for axis in 0..3 {
         let (ua, va) = ((axis + 1) % 3, (axis + 2) % 3);
         for (side, at, up) in [(0, lo[axis], false), (1, hi[axis], true)] {

@@ -26,7 +26,7 @@ fn case_scene(case: &serde_json::Value) -> twopass::Scene {
         .filter_map(|s| {
             Some((
                 s["name"].as_str().unwrap().to_string(),
-                surface_polygons(s, 12)?,
+                surface_polygons(s, 6)?,
             ))
         })
         .collect();
@@ -61,14 +61,14 @@ fn exact_mode_matches_every_closed_form_area_case() {
             }
             let spheres = surfaces.iter().any(|s| s["type"] == "sphere");
             // Disks: their 64-gon's own factor. Spheres are tessellated
-            // (12 x 24 facets): the facets' O(h^2) departure from the true
-            // sphere, not the integration, sets the tolerance (measured up
-            // to 1.1e-3 by the hemi-cube test too).
+            // (6 x 12 facets, coarse to keep the obstructed concentric case
+            // fast): the facets' O(h^2) departure from the true sphere, not
+            // the integration, sets the tolerance.
             let expect = f["polygon_approximation"]["F"]
                 .as_f64()
                 .unwrap_or(f["analytic"].as_f64().unwrap());
             let tol = if spheres {
-                2.5e-3
+                1e-2
             } else {
                 (1e-3 * expect).max(1e-9)
             };
