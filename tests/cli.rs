@@ -389,7 +389,8 @@ fn scene_files_render_and_viewfactors_print_json() {
         "--quiet",
     ]);
     let csv = String::from_utf8_lossy(&o.stdout);
-    assert!(csv.starts_with("from\\to,area,A1,A2\n"), "{csv}");
+    assert!(csv.starts_with("from\\to,area,A1,A2,closure\n"), "{csv}");
+    assert!(csv.contains("\n# accuracy hemicube; row sums "), "{csv}");
 }
 
 #[test]

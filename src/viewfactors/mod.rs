@@ -59,9 +59,9 @@ pub enum Accuracy {
 }
 
 /// The rule that makes hemi-cube factors reciprocal.
-pub const RECIPROCITY_RULE: &str = "for each pair, the larger of F_ij and F_ji is kept (the direction \
-from the smaller surface, whose hemi-cubes see the other over more pixels: the smaller relative error) \
-and the other is set to A_i F_ij / A_j";
+pub const RECIPROCITY_RULE: &str = "for each pair, the factor from the smaller surface is kept (the \
+larger factor: its hemi-cubes see the other surface over more pixels, the smaller relative error) \
+and the other is set to A_i F_ij / A_j; for equal areas both become the mean of A_i F_ij and A_j F_ji";
 
 impl Default for ViewFactorSettings {
     fn default() -> Self {
@@ -220,13 +220,19 @@ fn make_reciprocal(area: &[f64], f: &mut [Vec<f64>]) -> (f64, Option<(usize, usi
     for i in 0..n {
         for j in i + 1..n {
             let (gi, gj) = (area[i] * f[i][j], area[j] * f[j][i]);
-            let g = gi.max(gj);
-            if g <= 0.0 || area[i] <= 0.0 || area[j] <= 0.0 {
+            if gi.max(gj) <= 0.0 || area[i] <= 0.0 || area[j] <= 0.0 {
                 continue;
             }
-            let c = (gi - gj).abs() / g;
-            // The factor changed is the smaller one's direction.
-            let changed = if gi >= gj { (j, i) } else { (i, j) };
+            let c = (gi - gj).abs() / gi.max(gj);
+            // Keep the factor from the smaller surface (equal areas: the mean).
+            let same = (area[i] - area[j]).abs() <= 1e-9 * area[i].max(area[j]);
+            let (g, changed) = if same {
+                ((gi + gj) / 2.0, if gi >= gj { (j, i) } else { (i, j) })
+            } else if area[i] < area[j] {
+                (gi, (j, i))
+            } else {
+                (gj, (i, j))
+            };
             if c > worst {
                 worst = c;
                 at = Some(changed);
