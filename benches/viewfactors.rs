@@ -81,7 +81,11 @@ fn main() {
     let t = Instant::now();
     let vf = viewfactors::compute(&scene, &settings, &Silent).unwrap();
     let secs = t.elapsed().as_secs_f64();
-    let worst = vf.closure.iter().map(|s| (s - 1.0).abs()).fold(0.0, f64::max);
+    let worst = vf
+        .closure
+        .iter()
+        .map(|s| (s - 1.0).abs())
+        .fold(0.0, f64::max);
     println!(
         "exact view factors: {} surfaces in {secs:.2} s ({} threads); worst |row sum - 1| {worst:.2e}",
         vf.surfaces.len(),
