@@ -413,12 +413,19 @@ fn glossy_cornell_box_matches_mitsuba() {
 /// less the same with ks 0) against Mitsuba's (with `twopass_lobe`): it
 /// should agree within 10 %, as the path tracer's does (2.4 % on the
 /// floor's front). Measured: -34 to -44 % on the floor's front rows and
-/// -100 % on its back rows 44..50 (the full and ks-0 images are equal
-/// there: no glossy reflection at all). An open defect of the
-/// postprocess's frusta on this scene (`frustum = [15, 10]`), found by this
-/// reference and not yet diagnosed; ignored until fixed.
+/// -100 % on rows 44..50 (the full and ks-0 images are equal there).
+/// Rows 44..50 lie above the floor's back edge, which the camera puts at
+/// row 50.0 (y = 0, z = 559.2 seen from the eye at a 39.3 degree field):
+/// they are the back wall and the blocks' faces, diffuse surfaces that
+/// Mitsuba lights 25 % more with ks 0.5 than with ks 0 (the two reference
+/// images) by light the glossy floor reflects onto them, a glossy-to-
+/// diffuse transfer the two-pass preprocess does not make (README,
+/// limitations). The floor front's deficit includes that missing light in
+/// what the floor reflects; whether a postprocess defect remains beyond it
+/// is open (compare against a reference without that transfer). Ignored
+/// until that is settled.
 #[test]
-#[ignore = "open defect: the postprocess's glossy floor reflection is too dark (-34 to -100 %)"]
+#[ignore = "open: the two-pass glossy floor reflection is -34 to -44 % of Mitsuba's; part of it is the missing glossy-to-diffuse transfer"]
 fn glossy_floor_two_pass_reflection_matches_mitsuba() {
     let [tp, _, tp0, _, reference, plain] = glossy_renders();
     let regions = glossy_regions();
