@@ -197,13 +197,39 @@ mod tests {
         }
     }
 
+    /// Barycentric weights at known points of a right triangle, where they
+    /// are the coordinates scaled by the legs (w1 = x / 2, w2 = y / 1), and
+    /// on a skewed triangle the weights of points made from known weights
+    /// (linear precision, which the interpolation needs); outside, clamped.
     #[test]
-    fn barycentric_weights_sum_to_one_and_hit_corners() {
+    fn barycentric_weights_are_the_known_coordinates_and_rebuild_the_point() {
         let c = [[0.0, 0.0], [2.0, 0.0], [0.0, 1.0], [0.0, 0.0]];
-        assert_eq!(barycentric([0.0, 0.0], &c), [1.0, 0.0, 0.0]);
-        let w = barycentric([2.0, 0.0], &c);
-        assert!((w[1] - 1.0).abs() < 1e-6);
-        let w = barycentric([0.5, 0.25], &c);
-        assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-6);
+        for (p, want) in [
+            ([0.0, 0.0], [1.0, 0.0, 0.0]),
+            ([2.0, 0.0], [0.0, 1.0, 0.0]),
+            ([0.0, 1.0], [0.0, 0.0, 1.0]),
+            ([0.5, 0.25], [0.5, 0.25, 0.25]),
+            ([1.0, 0.5], [0.0, 0.5, 0.5]),
+            ([0.2, 0.7], [0.2, 0.1, 0.7]),
+        ] {
+            let w = barycentric(p, &c);
+            for k in 0..3 {
+                assert!((w[k] - want[k]).abs() < 1e-6, "{p:?}: {w:?} vs {want:?}");
+            }
+        }
+        let t = [[0.3, -0.2], [2.1, 0.4], [-0.5, 1.7], [0.0, 0.0]];
+        for want in [[0.2, 0.3, 0.5], [0.6, 0.1, 0.3], [0.0, 0.25, 0.75]] {
+            let p = [
+                want[0] * t[0][0] + want[1] * t[1][0] + want[2] * t[2][0],
+                want[0] * t[0][1] + want[1] * t[1][1] + want[2] * t[2][1],
+            ];
+            let w = barycentric(p, &t);
+            for k in 0..3 {
+                assert!((w[k] - want[k]).abs() < 1e-5, "{p:?}: {w:?} vs {want:?}");
+            }
+        }
+        // Outside (a supersample past the element's edge): clamped onto it.
+        let w = barycentric([3.0, 3.0], &t);
+        assert!(w.iter().all(|&x| x >= 0.0) && (w.iter().sum::<f32>() - 1.0).abs() < 1e-6);
     }
 }
