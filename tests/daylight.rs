@@ -124,34 +124,7 @@ fn the_floor_of_an_open_box_sees_the_sky_through_its_opening() {
         "{MATERIALS}[mesh]\nmax_element_size = 0.05\n[raycast]\ngather_rays = 1024\n[sky]\nradiance = [1.0, 1.0, 1.0]\n"
     );
     text += &floor("white", 0.0, 1.0);
-    for w in [
-        [
-            [0.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 1.0, 1.0],
-            [0.0, 0.0, 1.0],
-        ],
-        [
-            [1.0, 0.0, 0.0],
-            [1.0, 0.0, 1.0],
-            [1.0, 1.0, 1.0],
-            [1.0, 1.0, 0.0],
-        ],
-        [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-        ],
-        [
-            [0.0, 0.0, 1.0],
-            [0.0, 1.0, 1.0],
-            [1.0, 1.0, 1.0],
-            [1.0, 0.0, 1.0],
-        ],
-    ] {
-        text += &polygon("black", &w);
-    }
+    text += &black_box_walls();
     let f = parallel_squares(1.0);
     assert!((f - 0.199_824_895_698_387_46).abs() < 1e-12, "{f}");
     let want = 0.5 * PI * f;
@@ -552,34 +525,7 @@ fn the_sky_and_the_sun_shine_through_a_filter_pane() {
         "[materials]\nwhite = { kd = 0.5 }\nblack = { kd = 0.0 }\npane = { kd = 0.0, tf = 0.6, thin = true, two_sided = true }\n[mesh]\nmax_element_size = 0.05\n[raycast]\ngather_rays = 1024\n",
     );
     text += &floor("white", 0.0, 1.0);
-    for w in [
-        [
-            [0.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [0.0, 1.0, 1.0],
-            [0.0, 0.0, 1.0],
-        ],
-        [
-            [1.0, 0.0, 0.0],
-            [1.0, 0.0, 1.0],
-            [1.0, 1.0, 1.0],
-            [1.0, 1.0, 0.0],
-        ],
-        [
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-        ],
-        [
-            [0.0, 0.0, 1.0],
-            [0.0, 1.0, 1.0],
-            [1.0, 1.0, 1.0],
-            [1.0, 0.0, 1.0],
-        ],
-    ] {
-        text += &polygon("black", &w);
-    }
+    text += &black_box_walls();
     text += &polygon(
         "pane",
         &[
@@ -604,4 +550,38 @@ fn the_sky_and_the_sun_shine_through_a_filter_pane() {
             }
         }
     }
+}
+
+/// The four black walls of the unit box over the floor (inward, 1 high),
+/// open at the top: what the floor sees of them reflects nothing.
+fn black_box_walls() -> String {
+    [
+        [
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 1.0, 1.0],
+            [0.0, 0.0, 1.0],
+        ],
+        [
+            [1.0, 0.0, 0.0],
+            [1.0, 0.0, 1.0],
+            [1.0, 1.0, 1.0],
+            [1.0, 1.0, 0.0],
+        ],
+        [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ],
+        [
+            [0.0, 0.0, 1.0],
+            [0.0, 1.0, 1.0],
+            [1.0, 1.0, 1.0],
+            [1.0, 0.0, 1.0],
+        ],
+    ]
+    .iter()
+    .map(|w| polygon("black", w))
+    .collect()
 }
