@@ -772,3 +772,53 @@ fn the_path_tracer_takes_any_sample_count() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("perfect square"), "{}", stderr(&o));
 }
+
+/// A solution saved from a scene with a camera keeps that camera: `render
+/// x.tpsol` without `--camera` renders the scene's view, bitwise the direct
+/// render's.
+#[test]
+fn a_saved_solution_keeps_the_scenes_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = data("../../examples/cornell-box/scene.toml");
+    let scene = scene.to_str().unwrap();
+    let sol = d.join("box.tpsol");
+    let coarse = ["--element-size", "60"];
+    let o = twopass(
+        &[
+            &["solve", "-q", scene, "-o", sol.to_str().unwrap()][..],
+            &coarse,
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    let size = ["--width", "48"];
+    let o = twopass(
+        &[
+            &[
+                "render",
+                "-q",
+                sol.to_str().unwrap(),
+                "-o",
+                a.to_str().unwrap(),
+            ][..],
+            &size,
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = twopass(
+        &[
+            &["render", "-q", scene, "-o", b.to_str().unwrap()][..],
+            &coarse,
+            &size,
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
+        "the saved camera's render differs from the scene's"
+    );
+}

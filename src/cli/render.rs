@@ -20,12 +20,13 @@ pub fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if !is_solution(&a.output) {
         bail!("{}: a solution file must end in .tpsol", a.output.display());
     }
-    let (mut scene, _, mut settings, _) = load_inputs(&a.inputs)?;
+    let (mut scene, camera, mut settings, _) = load_inputs(&a.inputs)?;
     apply_lights(&a.pass.lights, &mut scene)?;
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
     settings.validate()?;
-    let solution = Solution::compute(&scene, &settings, progress)?;
+    let mut solution = Solution::compute(&scene, &settings, progress)?;
+    solution.set_camera(camera);
     solution
         .save(&a.output)
         .with_context(|| format!("cannot write {}", a.output.display()))?;
@@ -61,6 +62,16 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if saved && a.pass.lights.any() {
         bail!("the sky and sun flags change the preprocess; give them to `twopass solve`, not with a saved solution");
     }
+    if saved && a.method == MethodArg::Pathtrace {
+        bail!("the path tracer needs the scene, not a saved solution");
+    }
+    // A saved solution is read once, first: it carries the scene's camera.
+    let loaded = if saved {
+        Some(Solution::load(&a.inputs[0])?)
+    } else {
+        None
+    };
+    let file_camera = file_camera.or_else(|| loaded.as_ref().and_then(|s| s.camera().cloned()));
     apply_lights(&a.pass.lights, &mut scene)?;
     let t_scene = t0.elapsed().as_secs_f64();
     warn_all(&scene, quiet);
@@ -102,7 +113,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         (Some(p), _) => Camera::load(p)?,
         (None, Some(c)) => c,
         (None, None) if saved => {
-            bail!("no camera: a saved solution renders with --camera camera.json")
+            bail!("no camera: this solution was saved without one; give --camera camera.json")
         }
         (None, None) => {
             let (lo, hi) = scene.bounds();
@@ -140,9 +151,6 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     // Refuse a bad extension before doing any work.
     twopass::image::Format::from_path(&output)?;
     if a.method == MethodArg::Pathtrace {
-        if saved {
-            bail!("the path tracer needs the scene, not a saved solution");
-        }
         if let Some(t) = a.pass.time_limit {
             if !(t.is_finite() && t > 0.0) {
                 bail!("--time-limit must be a positive number of seconds, got {t}");
@@ -172,8 +180,8 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         }
         return Ok(());
     }
-    let solution = if saved {
-        Solution::load(&a.inputs[0])?
+    let solution = if let Some(s) = loaded {
+        s
     } else {
         Solution::compute(&scene, &settings, progress)?
     };

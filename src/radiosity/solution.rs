@@ -66,6 +66,10 @@ pub struct Solution {
     element_radiosity: Vec<Rgb>,
     vertex_radiosity: Vec<Rgb>,
     report: PreprocessReport,
+    /// The scene's camera, if it had one: the default view of `render
+    /// x.tpsol`, `export` and `view` (absent in files saved before it).
+    #[serde(default)]
+    camera: Option<crate::camera::Camera>,
 }
 
 impl Solution {
@@ -140,6 +144,7 @@ impl Solution {
             element_radiosity: r.element_radiosity,
             vertex_radiosity: r.vertex_radiosity,
             report,
+            camera: None,
         })
     }
 
@@ -242,7 +247,19 @@ impl Solution {
             element_radiosity,
             vertex_radiosity,
             report,
+            camera: None,
         }
+    }
+
+    /// The scene's camera saved with the solution, if any.
+    pub fn camera(&self) -> Option<&crate::camera::Camera> {
+        self.camera.as_ref()
+    }
+
+    /// Saves `camera` (the scene's) with the solution: the default view of
+    /// whatever renders it later.
+    pub fn set_camera(&mut self, camera: Option<crate::camera::Camera>) {
+        self.camera = camera;
     }
 
     pub fn mesh(&self) -> &Mesh {
