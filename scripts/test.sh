@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# The README's test command. Installs what the tests need from the
+# project's own files, then runs the suite:
+#   - Debian's chromium and chromium-driver, for the walkthrough viewer's
+#     test in a real browser (software WebGL through SwiftShader);
+#   - the npm packages of tests/npm (the Khronos glTF validator), from its
+#     package-lock.json.
+# It then requires those tests to run (TWOPASS_REQUIRE_TOOLS=1): without this
+# script, `cargo test --release` skips them with a message instead.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
+    sudo=""
+    if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+    echo "scripts/test.sh: installing Debian's chromium and chromium-driver" >&2
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium chromium-driver >/dev/null
+fi
+echo "scripts/test.sh: installing tests/npm (npm ci)" >&2
+(cd tests/npm && npm ci --no-audit --no-fund --loglevel=error)
+export TWOPASS_REQUIRE_TOOLS=1
+exec cargo test --release "$@"
