@@ -2,6 +2,11 @@
 //! degrees, image width and height. Pixel (0, 0) is the top-left; image right
 //! is `cross(forward, up)`, so a camera looking down +z with +y up has image
 //! right along -x (the Cornell box convention).
+//!
+//! [`path`]: the cameras of an animation, listed or interpolated between
+//! keyframes.
+
+pub mod path;
 
 use std::path::Path;
 
@@ -9,6 +14,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Location, Result};
 use crate::math::Vec3;
+
+pub use path::CameraPath;
 
 /// Largest image side accepted (a guard against absurd sizes).
 pub const MAX_IMAGE_SIDE: u32 = 16384;

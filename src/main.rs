@@ -196,6 +196,12 @@ struct RenderArgs {
     /// Camera JSON (eye, target, up, vfov_deg, width, height); overrides the scene file's.
     #[arg(long)]
     camera: Option<PathBuf>,
+    /// Render every frame of a camera path (JSON: {"cameras": [...]} or {"keyframes": [...], "frames": N}; docs/scene-format.md); -o is then a pattern such as frames/%04d.png.
+    #[arg(long, conflicts_with = "camera")]
+    camera_path: Option<PathBuf>,
+    /// The diffuse solution only, fast: one sample at each pixel centre, Gouraud-interpolated vertex radiosities, no outline refinement, no specular part (what the baked mesh shows in a rasteriser).
+    #[arg(long, conflicts_with_all = ["spp", "edge_spp", "specular_depth", "frustum", "frusta_per_pixel", "no_frustum_rotation", "frustum_visibility"])]
+    diffuse_only: bool,
     /// Image width in pixels (overrides the camera's).
     #[arg(long)]
     width: Option<u32>,

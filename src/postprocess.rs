@@ -239,7 +239,7 @@ impl<'a> Postprocess<'a> {
         self.frustum_rays.store(0, Ordering::Relaxed);
         self.specular_nanos.store(0, Ordering::Relaxed);
         let view = camera.view();
-        let primary = Primary::new(self, view);
+        let primary = Primary::new(self, view, false);
         let settings = &self.settings;
         let s = grid_side(settings.spp).unwrap_or(1);
         let (w, h) = (camera.width, camera.height);
@@ -266,5 +266,21 @@ impl<'a> Postprocess<'a> {
             seconds: t0.elapsed().as_secs_f64(),
         };
         Ok((image, report))
+    }
+
+    /// The diffuse-only image of the view `camera`, for previews and the
+    /// walkthrough: at each pixel centre (one sample, no outline
+    /// refinement) the Gouraud-interpolated radiance B / pi of the visible
+    /// element ([`Postprocess::diffuse_with`]; textured elements their
+    /// irradiance times the texel), the sky where no surface is seen, black
+    /// on the back of a one-sided surface; no specular part, whatever the
+    /// settings. It is what a rasteriser of the baked mesh (the vertex
+    /// radiosities as vertex colours) draws, sampled at pixel centres, and
+    /// equals [`Postprocess::render`] with `spp = 1`, `edge_spp = 0` and
+    /// `specular_depth = 0`.
+    pub fn render_diffuse(&self, camera: &Camera) -> Result<Image> {
+        camera.validate(&crate::error::Location::file(""))?;
+        let primary = Primary::new(self, camera.view(), true);
+        Ok(primary.first_pass(1, &crate::progress::Silent).0)
     }
 }

@@ -65,6 +65,9 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if saved && a.method == MethodArg::Pathtrace {
         bail!("the path tracer needs the scene, not a saved solution");
     }
+    if a.method == MethodArg::Pathtrace && (a.diffuse_only || a.camera_path.is_some()) {
+        bail!("--diffuse-only and --camera-path render with the two-pass method, not --method pathtrace");
+    }
     // A saved solution is read once, first: it carries the scene's camera.
     let loaded = if saved {
         Some(Solution::load(&a.inputs[0])?)
@@ -76,6 +79,131 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let t_scene = t0.elapsed().as_secs_f64();
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
+    apply_render_flags(a, &mut settings);
+    settings.validate()?;
+    check_sizes(a)?;
+    // A camera path: checked (and its output pattern) before any work.
+    let frames = match &a.camera_path {
+        Some(p) => {
+            let mut path = twopass::camera::CameraPath::load(p)?;
+            path.resize(a.width, a.height);
+            for (k, c) in path.cameras().iter().enumerate() {
+                c.validate(&twopass::error::Location::file(p))
+                    .with_context(|| format!("frame {k} at the size of --width/--height"))?;
+            }
+            let out = a
+                .output
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("{stem}-%04d.png")));
+            let pattern = super::path::FramePattern::parse(&out, path.len())?;
+            Some((path, pattern, out))
+        }
+        None => None,
+    };
+    let camera = match frames {
+        Some(_) => None,
+        None => Some(view_camera(a, file_camera, &scene, saved, quiet)?),
+    };
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    // Refuse a bad extension before doing any work.
+    twopass::image::Format::from_path(&output)?;
+    if a.method == MethodArg::Pathtrace {
+        let camera = camera.expect("a single view");
+        return path_trace(a, &scene, &camera, &settings, &output, progress, quiet, t0);
+    }
+    let solution = if let Some(s) = loaded {
+        s
+    } else {
+        Solution::compute(&scene, &settings, progress)?
+    };
+    // Loading: the scene files, or the saved solution.
+    let t_load = if saved {
+        t0.elapsed().as_secs_f64()
+    } else {
+        t_scene
+    };
+    let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
+    let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
+    post.hide_objects(&hidden)?;
+    if let Some((path, pattern, out)) = frames {
+        let t_setup = t0.elapsed().as_secs_f64();
+        let exposure = settings.render.exposure;
+        let r =
+            super::path::render_frames(&post, &path, &pattern, a.diffuse_only, exposure, quiet)?;
+        if !quiet {
+            let c = &path.cameras()[0];
+            eprintln!(
+                "{}: {} frames of {}x{}{}; load {:.2} s, setup {:.2} s; {:.4} s a frame (render {:.4} s, write {:.4} s); total {:.2} s, peak memory {}",
+                out.display(),
+                r.frames,
+                c.width,
+                c.height,
+                if a.diffuse_only { ", diffuse only" } else { "" },
+                t_load,
+                t_setup - t_load,
+                (r.render_seconds + r.write_seconds) / r.frames as f64,
+                r.render_seconds / r.frames as f64,
+                r.write_seconds / r.frames as f64,
+                t0.elapsed().as_secs_f64(),
+                peak_memory()
+            );
+        }
+        return Ok(());
+    }
+    let camera = camera.expect("a single view");
+    let (image, rr) = if a.diffuse_only {
+        let t = Instant::now();
+        let image = post.render_diffuse(&camera)?;
+        let rr = twopass::postprocess::RenderReport {
+            width: camera.width,
+            height: camera.height,
+            spp: 1,
+            seconds: t.elapsed().as_secs_f64(),
+            ..Default::default()
+        };
+        (image, rr)
+    } else {
+        post.render(&camera, progress)?
+    };
+    let t_write = Instant::now();
+    image
+        .write(&output, settings.render.exposure)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    let t_write = t_write.elapsed().as_secs_f64();
+    if !quiet {
+        let r = solution.report();
+        report_symptoms(r, &settings);
+        eprintln!(
+            "{}: {}x{}{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
+            output.display(),
+            rr.width,
+            rr.height,
+            if a.diffuse_only { " diffuse only" } else { "" },
+            preprocess_summary(r),
+            t_load,
+            rr.seconds,
+            rr.refined_pixels,
+            if rr.frusta > 0 {
+                format!(
+                    ", {} frusta of {} rays, specular {:.2} s of thread time",
+                    rr.frusta, rr.frustum_rays, rr.specular_seconds
+                )
+            } else {
+                String::new()
+            },
+            t_write,
+            t0.elapsed().as_secs_f64(),
+            peak_memory()
+        );
+    }
+    Ok(())
+}
+
+/// The render flags onto the settings.
+fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
     // The postprocess's spp (a perfect square); the path tracer takes any
     // count (below).
     if let (Some(v), false) = (a.spp, a.method == MethodArg::Pathtrace) {
@@ -108,7 +236,32 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if let Some(v) = a.pass.seed {
         settings.render.seed = v;
     }
-    settings.validate()?;
+}
+
+/// `--width` and `--height` within the image limits.
+fn check_sizes(a: &RenderArgs) -> Result<()> {
+    for (flag, v) in [("--width", a.width), ("--height", a.height)] {
+        if let Some(v) = v {
+            if v == 0 || v > twopass::camera::MAX_IMAGE_SIDE {
+                bail!(
+                    "{flag} {v} is outside 1..={} (image height and width)",
+                    twopass::camera::MAX_IMAGE_SIDE
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The one view of a single render: `--camera`, else the scene's (or the
+/// solution's), else one framing the whole scene; resized and validated.
+fn view_camera(
+    a: &RenderArgs,
+    file_camera: Option<Camera>,
+    scene: &Scene,
+    saved: bool,
+    quiet: bool,
+) -> Result<Camera> {
     let mut camera = match (&a.camera, file_camera) {
         (Some(p), _) => Camera::load(p)?,
         (None, Some(c)) => c,
@@ -128,101 +281,52 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             c
         }
     };
-    for (flag, v) in [("--width", a.width), ("--height", a.height)] {
-        if let Some(v) = v {
-            if v == 0 || v > twopass::camera::MAX_IMAGE_SIDE {
-                bail!(
-                    "{flag} {v} is outside 1..={} (image height and width)",
-                    twopass::camera::MAX_IMAGE_SIDE
-                );
-            }
-        }
-    }
     camera.resize(a.width, a.height);
     camera
         .validate(&twopass::error::Location::file(
             a.camera.clone().unwrap_or_default(),
         ))
         .context("invalid camera")?;
-    let output = a
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
-    // Refuse a bad extension before doing any work.
-    twopass::image::Format::from_path(&output)?;
-    if a.method == MethodArg::Pathtrace {
-        if let Some(t) = a.pass.time_limit {
-            if !(t.is_finite() && t > 0.0) {
-                bail!("--time-limit must be a positive number of seconds, got {t}");
-            }
+    Ok(camera)
+}
+
+/// `--method pathtrace`: the reference path tracer's image of `camera`.
+#[allow(clippy::too_many_arguments)]
+fn path_trace(
+    a: &RenderArgs,
+    scene: &Scene,
+    camera: &Camera,
+    settings: &Settings,
+    output: &std::path::Path,
+    progress: &Bar,
+    quiet: bool,
+    t0: Instant,
+) -> Result<()> {
+    if let Some(t) = a.pass.time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--time-limit must be a positive number of seconds, got {t}");
         }
-        let ps = twopass::pathtrace::PathSettings {
-            spp: a.spp.unwrap_or(64),
-            seed: a.pass.seed.unwrap_or(0),
-            time_limit: a.pass.time_limit,
-            ..Default::default()
-        };
-        let (image, rep) = twopass::pathtrace::render(&scene, &camera, &ps, progress)?;
-        image
-            .write(&output, settings.render.exposure)
-            .with_context(|| format!("cannot write {}", output.display()))?;
-        if !quiet {
-            eprintln!(
-                "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
-                output.display(),
-                camera.width,
-                camera.height,
-                rep.spp,
-                rep.seconds,
-                (camera.width * camera.height) as f64 * rep.spp as f64 / rep.seconds / 1e6,
-                t0.elapsed().as_secs_f64()
-            );
-        }
-        return Ok(());
     }
-    let solution = if let Some(s) = loaded {
-        s
-    } else {
-        Solution::compute(&scene, &settings, progress)?
+    let ps = twopass::pathtrace::PathSettings {
+        spp: a.spp.unwrap_or(64),
+        seed: a.pass.seed.unwrap_or(0),
+        time_limit: a.pass.time_limit,
+        ..Default::default()
     };
-    // Loading: the scene files, or the saved solution.
-    let t_load = if saved {
-        t0.elapsed().as_secs_f64()
-    } else {
-        t_scene
-    };
-    let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
-    let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
-    post.hide_objects(&hidden)?;
-    let (image, rr) = post.render(&camera, progress)?;
-    let t_write = Instant::now();
+    let (image, rep) = twopass::pathtrace::render(scene, camera, &ps, progress)?;
     image
-        .write(&output, settings.render.exposure)
+        .write(output, settings.render.exposure)
         .with_context(|| format!("cannot write {}", output.display()))?;
-    let t_write = t_write.elapsed().as_secs_f64();
     if !quiet {
-        let r = solution.report();
-        report_symptoms(r, &settings);
         eprintln!(
-            "{}: {}x{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
+            "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
             output.display(),
-            rr.width,
-            rr.height,
-            preprocess_summary(r),
-            t_load,
-            rr.seconds,
-            rr.refined_pixels,
-            if rr.frusta > 0 {
-                format!(
-                    ", {} frusta of {} rays, specular {:.2} s of thread time",
-                    rr.frusta, rr.frustum_rays, rr.specular_seconds
-                )
-            } else {
-                String::new()
-            },
-            t_write,
-            t0.elapsed().as_secs_f64(),
-            peak_memory()
+            camera.width,
+            camera.height,
+            rep.spp,
+            rep.seconds,
+            (camera.width * camera.height) as f64 * rep.spp as f64 / rep.seconds / 1e6,
+            t0.elapsed().as_secs_f64()
         );
     }
     Ok(())

@@ -44,10 +44,17 @@ pub(super) struct Primary<'p, 'a> {
     /// Item drawn for each element: its index, BACK, or NO_ITEM (skipped).
     items: Vec<u32>,
     near: f32,
+    /// Shade the diffuse part only, whatever the settings' specular depth
+    /// ([`Postprocess::render_diffuse`]).
+    diffuse_only: bool,
 }
 
 impl<'p, 'a> Primary<'p, 'a> {
-    pub(super) fn new(post: &'p Postprocess<'a>, view: View) -> Primary<'p, 'a> {
+    pub(super) fn new(
+        post: &'p Postprocess<'a>,
+        view: View,
+        diffuse_only: bool,
+    ) -> Primary<'p, 'a> {
         let mesh = post.solution.mesh();
         let view_positions = mesh.positions().iter().map(|&p| view.to_view(p)).collect();
         let items = post
@@ -73,6 +80,7 @@ impl<'p, 'a> Primary<'p, 'a> {
             view_positions,
             items,
             near: mesh.diagonal() * 1e-6,
+            diffuse_only,
         }
     }
 
@@ -206,7 +214,7 @@ impl<'p, 'a> Primary<'p, 'a> {
         let mut emitters = 0;
         let mut skies = 0;
         glossy.clear();
-        let specular = post.settings.specular_depth > 0;
+        let specular = !self.diffuse_only && post.settings.specular_depth > 0;
         let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
         for y in y0..y0 + s {
             for x in x0..x0 + s {
