@@ -13,6 +13,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use twopass::camera::CameraPath;
 use twopass::postprocess::Postprocess;
+use twopass::settings::RenderSettings;
+
+use super::render::Clock;
+use crate::RenderArgs;
 
 /// An output name with at most one frame-number placeholder, `%d` or
 /// `%0Nd` (N digits, zero-padded); `%%` is a literal `%`.
@@ -99,17 +103,93 @@ impl FramePattern {
     }
 }
 
+/// A camera path to render and where its frames go, checked before any
+/// work (the preprocess, or loading the solution) starts.
+pub struct Frames {
+    path: CameraPath,
+    pattern: FramePattern,
+    output: PathBuf,
+}
+
+impl Frames {
+    /// The `--camera-path` of `a` (none without one), every frame resized
+    /// by `--width`/`--height` and validated, and the output pattern
+    /// (default `<stem>-%04d.png`).
+    pub fn prepare(a: &RenderArgs, stem: &str) -> Result<Option<Frames>> {
+        let Some(file) = &a.camera_path else {
+            return Ok(None);
+        };
+        let mut path = CameraPath::load(file)?;
+        path.resize(a.width, a.height);
+        for (k, c) in path.cameras().iter().enumerate() {
+            c.validate(&twopass::error::Location::file(file))
+                .with_context(|| format!("frame {k} at the size of --width/--height"))?;
+        }
+        let output = a
+            .output
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("{stem}-%04d.png")));
+        let pattern = FramePattern::parse(&output, path.len())?;
+        Ok(Some(Frames {
+            path,
+            pattern,
+            output,
+        }))
+    }
+
+    /// Renders every frame with `post` and prints the summary: frames,
+    /// the seconds a frame (render and write), the setup before them.
+    pub fn render(
+        &self,
+        post: &Postprocess,
+        diffuse_only: bool,
+        settings: &RenderSettings,
+        quiet: bool,
+        clock: &Clock,
+    ) -> Result<()> {
+        let t_setup = clock.t0.elapsed().as_secs_f64();
+        let r = render_frames(
+            post,
+            &self.path,
+            &self.pattern,
+            diffuse_only,
+            settings.exposure,
+            quiet,
+        )?;
+        if !quiet {
+            let c = &self.path.cameras()[0];
+            let n = r.frames as f64;
+            eprintln!(
+                "{}: {} frames of {}x{}{}; load {:.2} s, setup {:.2} s; {:.4} s a frame (render {:.4} s, write {:.4} s); total {:.2} s, peak memory {}",
+                self.output.display(),
+                r.frames,
+                c.width,
+                c.height,
+                if diffuse_only { ", diffuse only" } else { "" },
+                clock.load,
+                t_setup - clock.load,
+                (r.render_seconds + r.write_seconds) / n,
+                r.render_seconds / n,
+                r.write_seconds / n,
+                clock.t0.elapsed().as_secs_f64(),
+                super::peak_memory()
+            );
+        }
+        Ok(())
+    }
+}
+
 /// What a path's frames took.
-pub struct PathReport {
-    pub frames: usize,
-    pub render_seconds: f64,
-    pub write_seconds: f64,
+struct PathReport {
+    frames: usize,
+    render_seconds: f64,
+    write_seconds: f64,
 }
 
 /// Renders every frame of `path` with `post` (full, or diffuse-only) to
 /// the files of `pattern`, each written atomically, the folders made as
 /// needed; a bar over the frames shows the mean seconds a frame.
-pub fn render_frames(
+fn render_frames(
     post: &Postprocess,
     path: &CameraPath,
     pattern: &FramePattern,

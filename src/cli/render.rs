@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
+use twopass::postprocess::Postprocess;
 use twopass::settings::Settings;
 use twopass::{Camera, Scene, Solution};
 
@@ -83,23 +84,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     settings.validate()?;
     check_sizes(a)?;
     // A camera path: checked (and its output pattern) before any work.
-    let frames = match &a.camera_path {
-        Some(p) => {
-            let mut path = twopass::camera::CameraPath::load(p)?;
-            path.resize(a.width, a.height);
-            for (k, c) in path.cameras().iter().enumerate() {
-                c.validate(&twopass::error::Location::file(p))
-                    .with_context(|| format!("frame {k} at the size of --width/--height"))?;
-            }
-            let out = a
-                .output
-                .clone()
-                .unwrap_or_else(|| PathBuf::from(format!("{stem}-%04d.png")));
-            let pattern = super::path::FramePattern::parse(&out, path.len())?;
-            Some((path, pattern, out))
-        }
-        None => None,
-    };
+    let frames = super::path::Frames::prepare(a, &stem)?;
     let camera = match frames {
         Some(_) => None,
         None => Some(view_camera(a, file_camera, &scene, saved, quiet)?),
@@ -125,38 +110,41 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     } else {
         t_scene
     };
-    let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
+    let mut post = Postprocess::new(&solution, &settings.render)?;
     let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
     post.hide_objects(&hidden)?;
-    if let Some((path, pattern, out)) = frames {
-        let t_setup = t0.elapsed().as_secs_f64();
-        let exposure = settings.render.exposure;
-        let r =
-            super::path::render_frames(&post, &path, &pattern, a.diffuse_only, exposure, quiet)?;
-        if !quiet {
-            let c = &path.cameras()[0];
-            eprintln!(
-                "{}: {} frames of {}x{}{}; load {:.2} s, setup {:.2} s; {:.4} s a frame (render {:.4} s, write {:.4} s); total {:.2} s, peak memory {}",
-                out.display(),
-                r.frames,
-                c.width,
-                c.height,
-                if a.diffuse_only { ", diffuse only" } else { "" },
-                t_load,
-                t_setup - t_load,
-                (r.render_seconds + r.write_seconds) / r.frames as f64,
-                r.render_seconds / r.frames as f64,
-                r.write_seconds / r.frames as f64,
-                t0.elapsed().as_secs_f64(),
-                peak_memory()
-            );
+    let clock = Clock { t0, load: t_load };
+    match (frames, camera) {
+        (Some(frames), _) => frames.render(&post, a.diffuse_only, &settings.render, quiet, &clock),
+        (None, Some(camera)) => {
+            let out = (&output, &settings);
+            render_view(a, &post, &camera, out, &solution, progress, quiet, &clock)
         }
-        return Ok(());
+        (None, None) => unreachable!("a camera path or one view"),
     }
-    let camera = camera.expect("a single view");
+}
+
+/// When the command started and the seconds its input took to load.
+pub struct Clock {
+    pub t0: Instant,
+    pub load: f64,
+}
+
+/// One view, full or diffuse-only, written to `output` with the summary.
+#[allow(clippy::too_many_arguments)]
+fn render_view(
+    a: &RenderArgs,
+    post: &Postprocess,
+    camera: &Camera,
+    (output, settings): (&PathBuf, &Settings),
+    solution: &Solution,
+    progress: &Bar,
+    quiet: bool,
+    clock: &Clock,
+) -> Result<()> {
     let (image, rr) = if a.diffuse_only {
         let t = Instant::now();
-        let image = post.render_diffuse(&camera)?;
+        let image = post.render_diffuse(camera)?;
         let rr = twopass::postprocess::RenderReport {
             width: camera.width,
             height: camera.height,
@@ -166,16 +154,16 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         };
         (image, rr)
     } else {
-        post.render(&camera, progress)?
+        post.render(camera, progress)?
     };
     let t_write = Instant::now();
     image
-        .write(&output, settings.render.exposure)
+        .write(output, settings.render.exposure)
         .with_context(|| format!("cannot write {}", output.display()))?;
     let t_write = t_write.elapsed().as_secs_f64();
     if !quiet {
         let r = solution.report();
-        report_symptoms(r, &settings);
+        report_symptoms(r, settings);
         eprintln!(
             "{}: {}x{}{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
             output.display(),
@@ -183,7 +171,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             rr.height,
             if a.diffuse_only { " diffuse only" } else { "" },
             preprocess_summary(r),
-            t_load,
+            clock.load,
             rr.seconds,
             rr.refined_pixels,
             if rr.frusta > 0 {
@@ -195,7 +183,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
                 String::new()
             },
             t_write,
-            t0.elapsed().as_secs_f64(),
+            clock.t0.elapsed().as_secs_f64(),
             peak_memory()
         );
     }
