@@ -50,6 +50,7 @@ mod primary;
 mod specular;
 
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use crate::accel::Bvh;
@@ -105,8 +106,9 @@ pub struct Postprocess<'a> {
     settings: RenderSettings,
     elements: Vec<DisplayElement>,
     /// Over the elements of front surfaces (a two-sided pair's back is its
-    /// front's twin).
-    bvh: Bvh,
+    /// front's twin); built on first use, so a diffuse-only frame, which
+    /// needs no rays, does not wait for it ([`Postprocess::bvh`]).
+    bvh: OnceLock<Bvh>,
     specular: Specular,
     /// Elements left out of primary visibility.
     hidden: Vec<bool>,
@@ -135,16 +137,13 @@ impl<'a> Postprocess<'a> {
         let elements: Vec<DisplayElement> = (0..mesh.elements().len())
             .map(|e| DisplayElement::new(mesh, e))
             .collect();
-        let (tris, corners) = mesh.front_triangles();
-        let ids: Vec<u32> = corners.iter().map(|&(e, _)| e).collect();
-        let bvh = Bvh::build(&tris, &ids);
         let specular = Specular::new(mesh, settings)?;
         Ok(Postprocess {
             solution,
             settings: *settings,
             hidden: vec![false; elements.len()],
             elements,
-            bvh,
+            bvh: OnceLock::new(),
             specular,
             eps: mesh.diagonal() * 1e-5,
             frusta: AtomicU64::new(0),
@@ -175,6 +174,16 @@ impl<'a> Postprocess<'a> {
         Ok(())
     }
 
+    /// The ray-casting hierarchy over the front surfaces' triangles, built
+    /// the first time a ray or a frustum needs it.
+    fn bvh(&self) -> &Bvh {
+        self.bvh.get_or_init(|| {
+            let (tris, corners) = self.solution.mesh().front_triangles();
+            let ids: Vec<u32> = corners.iter().map(|&(e, _)| e).collect();
+            Bvh::build(&tris, &ids)
+        })
+    }
+
     /// Radiance arriving at `origin` along `dir` (any length): what a
     /// frustum pixel or an ideal-mirror ray sees, with the specular part of
     /// what it sees after `bounces` earlier specular bounces; `key` seeds the
@@ -185,7 +194,7 @@ impl<'a> Postprocess<'a> {
 
     /// [`Postprocess::incoming`] for a unit `dir`.
     fn trace(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
-        match self.bvh.intersect(origin, dir, 0.0, f32::INFINITY) {
+        match self.bvh().intersect(origin, dir, 0.0, f32::INFINITY) {
             Some(hit) => self.shade_hit(hit.id, origin + dir * hit.t, dir, bounces, key),
             None => self.sky(dir),
         }
@@ -239,7 +248,7 @@ impl<'a> Postprocess<'a> {
         self.frustum_rays.store(0, Ordering::Relaxed);
         self.specular_nanos.store(0, Ordering::Relaxed);
         let view = camera.view();
-        let primary = Primary::new(self, view, false);
+        let primary = Primary::new(self, view);
         let settings = &self.settings;
         let s = grid_side(settings.spp).unwrap_or(1);
         let (w, h) = (camera.width, camera.height);
@@ -275,12 +284,12 @@ impl<'a> Postprocess<'a> {
     /// irradiance times the texel), the sky where no surface is seen, black
     /// on the back of a one-sided surface; no specular part, whatever the
     /// settings. It is what a rasteriser of the baked mesh (the vertex
-    /// radiosities as vertex colours) draws, sampled at pixel centres, and
-    /// equals [`Postprocess::render`] with `spp = 1`, `edge_spp = 0` and
-    /// `specular_depth = 0`.
+    /// radiosities as vertex colours) draws, sampled at pixel centres: the
+    /// samples of [`Postprocess::render`] at `spp = 1`, `edge_spp = 0` and
+    /// `specular_depth = 0` (up to the rounding of the band windows), but
+    /// drawn without the BVH, which this never builds.
     pub fn render_diffuse(&self, camera: &Camera) -> Result<Image> {
         camera.validate(&crate::error::Location::file(""))?;
-        let primary = Primary::new(self, camera.view(), true);
-        Ok(primary.first_pass(1, &crate::progress::Silent).0)
+        Ok(Primary::new(self, camera.view()).diffuse_pass())
     }
 }

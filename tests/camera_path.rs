@@ -623,3 +623,50 @@ fn diffuse_only_agrees_with_the_full_render_away_from_edges() {
     // the comparison can fail.
     assert!(q(100) > 0.1, "largest difference {}", q(100));
 }
+
+#[test]
+fn diffuse_only_is_the_one_sample_render_without_specular() {
+    // Two ways to the same pixel-centre samples: the postprocess at 1 spp
+    // with no outline refinement and no specular bounce (banded item
+    // buffers culled by the BVH) and the diffuse-only pass (no BVH). On
+    // the glossy box the full render differs (the floor's reflections), so
+    // diffuse-only drops the specular part and nothing else.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sol = solve(d, &examples("glossy-cornell/scene.toml"));
+    let (a, b, c) = (d.join("a.exr"), d.join("b.exr"), d.join("c.exr"));
+    let size = ["--width", "96", "--height", "80"];
+    let one = ["--spp", "1", "--edge-spp", "0"];
+    let run = |extra: &[&str], out: &Path| {
+        let mut args = vec!["render", "-q", s(&sol), "-o", s(out)];
+        args.extend(size);
+        args.extend(extra);
+        ok(&args);
+    };
+    run(&["--diffuse-only"], &a);
+    run(&[&one[..], &["--specular-depth", "0"]].concat(), &b);
+    run(&one, &c);
+    let (a, b, c) = (
+        Image::read(&a).unwrap(),
+        Image::read(&b).unwrap(),
+        Image::read(&c).unwrap(),
+    );
+    let differ = |x: &Image, y: &Image, tol: f32| {
+        x.pixels()
+            .iter()
+            .zip(y.pixels())
+            .filter(|(p, q)| (0..3).any(|k| (p.0[k] - q.0[k]).abs() > tol * q.0[k].max(1e-3)))
+            .count()
+    };
+    let n = 96 * 80;
+    // Float rounding of the band windows may move a sample across an edge.
+    assert!(
+        differ(&a, &b, 1e-4) <= n / 500,
+        "{} of {n} differ",
+        differ(&a, &b, 1e-4)
+    );
+    assert!(
+        differ(&a, &c, 1e-2) > n / 20,
+        "the specular part should show"
+    );
+}

@@ -24,6 +24,9 @@ use super::Postprocess;
 const BACK: u32 = u32::MAX - 1;
 /// Pixel rows per parallel band.
 const BAND_ROWS: u32 = 8;
+/// Pixel rows per parallel band of the diffuse-only pass (one sample a
+/// pixel: larger bands share more of each element's setup).
+const DIFFUSE_BAND_ROWS: u32 = 16;
 
 /// One primary sample that hit a surface.
 #[derive(Clone, Copy)]
@@ -44,17 +47,10 @@ pub(super) struct Primary<'p, 'a> {
     /// Item drawn for each element: its index, BACK, or NO_ITEM (skipped).
     items: Vec<u32>,
     near: f32,
-    /// Shade the diffuse part only, whatever the settings' specular depth
-    /// ([`Postprocess::render_diffuse`]).
-    diffuse_only: bool,
 }
 
 impl<'p, 'a> Primary<'p, 'a> {
-    pub(super) fn new(
-        post: &'p Postprocess<'a>,
-        view: View,
-        diffuse_only: bool,
-    ) -> Primary<'p, 'a> {
+    pub(super) fn new(post: &'p Postprocess<'a>, view: View) -> Primary<'p, 'a> {
         let mesh = post.solution.mesh();
         let view_positions = mesh.positions().iter().map(|&p| view.to_view(p)).collect();
         let items = post
@@ -80,7 +76,6 @@ impl<'p, 'a> Primary<'p, 'a> {
             view_positions,
             items,
             near: mesh.diagonal() * 1e-6,
-            diffuse_only,
         }
     }
 
@@ -142,6 +137,108 @@ impl<'p, 'a> Primary<'p, 'a> {
         (image, coverage)
     }
 
+    /// The diffuse-only image ([`Postprocess::render_diffuse`]): one
+    /// sample at each pixel centre, in bands of [`DIFFUSE_BAND_ROWS`] rows
+    /// drawn in parallel. No rays are cast, so no BVH: each band draws the
+    /// elements whose projected rows reach it (an element crossing the
+    /// eye's plane, all bands), found from the vertices' view positions.
+    pub(super) fn diffuse_pass(&self) -> Image {
+        let (w, h) = (self.view.width, self.view.height);
+        let window = self.window();
+        let n_bands = h.div_ceil(DIFFUSE_BAND_ROWS);
+        let mut lists: Vec<Vec<u32>> = vec![Vec::new(); n_bands as usize];
+        let mesh = self.post.solution.mesh();
+        let row_of = |p: Vec3| (window.top - p.y / p.z) / (window.top - window.bottom) * h as f32;
+        for (e, el) in mesh.elements().iter().enumerate() {
+            if self.items[e] == NO_ITEM {
+                continue;
+            }
+            let vs = el.vertex_ids();
+            let (mut lo, mut hi, mut behind, mut front) =
+                (f32::INFINITY, f32::NEG_INFINITY, false, false);
+            for &v in vs {
+                let p = self.view_positions[v as usize];
+                if p.z <= self.near {
+                    behind = true;
+                } else {
+                    front = true;
+                    let r = row_of(p);
+                    lo = lo.min(r);
+                    hi = hi.max(r);
+                }
+            }
+            if !front {
+                continue; // wholly behind the near plane
+            }
+            let (b0, b1) = if behind || !(lo.is_finite() && hi.is_finite()) {
+                (0, n_bands - 1)
+            } else {
+                // A row of margin either side: the rasteriser's rows are
+                // pixel centres, this is a conservative bound.
+                let r0 = (lo - 1.0).clamp(0.0, h as f32 - 1.0) as u32;
+                let r1 = (hi + 1.0).clamp(0.0, h as f32 - 1.0) as u32;
+                if hi < -1.0 || lo > h as f32 + 1.0 {
+                    continue;
+                }
+                (r0 / DIFFUSE_BAND_ROWS, r1 / DIFFUSE_BAND_ROWS)
+            };
+            for list in &mut lists[b0 as usize..=b1 as usize] {
+                list.push(e as u32);
+            }
+        }
+        let bands: Vec<Vec<Rgb>> = lists
+            .par_iter()
+            .enumerate()
+            .map(|(band, list)| {
+                let y0 = band as u32 * DIFFUSE_BAND_ROWS;
+                let y1 = (y0 + DIFFUSE_BAND_ROWS).min(h);
+                let win = window.sub_window(0, y0, w, y1, 1);
+                let mut buf = ItemBuffer::new(win.width, win.height);
+                let mut v = [Vec3::ZERO; 4];
+                for &e in list {
+                    let el = &mesh.elements()[e as usize];
+                    let n = el.n_vertices();
+                    for k in 0..n {
+                        v[k] = self.view_positions[el.vertices[k] as usize];
+                    }
+                    raster::draw_polygon(&win, &mut buf, &v[..n], self.items[e as usize]);
+                }
+                let mut pixels = Vec::with_capacity((w * (y1 - y0)) as usize);
+                for py in 0..(y1 - y0) {
+                    for px in 0..w {
+                        let item = buf.item(px, py);
+                        pixels.push(self.diffuse_sample(&window, item, px, y0 + py));
+                    }
+                }
+                pixels
+            })
+            .collect();
+        Image::from_pixels(w, h, bands.concat())
+    }
+
+    /// The diffuse radiance at the centre of pixel `(x, y)` of `win`, which
+    /// sees `item`: the sky, black (a one-sided back) or the
+    /// Gouraud-interpolated B / pi.
+    fn diffuse_sample(&self, win: &Window, item: u32, x: u32, y: u32) -> Rgb {
+        if item == BACK {
+            return Rgb::BLACK;
+        }
+        let (u, v) = win.pixel_centre(x, y);
+        let dir = self.view.forward + self.view.right * u + self.view.up * v;
+        if item == NO_ITEM {
+            return self.post.sky(dir.normalize());
+        }
+        let el = &self.post.elements[item as usize];
+        let denom = el.normal.dot(dir);
+        let t = if denom != 0.0 {
+            el.normal.dot(el.origin - self.view.eye) / denom
+        } else {
+            0.0
+        };
+        let weights = Postprocess::weights(el, self.view.eye + dir * t);
+        self.post.diffuse_with(item, el, &weights)
+    }
+
     /// The world-space planes of the pyramid of `win` (and its near plane).
     fn planes(&self, win: &Window) -> [Vec4; 5] {
         let v = &self.view;
@@ -169,7 +266,7 @@ impl<'p, 'a> Primary<'p, 'a> {
     pub(super) fn draw(&self, win: &Window, buf: &mut ItemBuffer) {
         let mesh = self.post.solution.mesh();
         let mut list = Vec::new();
-        self.post.bvh.cull(&self.planes(win), &mut list);
+        self.post.bvh().cull(&self.planes(win), &mut list);
         list.sort_unstable();
         list.dedup();
         let mut v = [Vec3::ZERO; 4];
@@ -214,7 +311,7 @@ impl<'p, 'a> Primary<'p, 'a> {
         let mut emitters = 0;
         let mut skies = 0;
         glossy.clear();
-        let specular = !self.diffuse_only && post.settings.specular_depth > 0;
+        let specular = post.settings.specular_depth > 0;
         let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
         for y in y0..y0 + s {
             for x in x0..x0 + s {

@@ -235,7 +235,7 @@ impl Postprocess<'_> {
         let materials = self.solution.mesh().materials();
         let mut through = Rgb::WHITE;
         for _ in 0..16 {
-            let Some(hit) = self.bvh.intersect(o, d, 0.0, t_max) else {
+            let Some(hit) = self.bvh().intersect(o, d, 0.0, t_max) else {
                 return through;
             };
             let el = &self.elements[hit.id as usize];
@@ -343,7 +343,7 @@ impl Postprocess<'_> {
         }
         planes[4] = frame.n.extend(-frame.n.dot(origin) - near);
         let mut list = Vec::new();
-        self.bvh.cull(&planes, &mut list);
+        self.bvh().cull(&planes, &mut list);
         list.sort_unstable();
         list.dedup();
         let window = Window {
