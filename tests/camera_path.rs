@@ -181,9 +181,8 @@ fn frames_of_a_path_are_bitwise_the_single_renders() {
     // (frame 1 equals the saved solution's render of camera 1).
     let scene = examples("cornell-box/scene.toml");
     let pattern = d.join("scene/f%d.png");
-    ok(&[
+    let o = twopass(&[
         "render",
-        "-q",
         &scene,
         "--camera-path",
         s(&list),
@@ -195,6 +194,11 @@ fn frames_of_a_path_are_bitwise_the_single_renders() {
         "--height",
         "20",
     ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    // The summary line counts the frames and gives the seconds a frame.
+    assert!(err.contains("3 frames of 24x20, diffuse only"), "{err}");
+    assert!(err.contains("s a frame"), "{err}");
     let names: Vec<String> = (0..3).map(|k| format!("f{k}.png")).collect();
     let mut got: Vec<String> = std::fs::read_dir(d.join("scene"))
         .unwrap()
