@@ -588,7 +588,7 @@ fn png_pixels(p: &Path) -> Vec<u8> {
 }
 
 #[test]
-fn diffuse_only_agrees_with_the_full_render_away_from_edges() {
+fn diffuse_only_agrees_with_the_full_render_on_most_pixels() {
     // The plain Cornell box has no specular surface: the full render is the
     // same Gouraud shading, averaged over 64 samples a pixel (edges refined).
     let dir = tempfile::tempdir().unwrap();
