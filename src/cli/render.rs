@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
+use twopass::postprocess::Postprocess;
 use twopass::settings::Settings;
 use twopass::{Camera, Scene, Solution};
 
@@ -65,6 +66,9 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if saved && a.method == MethodArg::Pathtrace {
         bail!("the path tracer needs the scene, not a saved solution");
     }
+    if a.method == MethodArg::Pathtrace && (a.diffuse_only || a.camera_path.is_some()) {
+        bail!("--diffuse-only and --camera-path render with the two-pass method, not --method pathtrace");
+    }
     // A saved solution is read once, first: it carries the scene's camera.
     let loaded = if saved {
         Some(Solution::load(&a.inputs[0])?)
@@ -76,6 +80,118 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let t_scene = t0.elapsed().as_secs_f64();
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
+    apply_render_flags(a, &mut settings);
+    settings.validate()?;
+    check_sizes(a)?;
+    // A camera path: checked (and its output pattern) before any work.
+    let frames = super::path::Frames::prepare(a, &stem)?;
+    let camera = match frames {
+        Some(_) => None,
+        None => Some(view_camera(a, file_camera, &scene, saved, quiet)?),
+    };
+    let output = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    // Refuse a bad extension before doing any work.
+    twopass::image::Format::from_path(&output)?;
+    if a.method == MethodArg::Pathtrace {
+        let camera = camera.expect("a single view");
+        return path_trace(a, &scene, &camera, &settings, &output, progress, quiet, t0);
+    }
+    let solution = if let Some(s) = loaded {
+        s
+    } else {
+        Solution::compute(&scene, &settings, progress)?
+    };
+    // Loading: the scene files, or the saved solution.
+    let t_load = if saved {
+        t0.elapsed().as_secs_f64()
+    } else {
+        t_scene
+    };
+    let mut post = Postprocess::new(&solution, &settings.render)?;
+    let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
+    post.hide_objects(&hidden)?;
+    let clock = Clock { t0, load: t_load };
+    match (frames, camera) {
+        (Some(frames), _) => frames.render(&post, a.diffuse_only, &settings.render, quiet, &clock),
+        (None, Some(camera)) => {
+            let out = (&output, &settings);
+            render_view(a, &post, &camera, out, &solution, progress, quiet, &clock)
+        }
+        (None, None) => unreachable!("a camera path or one view"),
+    }
+}
+
+/// When the command started and the seconds its input took to load.
+pub struct Clock {
+    pub t0: Instant,
+    pub load: f64,
+}
+
+/// One view, full or diffuse-only, written to `output` with the summary.
+#[allow(clippy::too_many_arguments)]
+fn render_view(
+    a: &RenderArgs,
+    post: &Postprocess,
+    camera: &Camera,
+    (output, settings): (&PathBuf, &Settings),
+    solution: &Solution,
+    progress: &Bar,
+    quiet: bool,
+    clock: &Clock,
+) -> Result<()> {
+    let (image, rr) = if a.diffuse_only {
+        let t = Instant::now();
+        let image = post.render_diffuse(camera)?;
+        let rr = twopass::postprocess::RenderReport {
+            width: camera.width,
+            height: camera.height,
+            spp: 1,
+            seconds: t.elapsed().as_secs_f64(),
+            ..Default::default()
+        };
+        (image, rr)
+    } else {
+        post.render(camera, progress)?
+    };
+    let t_write = Instant::now();
+    image
+        .write(output, settings.render.exposure)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    let t_write = t_write.elapsed().as_secs_f64();
+    if !quiet {
+        let r = solution.report();
+        report_symptoms(r, settings);
+        eprintln!(
+            "{}: {}x{}{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
+            output.display(),
+            rr.width,
+            rr.height,
+            if a.diffuse_only { " diffuse only" } else { "" },
+            preprocess_summary(r),
+            clock.load,
+            rr.seconds,
+            rr.refined_pixels,
+            if rr.frusta > 0 {
+                format!(
+                    ", {} frusta of {} rays, specular {:.2} s of thread time",
+                    rr.frusta, rr.frustum_rays, rr.specular_seconds
+                )
+            } else {
+                String::new()
+            },
+            t_write,
+            clock.t0.elapsed().as_secs_f64(),
+            peak_memory()
+        );
+    }
+    Ok(())
+}
+
+/// The render flags onto the settings.
+fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
     // The postprocess's spp (a perfect square); the path tracer takes any
     // count (below).
     if let (Some(v), false) = (a.spp, a.method == MethodArg::Pathtrace) {
@@ -108,7 +224,32 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if let Some(v) = a.pass.seed {
         settings.render.seed = v;
     }
-    settings.validate()?;
+}
+
+/// `--width` and `--height` within the image limits.
+fn check_sizes(a: &RenderArgs) -> Result<()> {
+    for (flag, v) in [("--width", a.width), ("--height", a.height)] {
+        if let Some(v) = v {
+            if v == 0 || v > twopass::camera::MAX_IMAGE_SIDE {
+                bail!(
+                    "{flag} {v} is outside 1..={} (image height and width)",
+                    twopass::camera::MAX_IMAGE_SIDE
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The one view of a single render: `--camera`, else the scene's (or the
+/// solution's), else one framing the whole scene; resized and validated.
+fn view_camera(
+    a: &RenderArgs,
+    file_camera: Option<Camera>,
+    scene: &Scene,
+    saved: bool,
+    quiet: bool,
+) -> Result<Camera> {
     let mut camera = match (&a.camera, file_camera) {
         (Some(p), _) => Camera::load(p)?,
         (None, Some(c)) => c,
@@ -128,101 +269,52 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
             c
         }
     };
-    for (flag, v) in [("--width", a.width), ("--height", a.height)] {
-        if let Some(v) = v {
-            if v == 0 || v > twopass::camera::MAX_IMAGE_SIDE {
-                bail!(
-                    "{flag} {v} is outside 1..={} (image height and width)",
-                    twopass::camera::MAX_IMAGE_SIDE
-                );
-            }
-        }
-    }
     camera.resize(a.width, a.height);
     camera
         .validate(&twopass::error::Location::file(
             a.camera.clone().unwrap_or_default(),
         ))
         .context("invalid camera")?;
-    let output = a
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
-    // Refuse a bad extension before doing any work.
-    twopass::image::Format::from_path(&output)?;
-    if a.method == MethodArg::Pathtrace {
-        if let Some(t) = a.pass.time_limit {
-            if !(t.is_finite() && t > 0.0) {
-                bail!("--time-limit must be a positive number of seconds, got {t}");
-            }
+    Ok(camera)
+}
+
+/// `--method pathtrace`: the reference path tracer's image of `camera`.
+#[allow(clippy::too_many_arguments)]
+fn path_trace(
+    a: &RenderArgs,
+    scene: &Scene,
+    camera: &Camera,
+    settings: &Settings,
+    output: &std::path::Path,
+    progress: &Bar,
+    quiet: bool,
+    t0: Instant,
+) -> Result<()> {
+    if let Some(t) = a.pass.time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            bail!("--time-limit must be a positive number of seconds, got {t}");
         }
-        let ps = twopass::pathtrace::PathSettings {
-            spp: a.spp.unwrap_or(64),
-            seed: a.pass.seed.unwrap_or(0),
-            time_limit: a.pass.time_limit,
-            ..Default::default()
-        };
-        let (image, rep) = twopass::pathtrace::render(&scene, &camera, &ps, progress)?;
-        image
-            .write(&output, settings.render.exposure)
-            .with_context(|| format!("cannot write {}", output.display()))?;
-        if !quiet {
-            eprintln!(
-                "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
-                output.display(),
-                camera.width,
-                camera.height,
-                rep.spp,
-                rep.seconds,
-                (camera.width * camera.height) as f64 * rep.spp as f64 / rep.seconds / 1e6,
-                t0.elapsed().as_secs_f64()
-            );
-        }
-        return Ok(());
     }
-    let solution = if let Some(s) = loaded {
-        s
-    } else {
-        Solution::compute(&scene, &settings, progress)?
+    let ps = twopass::pathtrace::PathSettings {
+        spp: a.spp.unwrap_or(64),
+        seed: a.pass.seed.unwrap_or(0),
+        time_limit: a.pass.time_limit,
+        ..Default::default()
     };
-    // Loading: the scene files, or the saved solution.
-    let t_load = if saved {
-        t0.elapsed().as_secs_f64()
-    } else {
-        t_scene
-    };
-    let mut post = twopass::postprocess::Postprocess::new(&solution, &settings.render)?;
-    let hidden: Vec<&str> = a.hide.iter().map(String::as_str).collect();
-    post.hide_objects(&hidden)?;
-    let (image, rr) = post.render(&camera, progress)?;
-    let t_write = Instant::now();
+    let (image, rep) = twopass::pathtrace::render(scene, camera, &ps, progress)?;
     image
-        .write(&output, settings.render.exposure)
+        .write(output, settings.render.exposure)
         .with_context(|| format!("cannot write {}", output.display()))?;
-    let t_write = t_write.elapsed().as_secs_f64();
     if !quiet {
-        let r = solution.report();
-        report_symptoms(r, &settings);
         eprintln!(
-            "{}: {}x{}, {}; load {:.2} s, render {:.2} s ({} edge pixels{}), write {:.2} s; total {:.2} s, peak memory {}",
+            "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
             output.display(),
-            rr.width,
-            rr.height,
-            preprocess_summary(r),
-            t_load,
-            rr.seconds,
-            rr.refined_pixels,
-            if rr.frusta > 0 {
-                format!(
-                    ", {} frusta of {} rays, specular {:.2} s of thread time",
-                    rr.frusta, rr.frustum_rays, rr.specular_seconds
-                )
-            } else {
-                String::new()
-            },
-            t_write,
-            t0.elapsed().as_secs_f64(),
-            peak_memory()
+            camera.width,
+            camera.height,
+            rep.spp,
+            rep.seconds,
+            (camera.width * camera.height) as f64 * rep.spp as f64 / rep.seconds / 1e6,
+            t0.elapsed().as_secs_f64()
         );
     }
     Ok(())
