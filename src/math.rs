@@ -299,11 +299,42 @@ mod tests {
         }
     }
 
+    /// The hash is SplitMix64 (Steele, Lea & Flood 2014; Vigna's
+    /// `splitmix64.c`): its published output for seed 1234567 (the stream
+    /// is state += 0x9e3779b97f4a7c15, output mix(state), so output k is
+    /// `hash_u64(seed + k golden)`), and `hash_unit` / `HashStream` values
+    /// worked out from that definition in Python (24 high bits / 2^24).
+    /// Uniformity is tested in tests/hash_uniformity.rs; this pins the
+    /// values, on which every saved render and reference depends.
     #[test]
-    fn hash_unit_is_uniformish_and_deterministic() {
-        let mean: f32 = (0..10000).map(|i| hash_unit(7, i)).sum::<f32>() / 10000.0;
-        assert!((mean - 0.5).abs() < 0.02);
-        assert_eq!(hash_unit(7, 3), hash_unit(7, 3));
-        assert_ne!(hash_unit(7, 3), hash_unit(8, 3));
+    fn hash_is_splitmix64_with_its_published_values() {
+        const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+        let published: [u64; 5] = [
+            6457827717110365317,
+            3203168211198807973,
+            9817491932198370423,
+            4593380528125082431,
+            16408922859458223821,
+        ];
+        for (k, &want) in published.iter().enumerate() {
+            let state = 1234567u64.wrapping_add(GOLDEN.wrapping_mul(k as u64));
+            assert_eq!(hash_u64(state), want, "output {k}");
+        }
+        assert_eq!(hash_u64(0), 0xe220_a839_7b1d_cdaf);
+        // (seed, index, 24-bit value): hash_unit = value / 2^24 exactly.
+        for (seed, index, bits) in [
+            (0u64, 0u64, 10946269u32),
+            (7, 3, 15237289),
+            (8, 3, 4524486),
+            (12345, 1_000_000, 278218),
+            (u64::MAX, u64::MAX, 6490388),
+        ] {
+            let want = bits as f32 / (1u32 << 24) as f32;
+            assert_eq!(hash_unit(seed, index), want, "({seed}, {index})");
+        }
+        let mut s = HashStream(12345);
+        for bits in [2232706u32, 265568, 11139974] {
+            assert_eq!(s.uniform(), bits as f32 / (1u32 << 24) as f32);
+        }
     }
 }
