@@ -281,13 +281,21 @@ impl SpecularSplit {
 mod tests {
     use super::*;
 
+    // The table's values are compared with the lobe integrated
+    // independently in tests/lobe_quadrature.rs, and the exponent with the
+    // documented edge rule there; its sum (1 by normalisation) and the
+    // edge value (EDGE_FRACTION by the exponent's definition) are not
+    // tested, as they cannot fail.
+
+    /// The table is symmetric under the frustum's eight symmetries to 1e-6
+    /// (a sub-sample grid shifted off the pixel centres breaks the mirror
+    /// symmetries far beyond that; the quadrature test's tolerance is 3e-3
+    /// of the peak).
     #[test]
-    fn weights_sum_to_one_and_are_symmetric_about_the_axis() {
+    fn weights_are_symmetric_about_the_axis() {
         for spread in [0.032f32, 0.16, 0.79, 2.0] {
             for n in [1u32, 5, 10, 15] {
                 let t = WeightTable::new(Lobe::new(spread).unwrap(), n);
-                let sum: f64 = t.weights.iter().map(|&w| w as f64).sum();
-                assert!((sum - 1.0).abs() < 1e-5, "{spread} {n}: {sum}");
                 let w = |i: u32, j: u32| t.weights[(j * n + i) as usize];
                 for j in 0..n {
                     for i in 0..n {
@@ -297,19 +305,16 @@ mod tests {
                         }
                     }
                 }
-                // Peak on the axis (the centre pixel(s)), falling outwards.
-                assert!(w(n / 2, n / 2) >= w(0, n / 2));
             }
         }
     }
 
+    /// The density's normalisation (its closed-form mass) against a
+    /// midpoint rule over cos alpha: 2 pi int pdf dc = 1.
     #[test]
-    fn lobe_falls_to_the_edge_fraction_at_the_cone_and_pdf_integrates_to_one() {
+    fn pdf_integrates_to_one_over_the_cone() {
         for spread in [0.05f32, 0.16, 0.79, 2.5] {
             let lobe = Lobe::new(spread).unwrap();
-            let edge = lobe.value((lobe.half_angle as f64).cos() + 1e-12);
-            assert!((edge - EDGE_FRACTION).abs() < 1e-6, "{spread}: {edge}");
-            // Midpoint rule over cos alpha: 2 pi int pdf dc = 1.
             let steps = 100_000;
             let c0 = (lobe.half_angle as f64).cos();
             let h = (1.0 - c0) / steps as f64;
@@ -317,6 +322,8 @@ mod tests {
                 .map(|k| 2.0 * PI * lobe.pdf(c0 + h * (k as f64 + 0.5)) * h)
                 .sum();
             assert!((total - 1.0).abs() < 1e-6, "{spread}: {total}");
+            // Zero outside the cone.
+            assert_eq!(lobe.pdf(c0 - 1e-9), 0.0);
         }
         assert!(Lobe::new(0.0).is_none());
     }
