@@ -15,6 +15,10 @@
 //! - Nested mirrors: the image of an image appears on the two-window chain
 //!   only, within 3 % of its exact factor (resolution 512).
 //! - A scene without mirrors is bitwise the same in modes diffuse and full.
+//! - Mode direct is the closed-form first bounce kd pi L F(element ->
+//!   lamp) on every element of a grey box, and mode full after the lamp's
+//!   one shot adds kd pi L ks F(element -> the lamp's mirror image)
+//!   (6e-3 of the peak).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -239,15 +243,107 @@ fn without_mirrors_diffuse_and_full_are_identical() {
     let a = solve(&text, Mode::Full, 1000);
     let b = solve(&text, Mode::Diffuse, 1000);
     assert_eq!(a.element_radiosity(), b.element_radiosity());
-    // And direct light only is less.
-    let d = solve(&text, Mode::Direct, 1000);
-    let sum = |s: &Solution| {
-        s.element_radiosity()
-            .iter()
-            .map(|v| v.g() as f64)
-            .sum::<f64>()
+}
+
+/// A grey box (kd 0.5) with a ceiling lamp (L = 1, facing down) and a
+/// mirror wall (ks 0.9, x = 2): closed forms for one bounce.
+const LIT_BOX: &str = r#"
+[materials.grey]
+kd = 0.5
+[materials.lamp]
+kd = 0
+emission = 1.0
+[materials.mirror]
+kd = 0
+ks = 0.9
+spread = 0
+
+[[objects]]
+name = "walls"
+box = { min = [0, 0, 0], max = [2, 1, 1], inward = true }
+material = "grey"
+[[objects]]
+name = "lamp"
+quad = { corner = [0.2, 0.999, 0.3], u = [0.4, 0, 0], v = [0, 0, 0.4] }
+material = "lamp"
+max_patch_size = 1.0
+[[objects]]
+name = "mirror"
+quad = { corner = [1.9995, 0, 0], u = [0, 0, 1], v = [0, 1, 0] }
+material = "mirror"
+"#;
+
+/// (worst |B - B_exact| / max B_exact, mean |B - B_exact| / mean B_exact)
+/// over the grey elements, B_exact = kd pi L (F(lamp) + ks F(image)) from
+/// each element's centre; `ks` 0 leaves the image out.
+fn one_bounce_error(s: &Solution, ks: f64) -> (f64, f64) {
+    let quad_at = |x0: f32| {
+        [
+            Vec3::new(x0, 0.999, 0.3),
+            Vec3::new(x0 + 0.4, 0.999, 0.3),
+            Vec3::new(x0 + 0.4, 0.999, 0.7),
+            Vec3::new(x0, 0.999, 0.7),
+        ]
     };
-    assert!(sum(&d) <= sum(&a));
+    // The lamp, and its image in the plane x = 1.9995.
+    let (lamp, image) = (quad_at(0.2), quad_at(2.0 * 1.9995 - 0.6));
+    let mesh = s.mesh();
+    let (mut worst, mut peak, mut sum_err, mut sum_want, mut n) = (0f64, 0f64, 0.0, 0.0, 0);
+    for (e, el) in mesh.elements().iter().enumerate() {
+        let surface = mesh.surface_of(e);
+        if mesh.object_names()[surface.object.0 as usize] != "walls" || el.centre.x > 1.999 {
+            continue; // the lamp, the mirror, and the wall behind it
+        }
+        let (c, nrm) = (el.centre, surface.normal);
+        // The ceiling sees the lamp's back (and its image's): nothing.
+        let f = if c.y > 0.999 {
+            0.0
+        } else {
+            exact::point_to_polygon(c, nrm, &lamp) + ks * exact::point_to_polygon(c, nrm, &image)
+        };
+        let want = 0.5 * std::f64::consts::PI * f;
+        let got = s.element_radiosity()[e].g() as f64;
+        worst = worst.max((got - want).abs());
+        peak = peak.max(want);
+        sum_err += (got - want).abs();
+        sum_want += want;
+        n += 1;
+    }
+    assert!(n > 200, "{n} elements");
+    (worst / peak, sum_err / sum_want)
+}
+
+/// Mode direct is the emitters' light and nothing else: every grey
+/// element's radiosity is kd pi L F(element centre -> lamp), with the
+/// exact (Lambert) factor, however many shots are allowed, and the mirror
+/// passes nothing on. With the mechanism (mode full), after the lamp's one
+/// shot, each element gets in addition ks times the factor to the lamp's
+/// mirror image (the mirror spans the wall, so no element's view of the
+/// image is clipped). Bounds: 6e-3 of the peak and 4e-3 on average, the
+/// hemi-cube's quantisation at resolution 256 (measured: direct 3.1e-3
+/// and 2.6e-3, full 3.4e-3 and 2.6e-3); the full solution against the
+/// closed form without the image fails both bounds four times over
+/// (measured 3.2e-2, 2.5e-2).
+#[test]
+fn direct_mode_is_the_closed_form_first_bounce_and_full_adds_the_image() {
+    let direct = solve(LIT_BOX, Mode::Direct, 1000);
+    let (worst, mean) = one_bounce_error(&direct, 0.0);
+    eprintln!("direct: worst {worst:.2e} of the peak, mean {mean:.2e}");
+    assert!(worst < 6e-3 && mean < 4e-3, "direct {worst} {mean}");
+    let full = solve(LIT_BOX, Mode::Full, 1);
+    let (worst, mean) = one_bounce_error(&full, 0.9);
+    eprintln!("full, one shot: worst {worst:.2e} of the peak, mean {mean:.2e}");
+    assert!(worst < 6e-3 && mean < 4e-3, "full {worst} {mean}");
+    // Without the image the full solution is off by far more than that.
+    let without = one_bounce_error(&full, 0.0);
+    eprintln!(
+        "full against the direct closed form: {:.2e}, {:.2e}",
+        without.0, without.1
+    );
+    assert!(
+        without.0 > 4.0 * 6e-3 && without.1 > 4.0 * 4e-3,
+        "the mirror's share {without:?}"
+    );
 }
 
 #[test]
