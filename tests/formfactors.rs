@@ -69,11 +69,14 @@ fn tolerance(id: &str) -> f64 {
         "C11_rect_2x1_near_field_d0.1" => 3e-3,
         // A shared edge or a small gap: the integrand is singular at the
         // edge; measured below 1.2e-4.
-        "C14_unit_squares_common_edge" | "C14_algebra_perpendicular_gap" => 1e-3,
+        "C14_unit_squares_common_edge" | "C14_algebra_perpendicular_gap" => 3e-4,
         // Tessellated spheres (12 x 24 facets) against the true sphere:
         // the facets' O(h^2) error; measured up to 1.1e-3.
         "concentric_spheres" | "sphere_to_coaxial_disk" => 2.5e-3,
-        // Everything else: within 1 % of F, or 2e-4 absolute for small F.
+        // Everything else: within 1 % of F, or 2e-4 absolute for small F:
+        // issue 12's stated accuracy for the default mode, kept as the
+        // bound although at these settings the measured errors are at most
+        // a tenth of it (the printed report gives each).
         _ => 0.0,
     }
 }
@@ -158,7 +161,15 @@ fn point_factor_error_falls_as_resolution_grows() {
         .iter()
         .map(|&r| (point_factors(&scene, Vec3::new(0.0, 0.0, 0.0), Vec3::Z, r)[0] - exact_f).abs())
         .collect();
-    assert!(errs[2] < errs[0] && errs[2] < 5e-4, "{errs:?}");
+    // The outline's quantisation: first order in the pixel size, so each
+    // fourfold resolution divides the error by about 4 (measured 1.85e-3,
+    // 4.3e-4, 1.04e-4: ratios 4.3, 4.1); bounds: every ratio above 3, the
+    // last error below 2e-4.
+    eprintln!("B-3 errors at resolution 16, 64, 256: {errs:?}");
+    assert!(
+        errs[0] > 3.0 * errs[1] && errs[1] > 3.0 * errs[2] && errs[2] < 2e-4,
+        "{errs:?}"
+    );
 }
 
 #[test]
@@ -201,14 +212,21 @@ fn area_factor_error_falls_as_subdivision_grows() {
                 .abs()
         })
         .collect();
+    // Measured 2.0e-3, 1.2e-4, 3.3e-5.
+    eprintln!("C-14 errors at (2, 32), (6, 64), (16, 128): {errs:?}");
     assert!(errs[0] > errs[1] && errs[1] > errs[2], "{errs:?}");
 }
 
 #[test]
 fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
     // Random quads in front of random points, unoccluded: the hemi-cube at
-    // resolution 256 agrees with the exact contour integral to 2e-3
-    // absolute (pixel quantisation of the outline).
+    // resolution 256 agrees with the exact contour integral to within
+    // max(1e-5, 1 % of the exact factor). The quantisation error is that of
+    // the outline, so relative to the factor it grows as the quad shrinks
+    // in view: a relative bound, with an absolute floor for factors below
+    // 1e-3 (none here). Measured over the 200 cases (factors 1.6e-3 to
+    // 0.22): largest relative error 6.9e-3 (F 0.0125), largest absolute
+    // 2.9e-4 (F 0.043).
     let mut seed = 12345u64;
     let mut rnd = || {
         seed = twopass::math::hash_u64(seed);
@@ -216,7 +234,7 @@ fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
     };
     let delta = Arc::new(DeltaFormFactors::new(256));
     let mut h = Hemicube::new(delta);
-    let mut worst: f64 = 0.0;
+    let (mut worst_abs, mut worst_rel, mut smallest) = (0f64, 0f64, f64::MAX);
     for _ in 0..200 {
         let p = Vec3::new(rnd() as f32, rnd() as f32, rnd() as f32) * 2.0;
         let n = Vec3::new(rnd() as f32 - 0.5, rnd() as f32 - 0.5, rnd() as f32 - 0.5).normalize();
@@ -256,19 +274,64 @@ fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
         );
         let got: f64 = row.iter().map(|&(_, f)| f as f64).sum();
         let want = exact::point_to_polygon(p, n, &corners);
-        worst = worst.max((got - want).abs());
-        assert!((got - want).abs() < 2e-3, "hemi-cube {got} exact {want}");
+        let err = (got - want).abs();
+        (worst_abs, worst_rel) = (worst_abs.max(err), worst_rel.max(err / want));
+        smallest = smallest.min(want);
+        assert!(
+            err <= (0.01 * want).max(1e-5),
+            "hemi-cube {got} exact {want}"
+        );
     }
-    assert!(worst > 0.0, "the comparison ran");
+    eprintln!("largest error {worst_abs:.2e} absolute, {worst_rel:.2e} relative; smallest factor {smallest:.2e}");
+    // The relative bound is exercised on small factors (the absolute 2e-3
+    // it replaces was the whole of them).
+    assert!(smallest < 2e-3, "smallest factor {smallest}");
+}
+
+/// Howell C-11: aligned parallel a x b rectangles at distance c.
+fn parallel_rectangles(a: f64, b: f64, c: f64) -> f64 {
+    let (x, y) = (a / c, b / c);
+    let (x1, y1) = ((1.0 + x * x).sqrt(), (1.0 + y * y).sqrt());
+    2.0 / (std::f64::consts::PI * x * y)
+        * (((1.0 + x * x) * (1.0 + y * y) / (1.0 + x * x + y * y))
+            .sqrt()
+            .ln()
+            + x * y1 * (x / y1).atan()
+            + y * x1 * (y / x1).atan()
+            - x * x.atan()
+            - y * y.atan())
+}
+
+/// Howell C-14: from a rectangle of width `w` to a perpendicular one of
+/// height `h` sharing its edge of length `l`.
+fn perpendicular_rectangles(l: f64, w: f64, h: f64) -> f64 {
+    let (w, h) = (w / l, h / l);
+    let (w2, h2) = (w * w, h * h);
+    let r = (w2 + h2).sqrt();
+    let log = ((1.0 + w2) * (1.0 + h2) / (1.0 + w2 + h2)).ln()
+        + w2 * (w2 * (1.0 + w2 + h2) / ((1.0 + w2) * (w2 + h2))).ln()
+        + h2 * (h2 * (1.0 + h2 + w2) / ((1.0 + h2) * (h2 + w2))).ln();
+    (w * (1.0 / w).atan() + h * (1.0 / h).atan() - r * (1.0 / r).atan() + 0.25 * log)
+        / (std::f64::consts::PI * w)
 }
 
 #[test]
-fn enclosure_rows_close_and_factors_are_reciprocal() {
-    // A 2 x 1 x 1 box (inward faces): every row sums to 1 within 1e-3, and
-    // A_i F_ij = A_j F_ji within 2 % of the larger side.
+fn enclosure_factors_match_the_closed_forms_and_rows_close() {
+    // A 2 x 1 x 1 box (inward faces). The output is reciprocal by
+    // construction (viewfactors::RECIPROCITY_RULE), so A_i F_ij = A_j F_ji
+    // is not tested; instead every factor against Howell's closed forms
+    // (C-11 for the opposite faces, C-14 for the adjacent ones), the
+    // correction the rule had to make (the raw estimates' reciprocity),
+    // and every row's closure. Measured: largest factor error 3.0e-3
+    // relative (8.5e-4 absolute), rows off by 3.0e-4, correction 1.5e-3;
+    // bounds 5e-3, 6e-4 and 3e-3.
+    //
+    // The formulas first, at the catalogue's values (tests/data).
+    assert!((parallel_rectangles(1.0, 1.0, 1.0) - 0.199_824_895_698_387_46).abs() < 1e-12);
+    assert!((perpendicular_rectangles(1.0, 1.0, 1.0) - 0.200_043_776_075_403_16).abs() < 1e-12);
+    let extent = [2.0, 1.0, 1.0];
     let lo = [0.0, 0.0, 0.0];
-    let hi = [2.0, 1.0, 1.0];
-    let faces = twopass::scene::file::box_faces(f32v(lo), f32v(hi));
+    let faces = twopass::scene::file::box_faces(f32v(lo), f32v(extent));
     let names = ["x0", "x1", "y0", "y1", "z0", "z1"];
     let polys: Vec<_> = faces
         .into_iter()
@@ -292,16 +355,44 @@ fn enclosure_rows_close_and_factors_are_reciprocal() {
         ..Default::default()
     };
     let vf = viewfactors::compute(&scene, &s, &Silent).unwrap();
+    // The axis a face's normal lies along, from its name.
+    let axis = |name: &str| (name.as_bytes()[0] - b'x') as usize;
+    let (mut worst, mut worst_rel, mut worst_sum) = (0f64, 0f64, 0f64);
     for (i, row) in vf.f.iter().enumerate() {
         let sum: f64 = row.iter().sum();
-        assert!((sum - 1.0).abs() < 1e-3, "row {i} sums to {sum}");
-        for j in 0..row.len() {
-            let a = vf.surfaces[i].area * vf.f[i][j];
-            let b = vf.surfaces[j].area * vf.f[j][i];
+        worst_sum = worst_sum.max((sum - 1.0).abs());
+        assert!((sum - 1.0).abs() < 6e-4, "row {i} sums to {sum}");
+        let p = axis(&vf.surfaces[i].name);
+        for (j, &got) in row.iter().enumerate() {
+            let q = axis(&vf.surfaces[j].name);
+            let want = if i == j {
+                0.0
+            } else if p == q {
+                let (a, b) = ((p + 1) % 3, (p + 2) % 3);
+                parallel_rectangles(extent[a], extent[b], extent[p])
+            } else {
+                // The common edge runs along the third axis.
+                let r = 3 - p - q;
+                perpendicular_rectangles(extent[r], extent[q], extent[p])
+            };
+            worst = worst.max((got - want).abs());
+            if want > 0.0 {
+                worst_rel = worst_rel.max((got - want).abs() / want);
+            }
             assert!(
-                (a - b).abs() <= 0.02 * a.max(b) + 1e-9,
-                "A{i} F{i}{j} = {a}, A{j} F{j}{i} = {b}"
+                (got - want).abs() <= 5e-3 * want,
+                "F {} -> {} = {got}, closed form {want}",
+                vf.surfaces[i].name,
+                vf.surfaces[j].name
             );
         }
     }
+    let correction = vf.reciprocity.max_correction;
+    eprintln!(
+        "box: largest error {worst:.2e} ({worst_rel:.2e} relative), row sums off by {worst_sum:.2e}, reciprocity correction {correction:.2e}"
+    );
+    assert!(
+        correction < 0.02,
+        "raw estimates {correction} from reciprocal"
+    );
 }
