@@ -159,23 +159,31 @@ impl Mesh {
     }
 
     /// Records the T-vertices: a vertex at the midpoint of an element's
-    /// edge that is not one of the element's vertices.
+    /// edge that is not one of the element's vertices, and, where the
+    /// neighbour across is two or more levels finer, the midpoints of the
+    /// halves in turn (the quarter points and so on lie on no element's
+    /// edge, but on the coarse one all the same).
     fn find_hanging(&mut self) {
         let mut found: Vec<(f32, (u32, u32, u32))> = Vec::new();
+        let mut halves: Vec<(u32, u32)> = Vec::new();
         for el in &self.elements {
             let material = self.surfaces[self.patches[el.patch as usize].surface as usize].material;
             let ids = el.vertex_ids();
             for k in 0..ids.len() {
-                let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
-                let (pa, pb) = (self.positions[a as usize], self.positions[b as usize]);
-                let n = (self.normals[a as usize] + self.normals[b as usize])
-                    .normalize_or(self.normals[a as usize]);
-                if let Some(m) = self
-                    .welder
-                    .find((pa + pb) * 0.5, WeldClass::new(material, n))
-                {
-                    if m != a && m != b {
-                        found.push(((pa - pb).length(), (m, a.min(b), a.max(b))));
+                halves.push((ids[k], ids[(k + 1) % ids.len()]));
+                while let Some((a, b)) = halves.pop() {
+                    let (pa, pb) = (self.positions[a as usize], self.positions[b as usize]);
+                    let n = (self.normals[a as usize] + self.normals[b as usize])
+                        .normalize_or(self.normals[a as usize]);
+                    if let Some(m) = self
+                        .welder
+                        .find((pa + pb) * 0.5, WeldClass::new(material, n))
+                    {
+                        if m != a && m != b {
+                            found.push(((pa - pb).length(), (m, a.min(b), a.max(b))));
+                            halves.push((a, m));
+                            halves.push((m, b));
+                        }
                     }
                 }
             }
