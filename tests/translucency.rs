@@ -5,15 +5,22 @@
 //!   to 1e-6, with escaped below 0.5 % (a closed box loses only hemi-cube
 //!   closure error).
 //! - With Td > 0 the dark half is lit, by about the transmitted share.
+//! - The magnitude, in closed form: in mode direct the sheet's back face
+//!   has td pi L F(lamp) and its front kd pi L F(lamp) (3e-3 of the peak);
+//!   after the lamp's and the sheet's shots, a floor that sees the lamp only
+//!   through the sheet has kd B_back F(floor -> sheet) (2e-3).
 //! - With Td = 0 the sheet is opaque: the far half stays black (to 1e-5 of
 //!   what Td = 0.5 gives it). That the transmission path with Td = 0 is
 //!   bitwise the opaque solver is tested in `radiosity::solution`.
 
+use std::f64::consts::PI;
 use std::path::Path;
 
+use twopass::hemicube::exact;
+use twopass::math::Vec3;
 use twopass::progress::Silent;
 use twopass::scene::file;
-use twopass::settings::Settings;
+use twopass::settings::{Mode, Settings};
 use twopass::Solution;
 
 /// The box with a sheet at x = 1 of material `sheet`; the floor of the left
@@ -80,10 +87,11 @@ fn a_translucent_sheet_passes_light_and_conserves_energy() {
     assert!(lit > 0.01, "the far half is lit through the sheet: {lit}");
     // The light reaching the far half is nearly proportional to Td (light
     // bouncing back through the sheet adds a little): halving Td halves it
-    // to within 10 %.
+    // to within 3 % (measured: ratio 2.028).
     let half = far_half(&solve("kd = 0.3\ntd = 0.25"));
     let ratio = lit / half;
-    assert!((ratio - 2.0).abs() < 0.2, "ratio {ratio}");
+    eprintln!("far half at td 0.5 / at td 0.25: {ratio:.4}");
+    assert!((ratio - 2.0).abs() < 0.06, "ratio {ratio}");
 }
 
 #[test]
@@ -99,4 +107,136 @@ fn an_opaque_sheet_transmits_nothing() {
         far_half(&sol),
         far_half(&lit)
     );
+}
+
+/// A lamp (0.4 square, L = 1, facing down at y = 1) over a two-sided
+/// translucent sheet (2 x 2 at y = 0.5, one patch a side, kd 0.2, td 0.5)
+/// over a floor (unit square at y = 0, kd 0.5) that sees the lamp only
+/// through the sheet; nothing else (what leaves escapes).
+const SHEET: &str = r#"
+[materials.lamp]
+kd = 0
+emission = 1.0
+[materials.sheet]
+kd = 0.2
+td = 0.5
+[materials.floor]
+kd = 0.5
+
+[[objects]]
+name = "lamp"
+quad = { corner = [0.3, 1, 0.3], u = [0.4, 0, 0], v = [0, 0, 0.4] }
+material = "lamp"
+max_patch_size = 1.0
+[[objects]]
+name = "sheet"
+quad = { corner = [-0.5, 0.5, -0.5], u = [0, 0, 2], v = [2, 0, 0] }
+material = "sheet"
+max_patch_size = 10.0
+[[objects]]
+name = "floor"
+quad = { corner = [0, 0, 0], u = [0, 0, 1], v = [1, 0, 0] }
+material = "floor"
+"#;
+
+fn lamp() -> [Vec3; 4] {
+    [
+        Vec3::new(0.3, 1.0, 0.3),
+        Vec3::new(0.7, 1.0, 0.3),
+        Vec3::new(0.7, 1.0, 0.7),
+        Vec3::new(0.3, 1.0, 0.7),
+    ]
+}
+
+fn sheet_solution(mode: Mode, shots: u64) -> Solution {
+    let f = file::parse(SHEET, Path::new("sheet.toml")).unwrap();
+    let mut s = Settings::default();
+    s.mesh.max_element_size = Some(0.1);
+    s.hemicube.resolution = 256;
+    s.solver.mode = mode;
+    s.solver.max_shots = shots;
+    Solution::compute(&f.scene, &s, &Silent).unwrap()
+}
+
+/// The transmission's magnitude, first stage: in mode direct each element
+/// of the sheet's lit face has kd H and each of its back face td H, H = pi
+/// L F(centre -> lamp) the front's irradiance (docs/scene-format.md: B_back
+/// = kd H_back + td H_front), with the exact (Lambert) factor. Bound 3e-3
+/// of the peak (the hemi-cube at 256; measured 1.2e-3).
+#[test]
+fn the_back_of_a_sheet_shows_td_times_the_fronts_irradiance() {
+    let sol = sheet_solution(Mode::Direct, 100);
+    let mesh = sol.mesh();
+    let (mut worst, mut peak, mut n_back) = (0f64, 0f64, 0);
+    for (e, el) in mesh.elements().iter().enumerate() {
+        let s = mesh.surface_of(e);
+        if mesh.object_names()[s.object.0 as usize] != "sheet" {
+            continue;
+        }
+        // The lit face's irradiance, at this element's place.
+        let h = PI * exact::point_to_polygon(el.centre, Vec3::Y, &lamp());
+        let want = if s.is_back { 0.5 * h } else { 0.2 * h };
+        n_back += s.is_back as usize;
+        let got = sol.element_radiosity()[e].g() as f64;
+        worst = worst.max((got - want).abs());
+        peak = peak.max(want);
+    }
+    eprintln!("sheet: worst {:.2e} of the peak {peak:.4}", worst / peak);
+    assert!(n_back > 300, "{n_back} back elements");
+    assert!(worst < 3e-3 * peak, "{worst} of {peak}");
+}
+
+/// Second stage: after the lamp's shot and the sheet's back patch's, the
+/// floor under the sheet has kd B_back F(floor point -> sheet), B_back = td
+/// pi L times the sheet's area-mean factor to the lamp (an independent
+/// 200 x 200 midpoint rule over the sheet of the exact factor). The floor
+/// sees no lamp directly, and mode direct leaves it black. Bound 2e-3 of
+/// the peak (measured 6.2e-4).
+#[test]
+fn the_floor_under_a_sheet_gets_the_transmitted_light() {
+    let n = 200;
+    let mut mean_f = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let p = Vec3::new(
+                -0.5 + 2.0 * (i as f32 + 0.5) / n as f32,
+                0.5,
+                -0.5 + 2.0 * (j as f32 + 0.5) / n as f32,
+            );
+            mean_f += exact::point_to_polygon(p, Vec3::Y, &lamp());
+        }
+    }
+    mean_f /= (n * n) as f64;
+    let b_back = 0.5 * PI * mean_f;
+    let sheet = [
+        Vec3::new(-0.5, 0.5, -0.5),
+        Vec3::new(1.5, 0.5, -0.5),
+        Vec3::new(1.5, 0.5, 1.5),
+        Vec3::new(-0.5, 0.5, 1.5),
+    ];
+    let direct = sheet_solution(Mode::Direct, 100);
+    let full = sheet_solution(Mode::Full, 2);
+    let mesh = full.mesh();
+    let (mut worst, mut peak, mut n_floor) = (0f64, 0f64, 0);
+    for (e, el) in mesh.elements().iter().enumerate() {
+        if mesh.object_names()[mesh.surface_of(e).object.0 as usize] != "floor" {
+            continue;
+        }
+        n_floor += 1;
+        assert_eq!(
+            direct.element_radiosity()[e].g(),
+            0.0,
+            "no light straight through"
+        );
+        let want = 0.5 * b_back * exact::point_to_polygon(el.centre, Vec3::Y, &sheet);
+        let got = full.element_radiosity()[e].g() as f64;
+        worst = worst.max((got - want).abs());
+        peak = peak.max(want);
+    }
+    eprintln!(
+        "floor: B_back {b_back:.5}, peak {peak:.5}, worst {:.2e} of it",
+        worst / peak
+    );
+    assert!(n_floor >= 100, "{n_floor} floor elements");
+    assert!(worst < 2e-3 * peak, "{worst} of {peak}");
 }
