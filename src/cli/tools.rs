@@ -186,6 +186,11 @@ fn print_lights(l: &twopass::light::Lights) {
 }
 
 pub fn compare(a: &CompareArgs) -> Result<()> {
+    // A deviation: its square is removed, so a negative one would act as
+    // its absolute value and NaN would silently give 0.
+    if !(a.noise.is_finite() && a.noise >= 0.0) {
+        bail!("--noise must be a finite number >= 0, got {}", a.noise);
+    }
     let test = twopass::Image::read(&a.test)?;
     let reference = twopass::Image::read(&a.reference)?;
     let Some(m) = twopass::image::compare(&test, &reference, a.noise) else {
