@@ -240,3 +240,75 @@ fn the_floor_under_a_sheet_gets_the_transmitted_light() {
     assert!(n_floor >= 100, "{n_floor} floor elements");
     assert!(worst < 2e-3 * peak, "{worst} of {peak}");
 }
+
+/// The `pattern:rings` translucency map against its definition (the
+/// `Pattern::Rings` doc and docs/scene-format.md), evaluated here in f64:
+/// concentric rings about each tile's centre, grey g = (1 + cos(2 pi 4 r))
+/// / 2 at distance r from it in tile units (four rings across a tile:
+/// white at r = 0, 1/4, 1/2, black at 1/8, 3/8), the spread black + g
+/// (white - black) quantised to MAP_LEVELS steps, the tiles laid in the
+/// plane from the polygon's first vertex along the tangents of
+/// `math::Frame::from_normal(front)`. At 24 radii x 7 angles in two tiles
+/// of a tilted plane; points whose g MAP_LEVELS lies within 1e-3 of a
+/// rounding boundary are left out (f32 against f64).
+#[test]
+fn the_rings_pattern_is_its_definition() {
+    use twopass::material::{MapSource, Pattern, SpreadMap, TranslucencyMap, MAP_LEVELS};
+    use twopass::math::Frame;
+    let (black, white, tile) = (0.79f32, 0.05f32, 0.4f32);
+    let map = SpreadMap::load(&TranslucencyMap {
+        source: MapSource::Pattern(Pattern::Rings),
+        black,
+        white,
+        tile,
+    })
+    .unwrap();
+    let origin = Vec3::new(0.3, -0.2, 1.1);
+    let front = Vec3::new(0.2, 0.9, -0.4).normalize();
+    let f = Frame::from_normal(front);
+    let (mut checked, mut extremes) = (0, [false; 2]);
+    for (ti, tj) in [(0.0f32, 0.0f32), (2.0, -1.0)] {
+        // The tile's centre, in the plane.
+        let centre = origin + f.t * (tile * (ti + 0.5)) + f.b * (tile * (tj + 0.5));
+        for k in 0..24 {
+            let r = k as f64 * 0.49 / 23.0; // tile units, up to 0.49
+            for a in 0..7 {
+                let phi = a as f64 * 0.9;
+                let p = centre
+                    + f.t * (tile * (r * phi.cos()) as f32)
+                    + f.b * (tile * (r * phi.sin()) as f32);
+                let g = 0.5 + 0.5 * (2.0 * std::f64::consts::PI * 4.0 * r).cos();
+                let levels = g * MAP_LEVELS as f64;
+                if (levels.fract() - 0.5).abs() < 1e-3 {
+                    continue;
+                }
+                let want =
+                    black as f64 + (white - black) as f64 * levels.round() / MAP_LEVELS as f64;
+                let got = map.spread_at(origin, front, p) as f64;
+                assert!(
+                    (got - want).abs() < 1e-5,
+                    "tile ({ti}, {tj}), r {r:.4}, phi {phi:.1}: {got} vs {want}"
+                );
+                checked += 1;
+                extremes[0] |= (got - black as f64).abs() < 1e-6;
+                extremes[1] |= (got - white as f64).abs() < 1e-6;
+            }
+        }
+    }
+    assert!(checked > 300, "{checked}");
+    assert!(
+        extremes[0] && extremes[1],
+        "both ends of the spread reached"
+    );
+    // The exact radii: white at the centre, black an eighth out.
+    let at = |r: f32| {
+        map.spread_at(
+            origin,
+            front,
+            origin + (f.t + f.b) * (tile * 0.5) + f.t * (tile * r),
+        )
+    };
+    assert!((at(0.0) - white).abs() < 1e-6);
+    assert!((at(0.125) - black).abs() < 1e-6);
+    assert!((at(0.25) - white).abs() < 1e-6);
+}
