@@ -103,7 +103,7 @@ fn more_edge_samples_lower_the_outline_error_and_touch_nothing_else() {
         (se / outline.len() as f64).sqrt()
     };
     let mut figures = vec![rmse(&base)];
-    figures.extend(images.iter().map(|img| rmse(img)));
+    figures.extend(images.iter().map(rmse));
     eprintln!(
         "{} outline pixels ({} refined); their clamped RMSE at edge_spp 0, 64, 256, 1024: {figures:.5?}",
         outline.len(),
