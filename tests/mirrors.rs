@@ -6,14 +6,14 @@
 //!   and for a finite mirror whose window clips the image (to 3e-3, the
 //!   hemi-cube's pixel quantisation at resolution 256).
 //! - A target seen both directly and in a mirror floor gets both factors,
-//!   each the exact factor to its polygon or to its image (2e-3).
+//!   each the exact factor to its polygon or to its image (1e-4).
 //! - A thin filter shows the world behind it unreflected, clipped to its
-//!   window, while what lies around it is seen directly (2e-3).
+//!   window (2e-5), while what lies around it is seen directly (2e-3).
 //! - A lamp facing a mirror lights the floor the mirror faces, by
-//!   kd ks E F(to the lamp's image), within 2 % after the lamp's one shot;
+//!   kd ks E F(to the lamp's image), within 0.1 % after the lamp's one shot;
 //!   without the mechanism (mode diffuse) that floor stays black.
 //! - Nested mirrors: the image of an image appears on the two-window chain
-//!   only, within 3 % of its exact factor (resolution 512).
+//!   only, within 1 % of its exact factor (resolution 512).
 //! - A scene without mirrors is bitwise the same in modes diffuse and full.
 //! - Mode direct is the closed-form first bounce kd pi L F(element ->
 //!   lamp) on every element of a grey box, and mode full after the lamp's
@@ -132,6 +132,8 @@ fn point_factors_through_a_mirror_equal_the_factor_to_the_mirror_image() {
             .sum();
         assert!(through.iter().all(|t| t.0 == mirror_chain(0, None, 1)));
         let want = exact::point_to_polygon(p, n, &image);
+        // Measured 7.9e-7 (the large mirror: the image's edges fall on
+        // pixel boundaries) and 1.9e-3 (the clipped window).
         assert!(
             (got - want).abs() < 3e-3,
             "through the mirror {got}, image {want}"
@@ -229,8 +231,9 @@ fn a_lamp_facing_a_mirror_lights_what_the_mirror_faces() {
     }
     assert!(area > 0.5);
     assert!(want > 0.0);
+    // Measured 1.6e-4 relative.
     assert!(
-        (got - want).abs() < 0.02 * want,
+        (got - want).abs() < 1e-3 * want,
         "floor via the mirror {} vs {}",
         got / area,
         want / area
@@ -415,8 +418,9 @@ fn nested_mirrors_show_the_image_of_an_image() {
         "the single image faces away"
     );
     let got = on(mirror_chain(0, Some(1), 2));
+    // Measured 3.3e-3 relative.
     assert!(
-        (got - want).abs() < 0.03 * want,
+        (got - want).abs() < 0.01 * want,
         "doubly reflected {got} vs {want}"
     );
     // Depth 1 stops there.
@@ -459,12 +463,15 @@ fn a_patch_sees_a_target_directly_and_again_in_the_mirror() {
         .sum();
     let want_direct = exact::point_to_polygon(p, n, &target);
     let want_image = exact::point_to_polygon(p, n, &wall(-1.5, -0.5));
+    // Measured 1.7e-7 and 2.9e-5: the polygons' edges fall on or near
+    // pixel boundaries of the hemi-cube's faces here, so the quantisation
+    // that a general outline shows (up to 2e-3 at 512) hardly appears.
     assert!(
-        (direct - want_direct).abs() < 2e-3,
+        (direct - want_direct).abs() < 1e-4,
         "direct {direct} vs {want_direct}"
     );
     assert!(
-        (mirrored - want_image).abs() < 2e-3,
+        (mirrored - want_image).abs() < 1e-4,
         "mirrored {mirrored} vs {want_image}"
     );
 }
@@ -496,12 +503,18 @@ fn a_filter_shows_the_world_behind_it_unreflected() {
         .map(|e| e.2 as f64)
         .sum();
     let want = exact::point_to_polygon(p, n, &square(-1.0, 1.0, 2.0, false));
+    // Measured 2.0e-7: the window's edges, and the part of the target
+    // they show, lie on pixel boundaries of the top face (tan 0.5 at
+    // resolution 512), so only rounding is left; one pixel row along an
+    // edge (256 pixels of 1.5e-5 / (pi 1.6) each) would be about 8e-4.
     assert!(
-        (got - want).abs() < 2e-3,
+        (got - want).abs() < 2e-5,
         "through the filter {got} vs {want}"
     );
     let direct: f64 = row.iter().filter(|e| e.0 == 2).map(|e| e.1 as f64).sum();
     let outside = exact::point_to_polygon(p, n, &square(-3.0, 3.0, 2.0, false)) - want;
+    // Measured 7.6e-4: the target's outer edges (tan 1.5) fall on the
+    // side faces, off their pixel boundaries.
     assert!(
         (direct - outside).abs() < 2e-3,
         "around the filter {direct} vs {outside}"
