@@ -2,7 +2,7 @@
 //! splitting a closed 2 x 1 x 1 box, lit from one half.
 //!
 //! - The energy bookkeeping closes: emitted = absorbed + escaped + unshot,
-//!   to 1e-6, with escaped below 0.5 % (a closed box loses only hemi-cube
+//!   to 1e-9, with escaped below 0.5 % (a closed box loses only hemi-cube
 //!   closure error).
 //! - With Td > 0 the dark half is lit, by about the transmitted share.
 //! - The magnitude, in closed form: in mode direct the sheet's back face
@@ -81,7 +81,8 @@ fn a_translucent_sheet_passes_light_and_conserves_energy() {
     let sol = solve("kd = 0.3\ntd = 0.5");
     let r = sol.report().solve;
     let closing = r.emitted_power - r.absorbed_power - r.escaped_power - r.unshot_power;
-    assert!(closing.abs() < 1e-6 * r.emitted_power, "{r:?}");
+    // Measured 1.2e-13 (f64 bookkeeping: only rounding) and escaped 3.3e-3.
+    assert!(closing.abs() < 1e-9 * r.emitted_power, "{r:?}");
     assert!(r.escaped_power.abs() < 0.005 * r.emitted_power, "{r:?}");
     let lit = far_half(&sol);
     assert!(lit > 0.01, "the far half is lit through the sheet: {lit}");
@@ -98,7 +99,8 @@ fn a_translucent_sheet_passes_light_and_conserves_energy() {
 fn an_opaque_sheet_transmits_nothing() {
     // With Td = 0 nothing passes the sheet; the far half only catches the
     // hemi-cube's pixel cracks at the T-junctions where the sheet's long
-    // edges meet the walls' patch corners (measured 1e-7 of the near half).
+    // edges meet the walls' patch corners (measured 5.9e-6 of what the far
+    // half gets at Td = 0.5).
     let sol = solve("kd = 0.3\ntd = 0.0\ntwo_sided = true");
     let lit = solve("kd = 0.3\ntd = 0.5");
     assert!(
