@@ -6,15 +6,19 @@
 //!   and for a finite mirror whose window clips the image (to 3e-3, the
 //!   hemi-cube's pixel quantisation at resolution 256).
 //! - A target seen both directly and in a mirror floor gets both factors,
-//!   each the exact factor to its polygon or to its image (2e-3).
+//!   each the exact factor to its polygon or to its image (1e-4).
 //! - A thin filter shows the world behind it unreflected, clipped to its
-//!   window, while what lies around it is seen directly (2e-3).
+//!   window (2e-5), while what lies around it is seen directly (2e-3).
 //! - A lamp facing a mirror lights the floor the mirror faces, by
-//!   kd ks E F(to the lamp's image), within 2 % after the lamp's one shot;
+//!   kd ks E F(to the lamp's image), within 0.1 % after the lamp's one shot;
 //!   without the mechanism (mode diffuse) that floor stays black.
 //! - Nested mirrors: the image of an image appears on the two-window chain
-//!   only, within 3 % of its exact factor (resolution 512).
+//!   only, within 1 % of its exact factor (resolution 512).
 //! - A scene without mirrors is bitwise the same in modes diffuse and full.
+//! - Mode direct is the closed-form first bounce kd pi L F(element ->
+//!   lamp) on every element of a grey box, and mode full after the lamp's
+//!   one shot adds kd pi L ks F(element -> the lamp's mirror image)
+//!   (6e-3 of the peak).
 
 use std::path::Path;
 use std::sync::Arc;
@@ -128,6 +132,8 @@ fn point_factors_through_a_mirror_equal_the_factor_to_the_mirror_image() {
             .sum();
         assert!(through.iter().all(|t| t.0 == mirror_chain(0, None, 1)));
         let want = exact::point_to_polygon(p, n, &image);
+        // Measured 7.9e-7 (the large mirror: the image's edges fall on
+        // pixel boundaries) and 1.9e-3 (the clipped window).
         assert!(
             (got - want).abs() < 3e-3,
             "through the mirror {got}, image {want}"
@@ -225,8 +231,9 @@ fn a_lamp_facing_a_mirror_lights_what_the_mirror_faces() {
     }
     assert!(area > 0.5);
     assert!(want > 0.0);
+    // Measured 1.6e-4 relative.
     assert!(
-        (got - want).abs() < 0.02 * want,
+        (got - want).abs() < 1e-3 * want,
         "floor via the mirror {} vs {}",
         got / area,
         want / area
@@ -239,15 +246,107 @@ fn without_mirrors_diffuse_and_full_are_identical() {
     let a = solve(&text, Mode::Full, 1000);
     let b = solve(&text, Mode::Diffuse, 1000);
     assert_eq!(a.element_radiosity(), b.element_radiosity());
-    // And direct light only is less.
-    let d = solve(&text, Mode::Direct, 1000);
-    let sum = |s: &Solution| {
-        s.element_radiosity()
-            .iter()
-            .map(|v| v.g() as f64)
-            .sum::<f64>()
+}
+
+/// A grey box (kd 0.5) with a ceiling lamp (L = 1, facing down) and a
+/// mirror wall (ks 0.9, x = 2): closed forms for one bounce.
+const LIT_BOX: &str = r#"
+[materials.grey]
+kd = 0.5
+[materials.lamp]
+kd = 0
+emission = 1.0
+[materials.mirror]
+kd = 0
+ks = 0.9
+spread = 0
+
+[[objects]]
+name = "walls"
+box = { min = [0, 0, 0], max = [2, 1, 1], inward = true }
+material = "grey"
+[[objects]]
+name = "lamp"
+quad = { corner = [0.2, 0.999, 0.3], u = [0.4, 0, 0], v = [0, 0, 0.4] }
+material = "lamp"
+max_patch_size = 1.0
+[[objects]]
+name = "mirror"
+quad = { corner = [1.9995, 0, 0], u = [0, 0, 1], v = [0, 1, 0] }
+material = "mirror"
+"#;
+
+/// (worst |B - B_exact| / max B_exact, mean |B - B_exact| / mean B_exact)
+/// over the grey elements, B_exact = kd pi L (F(lamp) + ks F(image)) from
+/// each element's centre; `ks` 0 leaves the image out.
+fn one_bounce_error(s: &Solution, ks: f64) -> (f64, f64) {
+    let quad_at = |x0: f32| {
+        [
+            Vec3::new(x0, 0.999, 0.3),
+            Vec3::new(x0 + 0.4, 0.999, 0.3),
+            Vec3::new(x0 + 0.4, 0.999, 0.7),
+            Vec3::new(x0, 0.999, 0.7),
+        ]
     };
-    assert!(sum(&d) <= sum(&a));
+    // The lamp, and its image in the plane x = 1.9995.
+    let (lamp, image) = (quad_at(0.2), quad_at(2.0 * 1.9995 - 0.6));
+    let mesh = s.mesh();
+    let (mut worst, mut peak, mut sum_err, mut sum_want, mut n) = (0f64, 0f64, 0.0, 0.0, 0);
+    for (e, el) in mesh.elements().iter().enumerate() {
+        let surface = mesh.surface_of(e);
+        if mesh.object_names()[surface.object.0 as usize] != "walls" || el.centre.x > 1.999 {
+            continue; // the lamp, the mirror, and the wall behind it
+        }
+        let (c, nrm) = (el.centre, surface.normal);
+        // The ceiling sees the lamp's back (and its image's): nothing.
+        let f = if c.y > 0.999 {
+            0.0
+        } else {
+            exact::point_to_polygon(c, nrm, &lamp) + ks * exact::point_to_polygon(c, nrm, &image)
+        };
+        let want = 0.5 * std::f64::consts::PI * f;
+        let got = s.element_radiosity()[e].g() as f64;
+        worst = worst.max((got - want).abs());
+        peak = peak.max(want);
+        sum_err += (got - want).abs();
+        sum_want += want;
+        n += 1;
+    }
+    assert!(n > 200, "{n} elements");
+    (worst / peak, sum_err / sum_want)
+}
+
+/// Mode direct is the emitters' light and nothing else: every grey
+/// element's radiosity is kd pi L F(element centre -> lamp), with the
+/// exact (Lambert) factor, however many shots are allowed, and the mirror
+/// passes nothing on. With the mechanism (mode full), after the lamp's one
+/// shot, each element gets in addition ks times the factor to the lamp's
+/// mirror image (the mirror spans the wall, so no element's view of the
+/// image is clipped). Bounds: 6e-3 of the peak and 4e-3 on average, the
+/// hemi-cube's quantisation at resolution 256 (measured: direct 3.1e-3
+/// and 2.6e-3, full 3.4e-3 and 2.6e-3); the full solution against the
+/// closed form without the image fails both bounds four times over
+/// (measured 3.2e-2, 2.5e-2).
+#[test]
+fn direct_mode_is_the_closed_form_first_bounce_and_full_adds_the_image() {
+    let direct = solve(LIT_BOX, Mode::Direct, 1000);
+    let (worst, mean) = one_bounce_error(&direct, 0.0);
+    eprintln!("direct: worst {worst:.2e} of the peak, mean {mean:.2e}");
+    assert!(worst < 6e-3 && mean < 4e-3, "direct {worst} {mean}");
+    let full = solve(LIT_BOX, Mode::Full, 1);
+    let (worst, mean) = one_bounce_error(&full, 0.9);
+    eprintln!("full, one shot: worst {worst:.2e} of the peak, mean {mean:.2e}");
+    assert!(worst < 6e-3 && mean < 4e-3, "full {worst} {mean}");
+    // Without the image the full solution is off by far more than that.
+    let without = one_bounce_error(&full, 0.0);
+    eprintln!(
+        "full against the direct closed form: {:.2e}, {:.2e}",
+        without.0, without.1
+    );
+    assert!(
+        without.0 > 4.0 * 6e-3 && without.1 > 4.0 * 4e-3,
+        "the mirror's share {without:?}"
+    );
 }
 
 #[test]
@@ -319,8 +418,9 @@ fn nested_mirrors_show_the_image_of_an_image() {
         "the single image faces away"
     );
     let got = on(mirror_chain(0, Some(1), 2));
+    // Measured 3.3e-3 relative.
     assert!(
-        (got - want).abs() < 0.03 * want,
+        (got - want).abs() < 0.01 * want,
         "doubly reflected {got} vs {want}"
     );
     // Depth 1 stops there.
@@ -363,12 +463,15 @@ fn a_patch_sees_a_target_directly_and_again_in_the_mirror() {
         .sum();
     let want_direct = exact::point_to_polygon(p, n, &target);
     let want_image = exact::point_to_polygon(p, n, &wall(-1.5, -0.5));
+    // Measured 1.7e-7 and 2.9e-5: the polygons' edges fall on or near
+    // pixel boundaries of the hemi-cube's faces here, so the quantisation
+    // that a general outline shows (up to 2e-3 at 512) hardly appears.
     assert!(
-        (direct - want_direct).abs() < 2e-3,
+        (direct - want_direct).abs() < 1e-4,
         "direct {direct} vs {want_direct}"
     );
     assert!(
-        (mirrored - want_image).abs() < 2e-3,
+        (mirrored - want_image).abs() < 1e-4,
         "mirrored {mirrored} vs {want_image}"
     );
 }
@@ -400,12 +503,18 @@ fn a_filter_shows_the_world_behind_it_unreflected() {
         .map(|e| e.2 as f64)
         .sum();
     let want = exact::point_to_polygon(p, n, &square(-1.0, 1.0, 2.0, false));
+    // Measured 2.0e-7: the window's edges, and the part of the target
+    // they show, lie on pixel boundaries of the top face (tan 0.5 at
+    // resolution 512), so only rounding is left; one pixel row along an
+    // edge (256 pixels of 1.5e-5 / (pi 1.6) each) would be about 8e-4.
     assert!(
-        (got - want).abs() < 2e-3,
+        (got - want).abs() < 2e-5,
         "through the filter {got} vs {want}"
     );
     let direct: f64 = row.iter().filter(|e| e.0 == 2).map(|e| e.1 as f64).sum();
     let outside = exact::point_to_polygon(p, n, &square(-3.0, 3.0, 2.0, false)) - want;
+    // Measured 7.6e-4: the target's outer edges (tan 1.5) fall on the
+    // side faces, off their pixel boundaries.
     assert!(
         (direct - outside).abs() < 2e-3,
         "around the filter {direct} vs {outside}"
