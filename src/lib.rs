@@ -19,6 +19,8 @@
 //! - [`radiosity`]: the preprocess, progressive refinement; its result, the
 //!   view-independent [`Solution`].
 //! - [`postprocess`]: the view-dependent image of a solution.
+//! - [`export`]: a solution baked to glTF 2.0 (GLB) and PLY for other
+//!   programs.
 //! - [`viewfactors`]: surface-to-surface view factors, as heat-transfer
 //!   engineers use them, with the same hemi-cube.
 //!
@@ -40,6 +42,7 @@ pub mod accel;
 pub mod camera;
 pub mod color;
 pub mod error;
+pub mod export;
 pub mod hemicube;
 pub mod image;
 pub mod light;

@@ -1,5 +1,6 @@
 //! The `twopass` command line: the arguments (clap) and the dispatch; each
-//! command lives in [`cli`] (`render`/`solve` in `cli::render`, the
+//! command lives in [`cli`] (`render`/`solve` in `cli::render`, `export` in
+//! `cli::export`, the
 //! inspection tools in `cli::tools`), the shared plumbing (progress bars,
 //! scene loading, flags onto settings, the summary) in `cli` itself.
 
@@ -37,12 +38,29 @@ enum Command {
     Render(RenderArgs),
     /// Run the view-independent preprocess only and save the solution (.tpsol) for rendering any number of views.
     Solve(SolveArgs),
+    /// Bake a saved solution (.tpsol) into glTF 2.0 (.glb, or .gltf with an embedded buffer) or binary PLY: per-vertex diffuse radiance in COLOR_0 (scaled by the exposure, clamped) and _RADIANCE (unscaled), unlit materials; see docs/export.md.
+    Export(ExportArgs),
     /// Compute the surface-to-surface view-factor matrix between an OBJ's (or a glTF's) named objects.
     Viewfactors(ViewFactorArgs),
     /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
     Info(InfoArgs),
     /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
     Compare(CompareArgs),
+}
+
+#[derive(Args)]
+struct ExportArgs {
+    /// The saved solution (.tpsol, from `twopass solve`).
+    input: PathBuf,
+    /// The file to write: .glb (binary glTF), .gltf (glTF JSON, buffer embedded as a data URI) or .ply (binary PLY with vertex colours).
+    #[arg(long, short, required = true)]
+    output: PathBuf,
+    /// Exposure in stops: COLOR_0 (PLY: red green blue) is the radiance times 2^exposure, clamped to 1 [default: 0, as for `render`].
+    #[arg(long, allow_hyphen_values = true)]
+    exposure: Option<f32>,
+    /// Leave the scene's camera out of the glTF (by default a node after the objects' nodes holds it).
+    #[arg(long)]
+    no_camera: bool,
 }
 
 #[derive(Args)]
@@ -329,6 +347,7 @@ fn main() -> ExitCode {
         Command::Info(a) => cli::tools::info(a),
         Command::Solve(a) => cli::render::solve(a, &progress, cli.quiet),
         Command::Compare(a) => cli::tools::compare(a),
+        Command::Export(a) => cli::export::export(a, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

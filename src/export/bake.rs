@@ -1,0 +1,270 @@
+//! Baking: a [`Solution`]'s mesh and vertex radiosities become per-object
+//! triangle lists with per-vertex outgoing radiance, the form every
+//! exporter (glTF, PLY) writes.
+//!
+//! Each scene object becomes one [`BakedObject`] holding one
+//! [`BakedPrimitive`] for its untextured elements and one per textured
+//! material. Quads are split into two triangles (corners 0 1 2 and
+//! 0 2 3) and every triangle is wound counter-clockwise about its
+//! element's surface normal, so a viewer's back-face culling shows each side
+//! of a two-sided surface (two surfaces with vertices of their own) with its
+//! own radiosity.
+//!
+//! Vertex rule: a primitive holds each distinct (mesh vertex, corner UV)
+//! pair its triangles use once. An untextured primitive keys on the mesh
+//! vertex alone, so the exported vertex count is the sum over objects of the
+//! mesh vertices their untextured elements use, plus, per textured material,
+//! the (vertex, UV) pairs of its elements (a vertex on a UV seam is
+//! duplicated). The triangle count is the sum over elements of
+//! `corners - 2`, every element exactly once.
+//!
+//! Radiance: an untextured vertex carries L = B_v / pi, its vertex
+//! radiosity over pi (what the two-pass image's diffuse part interpolates,
+//! `postprocess::display`). A textured vertex carries the irradiance part
+//! H_v / pi = B_v / (pi rho_v) (`mesh::texture`): the display shows
+//! E + H x kd x texel(uv), so the exporter's material supplies kd and the
+//! texture and the vertex colour supplies H / pi. Textured emitters are the
+//! exception: they are baked untextured (B_v / pi), losing the texture's
+//! variation of their reflected part (an unlit glTF material has no
+//! separate emission term to hold E).
+
+use std::collections::HashMap;
+use std::sync::Arc;
+
+use crate::color::Rgb;
+use crate::math::{self, Vec3};
+use crate::texture::{Texture, TextureMap, Wrap};
+use crate::Solution;
+
+/// What a primitive's vertex colour is multiplied by in the viewer.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BakedMaterial {
+    /// Nothing: the vertex colour is the radiance.
+    Untextured,
+    /// `kd` times the texture `texture` (an index into
+    /// [`Baked::textures`]) at the vertex UVs.
+    Textured {
+        name: String,
+        kd: Rgb,
+        texture: usize,
+    },
+}
+
+/// One material's triangles of one object.
+#[derive(Debug, Clone)]
+pub struct BakedPrimitive {
+    pub material: BakedMaterial,
+    pub positions: Vec<[f32; 3]>,
+    /// Unit shading normals, on the side the triangle faces.
+    pub normals: Vec<[f32; 3]>,
+    /// Outgoing radiance L = B / pi (untextured), or the irradiance part
+    /// H / pi (textured), W sr^-1 m^-2, unscaled.
+    pub radiance: Vec<[f32; 3]>,
+    /// UVs (glTF convention: (0, 0) the image's top-left), textured only.
+    pub uvs: Vec<[f32; 2]>,
+    /// Triangles, counter-clockwise about the element's surface normal.
+    pub indices: Vec<[u32; 3]>,
+}
+
+/// One scene object: its name and its primitives (none if it has no
+/// elements).
+#[derive(Debug, Clone)]
+pub struct BakedObject {
+    pub name: String,
+    pub primitives: Vec<BakedPrimitive>,
+}
+
+/// A texture the textured primitives use, with its sampler's wrap modes.
+#[derive(Debug, Clone)]
+pub struct BakedTexture {
+    pub texture: Arc<Texture>,
+    pub wrap: [Wrap; 2],
+}
+
+/// A whole solution, baked.
+#[derive(Debug, Clone)]
+pub struct Baked {
+    /// In the mesh's object order (`Mesh::object_names`).
+    pub objects: Vec<BakedObject>,
+    pub textures: Vec<BakedTexture>,
+}
+
+impl Baked {
+    pub fn n_vertices(&self) -> usize {
+        self.primitives().map(|p| p.positions.len()).sum()
+    }
+    pub fn n_triangles(&self) -> usize {
+        self.primitives().map(|p| p.indices.len()).sum()
+    }
+    pub fn primitives(&self) -> impl Iterator<Item = &BakedPrimitive> {
+        self.objects.iter().flat_map(|o| o.primitives.iter())
+    }
+    /// The smallest and largest position over all primitives (zero for an
+    /// empty scene).
+    pub fn bounds(&self) -> ([f32; 3], [f32; 3]) {
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        for p in self.primitives().flat_map(|p| p.positions.iter()) {
+            for c in 0..3 {
+                lo[c] = lo[c].min(p[c]);
+                hi[c] = hi[c].max(p[c]);
+            }
+        }
+        if lo[0] > hi[0] {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        (lo, hi)
+    }
+}
+
+/// A primitive under construction: its vertex map.
+struct Builder {
+    prim: BakedPrimitive,
+    /// (mesh vertex, UV bits) -> exported vertex.
+    index: HashMap<(u32, [u32; 2]), u32>,
+}
+
+/// Bakes `solution` with its textures (see the module documentation for
+/// the rules).
+pub fn bake(solution: &Solution) -> Baked {
+    bake_with(solution, true)
+}
+
+/// Bakes `solution`; without `textures`, every element is baked untextured
+/// (B_v / pi, the vertex radiosity the display averages), as for formats
+/// without textures (PLY).
+pub fn bake_with(solution: &Solution, with_textures: bool) -> Baked {
+    let mesh = solution.mesh();
+    let b = solution.vertex_radiosity();
+    let n_objects = mesh.object_names().len();
+    // Per object: the untextured builder, then textured ones by material.
+    let mut builders: Vec<Vec<(Option<u32>, Builder)>> = (0..n_objects).map(|_| vec![]).collect();
+    let mut textures: Vec<BakedTexture> = Vec::new();
+    for e in 0..mesh.elements().len() {
+        let el = &mesh.elements()[e];
+        let surface = mesh.surface_of(e);
+        let material = mesh.material_of(e);
+        let front_emitter = !surface.is_back && material.is_emitter();
+        let uv = mesh
+            .element_uvs(e)
+            .filter(|_| with_textures && !front_emitter);
+        let key = match (uv, &material.kd_map) {
+            (Some(_), Some(_)) => Some(surface.material.0),
+            _ => None,
+        };
+        let list = &mut builders[surface.object.0 as usize];
+        let slot = match list.iter().position(|(k, _)| *k == key) {
+            Some(i) => i,
+            None => {
+                let bm = match (key, &material.kd_map) {
+                    (Some(_), Some(map)) => BakedMaterial::Textured {
+                        name: material.name.clone(),
+                        kd: material.kd,
+                        texture: texture_index(map, &mut textures),
+                    },
+                    _ => BakedMaterial::Untextured,
+                };
+                list.push((key, Builder::new(bm)));
+                list.len() - 1
+            }
+        };
+        let builder = &mut list[slot].1;
+        let uv = uv.filter(|_| key.is_some());
+        let ids = el.vertex_ids();
+        let mut local = [0u32; 4];
+        for (k, &v) in ids.iter().enumerate() {
+            let corner_uv = uv.map(|u| u[k]);
+            local[k] = builder.vertex(solution, v, corner_uv, surface.normal, b);
+        }
+        // Wind each triangle about the surface normal.
+        let (c, n) = mesh.element_corners(e);
+        let facing = math::polygon_normal(&c[..n]).map_or(1.0, |m| m.dot(surface.normal));
+        for k in 1..n - 1 {
+            let t = [local[0], local[k], local[k + 1]];
+            builder
+                .prim
+                .indices
+                .push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
+        }
+    }
+    let objects = mesh
+        .object_names()
+        .iter()
+        .zip(builders)
+        .map(|(name, list)| BakedObject {
+            name: name.clone(),
+            primitives: list.into_iter().map(|(_, b)| b.prim).collect(),
+        })
+        .collect();
+    Baked { objects, textures }
+}
+
+/// The index of `map`'s texture in `textures`, added on first use (one
+/// entry per decoded image and wrap pair; scenes have few).
+fn texture_index(map: &TextureMap, textures: &mut Vec<BakedTexture>) -> usize {
+    let same = |t: &BakedTexture| Arc::ptr_eq(&t.texture, &map.texture) && t.wrap == map.wrap;
+    if let Some(i) = textures.iter().position(same) {
+        return i;
+    }
+    textures.push(BakedTexture {
+        texture: map.texture.clone(),
+        wrap: map.wrap,
+    });
+    textures.len() - 1
+}
+
+impl Builder {
+    fn new(material: BakedMaterial) -> Builder {
+        Builder {
+            prim: BakedPrimitive {
+                material,
+                positions: vec![],
+                normals: vec![],
+                radiance: vec![],
+                uvs: vec![],
+                indices: vec![],
+            },
+            index: HashMap::new(),
+        }
+    }
+
+    /// The exported vertex for mesh vertex `v` (with `uv` on a textured
+    /// primitive), added on first use.
+    fn vertex(
+        &mut self,
+        solution: &Solution,
+        v: u32,
+        uv: Option<crate::texture::Vec2>,
+        surface_normal: Vec3,
+        b: &[Rgb],
+    ) -> u32 {
+        let bits = uv.map_or([0; 2], |u| [u.x.to_bits(), u.y.to_bits()]);
+        if let Some(&i) = self.index.get(&(v, bits)) {
+            return i;
+        }
+        let mesh = solution.mesh();
+        let vi = v as usize;
+        let n = mesh.normals()[vi];
+        let n = if n.dot(surface_normal) < 0.0 { -n } else { n };
+        let n = n.try_normalize().unwrap_or(surface_normal);
+        let radiance = match uv {
+            // The irradiance part, H_v = B_v / rho_v (0 where rho_v = 0).
+            Some(_) => {
+                let rho = mesh.vertex_reflectance(vi).unwrap_or(Rgb::WHITE);
+                let inv = rho.map(|r| if r > 0.0 { 1.0 / r } else { 0.0 });
+                b[vi] * inv * std::f32::consts::FRAC_1_PI
+            }
+            None => b[vi] * std::f32::consts::FRAC_1_PI,
+        };
+        let p = &mut self.prim;
+        let i = p.positions.len() as u32;
+        p.positions.push(mesh.positions()[vi].to_array());
+        p.normals.push(n.to_array());
+        p.radiance.push(radiance.0);
+        if let Some(u) = uv {
+            p.uvs.push(u.to_array());
+        }
+        self.index.insert((v, bits), i);
+        i
+    }
+}
