@@ -193,7 +193,8 @@ pub fn read_ply(bytes: &[u8]) -> Ply {
 /// of an emitter (docs/export.md).
 pub fn baked_textured(s: &Solution, e: usize) -> bool {
     let m = s.mesh();
-    m.element_uvs(e).is_some() && !(m.material_of(e).is_emitter() && !m.surface_of(e).is_back)
+    let front_emitter = m.material_of(e).is_emitter() && !m.surface_of(e).is_back;
+    m.element_uvs(e).is_some() && !front_emitter
 }
 
 /// The documented counts: vertices are the distinct (object, textured,
