@@ -27,16 +27,19 @@ pub fn export(a: &ExportArgs, quiet: bool) -> Result<()> {
     };
     options.validate().context("--exposure")?;
     let solution = Solution::load(&a.input)?;
+    let t_load = t0.elapsed().as_secs_f64();
     let done = twopass::export::write(&a.output, &solution, &options)
         .with_context(|| format!("cannot export to {}", a.output.display()))?;
     if !quiet {
         eprintln!(
-            "{}: {:.2} MB, {} vertices, {} triangles, {:.2} s",
+            "{}: {:.2} MB, {} vertices, {} triangles, total {:.2} s: load {:.2} s, bake and write {:.2} s",
             a.output.display(),
             done.bytes as f64 / 1e6,
             done.vertices,
             done.triangles,
-            t0.elapsed().as_secs_f64()
+            t0.elapsed().as_secs_f64(),
+            t_load,
+            t0.elapsed().as_secs_f64() - t_load
         );
     }
     Ok(())
