@@ -71,34 +71,6 @@ fn textured() -> &'static Solution {
     })
 }
 
-fn close(a: f32, b: f32, rel: f32) -> bool {
-    (a - b).abs() <= rel * a.abs().max(b.abs()) + 1e-30
-}
-
-/// Finds the mesh corner of object `obj` at `p` on a surface facing `n`
-/// (and, when given, with that UV): (element, corner, vertex).
-fn corner_of(
-    s: &Solution,
-    map: &Corners,
-    obj: u32,
-    p: [f32; 3],
-    n: [f32; 3],
-    uv: Option<[f32; 2]>,
-) -> Vec<(usize, usize, u32)> {
-    map.get(&(obj, p.map(f32::to_bits)))
-        .into_iter()
-        .flatten()
-        .filter(|c| dot(c.0, n) > 0.99)
-        .filter(|c| {
-            uv.is_none_or(|uv| {
-                let u = s.mesh().element_uvs(c.1).unwrap()[c.2];
-                u.x == uv[0] && u.y == uv[1]
-            })
-        })
-        .map(|c| (c.1, c.2, c.3))
-        .collect()
-}
-
 /// Checks an untextured bake read back from GLB against the solution:
 /// counts, names, winding, normals, COLOR_0 and _RADIANCE at `exposure`.
 fn check_untextured(s: &Solution, nodes: &[Node], exposure: f32) {
@@ -279,27 +251,6 @@ fn gltf_embeds_the_same_buffer() {
     let json_len = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
     let glb_json: serde_json::Value = serde_json::from_slice(&glb[20..20 + json_len]).unwrap();
     assert_eq!(json, glb_json);
-}
-
-fn decode_base64(s: &str) -> Vec<u8> {
-    let val = |c: u8| match c {
-        b'A'..=b'Z' => c - b'A',
-        b'a'..=b'z' => c - b'a' + 26,
-        b'0'..=b'9' => c - b'0' + 52,
-        b'+' => 62,
-        b'/' => 63,
-        _ => panic!("not base64: {c}"),
-    } as u32;
-    let mut out = Vec::new();
-    for q in s.as_bytes().chunks(4) {
-        let pad = q.iter().filter(|&&c| c == b'=').count();
-        let n = q
-            .iter()
-            .fold(0u32, |n, &c| n << 6 | if c == b'=' { 0 } else { val(c) });
-        let bytes = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
-        out.extend_from_slice(&bytes[..3 - pad]);
-    }
-    out
 }
 
 /// PLY: the same vertices, radiance and winding; colours are the exposed

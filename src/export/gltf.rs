@@ -311,8 +311,9 @@ fn encode_png(t: &BakedTexture) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// Packs a document as GLB: header, JSON chunk (space-padded), BIN chunk.
-pub(super) fn pack_glb(doc: &Document) -> Vec<u8> {
+/// Packs a document as GLB: header, JSON chunk (space-padded), BIN chunk;
+/// an error past GLB's 4 GiB (32-bit lengths).
+pub(super) fn pack_glb(doc: &Document) -> Result<Vec<u8>> {
     let mut json = serde_json::to_vec(&doc.json).expect("a JSON value serialises");
     while json.len() % 4 != 0 {
         json.push(b' ');
@@ -325,6 +326,15 @@ pub(super) fn pack_glb(doc: &Document) -> Vec<u8> {
         } else {
             8 + doc.bin.len()
         };
+    if total > u32::MAX as usize {
+        return Err(Error::invalid(
+            Location::file("the GLB"),
+            format!(
+                "{:.1} GB is beyond GLB's 4 GiB limit; use larger elements",
+                total as f64 / 1e9
+            ),
+        ));
+    }
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");
     out.extend_from_slice(&2u32.to_le_bytes());
@@ -337,7 +347,7 @@ pub(super) fn pack_glb(doc: &Document) -> Vec<u8> {
         out.extend_from_slice(b"BIN\0");
         out.extend_from_slice(&doc.bin);
     }
-    out
+    Ok(out)
 }
 
 /// The document as `.gltf` JSON with its buffer in a base64 data URI.

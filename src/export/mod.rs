@@ -137,7 +137,7 @@ pub fn encode(
     // PLY has no textures: it takes every element untextured (B / pi).
     let baked = bake::bake_with(solution, format != Format::Ply);
     let bytes = match format {
-        Format::Glb => gltf::pack_glb(&gltf::document(solution, &baked, options)?),
+        Format::Glb => gltf::pack_glb(&gltf::document(solution, &baked, options)?)?,
         Format::Gltf => gltf::pack_gltf(&gltf::document(solution, &baked, options)?),
         Format::Ply => ply::encode(&baked, options),
     };

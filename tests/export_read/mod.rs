@@ -268,3 +268,54 @@ pub fn facing(p: &[[f32; 3]], t: [u32; 3]) -> [f32; 3] {
     let (a, b, c) = (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
     unit(cross(sub(b, a), sub(c, a)))
 }
+
+/// Relative closeness (float precision).
+pub fn close(a: f32, b: f32, rel: f32) -> bool {
+    (a - b).abs() <= rel * a.abs().max(b.abs()) + 1e-30
+}
+
+/// Finds the mesh corner of object `obj` at `p` on a surface facing `n`
+/// (and, when given, with that UV): (element, corner, vertex).
+pub fn corner_of(
+    s: &Solution,
+    map: &Corners,
+    obj: u32,
+    p: [f32; 3],
+    n: [f32; 3],
+    uv: Option<[f32; 2]>,
+) -> Vec<(usize, usize, u32)> {
+    map.get(&(obj, p.map(f32::to_bits)))
+        .into_iter()
+        .flatten()
+        .filter(|c| dot(c.0, n) > 0.99)
+        .filter(|c| {
+            uv.is_none_or(|uv| {
+                let u = s.mesh().element_uvs(c.1).unwrap()[c.2];
+                u.x == uv[0] && u.y == uv[1]
+            })
+        })
+        .map(|c| (c.1, c.2, c.3))
+        .collect()
+}
+
+/// Standard base64 decoding (RFC 4648), for the .gltf's data URI.
+pub fn decode_base64(s: &str) -> Vec<u8> {
+    let val = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {c}"),
+    } as u32;
+    let mut out = Vec::new();
+    for q in s.as_bytes().chunks(4) {
+        let pad = q.iter().filter(|&&c| c == b'=').count();
+        let n = q
+            .iter()
+            .fold(0u32, |n, &c| n << 6 | if c == b'=' { 0 } else { val(c) });
+        let bytes = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
+        out.extend_from_slice(&bytes[..3 - pad]);
+    }
+    out
+}
