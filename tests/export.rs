@@ -333,6 +333,7 @@ fn textured_scenes_round_trip_uvs_and_image() {
                 panic!()
             };
             assert_eq!(mime_type, "image/png");
+            assert_eq!(tex.source().name(), Some("checker.png"));
             let png = &blob[view.offset()..view.offset() + view.length()];
             let ours = image::load_from_memory(png).unwrap().to_rgb8();
             let path = Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -273,7 +273,12 @@ fn texture_arrays(
     for (i, t) in textures.iter().enumerate() {
         let png = encode_png(t)?;
         let view = buf.view(&png, None);
-        images.push(json!({ "name": t.texture.source().name(), "bufferView": view, "mimeType": "image/png" }));
+        // The image's file name (not the solving machine's full path).
+        let name = t.texture.source().name();
+        let name = std::path::Path::new(&name)
+            .file_name()
+            .map_or(name.clone(), |f| f.to_string_lossy().into_owned());
+        images.push(json!({ "name": name, "bufferView": view, "mimeType": "image/png" }));
         samplers.push(json!({
             "magFilter": LINEAR,
             "minFilter": LINEAR,
