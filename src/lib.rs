@@ -55,6 +55,7 @@ pub mod raster;
 pub mod scene;
 pub mod settings;
 pub mod texture;
+pub mod view;
 pub mod viewfactors;
 
 pub use camera::Camera;

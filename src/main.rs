@@ -43,6 +43,35 @@ enum Command {
     Info(InfoArgs),
     /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
     Compare(CompareArgs),
+    /// Walk through a solution in the browser: serves a WebGL 2 viewer of the baked mesh that fetches the full two-pass image when the camera rests.
+    View(ViewArgs),
+}
+
+#[derive(Args)]
+struct ViewArgs {
+    /// A saved .tpsol solution, or a scene (.toml, .gltf/.glb, .obj files) to solve first.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// TCP port; 0 picks a free one (the URL printed on stdout names it).
+    #[arg(long, default_value_t = 8417)]
+    port: u16,
+    /// Address to listen on. Anything but loopback exposes the viewer (no authentication; each /refine is a render) and prints a warning.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
+    /// Exposure in stops, of the WebGL frame and the refined PNGs alike [default: 0].
+    #[arg(long)]
+    exposure: Option<f32>,
+    /// Samples per pixel of the refinements (a perfect square) [default: 64]. /refine takes width and height in 1..=2048.
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Samples per pixel on emitter outlines in the refinements; 0 = off [default: 256].
+    #[arg(long)]
+    edge_spp: Option<u32>,
+    /// Specular bounces of the refinements [default: 2].
+    #[arg(long)]
+    specular_depth: Option<u32>,
+    #[command(flatten)]
+    pass: PassArgs,
 }
 
 #[derive(Args)]
@@ -329,6 +358,7 @@ fn main() -> ExitCode {
         Command::Info(a) => cli::tools::info(a),
         Command::Solve(a) => cli::render::solve(a, &progress, cli.quiet),
         Command::Compare(a) => cli::tools::compare(a),
+        Command::View(a) => cli::view::view(a, &progress, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,6 +3,7 @@
 
 pub mod render;
 pub mod tools;
+pub mod view;
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

@@ -1,0 +1,528 @@
+// The walkthrough viewer of `twopass view` (the project's own code; served
+// from the binary, no network beyond its own server).
+//
+// It draws the baked solution (/scene.glb: one node per object, the
+// outgoing diffuse radiance L = B / pi per vertex in `_RADIANCE`) with
+// WebGL 2, Gouraud-interpolated, through exactly twopass's pinhole camera
+// (src/camera.rs: vfov is the full vertical field of view, image right =
+// cross(forward, up), pixel (0, 0) top-left), and encodes it as twopass's
+// PNGs do (src/image.rs `to_srgb8`: 2^exposure, clamp to [0, 1], the sRGB
+// curve, rounded to 8 bits), so a frame at the scene camera is the
+// diffuse-only render of that view. When the camera has rested for
+// REST_MS it asks /refine for the full two-pass image of the view and
+// fades it in over the WebGL frame; any camera change hides it at once and
+// aborts the request in flight.
+//
+// Page query: ?size=window (canvas = window), ?width=W&height=H (canvas
+// size; default the scene camera's), ?bench=N (spin the camera for N
+// frames at load and report the rate in state().bench).
+//
+// Test hook (used by tests/view_browser.rs and the benchmark):
+//   window.twopassViewer = {
+//     state(),          // {ready, error, viewId, refining, refinedView, frames, bench, lastRefineMs}
+//     camera(),         // the current camera as twopass camera JSON
+//     frameDataURL(),   // the WebGL frame as a PNG data URL
+//     refinedDataURL(), // the refined image shown (PNG data URL) or null
+//     fps(),            // frames drawn in the last second
+//     bench(n),         // Promise of {frames, ms, fps}: spin the camera for n frames
+//     reset(),          // back to the scene camera
+//   }
+'use strict';
+
+const REST_MS = 500;
+
+// ---------------------------------------------------------------- vectors
+const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const add = (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+const scale = (a, s) => [a[0] * s, a[1] * s, a[2] * s];
+const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const len = (a) => Math.sqrt(dot(a, a));
+const norm = (a) => scale(a, 1 / len(a));
+// Rotation of v about unit axis k by angle t (Rodrigues).
+function rotate(v, k, t) {
+  const c = Math.cos(t), s = Math.sin(t);
+  return add(add(scale(v, c), scale(cross(k, v), s)), scale(k, dot(k, v) * (1 - c)));
+}
+
+// ---------------------------------------------------------------- GLB
+const COMPONENTS = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT4: 16 };
+const TYPED = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array };
+const NORMALIZE = { 5120: 127, 5121: 255, 5122: 32767, 5123: 65535 };
+
+// Splits a GLB into its JSON and BIN chunks (glTF 2.0, section 4.4).
+function parseGlb(buf) {
+  const dv = new DataView(buf);
+  if (buf.byteLength < 20 || dv.getUint32(0, true) !== 0x46546c67) throw new Error('scene.glb: not a GLB file');
+  if (dv.getUint32(4, true) !== 2) throw new Error('scene.glb: not glTF 2.0');
+  let json = null, bin = null;
+  for (let off = 12; off + 8 <= buf.byteLength;) {
+    const length = dv.getUint32(off, true), type = dv.getUint32(off + 4, true);
+    if (off + 8 + length > buf.byteLength) throw new Error('scene.glb: a chunk runs past the end');
+    const body = new Uint8Array(buf, off + 8, length);
+    if (type === 0x4e4f534a) json = JSON.parse(new TextDecoder().decode(body));
+    else if (type === 0x004e4942) bin = body;
+    off += 8 + length;
+  }
+  if (!json) throw new Error('scene.glb: no JSON chunk');
+  return { json, bin };
+}
+
+// An accessor's elements as a tightly packed typed array (floats for
+// attributes, normalised integers scaled to [0, 1]); byteStride honoured.
+function readAccessor(g, index, asFloat) {
+  const acc = g.json.accessors[index];
+  const n = COMPONENTS[acc.type], T = TYPED[acc.componentType];
+  const out = asFloat ? new Float32Array(acc.count * n) : new T(acc.count * n);
+  if (acc.bufferView === undefined) return out; // all zeros, per the spec
+  const bv = g.json.bufferViews[acc.bufferView];
+  if ((bv.buffer || 0) !== 0 || !g.bin) throw new Error('scene.glb: only the BIN chunk buffer is supported');
+  const base = g.bin.byteOffset + (bv.byteOffset || 0) + (acc.byteOffset || 0);
+  const stride = bv.byteStride || n * T.BYTES_PER_ELEMENT;
+  const k = asFloat && acc.normalized ? 1 / NORMALIZE[acc.componentType] : 1;
+  for (let i = 0; i < acc.count; i++) {
+    const src = new T(g.bin.buffer, base + i * stride, n);
+    for (let c = 0; c < n; c++) out[i * n + c] = asFloat ? src[c] * k : src[c];
+  }
+  return out;
+}
+
+// Unaligned data (a stride not a multiple of the type) would make the typed
+// view above throw; copy the chunk so every view starts aligned.
+function alignedGlb(g) {
+  const copy = new Uint8Array(g.bin.byteLength);
+  copy.set(g.bin);
+  return { json: g.json, bin: copy };
+}
+
+// A node's local matrix (column-major), from `matrix` or T * R * S.
+function localMatrix(node) {
+  if (node.matrix) return node.matrix.slice();
+  const [x, y, z, w] = node.rotation || [0, 0, 0, 1];
+  const [sx, sy, sz] = node.scale || [1, 1, 1];
+  const [tx, ty, tz] = node.translation || [0, 0, 0];
+  return [
+    (1 - 2 * (y * y + z * z)) * sx, 2 * (x * y + z * w) * sx, 2 * (x * z - y * w) * sx, 0,
+    2 * (x * y - z * w) * sy, (1 - 2 * (x * x + z * z)) * sy, 2 * (y * z + x * w) * sy, 0,
+    2 * (x * z + y * w) * sz, 2 * (y * z - x * w) * sz, (1 - 2 * (x * x + y * y)) * sz, 0,
+    tx, ty, tz, 1,
+  ];
+}
+
+function mul4(a, b) { // column-major a * b
+  const o = new Array(16).fill(0);
+  for (let c = 0; c < 4; c++) for (let r = 0; r < 4; r++) for (let k = 0; k < 4; k++) o[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
+  return o;
+}
+const IDENTITY = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
+
+// ---------------------------------------------------------------- GL
+const VERT = `#version 300 es
+layout(location = 0) in vec3 aPos;
+layout(location = 1) in vec3 aRad;
+layout(location = 2) in vec2 aUv;
+uniform mat4 uModel;
+uniform mat4 uViewProj;
+out vec3 vRad;
+out vec2 vUv;
+void main() {
+  vRad = aRad;
+  vUv = aUv;
+  gl_Position = uViewProj * (uModel * vec4(aPos, 1.0));
+}`;
+
+// src/color.rs srgb_encode after src/image.rs's 2^exposure; the 8-bit
+// conversion of the framebuffer rounds to nearest as to_srgb8's + 0.5 does.
+const FRAG = `#version 300 es
+precision highp float;
+in vec3 vRad;
+in vec2 vUv;
+uniform float uScale;
+uniform bool uTextured;
+uniform sampler2D uTex;
+out vec4 outColor;
+float srgb(float v) {
+  v = clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+void main() {
+  vec3 l = vRad;
+  if (uTextured) l *= texture(uTex, vUv).rgb;
+  l *= uScale;
+  outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
+}`;
+
+function compile(gl, type, src) {
+  const s = gl.createShader(type);
+  gl.shaderSource(s, src);
+  gl.compileShader(s);
+  if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) throw new Error('shader: ' + gl.getShaderInfoLog(s));
+  return s;
+}
+
+function program(gl) {
+  const p = gl.createProgram();
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, VERT));
+  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, FRAG));
+  gl.linkProgram(p);
+  if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error('program: ' + gl.getProgramInfoLog(p));
+  return p;
+}
+
+// The texture of a material's baseColorTexture (an embedded PNG/JPEG),
+// sampled as sRGB so the shader multiplies linear reflectances.
+async function loadTexture(gl, g, texIndex) {
+  const tex = g.json.textures[texIndex];
+  const img = g.json.images[tex.source];
+  const bv = g.json.bufferViews[img.bufferView];
+  const bytes = g.bin.subarray(bv.byteOffset || 0, (bv.byteOffset || 0) + bv.byteLength);
+  const bitmap = await createImageBitmap(new Blob([bytes], { type: img.mimeType }),
+    { colorSpaceConversion: 'none', premultiplyAlpha: 'none', imageOrientation: 'none' });
+  const t = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, t);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.SRGB8_ALPHA8, gl.RGBA, gl.UNSIGNED_BYTE, bitmap);
+  const s = tex.sampler !== undefined ? g.json.samplers[tex.sampler] : {};
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, s.magFilter || gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, s.wrapS || gl.REPEAT);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, s.wrapT || gl.REPEAT);
+  return t;
+}
+
+// Uploads every primitive of every node of the default scene: a list of
+// {vao, count, indexType, model, texture} and the world bounds.
+async function upload(gl, g0) {
+  const g = alignedGlb(g0);
+  const draws = [], lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  const textures = new Map();
+  const visit = async (ni, parent) => {
+    const node = g.json.nodes[ni];
+    const model = mul4(parent, localMatrix(node));
+    if (node.mesh !== undefined) {
+      for (const prim of g.json.meshes[node.mesh].primitives) {
+        if ((prim.mode === undefined ? 4 : prim.mode) !== 4) continue; // triangles only
+        const a = prim.attributes;
+        const radiance = a._RADIANCE !== undefined ? a._RADIANCE : a.COLOR_0;
+        if (a.POSITION === undefined || radiance === undefined) continue;
+        const vao = gl.createVertexArray();
+        gl.bindVertexArray(vao);
+        const attr = (loc, acc, size) => {
+          const data = readAccessor(g, acc, true);
+          const n = COMPONENTS[g.json.accessors[acc].type];
+          gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
+          gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+          gl.enableVertexAttribArray(loc);
+          // COLOR_0 may be RGBA: read its first three components.
+          gl.vertexAttribPointer(loc, size, gl.FLOAT, false, n * 4, 0);
+          return data;
+        };
+        const pos = attr(0, a.POSITION, 3);
+        for (let i = 0; i < pos.length; i += 3) {
+          const p = [0, 1, 2].map((r) => model[r] * pos[i] + model[4 + r] * pos[i + 1] + model[8 + r] * pos[i + 2] + model[12 + r]);
+          for (let c = 0; c < 3; c++) { lo[c] = Math.min(lo[c], p[c]); hi[c] = Math.max(hi[c], p[c]); }
+        }
+        attr(1, radiance, 3);
+        // The COLOR_0 fallback carries the exposure already (uScale 1).
+        const isColor = a._RADIANCE === undefined;
+        const mat = prim.material !== undefined ? g.json.materials[prim.material] : {};
+        const bct = mat.pbrMetallicRoughness && mat.pbrMetallicRoughness.baseColorTexture;
+        let texture = null;
+        if (bct && a.TEXCOORD_0 !== undefined) {
+          attr(2, a.TEXCOORD_0, 2);
+          if (!textures.has(bct.index)) textures.set(bct.index, await loadTexture(gl, g, bct.index));
+          texture = textures.get(bct.index);
+        }
+        let count = g.json.accessors[a.POSITION].count, indexType = null;
+        if (prim.indices !== undefined) {
+          const idx = readAccessor(g, prim.indices, false);
+          gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, gl.createBuffer());
+          gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, idx, gl.STATIC_DRAW);
+          count = idx.length;
+          indexType = { 1: gl.UNSIGNED_BYTE, 2: gl.UNSIGNED_SHORT, 4: gl.UNSIGNED_INT }[idx.BYTES_PER_ELEMENT];
+        }
+        gl.bindVertexArray(null);
+        draws.push({ vao, count, indexType, model: new Float32Array(model), texture, isColor });
+      }
+    }
+    for (const c of node.children || []) await visit(c, model);
+  };
+  const scene = g.json.scenes ? g.json.scenes[g.json.scene || 0] : { nodes: g.json.nodes.map((_, i) => i) };
+  for (const ni of scene.nodes) await visit(ni, IDENTITY);
+  return { draws, lo, hi };
+}
+
+// twopass's pinhole camera as a column-major view-projection matrix:
+// view coordinates (x right = cross(forward, up), y up, z forward) divided
+// by the half extents of the image window at unit distance, so clip x and y
+// are exactly View::direction's sx and sy; depth maps near..far to -1..1.
+function viewProjection(cam, near, far) {
+  const f = norm(sub(cam.target, cam.eye));
+  const r = norm(cross(f, cam.up));
+  const u = cross(r, f);
+  const hh = Math.tan(cam.vfov_deg * Math.PI / 360);
+  const hw = hh * cam.width / cam.height;
+  const a = (far + near) / (far - near), b = -2 * far * near / (far - near);
+  const e = cam.eye;
+  const rows = [
+    [r[0] / hw, r[1] / hw, r[2] / hw, -dot(r, e) / hw],
+    [u[0] / hh, u[1] / hh, u[2] / hh, -dot(u, e) / hh],
+    [a * f[0], a * f[1], a * f[2], -a * dot(f, e) + b],
+    [f[0], f[1], f[2], -dot(f, e)],
+  ];
+  const m = new Float32Array(16);
+  for (let c = 0; c < 4; c++) for (let rr = 0; rr < 4; rr++) m[c * 4 + rr] = rows[rr][c];
+  return m;
+}
+
+// ---------------------------------------------------------------- viewer
+async function main() {
+  const status = document.getElementById('status');
+  const canvas = document.getElementById('view');
+  const refinedImg = document.getElementById('refined');
+  const params = new URLSearchParams(location.search);
+  const st = { ready: false, error: null, viewId: 0, refining: false, refinedView: null, frames: 0, bench: null, lastRefineMs: null, lastRenderMs: null };
+  let fpsNow = 0, fpsCount = 0, fpsT0 = performance.now();
+  let refinedURL = null;
+
+  const hook = {
+    state: () => Object.assign({}, st),
+    camera: () => JSON.parse(JSON.stringify(cam)),
+    frameDataURL: () => canvas.toDataURL('image/png'),
+    refinedDataURL: () => {
+      if (st.refinedView === null) return null;
+      const c = document.createElement('canvas');
+      c.width = refinedImg.naturalWidth; c.height = refinedImg.naturalHeight;
+      c.getContext('2d').drawImage(refinedImg, 0, 0);
+      return c.toDataURL('image/png');
+    },
+    fps: () => fpsNow,
+    bench: null,
+    reset: null,
+  };
+  window.twopassViewer = hook;
+  const fail = (e) => { st.error = String(e && e.message || e); status.textContent = 'error: ' + st.error; };
+
+  let cam;
+  try {
+    const [start, config, glbBuf] = await Promise.all([
+      fetch('/camera').then((r) => r.json()),
+      fetch('/config').then((r) => r.json()),
+      fetch('/scene.glb').then((r) => { if (!r.ok) throw new Error('/scene.glb: ' + r.status); return r.arrayBuffer(); }),
+    ]);
+    let width = start.width, height = start.height;
+    if (params.get('size') === 'window') { width = window.innerWidth; height = window.innerHeight; }
+    if (params.has('width')) width = parseInt(params.get('width'), 10);
+    if (params.has('height')) height = parseInt(params.get('height'), 10);
+    width = Math.max(1, Math.min(config.max_side, width | 0));
+    height = Math.max(1, Math.min(config.max_side, height | 0));
+    const home = Object.assign({}, start, { width, height });
+    cam = JSON.parse(JSON.stringify(home));
+    canvas.width = width; canvas.height = height;
+    canvas.style.width = width + 'px'; canvas.style.height = height + 'px';
+    refinedImg.style.width = width + 'px'; refinedImg.style.height = height + 'px';
+
+    // No antialiasing: one sample at each pixel centre, as the diffuse-only
+    // render; the buffer is kept so frameDataURL() can read it.
+    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false, depth: true });
+    if (!gl) throw new Error('WebGL 2 is not available');
+    const prog = program(gl);
+    const loc = (n) => gl.getUniformLocation(prog, n);
+    const uModel = loc('uModel'), uViewProj = loc('uViewProj'), uScale = loc('uScale'), uTextured = loc('uTextured'), uTex = loc('uTex');
+    const scene = await upload(gl, parseGlb(glbBuf));
+    const diag = len(sub(scene.hi, scene.lo)) || 1;
+    const centre = scale(add(scene.lo, scene.hi), 0.5);
+    const exposureScale = Math.pow(2, config.exposure || 0);
+    gl.enable(gl.DEPTH_TEST);
+    gl.enable(gl.CULL_FACE);
+    gl.cullFace(gl.BACK);
+    gl.frontFace(gl.CCW);
+
+    const draw = () => {
+      // Depth range from the bounds: everything lies within far.
+      const far = len(sub(cam.eye, centre)) + diag;
+      const near = Math.max(far * 1e-5, 1e-6);
+      gl.viewport(0, 0, width, height);
+      gl.clearColor(0, 0, 0, 1);
+      gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+      gl.useProgram(prog);
+      gl.uniformMatrix4fv(uViewProj, false, viewProjection(cam, near, far));
+      gl.uniform1i(uTex, 0);
+      for (const d of scene.draws) {
+        gl.uniformMatrix4fv(uModel, false, d.model);
+        gl.uniform1f(uScale, d.isColor ? 1 : exposureScale);
+        gl.uniform1i(uTextured, d.texture ? 1 : 0);
+        if (d.texture) { gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, d.texture); }
+        gl.bindVertexArray(d.vao);
+        if (d.indexType) gl.drawElements(gl.TRIANGLES, d.count, d.indexType, 0);
+        else gl.drawArrays(gl.TRIANGLES, 0, d.count);
+      }
+      gl.bindVertexArray(null);
+      st.frames++;
+      fpsCount++;
+    };
+
+    // ------------------------------------------------ refinement
+    let dirty = true, restTimer = null, inflight = null, movedAt = performance.now();
+    const showStatus = (extra) => {
+      status.textContent = `${width}x${height} · ${fpsNow} fps` + (extra ? ' · ' + extra : '');
+    };
+    let statusExtra = '';
+    const refine = async () => {
+      const id = st.viewId;
+      const c = cam;
+      const q = `eye=${c.eye.join(',')}&target=${c.target.join(',')}&up=${c.up.join(',')}` +
+        `&vfov=${c.vfov_deg}&width=${c.width}&height=${c.height}&view=${id}`;
+      const ctl = new AbortController();
+      inflight = ctl;
+      st.refining = true;
+      statusExtra = 'refining...';
+      try {
+        const r = await fetch('/refine?' + q, { signal: ctl.signal, cache: 'no-store' });
+        if (id !== st.viewId || r.headers.get('X-View-Id') !== String(id)) return; // stale
+        if (r.status === 409 || r.status === 204) return; // superseded server-side
+        if (!r.ok) { statusExtra = `refine failed: ${r.status} ${(await r.text()).trim()}`; return; }
+        const blob = await r.blob();
+        const url = URL.createObjectURL(blob);
+        refinedImg.src = url;
+        await refinedImg.decode();
+        if (id !== st.viewId) { URL.revokeObjectURL(url); return; }
+        if (refinedURL) URL.revokeObjectURL(refinedURL);
+        refinedURL = url;
+        refinedImg.classList.add('shown');
+        st.refinedView = id;
+        st.lastRefineMs = Math.round(performance.now() - movedAt);
+        st.lastRenderMs = parseFloat(r.headers.get('X-Render-Ms'));
+        statusExtra = `refined in ${st.lastRefineMs} ms after the last move (render ${Math.round(st.lastRenderMs)} ms)`;
+      } catch (e) {
+        if (e.name !== 'AbortError' && id === st.viewId) statusExtra = 'refine failed: ' + e.message;
+      } finally {
+        if (inflight === ctl) { inflight = null; st.refining = false; }
+      }
+    };
+    // Every camera change: a new view id, the refined image hidden at
+    // once, the request in flight aborted, the rest timer restarted.
+    const changed = () => {
+      st.viewId++;
+      dirty = true;
+      movedAt = performance.now();
+      refinedImg.classList.remove('shown');
+      st.refinedView = null;
+      statusExtra = '';
+      if (inflight) { inflight.abort(); inflight = null; st.refining = false; }
+      if (restTimer) clearTimeout(restTimer);
+      restTimer = setTimeout(() => { restTimer = null; refine(); }, REST_MS);
+    };
+
+    // ------------------------------------------------ navigation
+    const upWorld = norm(home.up);
+    const orbit = (dx, dy) => {
+      let off = sub(cam.eye, cam.target);
+      off = rotate(off, upWorld, -dx * 0.005);
+      const right = norm(cross(scale(off, -1), upWorld));
+      const turned = rotate(off, right, -dy * 0.005);
+      // Stay off the poles, where up would be parallel to the view.
+      if (Math.abs(dot(norm(turned), upWorld)) < 0.995) off = turned;
+      cam.eye = add(cam.target, off);
+      changed();
+    };
+    const pan = (dx, dy) => {
+      const f = norm(sub(cam.target, cam.eye));
+      const r = norm(cross(f, cam.up)), u = cross(r, f);
+      const k = len(sub(cam.eye, cam.target)) * 2 * Math.tan(cam.vfov_deg * Math.PI / 360) / height;
+      const d = add(scale(r, -dx * k), scale(u, dy * k));
+      cam.eye = add(cam.eye, d); cam.target = add(cam.target, d);
+      changed();
+    };
+    const dolly = (amount) => {
+      const off = sub(cam.eye, cam.target);
+      const s = Math.exp(amount);
+      if (len(off) * s < diag * 1e-3) return;
+      cam.eye = add(cam.target, scale(off, s));
+      changed();
+    };
+    const walk = (fwd, side, vert) => {
+      const f = norm(sub(cam.target, cam.eye));
+      const r = norm(cross(f, upWorld));
+      const d = add(add(scale(f, fwd), scale(r, side)), scale(upWorld, vert));
+      cam.eye = add(cam.eye, d); cam.target = add(cam.target, d);
+      changed();
+    };
+    const reset = () => { cam = JSON.parse(JSON.stringify(home)); changed(); };
+    hook.reset = reset;
+
+    let drag = null;
+    canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+    canvas.addEventListener('pointerdown', (e) => {
+      drag = { x: e.clientX, y: e.clientY, button: e.button };
+      canvas.setPointerCapture(e.pointerId);
+      canvas.focus();
+    });
+    canvas.addEventListener('pointermove', (e) => {
+      if (!drag) return;
+      const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
+      if (dx === 0 && dy === 0) return;
+      drag.x = e.clientX; drag.y = e.clientY;
+      if (drag.button === 2 || e.shiftKey) pan(dx, dy); else orbit(dx, dy);
+    });
+    const up = () => { drag = null; };
+    canvas.addEventListener('pointerup', up);
+    canvas.addEventListener('pointercancel', up);
+    canvas.addEventListener('wheel', (e) => { e.preventDefault(); dolly(e.deltaY * 0.001); }, { passive: false });
+    const keys = new Set();
+    const WALK = { KeyW: [1, 0, 0], ArrowUp: [1, 0, 0], KeyS: [-1, 0, 0], ArrowDown: [-1, 0, 0],
+      KeyA: [0, -1, 0], ArrowLeft: [0, -1, 0], KeyD: [0, 1, 0], ArrowRight: [0, 1, 0], KeyQ: [0, 0, -1], KeyE: [0, 0, 1] };
+    window.addEventListener('keydown', (e) => {
+      if (e.code === 'KeyR') { reset(); return; }
+      if (WALK[e.code]) { keys.add(e.code); e.preventDefault(); }
+    });
+    window.addEventListener('keyup', (e) => keys.delete(e.code));
+    window.addEventListener('blur', () => keys.clear());
+
+    // ------------------------------------------------ frames
+    let benchRun = null;
+    hook.bench = (n) => new Promise((resolve) => {
+      benchRun = { n, i: 0, t0: null, resolve, pixel: new Uint8Array(4), gl };
+    });
+    let last = performance.now();
+    const frame = (now) => {
+      const dt = Math.min(0.1, (now - last) / 1000);
+      last = now;
+      if (keys.size) {
+        const v = [0, 0, 0];
+        for (const k of keys) for (let c = 0; c < 3; c++) v[c] += WALK[k][c];
+        const s = diag * 0.25 * dt;
+        walk(v[0] * s, v[1] * s, v[2] * s);
+      }
+      if (benchRun) {
+        // One full turn about the target over the run; each frame is read
+        // back (one pixel) so the rate counts finished frames.
+        if (benchRun.t0 === null) benchRun.t0 = now;
+        cam.eye = add(cam.target, rotate(sub(cam.eye, cam.target), upWorld, 2 * Math.PI / benchRun.n));
+        changed();
+        draw();
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, benchRun.pixel);
+        dirty = false;
+        if (++benchRun.i === benchRun.n) {
+          const ms = performance.now() - benchRun.t0;
+          st.bench = { frames: benchRun.n, ms, fps: benchRun.n * 1000 / ms };
+          benchRun.resolve(st.bench);
+          benchRun = null;
+        }
+      } else if (dirty) {
+        draw();
+        dirty = false;
+      }
+      if (now - fpsT0 >= 1000) { fpsNow = Math.round(fpsCount * 1000 / (now - fpsT0)); fpsCount = 0; fpsT0 = now; }
+      showStatus(statusExtra);
+      requestAnimationFrame(frame);
+    };
+    changed();
+    st.ready = true;
+    requestAnimationFrame(frame);
+    if (params.has('bench')) hook.bench(Math.max(1, parseInt(params.get('bench'), 10) || 120));
+  } catch (e) {
+    fail(e);
+  }
+}
+
+main();

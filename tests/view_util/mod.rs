@@ -1,0 +1,181 @@
+//! Helpers of the viewer tests (`tests/view_server.rs`,
+//! `tests/view_browser.rs`): a `twopass view` child that is killed when
+//! dropped, and a hand-written HTTP/1.1 client over `TcpStream` (no crate:
+//! the tests need GET, a raw request line, and nothing else).
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+pub fn bin() -> &'static str {
+    env!("CARGO_BIN_EXE_twopass")
+}
+
+pub fn example(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(rel)
+}
+
+/// A coarse solution of `scene` saved in `dir` (seconds, not minutes).
+pub fn coarse_solution(scene: &Path, dir: &Path, name: &str) -> PathBuf {
+    let out = dir.join(format!("{name}.tpsol"));
+    let status = Command::new(bin())
+        .arg("solve")
+        .arg(scene)
+        .args(["-q", "-o"])
+        .arg(&out)
+        .args(["--patch-size", "140", "--element-size", "35"])
+        .args(["--hemicube-resolution", "32"])
+        .status()
+        .expect("run twopass solve");
+    assert!(status.success(), "twopass solve {}", scene.display());
+    out
+}
+
+/// A child process killed (and reaped) on drop, so a failing test leaves
+/// nothing running.
+pub struct Killed(pub Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// `twopass view ARGS --port 0`, and the address it printed.
+pub fn start_view(args: &[&str]) -> (Killed, SocketAddr) {
+    let mut child = Command::new(bin())
+        .arg("view")
+        .args(args)
+        .args(["--port", "0", "-q"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("start twopass view");
+    let stdout = child.stdout.take().unwrap();
+    let child = Killed(child);
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = BufReader::new(stdout).read_line(&mut line);
+        let _ = tx.send(line);
+    });
+    let line = rx
+        .recv_timeout(Duration::from_secs(120))
+        .expect("twopass view printed its URL within 120 s");
+    let url = line
+        .trim()
+        .strip_prefix("twopass view: serving http://")
+        .unwrap_or_else(|| panic!("unexpected first line {line:?}"));
+    let addr: SocketAddr = url.trim_end_matches('/').parse().expect("an address");
+    assert!(addr.ip().is_loopback(), "binds loopback by default: {addr}");
+    (child, addr)
+}
+
+/// An HTTP answer.
+#[derive(Debug)]
+pub struct Answer {
+    pub status: u16,
+    pub headers: Vec<(String, String)>,
+    pub body: Vec<u8>,
+}
+
+impl Answer {
+    pub fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(k, _)| k.eq_ignore_ascii_case(name))
+            .map(|(_, v)| v.as_str())
+    }
+    pub fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+}
+
+/// Sends `METHOD target HTTP/1.1` as given (no normalisation of the
+/// target) with an optional body, and reads the whole answer.
+pub fn request(addr: SocketAddr, method: &str, target: &str, body: &[u8]) -> Answer {
+    let mut s = TcpStream::connect_timeout(&addr, Duration::from_secs(10)).expect("connect");
+    s.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
+    s.set_write_timeout(Some(Duration::from_secs(10))).unwrap();
+    write!(
+        s,
+        "{method} {target} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Length: {}\r\n\r\n",
+        body.len()
+    )
+    .unwrap();
+    s.write_all(body).unwrap();
+    let mut raw = Vec::new();
+    s.read_to_end(&mut raw).expect("read the answer");
+    parse_answer(&raw)
+}
+
+pub fn get(addr: SocketAddr, target: &str) -> Answer {
+    request(addr, "GET", target, b"")
+}
+
+fn parse_answer(raw: &[u8]) -> Answer {
+    let end = raw
+        .windows(4)
+        .position(|w| w == b"\r\n\r\n")
+        .expect("a header block");
+    let head = std::str::from_utf8(&raw[..end]).expect("ASCII headers");
+    let mut lines = head.split("\r\n");
+    let status: u16 = lines
+        .next()
+        .and_then(|l| l.split(' ').nth(1))
+        .and_then(|c| c.parse().ok())
+        .expect("a status line");
+    let headers: Vec<(String, String)> = lines
+        .filter_map(|l| l.split_once(':'))
+        .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+        .collect();
+    let mut body = raw[end + 4..].to_vec();
+    if let Some(n) = headers
+        .iter()
+        .find(|(k, _)| k.eq_ignore_ascii_case("content-length"))
+        .and_then(|(_, v)| v.parse::<usize>().ok())
+    {
+        assert!(body.len() >= n, "body shorter than Content-Length");
+        body.truncate(n);
+    }
+    Answer {
+        status,
+        headers,
+        body,
+    }
+}
+
+/// The 8-bit RGB pixels of a PNG.
+pub fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+    let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
+        .expect("a PNG")
+        .to_rgb8();
+    (img.width(), img.height(), img.into_raw())
+}
+
+/// The `/refine` query of a camera JSON value at `width` x `height`.
+pub fn refine_query(cam: &serde_json::Value, width: u32, height: u32) -> String {
+    let v = |k: &str| {
+        cam[k]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    format!(
+        "/refine?eye={}&target={}&up={}&vfov={}&width={width}&height={height}",
+        v("eye"),
+        v("target"),
+        v("up"),
+        cam["vfov_deg"]
+    )
+}
