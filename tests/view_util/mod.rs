@@ -4,6 +4,8 @@
 //! the tests need GET, a raw request line, and nothing else).
 #![allow(dead_code)]
 
+pub mod webdriver;
+
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
@@ -101,19 +103,54 @@ impl Answer {
 /// Sends `METHOD target HTTP/1.1` as given (no normalisation of the
 /// target) with an optional body, and reads the whole answer.
 pub fn request(addr: SocketAddr, method: &str, target: &str, body: &[u8]) -> Answer {
-    let mut s = TcpStream::connect_timeout(&addr, Duration::from_secs(10)).expect("connect");
-    s.set_read_timeout(Some(Duration::from_secs(120))).unwrap();
-    s.set_write_timeout(Some(Duration::from_secs(10))).unwrap();
+    try_request(addr, method, target, body, Duration::from_secs(120)).expect("an HTTP answer")
+}
+
+/// [`request`] that reports failure (connection refused, time-out), with a
+/// JSON content type when there is a body (WebDriver wants it).
+pub fn try_request(
+    addr: SocketAddr,
+    method: &str,
+    target: &str,
+    body: &[u8],
+    timeout: Duration,
+) -> std::io::Result<Answer> {
+    let mut s = TcpStream::connect_timeout(&addr, Duration::from_secs(10))?;
+    s.set_read_timeout(Some(timeout))?;
+    s.set_write_timeout(Some(Duration::from_secs(10)))?;
+    let content_type = if body.is_empty() {
+        ""
+    } else {
+        "Content-Type: application/json\r\n"
+    };
     write!(
         s,
-        "{method} {target} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\nContent-Length: {}\r\n\r\n",
+        "{method} {target} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n{content_type}Content-Length: {}\r\n\r\n",
         body.len()
-    )
-    .unwrap();
-    s.write_all(body).unwrap();
+    )?;
+    s.write_all(body)?;
+    // Read to the end of the body by Content-Length (chromedriver keeps
+    // the connection open whatever `Connection: close` says), or to EOF.
     let mut raw = Vec::new();
-    s.read_to_end(&mut raw).expect("read the answer");
-    parse_answer(&raw)
+    let mut buf = [0u8; 65536];
+    loop {
+        if let Some(end) = raw.windows(4).position(|w| w == b"\r\n\r\n") {
+            let head = String::from_utf8_lossy(&raw[..end]).to_ascii_lowercase();
+            let length = head
+                .lines()
+                .find_map(|l| l.strip_prefix("content-length:"))
+                .and_then(|v| v.trim().parse::<usize>().ok());
+            if length.is_some_and(|n| raw.len() >= end + 4 + n) {
+                break;
+            }
+        }
+        let n = s.read(&mut buf)?;
+        if n == 0 {
+            break;
+        }
+        raw.extend_from_slice(&buf[..n]);
+    }
+    Ok(parse_answer(&raw))
 }
 
 pub fn get(addr: SocketAddr, target: &str) -> Answer {
