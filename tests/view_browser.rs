@@ -35,15 +35,12 @@ use view_util::{coarse_solution, decode_png, example, start_view};
 const W: u32 = 160;
 const H: u32 = 120;
 
-/// The diffuse-only render: one sample at each pixel centre, no edge
-/// refinement, no specular part.
-fn diffuse_only() -> RenderSettings {
-    RenderSettings {
-        spp: 1,
-        edge_spp: 0,
-        specular_depth: 0,
-        ..RenderSettings::default()
-    }
+/// The diffuse-only render (`twopass render --diffuse-only`): one
+/// Gouraud sample at each pixel centre, no specular part.
+fn diffuse_only(sol: &Solution, cam: &Camera, hide: &[&str]) -> Vec<u8> {
+    let mut post = Postprocess::new(sol, &RenderSettings::default()).unwrap();
+    post.hide_objects(hide).unwrap();
+    post.render_diffuse(cam).unwrap().to_srgb8(0.0)
 }
 
 /// What the viewer's refinements use (`twopass view --spp 4 --edge-spp 16`).
@@ -125,7 +122,7 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
 
     // 1. The WebGL frame is the diffuse-only render.
     let frame = png_of(&b.exec("return twopassViewer.frameDataURL();", json!([])));
-    let diffuse = render8(&solution, &cam, &diffuse_only(), &[]);
+    let diffuse = diffuse_only(&solution, &cam, &[]);
     let d = pixel_diff(&frame, &diffuse);
     let mean = d.iter().sum::<u32>() as f64 / (3 * d.len()) as f64;
     let p99 = percentile(&d, 0.99);
@@ -145,43 +142,111 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
     let specular = pixel_diff(&full, &diffuse);
     let floor: Vec<bool> = pixel_diff(
         &diffuse,
-        &render8(&solution, &cam, &diffuse_only(), &["polished floor"]),
+        &diffuse_only(&solution, &cam, &["polished floor"]),
     )
     .iter()
     .map(|&v| v > 0)
     .collect();
-    let total: u64 = shown.iter().map(|&v| v as u64).sum();
-    let on_floor: u64 = shown
+    if let Ok(dump) = std::env::var("TWOPASS_VIEW_DUMP") {
+        let save = |name: &str, px: &[u8]| {
+            image::save_buffer(
+                format!("{dump}/{name}.png"),
+                px,
+                W,
+                H,
+                image::ExtendedColorType::Rgb8,
+            )
+            .unwrap()
+        };
+        save("webgl", &frame);
+        save("diffuse", &diffuse);
+        save("refined", &refined0);
+        let mask: Vec<u8> = floor
+            .iter()
+            .flat_map(|&f| [if f { 255 } else { 0 }; 3])
+            .collect();
+        save("floor", &mask);
+    }
+    // The specular part alone: the refinement minus the same render
+    // without it (same samples, so antialiasing cancels).
+    let no_specular = RenderSettings {
+        specular_depth: 0,
+        ..refinement()
+    };
+    let spec = pixel_diff(&full, &render8(&solution, &cam, &no_specular, &[]));
+    // Floor pixels and their neighbours (partly covered edge pixels).
+    let near_floor: Vec<bool> = (0..floor.len())
+        .map(|i| {
+            let (x, y) = ((i as u32 % W) as i64, (i as u32 / W) as i64);
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (u, v) = (x + dx, y + dy);
+                    (0..W as i64).contains(&u)
+                        && (0..H as i64).contains(&v)
+                        && floor[(v * W as i64 + u) as usize]
+                })
+            })
+        })
+        .collect();
+    let mean_where = |d: &[u32], m: &dyn Fn(usize) -> bool| {
+        let (s, n) = d
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| m(*i))
+            .fold((0u64, 0u64), |(s, n), (_, &v)| (s + v as u64, n + 1));
+        s as f64 / n.max(1) as f64
+    };
+    let spec_total: u64 = spec.iter().map(|&v| v as u64).sum();
+    let spec_near: u64 = spec
         .iter()
-        .zip(&floor)
+        .zip(&near_floor)
         .filter(|(_, &f)| f)
         .map(|(&v, _)| v as u64)
         .sum();
-    let off_floor_mean = (total - on_floor) as f64 / floor.iter().filter(|&&f| !f).count() as f64;
-    let on_floor_mean = on_floor as f64 / floor.iter().filter(|&&f| f).count() as f64;
+    let on_floor = mean_where(&shown, &|i| floor[i]);
+    let off_floor = mean_where(&shown, &|i| !near_floor[i]);
     let follows = shown
         .iter()
         .zip(&specular)
         .map(|(&a, &s)| (a as i64 - s as i64).unsigned_abs())
         .sum::<u64>() as f64
         / shown.len() as f64;
+    let spec_floor = mean_where(&spec, &|i| floor[i]);
+    let floor_match = mean_where(
+        &shown
+            .iter()
+            .zip(&spec)
+            .map(|(&a, &s)| (a as i64 - s as i64).unsigned_abs() as u32)
+            .collect::<Vec<_>>(),
+        &|i| floor[i],
+    );
     eprintln!(
-        "refined vs WebGL: {:.1} % of the difference on the floor ({:.1} % of the pixels); mean per pixel {on_floor_mean:.2} on it, {off_floor_mean:.2} elsewhere; mean ||refined - WebGL| - |full - diffuse-only|| {follows:.3}",
-        100.0 * on_floor as f64 / total as f64,
+        "specular part: {:.2} % of it on or beside the floor ({:.1} % of the pixels), mean {spec_floor:.2} on the floor; \
+         |refined - WebGL| (sum of 3 channels): mean {on_floor:.2} on the floor, {off_floor:.2} away from it; \
+         on the floor it departs from the specular part by {floor_match:.2}; \
+         mean ||refined - WebGL| - |full - diffuse-only|| {follows:.3}",
+        100.0 * spec_near as f64 / spec_total as f64,
         100.0 * floor.iter().filter(|&&f| f).count() as f64 / floor.len() as f64
     );
     assert!(
-        on_floor_mean > 10.0,
-        "the specular part shows on the floor: {on_floor_mean}"
+        spec_near as f64 >= 0.99 * spec_total as f64,
+        "the specular part is the floor's"
     );
     assert!(
-        on_floor as f64 > 0.8 * total as f64,
-        "the difference lies on the floor"
+        on_floor > 10.0,
+        "the specular part shows on the floor: {on_floor}"
     );
-    assert!(off_floor_mean < 2.0, "off the floor: {off_floor_mean}");
+    assert!(
+        on_floor > 8.0 * off_floor,
+        "the difference is on the floor: {on_floor} vs {off_floor}"
+    );
+    assert!(
+        floor_match < 0.25 * spec_floor,
+        "on the floor the difference is the specular part"
+    );
     assert!(
         follows < 1.0,
-        "the difference is the specular part: {follows}"
+        "the difference is the specular part plus antialiasing: {follows}"
     );
 
     // 3. A drag changes the view and drops the refinement at once.
@@ -197,11 +262,10 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
     let moved = page_camera(&b);
     assert_ne!(moved.eye, cam.eye, "the drag orbits the eye");
     assert_eq!(moved.target, cam.target, "orbiting keeps the target");
-    let frames = after["frames"].as_u64().unwrap();
     b.wait_for(
-        &format!("return twopassViewer.state().frames > {frames};"),
+        "const s = twopassViewer.state(); return s.drawnView === s.viewId;",
         Duration::from_secs(10),
-        "a new frame",
+        "a frame of the new view",
     );
     let frame1 = png_of(&b.exec("return twopassViewer.frameDataURL();", json!([])));
     let changed = pixel_diff(&frame1, &frame)

@@ -111,8 +111,12 @@ fn framing(solution: &Solution) -> Camera {
     Camera::framing(lo, hi, up, 640, 480)
 }
 
-/// The GLB the page draws.
+/// The GLB the page draws (`twopass export`'s; the page reads `_RADIANCE`
+/// and applies the exposure itself).
 fn bake(solution: &Solution, exposure: f32) -> Result<Vec<u8>> {
-    let _ = (solution, exposure);
-    Ok(Vec::new()) // DEV ONLY until w3-export lands
+    let options = twopass::export::ExportOptions {
+        exposure,
+        camera: false,
+    };
+    twopass::export::glb(solution, &options).context("baking the solution to GLB")
 }

@@ -211,7 +211,9 @@ pub fn serve(server: tiny_http::Server, viewer: Arc<Viewer>) {
                     Cursor::new(reply.body),
                     Some(length),
                     None,
-                );
+                )
+                // Always Content-Length, never chunked (simple clients).
+                .with_chunked_threshold(usize::MAX);
                 let headers = [
                     ("Content-Type", reply.content_type.to_string()),
                     ("Cache-Control", "no-store".to_string()),

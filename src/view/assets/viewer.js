@@ -19,7 +19,7 @@
 //
 // Test hook (used by tests/view_browser.rs and the benchmark):
 //   window.twopassViewer = {
-//     state(),          // {ready, error, viewId, refining, refinedView, frames, bench, lastRefineMs}
+//     state(),          // {ready, error, viewId, drawnView, refining, refinedView, frames, bench, lastRefineMs, lastRenderMs}
 //     camera(),         // the current camera as twopass camera JSON
 //     frameDataURL(),   // the WebGL frame as a PNG data URL
 //     refinedDataURL(), // the refined image shown (PNG data URL) or null
@@ -139,6 +139,7 @@ in vec3 vRad;
 in vec2 vUv;
 uniform float uScale;
 uniform bool uTextured;
+uniform vec3 uFactor;
 uniform sampler2D uTex;
 out vec4 outColor;
 float srgb(float v) {
@@ -147,7 +148,9 @@ float srgb(float v) {
 }
 void main() {
   vec3 l = vRad;
-  if (uTextured) l *= texture(uTex, vUv).rgb;
+  // Textured primitives carry the irradiance part H / pi: times kd
+  // (baseColorFactor) and the texel, as Mesh::textured_radiosity.
+  if (uTextured) l *= uFactor * texture(uTex, vUv).rgb;
   l *= uScale;
   outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
 }`;
@@ -227,6 +230,7 @@ async function upload(gl, g0) {
         const mat = prim.material !== undefined ? g.json.materials[prim.material] : {};
         const bct = mat.pbrMetallicRoughness && mat.pbrMetallicRoughness.baseColorTexture;
         let texture = null;
+        const factor = (mat.pbrMetallicRoughness && mat.pbrMetallicRoughness.baseColorFactor) || [1, 1, 1, 1];
         if (bct && a.TEXCOORD_0 !== undefined) {
           attr(2, a.TEXCOORD_0, 2);
           if (!textures.has(bct.index)) textures.set(bct.index, await loadTexture(gl, g, bct.index));
@@ -241,7 +245,7 @@ async function upload(gl, g0) {
           indexType = { 1: gl.UNSIGNED_BYTE, 2: gl.UNSIGNED_SHORT, 4: gl.UNSIGNED_INT }[idx.BYTES_PER_ELEMENT];
         }
         gl.bindVertexArray(null);
-        draws.push({ vao, count, indexType, model: new Float32Array(model), texture, isColor });
+        draws.push({ vao, count, indexType, model: new Float32Array(model), texture, factor: factor.slice(0, 3), isColor });
       }
     }
     for (const c of node.children || []) await visit(c, model);
@@ -280,7 +284,7 @@ async function main() {
   const canvas = document.getElementById('view');
   const refinedImg = document.getElementById('refined');
   const params = new URLSearchParams(location.search);
-  const st = { ready: false, error: null, viewId: 0, refining: false, refinedView: null, frames: 0, bench: null, lastRefineMs: null, lastRenderMs: null };
+  const st = { ready: false, error: null, viewId: 0, drawnView: null, refining: false, refinedView: null, frames: 0, bench: null, lastRefineMs: null, lastRenderMs: null };
   let fpsNow = 0, fpsCount = 0, fpsT0 = performance.now();
   let refinedURL = null;
 
@@ -327,7 +331,7 @@ async function main() {
     if (!gl) throw new Error('WebGL 2 is not available');
     const prog = program(gl);
     const loc = (n) => gl.getUniformLocation(prog, n);
-    const uModel = loc('uModel'), uViewProj = loc('uViewProj'), uScale = loc('uScale'), uTextured = loc('uTextured'), uTex = loc('uTex');
+    const uModel = loc('uModel'), uViewProj = loc('uViewProj'), uScale = loc('uScale'), uTextured = loc('uTextured'), uTex = loc('uTex'), uFactor = loc('uFactor');
     const scene = await upload(gl, parseGlb(glbBuf));
     const diag = len(sub(scene.hi, scene.lo)) || 1;
     const centre = scale(add(scene.lo, scene.hi), 0.5);
@@ -351,6 +355,7 @@ async function main() {
         gl.uniformMatrix4fv(uModel, false, d.model);
         gl.uniform1f(uScale, d.isColor ? 1 : exposureScale);
         gl.uniform1i(uTextured, d.texture ? 1 : 0);
+        gl.uniform3fv(uFactor, d.factor);
         if (d.texture) { gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, d.texture); }
         gl.bindVertexArray(d.vao);
         if (d.indexType) gl.drawElements(gl.TRIANGLES, d.count, d.indexType, 0);
@@ -358,6 +363,7 @@ async function main() {
       }
       gl.bindVertexArray(null);
       st.frames++;
+      st.drawnView = st.viewId;
       fpsCount++;
     };
 
