@@ -283,3 +283,77 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         "the refinement is of the new view"
     );
 }
+
+/// Frames per second of the page's own counter over a camera spin
+/// (`twopassViewer.bench(n)`: one full turn in n frames, each read back)
+/// at 640 x 480, and the refinement latency (camera change to refined
+/// image shown, the 0.5 s rest included), for the Cornell box and, when
+/// `TWOPASS_SIBENIK_TPSOL` names its solution, Sibenik. BENCHMARKS.md,
+/// "Walkthrough viewer (issue 11)":
+///
+///     TWOPASS_SIBENIK_TPSOL=sibenik.tpsol [TWOPASS_VIEW_FLAGS="--spp 16"] cargo test --release --test view_browser -- --ignored --nocapture view_bench
+#[test]
+#[ignore]
+fn view_bench() {
+    if !tools_present("view_bench") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let cornell = dir.path().join("cornell.tpsol");
+    let status = std::process::Command::new(view_util::bin())
+        .arg("solve")
+        .arg(example("cornell-box/scene.toml"))
+        .args(["-q", "-o"])
+        .arg(&cornell)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut scenes = vec![("Cornell box", cornell)];
+    if let Ok(p) = std::env::var("TWOPASS_SIBENIK_TPSOL") {
+        scenes.push(("Sibenik", p.into()));
+    }
+    for (name, sol) in scenes {
+        // TWOPASS_VIEW_FLAGS: refinement flags, e.g. "--spp 16 --edge-spp 64".
+        let flags = std::env::var("TWOPASS_VIEW_FLAGS").unwrap_or_default();
+        let mut args = vec![sol.to_str().unwrap()];
+        args.extend(flags.split_whitespace());
+        let (_server, addr) = start_view(&args);
+        let b = Browser::start(720, 560);
+        for (w, h) in [(640, 480), (256, 256)] {
+            let t0 = std::time::Instant::now();
+            b.goto(&format!("http://{addr}/?width={w}&height={h}"));
+            b.wait_for(
+                "const s = twopassViewer && twopassViewer.state(); if (s && s.error) throw new Error(s.error); \
+                 return s && s.ready && s.frames > 0;",
+                Duration::from_secs(300),
+                "the first frame",
+            );
+            let load = t0.elapsed().as_secs_f64();
+            let r = b.exec_async(
+                "const done = arguments[arguments.length - 1]; twopassViewer.bench(300).then(done);",
+                json!([]),
+            );
+            let mut lat = Vec::new();
+            // Sibenik's refinements take long: one each.
+            for _ in 0..if name == "Sibenik" { 1 } else { 3 } {
+                b.exec("twopassViewer.reset();", json!([]));
+                b.wait_for(
+                    "const s = twopassViewer.state(); return s.refinedView !== null && s.refinedView === s.viewId;",
+                    Duration::from_secs(300),
+                    "the refined image",
+                );
+                let s = b.exec("return twopassViewer.state();", json!([]));
+                lat.push((
+                    s["lastRefineMs"].as_f64().unwrap(),
+                    s["lastRenderMs"].as_f64().unwrap(),
+                ));
+            }
+            eprintln!(
+                "{name} {w}x{h}: page ready in {load:.1} s; {:.1} fps over {} frames ({:.0} ms); refined after rest (ms, render ms): {lat:?}",
+                r["fps"].as_f64().unwrap(),
+                r["frames"],
+                r["ms"].as_f64().unwrap()
+            );
+        }
+    }
+}

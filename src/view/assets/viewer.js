@@ -80,6 +80,11 @@ function readAccessor(g, index, asFloat) {
   const base = g.bin.byteOffset + (bv.byteOffset || 0) + (acc.byteOffset || 0);
   const stride = bv.byteStride || n * T.BYTES_PER_ELEMENT;
   const k = asFloat && acc.normalized ? 1 / NORMALIZE[acc.componentType] : 1;
+  if (stride === n * T.BYTES_PER_ELEMENT && (T === Float32Array || !asFloat) && k === 1) {
+    // Tightly packed (what twopass writes): one copy.
+    out.set(new T(g.bin.buffer, base, acc.count * n));
+    return out;
+  }
   for (let i = 0; i < acc.count; i++) {
     const src = new T(g.bin.buffer, base + i * stride, n);
     for (let c = 0; c < n; c++) out[i * n + c] = asFloat ? src[c] * k : src[c];
@@ -291,7 +296,7 @@ async function main() {
   const hook = {
     state: () => Object.assign({}, st),
     camera: () => JSON.parse(JSON.stringify(cam)),
-    frameDataURL: () => canvas.toDataURL('image/png'),
+    frameDataURL: null,
     refinedDataURL: () => {
       if (st.refinedView === null) return null;
       const c = document.createElement('canvas');
@@ -326,8 +331,9 @@ async function main() {
     refinedImg.style.width = width + 'px'; refinedImg.style.height = height + 'px';
 
     // No antialiasing: one sample at each pixel centre, as the diffuse-only
-    // render; the buffer is kept so frameDataURL() can read it.
-    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: true, alpha: false, depth: true });
+    // render. The drawing buffer is not preserved (that costs a copy a
+    // frame): frameDataURL() draws and reads in the same task.
+    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: false, alpha: false, depth: true });
     if (!gl) throw new Error('WebGL 2 is not available');
     const prog = program(gl);
     const loc = (n) => gl.getUniformLocation(prog, n);
@@ -453,6 +459,7 @@ async function main() {
       cam.eye = add(cam.eye, d); cam.target = add(cam.target, d);
       changed();
     };
+    hook.frameDataURL = () => { draw(); return canvas.toDataURL('image/png'); };
     const reset = () => { cam = JSON.parse(JSON.stringify(home)); changed(); };
     hook.reset = reset;
 
