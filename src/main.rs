@@ -46,7 +46,7 @@ enum Command {
     Info(InfoArgs),
     /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
     Compare(CompareArgs),
-    /// Walk through a solution in the browser: serves a WebGL 2 viewer of the baked mesh that fetches the full two-pass image when the camera rests.
+    /// Walk through a solution in the browser: serves a WebGL 2 viewer of the baked mesh (127.0.0.1 unless --bind) that fetches the full two-pass image from /refine (sides up to 2048) when the camera rests.
     View(ViewArgs),
 }
 
@@ -64,7 +64,7 @@ struct ViewArgs {
     /// Exposure in stops, of the WebGL frame and the refined PNGs alike [default: 0].
     #[arg(long)]
     exposure: Option<f32>,
-    /// Samples per pixel of the refinements (a perfect square) [default: 64]. /refine takes width and height in 1..=2048.
+    /// Samples per pixel of the refinements (a perfect square) [default: 64].
     #[arg(long)]
     spp: Option<u32>,
     /// Samples per pixel on emitter outlines in the refinements; 0 = off [default: 256].

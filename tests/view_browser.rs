@@ -357,3 +357,94 @@ fn view_bench() {
         }
     }
 }
+
+/// Textured primitives (the daylight room's parquet floor): the page
+/// multiplies `_RADIANCE` (the irradiance part) by kd and the texel as the
+/// diffuse-only render does. The sky seen through the window is not drawn
+/// by the page (black there): the pixels where the render with every
+/// object hidden sees sky (the upper part of the image) are left out.
+#[test]
+fn textured_floors_draw_as_the_diffuse_only_render() {
+    if !tools_present("view_browser") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sol_path = dir.path().join("room.tpsol");
+    let status = std::process::Command::new(view_util::bin())
+        .arg("solve")
+        .arg(example("daylight-room/scene.toml"))
+        .args(["-q", "-o"])
+        .arg(&sol_path)
+        .args([
+            "--patch-size",
+            "1.5",
+            "--element-size",
+            "0.5",
+            "--hemicube-resolution",
+            "32",
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let (_server, addr) = start_view(&[sol_path.to_str().unwrap(), "--spp", "1", "--exposure=-4"]);
+    let solution = Solution::load(&sol_path).unwrap();
+    let mut cam = solution.camera().unwrap().clone();
+    cam.resize(Some(W), Some(H));
+    let b = Browser::start(W + 100, H + 100);
+    b.goto(&format!("http://{addr}/?width={W}&height={H}"));
+    b.wait_for(
+        "const s = twopassViewer && twopassViewer.state(); if (s && s.error) throw new Error(s.error); \
+         return s && s.ready && s.frames > 0;",
+        Duration::from_secs(60),
+        "the first WebGL frame",
+    );
+    let frame = png_of(&b.exec("return twopassViewer.frameDataURL();", json!([])));
+    let post = Postprocess::new(&solution, &RenderSettings::default()).unwrap();
+    let diffuse = post.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
+    // The sky: where the diffuse-only render with every object hidden is
+    // not black.
+    let mut empty = Postprocess::new(&solution, &RenderSettings::default()).unwrap();
+    let names: Vec<String> = solution.mesh().object_names().to_vec();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    empty.hide_objects(&names).unwrap();
+    let sky = empty.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
+    if let Ok(dump) = std::env::var("TWOPASS_VIEW_DUMP") {
+        for (name, px) in [
+            ("room_webgl", &frame),
+            ("room_diffuse", &diffuse),
+            ("room_sky", &sky),
+        ] {
+            image::save_buffer(
+                format!("{dump}/{name}.png"),
+                px,
+                W,
+                H,
+                image::ExtendedColorType::Rgb8,
+            )
+            .unwrap();
+        }
+    }
+    let d: Vec<u32> = pixel_diff(&frame, &diffuse)
+        .into_iter()
+        .zip(sky.chunks(3))
+        .filter(|(_, s)| s.iter().all(|&v| v == 0))
+        .map(|(d, _)| d)
+        .collect();
+    let mean = d.iter().sum::<u32>() as f64 / (3 * d.len()) as f64;
+    let p99 = percentile(&d, 0.99);
+    eprintln!(
+        "textured room, WebGL vs diffuse-only over {} surface pixels of {}: mean |d| {mean:.3} per channel, 99th percentile {p99}",
+        d.len(),
+        W * H
+    );
+    assert!(d.len() > (W * H / 2) as usize);
+    // Measured: mean 1.02, 99th percentile 35. Larger than the untextured
+    // box's (0.08, 3): the parquet's texels at minification and the sun
+    // patch's edges across the floor's quads (drawn as two triangles,
+    // bilinear in the postprocess) differ pixel by pixel.
+    assert!(mean < 1.5, "mean difference {mean}");
+    assert!(p99 <= 48, "99th percentile {p99}");
+    // Not a black frame matching a black render.
+    let level = frame.iter().map(|&v| v as f64).sum::<f64>() / frame.len() as f64;
+    assert!(level > 30.0, "mean level {level}");
+}
