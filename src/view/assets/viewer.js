@@ -390,7 +390,8 @@ async function main() {
       statusExtra = 'refining...';
       try {
         const r = await fetch('/refine?' + q, { signal: ctl.signal, cache: 'no-store' });
-        if (id !== st.viewId || r.headers.get('X-View-Id') !== String(id)) return; // stale
+        const echoed = r.headers.get('X-View-Id');
+        if (id !== st.viewId || (echoed !== null && echoed !== String(id))) return; // stale
         if (r.status === 409 || r.status === 204) return; // superseded server-side
         if (!r.ok) { statusExtra = `refine failed: ${r.status} ${(await r.text()).trim()}`; return; }
         const blob = await r.blob();
