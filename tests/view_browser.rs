@@ -97,6 +97,45 @@ fn refined(b: &Browser) -> Vec<u8> {
     png_of(&b.exec("return twopassViewer.refinedDataURL();", json!([])))
 }
 
+/// A browser on the page at `addr`, `W` x `H`, once it has drawn.
+fn open_page(addr: std::net::SocketAddr) -> Browser {
+    let b = Browser::start(W + 100, H + 100);
+    b.goto(&format!("http://{addr}/?width={W}&height={H}"));
+    b.wait_for(
+        "const s = twopassViewer && twopassViewer.state(); if (s && s.error) throw new Error(s.error); \
+         return s && s.ready && s.frames > 0;",
+        Duration::from_secs(60),
+        "the first WebGL frame",
+    );
+    b
+}
+
+/// The mask and its neighbours (partly covered edge pixels).
+fn dilate(mask: &[bool]) -> Vec<bool> {
+    (0..mask.len())
+        .map(|i| {
+            let (x, y) = ((i as u32 % W) as i64, (i as u32 / W) as i64);
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (u, v) = (x + dx, y + dy);
+                    (0..W as i64).contains(&u)
+                        && (0..H as i64).contains(&v)
+                        && mask[(v * W as i64 + u) as usize]
+                })
+            })
+        })
+        .collect()
+}
+
+fn mean_where(d: &[u32], m: impl Fn(usize) -> bool) -> f64 {
+    let (s, n) = d
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| m(*i))
+        .fold((0u64, 0u64), |(s, n), (_, &v)| (s + v as u64, n + 1));
+    s as f64 / n.max(1) as f64
+}
+
 #[test]
 fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
     if !tools_present("view_browser") {
@@ -109,15 +148,7 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
     let solution = Solution::load(&sol_path).unwrap();
     let mut cam = solution.camera().unwrap().clone();
     cam.resize(Some(W), Some(H));
-
-    let b = Browser::start(W + 100, H + 100);
-    b.goto(&format!("http://{addr}/?width={W}&height={H}"));
-    b.wait_for(
-        "const s = twopassViewer && twopassViewer.state(); if (s && s.error) throw new Error(s.error); \
-         return s && s.ready && s.frames > 0;",
-        Duration::from_secs(60),
-        "the first WebGL frame",
-    );
+    let b = open_page(addr);
     assert_eq!(page_camera(&b), cam, "the page starts at the scene camera");
 
     // 1. The WebGL frame is the diffuse-only render.
@@ -126,7 +157,10 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
     let d = pixel_diff(&frame, &diffuse);
     let mean = d.iter().sum::<u32>() as f64 / (3 * d.len()) as f64;
     let p99 = percentile(&d, 0.99);
-    eprintln!("WebGL vs diffuse-only: mean |d| {mean:.3} per channel, 99th percentile {p99} (sum of 3 channels), max {}", d.iter().max().unwrap());
+    eprintln!(
+        "WebGL vs diffuse-only: mean |d| {mean:.3} per channel, 99th percentile {p99} (sum of 3 channels), max {}",
+        d.iter().max().unwrap()
+    );
     assert!(mean < 0.5, "mean difference {mean} per 8-bit channel");
     assert!(p99 <= 6, "99th percentile {p99}");
 
@@ -138,64 +172,35 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         refined0, full,
         "the refined image is the two-pass render of the view"
     );
-    let shown = pixel_diff(&refined0, &frame);
-    let specular = pixel_diff(&full, &diffuse);
-    let floor: Vec<bool> = pixel_diff(
-        &diffuse,
-        &diffuse_only(&solution, &cam, &["polished floor"]),
-    )
-    .iter()
-    .map(|&v| v > 0)
-    .collect();
-    if let Ok(dump) = std::env::var("TWOPASS_VIEW_DUMP") {
-        let save = |name: &str, px: &[u8]| {
-            image::save_buffer(
-                format!("{dump}/{name}.png"),
-                px,
-                W,
-                H,
-                image::ExtendedColorType::Rgb8,
-            )
-            .unwrap()
-        };
-        save("webgl", &frame);
-        save("diffuse", &diffuse);
-        save("refined", &refined0);
-        let mask: Vec<u8> = floor
-            .iter()
-            .flat_map(|&f| [if f { 255 } else { 0 }; 3])
-            .collect();
-        save("floor", &mask);
-    }
+    check_specular_difference(&solution, &cam, &frame, &diffuse, &refined0);
+
+    // 3. A drag changes the view and drops the refinement at once.
+    check_drag(&b, &solution, &cam, &frame);
+}
+
+/// |refined - WebGL| is the specular part (on the polished floor) plus
+/// antialiasing, and nothing else.
+fn check_specular_difference(
+    solution: &Solution,
+    cam: &Camera,
+    frame: &[u8],
+    diffuse: &[u8],
+    refined: &[u8],
+) {
+    let shown = pixel_diff(refined, frame);
+    let specular = pixel_diff(refined, diffuse);
+    let floor: Vec<bool> = pixel_diff(diffuse, &diffuse_only(solution, cam, &["polished floor"]))
+        .iter()
+        .map(|&v| v > 0)
+        .collect();
+    let near_floor = dilate(&floor);
     // The specular part alone: the refinement minus the same render
     // without it (same samples, so antialiasing cancels).
     let no_specular = RenderSettings {
         specular_depth: 0,
         ..refinement()
     };
-    let spec = pixel_diff(&full, &render8(&solution, &cam, &no_specular, &[]));
-    // Floor pixels and their neighbours (partly covered edge pixels).
-    let near_floor: Vec<bool> = (0..floor.len())
-        .map(|i| {
-            let (x, y) = ((i as u32 % W) as i64, (i as u32 / W) as i64);
-            (-1..=1).any(|dy| {
-                (-1..=1).any(|dx| {
-                    let (u, v) = (x + dx, y + dy);
-                    (0..W as i64).contains(&u)
-                        && (0..H as i64).contains(&v)
-                        && floor[(v * W as i64 + u) as usize]
-                })
-            })
-        })
-        .collect();
-    let mean_where = |d: &[u32], m: &dyn Fn(usize) -> bool| {
-        let (s, n) = d
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| m(*i))
-            .fold((0u64, 0u64), |(s, n), (_, &v)| (s + v as u64, n + 1));
-        s as f64 / n.max(1) as f64
-    };
+    let spec = pixel_diff(refined, &render8(solution, cam, &no_specular, &[]));
     let spec_total: u64 = spec.iter().map(|&v| v as u64).sum();
     let spec_near: u64 = spec
         .iter()
@@ -203,23 +208,21 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         .filter(|(_, &f)| f)
         .map(|(&v, _)| v as u64)
         .sum();
-    let on_floor = mean_where(&shown, &|i| floor[i]);
-    let off_floor = mean_where(&shown, &|i| !near_floor[i]);
+    let on_floor = mean_where(&shown, |i| floor[i]);
+    let off_floor = mean_where(&shown, |i| !near_floor[i]);
     let follows = shown
         .iter()
         .zip(&specular)
         .map(|(&a, &s)| (a as i64 - s as i64).unsigned_abs())
         .sum::<u64>() as f64
         / shown.len() as f64;
-    let spec_floor = mean_where(&spec, &|i| floor[i]);
-    let floor_match = mean_where(
-        &shown
-            .iter()
-            .zip(&spec)
-            .map(|(&a, &s)| (a as i64 - s as i64).unsigned_abs() as u32)
-            .collect::<Vec<_>>(),
-        &|i| floor[i],
-    );
+    let spec_floor = mean_where(&spec, |i| floor[i]);
+    let departs: Vec<u32> = shown
+        .iter()
+        .zip(&spec)
+        .map(|(&a, &s)| (a as i64 - s as i64).unsigned_abs() as u32)
+        .collect();
+    let floor_match = mean_where(&departs, |i| floor[i]);
     eprintln!(
         "specular part: {:.2} % of it on or beside the floor ({:.1} % of the pixels), mean {spec_floor:.2} on the floor; \
          |refined - WebGL| (sum of 3 channels): mean {on_floor:.2} on the floor, {off_floor:.2} away from it; \
@@ -248,8 +251,11 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         follows < 1.0,
         "the difference is the specular part plus antialiasing: {follows}"
     );
+}
 
-    // 3. A drag changes the view and drops the refinement at once.
+/// A mouse drag orbits the camera, hides the refinement at once, redraws,
+/// and the next refinement is the render of the page's new camera.
+fn check_drag(b: &Browser, solution: &Solution, cam: &Camera, frame: &[u8]) {
     let before = b.exec("return twopassViewer.state();", json!([]));
     b.drag(((W / 2) as i64, (H / 2) as i64), (40, 10), 8);
     let after = b.exec("return twopassViewer.state();", json!([]));
@@ -259,7 +265,7 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         Value::Null,
         "moving hides the refinement"
     );
-    let moved = page_camera(&b);
+    let moved = page_camera(b);
     assert_ne!(moved.eye, cam.eye, "the drag orbits the eye");
     assert_eq!(moved.target, cam.target, "orbiting keeps the target");
     b.wait_for(
@@ -268,7 +274,7 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         "a frame of the new view",
     );
     let frame1 = png_of(&b.exec("return twopassViewer.frameDataURL();", json!([])));
-    let changed = pixel_diff(&frame1, &frame)
+    let changed = pixel_diff(&frame1, frame)
         .iter()
         .filter(|&&v| v > 6)
         .count();
@@ -276,10 +282,10 @@ fn the_viewer_draws_the_solution_and_refines_where_it_is_specular() {
         changed > frame.len() / 30,
         "the frame changed in {changed} pixels"
     );
-    let refined1 = refined(&b);
+    let refined1 = refined(b);
     assert_eq!(
         refined1,
-        render8(&solution, &moved, &refinement(), &[]),
+        render8(solution, &moved, &refinement(), &[]),
         "the refinement is of the new view"
     );
 }
@@ -390,14 +396,7 @@ fn textured_floors_draw_as_the_diffuse_only_render() {
     let solution = Solution::load(&sol_path).unwrap();
     let mut cam = solution.camera().unwrap().clone();
     cam.resize(Some(W), Some(H));
-    let b = Browser::start(W + 100, H + 100);
-    b.goto(&format!("http://{addr}/?width={W}&height={H}"));
-    b.wait_for(
-        "const s = twopassViewer && twopassViewer.state(); if (s && s.error) throw new Error(s.error); \
-         return s && s.ready && s.frames > 0;",
-        Duration::from_secs(60),
-        "the first WebGL frame",
-    );
+    let b = open_page(addr);
     let frame = png_of(&b.exec("return twopassViewer.frameDataURL();", json!([])));
     let post = Postprocess::new(&solution, &RenderSettings::default()).unwrap();
     let diffuse = post.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
@@ -408,22 +407,6 @@ fn textured_floors_draw_as_the_diffuse_only_render() {
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     empty.hide_objects(&names).unwrap();
     let sky = empty.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
-    if let Ok(dump) = std::env::var("TWOPASS_VIEW_DUMP") {
-        for (name, px) in [
-            ("room_webgl", &frame),
-            ("room_diffuse", &diffuse),
-            ("room_sky", &sky),
-        ] {
-            image::save_buffer(
-                format!("{dump}/{name}.png"),
-                px,
-                W,
-                H,
-                image::ExtendedColorType::Rgb8,
-            )
-            .unwrap();
-        }
-    }
     let d: Vec<u32> = pixel_diff(&frame, &diffuse)
         .into_iter()
         .zip(sky.chunks(3))

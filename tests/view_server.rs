@@ -197,3 +197,27 @@ fn a_refinement_overtaken_while_waiting_is_dropped() {
     assert_eq!(c.status, 200, "{}", c.text());
     assert_eq!(c.header("X-View-Id"), Some("3"));
 }
+
+#[test]
+fn a_scene_file_is_solved_first_and_keeps_its_camera() {
+    let scene = example("cornell-box/scene.toml");
+    let (_server, addr) = start_view(&[
+        scene.to_str().unwrap(),
+        "--patch-size",
+        "140",
+        "--element-size",
+        "70",
+        "--hemicube-resolution",
+        "32",
+    ]);
+    let cam: twopass::Camera = serde_json::from_slice(&get(addr, "/camera").body).unwrap();
+    let file = twopass::scene::file::load(&scene).unwrap();
+    assert_eq!(Some(cam), file.camera);
+    let glb = get(addr, "/scene.glb");
+    assert_eq!(glb.status, 200);
+    assert_eq!(glb.header("Content-Type"), Some("model/gltf-binary"));
+    assert_eq!(&glb.body[..4], b"glTF");
+    // The GLB's declared length is the body's.
+    let declared = u32::from_le_bytes(glb.body[8..12].try_into().unwrap()) as usize;
+    assert_eq!(declared, glb.body.len());
+}

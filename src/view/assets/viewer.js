@@ -284,186 +284,160 @@ function viewProjection(cam, near, far) {
 }
 
 // ---------------------------------------------------------------- viewer
-async function main() {
-  const status = document.getElementById('status');
-  const canvas = document.getElementById('view');
-  const refinedImg = document.getElementById('refined');
-  const params = new URLSearchParams(location.search);
-  const st = { ready: false, error: null, viewId: 0, drawnView: null, refining: false, refinedView: null, frames: 0, bench: null, lastRefineMs: null, lastRenderMs: null };
-  let fpsNow = 0, fpsCount = 0, fpsT0 = performance.now();
-  let refinedURL = null;
+const WALK = { KeyW: [1, 0, 0], ArrowUp: [1, 0, 0], KeyS: [-1, 0, 0], ArrowDown: [-1, 0, 0],
+  KeyA: [0, -1, 0], ArrowLeft: [0, -1, 0], KeyD: [0, 1, 0], ArrowRight: [0, 1, 0], KeyQ: [0, 0, -1], KeyE: [0, 0, 1] };
 
-  const hook = {
-    state: () => Object.assign({}, st),
-    camera: () => JSON.parse(JSON.stringify(cam)),
-    frameDataURL: null,
-    refinedDataURL: () => {
-      if (st.refinedView === null) return null;
-      const c = document.createElement('canvas');
-      c.width = refinedImg.naturalWidth; c.height = refinedImg.naturalHeight;
-      c.getContext('2d').drawImage(refinedImg, 0, 0);
-      return c.toDataURL('image/png');
-    },
-    fps: () => fpsNow,
-    bench: null,
-    reset: null,
-  };
-  window.twopassViewer = hook;
-  const fail = (e) => { st.error = String(e && e.message || e); status.textContent = 'error: ' + st.error; };
-
-  let cam;
-  try {
-    const [start, config, glbBuf] = await Promise.all([
-      fetch('/camera').then((r) => r.json()),
-      fetch('/config').then((r) => r.json()),
-      fetch('/scene.glb').then((r) => { if (!r.ok) throw new Error('/scene.glb: ' + r.status); return r.arrayBuffer(); }),
-    ]);
-    let width = start.width, height = start.height;
-    if (params.get('size') === 'window') { width = window.innerWidth; height = window.innerHeight; }
-    if (params.has('width')) width = parseInt(params.get('width'), 10);
-    if (params.has('height')) height = parseInt(params.get('height'), 10);
-    width = Math.max(1, Math.min(config.max_side, width | 0));
-    height = Math.max(1, Math.min(config.max_side, height | 0));
-    const home = Object.assign({}, start, { width, height });
-    cam = JSON.parse(JSON.stringify(home));
-    canvas.width = width; canvas.height = height;
-    canvas.style.width = width + 'px'; canvas.style.height = height + 'px';
-    refinedImg.style.width = width + 'px'; refinedImg.style.height = height + 'px';
-
-    // No antialiasing: one sample at each pixel centre, as the diffuse-only
-    // render. The drawing buffer is not preserved (that costs a copy a
-    // frame): frameDataURL() draws and reads in the same task.
-    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: false, alpha: false, depth: true });
-    if (!gl) throw new Error('WebGL 2 is not available');
-    const prog = program(gl);
-    const loc = (n) => gl.getUniformLocation(prog, n);
-    const uModel = loc('uModel'), uViewProj = loc('uViewProj'), uScale = loc('uScale'), uTextured = loc('uTextured'), uTex = loc('uTex'), uFactor = loc('uFactor');
-    const scene = await upload(gl, parseGlb(glbBuf));
-    const diag = len(sub(scene.hi, scene.lo)) || 1;
-    const centre = scale(add(scene.lo, scene.hi), 0.5);
-    const exposureScale = Math.pow(2, config.exposure || 0);
+// The GL state of one loaded scene: the program, its uniforms, the draws.
+class Renderer {
+  constructor(gl, scene, exposure) {
+    this.gl = gl;
+    this.scene = scene;
+    this.prog = program(gl);
+    const loc = (n) => gl.getUniformLocation(this.prog, n);
+    this.u = { model: loc('uModel'), viewProj: loc('uViewProj'), scale: loc('uScale'), textured: loc('uTextured'), tex: loc('uTex'), factor: loc('uFactor') };
+    this.exposureScale = Math.pow(2, exposure || 0);
+    this.diag = len(sub(scene.hi, scene.lo)) || 1;
+    this.centre = scale(add(scene.lo, scene.hi), 0.5);
     gl.enable(gl.DEPTH_TEST);
     gl.enable(gl.CULL_FACE);
     gl.cullFace(gl.BACK);
     gl.frontFace(gl.CCW);
+  }
 
-    const draw = () => {
-      // Depth range from the bounds: everything lies within far.
-      const far = len(sub(cam.eye, centre)) + diag;
-      const near = Math.max(far * 1e-5, 1e-6);
-      gl.viewport(0, 0, width, height);
-      gl.clearColor(0, 0, 0, 1);
-      gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
-      gl.useProgram(prog);
-      gl.uniformMatrix4fv(uViewProj, false, viewProjection(cam, near, far));
-      gl.uniform1i(uTex, 0);
-      for (const d of scene.draws) {
-        gl.uniformMatrix4fv(uModel, false, d.model);
-        gl.uniform1f(uScale, d.isColor ? 1 : exposureScale);
-        gl.uniform1i(uTextured, d.texture ? 1 : 0);
-        gl.uniform3fv(uFactor, d.factor);
-        if (d.texture) { gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, d.texture); }
-        gl.bindVertexArray(d.vao);
-        if (d.indexType) gl.drawElements(gl.TRIANGLES, d.count, d.indexType, 0);
-        else gl.drawArrays(gl.TRIANGLES, 0, d.count);
-      }
-      gl.bindVertexArray(null);
-      st.frames++;
-      st.drawnView = st.viewId;
-      fpsCount++;
-    };
+  draw(cam) {
+    const { gl, u } = this;
+    // Depth range from the bounds: everything lies within far.
+    const far = len(sub(cam.eye, this.centre)) + this.diag;
+    const near = Math.max(far * 1e-5, 1e-6);
+    gl.viewport(0, 0, cam.width, cam.height);
+    gl.clearColor(0, 0, 0, 1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    gl.useProgram(this.prog);
+    gl.uniformMatrix4fv(u.viewProj, false, viewProjection(cam, near, far));
+    gl.uniform1i(u.tex, 0);
+    for (const d of this.scene.draws) {
+      gl.uniformMatrix4fv(u.model, false, d.model);
+      gl.uniform1f(u.scale, d.isColor ? 1 : this.exposureScale);
+      gl.uniform1i(u.textured, d.texture ? 1 : 0);
+      gl.uniform3fv(u.factor, d.factor);
+      if (d.texture) { gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, d.texture); }
+      gl.bindVertexArray(d.vao);
+      if (d.indexType) gl.drawElements(gl.TRIANGLES, d.count, d.indexType, 0);
+      else gl.drawArrays(gl.TRIANGLES, 0, d.count);
+    }
+    gl.bindVertexArray(null);
+  }
+}
 
-    // ------------------------------------------------ refinement
-    let dirty = true, restTimer = null, inflight = null, movedAt = performance.now();
-    const showStatus = (extra) => {
-      status.textContent = `${width}x${height} · ${fpsNow} fps` + (extra ? ' · ' + extra : '');
-    };
-    let statusExtra = '';
-    const refine = async () => {
-      const id = st.viewId;
-      const c = cam;
-      const q = `eye=${c.eye.join(',')}&target=${c.target.join(',')}&up=${c.up.join(',')}` +
-        `&vfov=${c.vfov_deg}&width=${c.width}&height=${c.height}&view=${id}`;
-      const ctl = new AbortController();
-      inflight = ctl;
-      st.refining = true;
-      statusExtra = 'refining...';
-      try {
-        const r = await fetch('/refine?' + q, { signal: ctl.signal, cache: 'no-store' });
-        const echoed = r.headers.get('X-View-Id');
-        if (id !== st.viewId || (echoed !== null && echoed !== String(id))) return; // stale
-        if (r.status === 409 || r.status === 204) return; // superseded server-side
-        if (!r.ok) { statusExtra = `refine failed: ${r.status} ${(await r.text()).trim()}`; return; }
-        const blob = await r.blob();
-        const url = URL.createObjectURL(blob);
-        refinedImg.src = url;
-        await refinedImg.decode();
-        if (id !== st.viewId) { URL.revokeObjectURL(url); return; }
-        if (refinedURL) URL.revokeObjectURL(refinedURL);
-        refinedURL = url;
-        refinedImg.classList.add('shown');
-        st.refinedView = id;
-        st.lastRefineMs = Math.round(performance.now() - movedAt);
-        st.lastRenderMs = parseFloat(r.headers.get('X-Render-Ms'));
-        statusExtra = `refined in ${st.lastRefineMs} ms after the last move (render ${Math.round(st.lastRenderMs)} ms)`;
-      } catch (e) {
-        if (e.name !== 'AbortError' && id === st.viewId) statusExtra = 'refine failed: ' + e.message;
-      } finally {
-        if (inflight === ctl) { inflight = null; st.refining = false; }
-      }
-    };
-    // Every camera change: a new view id, the refined image hidden at
-    // once, the request in flight aborted, the rest timer restarted.
-    const changed = () => {
-      st.viewId++;
-      dirty = true;
-      movedAt = performance.now();
-      refinedImg.classList.remove('shown');
-      st.refinedView = null;
-      statusExtra = '';
-      if (inflight) { inflight.abort(); inflight = null; st.refining = false; }
-      if (restTimer) clearTimeout(restTimer);
-      restTimer = setTimeout(() => { restTimer = null; refine(); }, REST_MS);
-    };
+// The page: camera, navigation, the frame loop and the refinements.
+class Viewer {
+  constructor(canvas, refinedImg, status, renderer, home) {
+    Object.assign(this, { canvas, refinedImg, status, renderer, home });
+    this.cam = JSON.parse(JSON.stringify(home));
+    this.upWorld = norm(home.up);
+    this.st = { ready: false, error: null, viewId: 0, drawnView: null, refining: false, refinedView: null, frames: 0, bench: null, lastRefineMs: null, lastRenderMs: null };
+    this.fpsNow = 0; this.fpsCount = 0; this.fpsT0 = performance.now();
+    this.dirty = true; this.restTimer = null; this.inflight = null; this.movedAt = performance.now();
+    this.statusExtra = ''; this.refinedURL = null; this.benchRun = null; this.keys = new Set();
+    this.last = performance.now();
+  }
 
-    // ------------------------------------------------ navigation
-    const upWorld = norm(home.up);
-    const orbit = (dx, dy) => {
-      let off = sub(cam.eye, cam.target);
-      off = rotate(off, upWorld, -dx * 0.005);
-      const right = norm(cross(scale(off, -1), upWorld));
-      const turned = rotate(off, right, -dy * 0.005);
-      // Stay off the poles, where up would be parallel to the view.
-      if (Math.abs(dot(norm(turned), upWorld)) < 0.995) off = turned;
-      cam.eye = add(cam.target, off);
-      changed();
-    };
-    const pan = (dx, dy) => {
-      const f = norm(sub(cam.target, cam.eye));
-      const r = norm(cross(f, cam.up)), u = cross(r, f);
-      const k = len(sub(cam.eye, cam.target)) * 2 * Math.tan(cam.vfov_deg * Math.PI / 360) / height;
-      const d = add(scale(r, -dx * k), scale(u, dy * k));
-      cam.eye = add(cam.eye, d); cam.target = add(cam.target, d);
-      changed();
-    };
-    const dolly = (amount) => {
-      const off = sub(cam.eye, cam.target);
-      const s = Math.exp(amount);
-      if (len(off) * s < diag * 1e-3) return;
-      cam.eye = add(cam.target, scale(off, s));
-      changed();
-    };
-    const walk = (fwd, side, vert) => {
-      const f = norm(sub(cam.target, cam.eye));
-      const r = norm(cross(f, upWorld));
-      const d = add(add(scale(f, fwd), scale(r, side)), scale(upWorld, vert));
-      cam.eye = add(cam.eye, d); cam.target = add(cam.target, d);
-      changed();
-    };
-    hook.frameDataURL = () => { draw(); return canvas.toDataURL('image/png'); };
-    const reset = () => { cam = JSON.parse(JSON.stringify(home)); changed(); };
-    hook.reset = reset;
+  draw() {
+    this.renderer.draw(this.cam);
+    this.st.frames++;
+    this.st.drawnView = this.st.viewId;
+    this.fpsCount++;
+  }
 
+  // Every camera change: a new view id, the refined image hidden at once,
+  // the request in flight aborted, the rest timer restarted.
+  changed() {
+    const st = this.st;
+    st.viewId++;
+    this.dirty = true;
+    this.movedAt = performance.now();
+    this.refinedImg.classList.remove('shown');
+    st.refinedView = null;
+    this.statusExtra = '';
+    if (this.inflight) { this.inflight.abort(); this.inflight = null; st.refining = false; }
+    if (this.restTimer) clearTimeout(this.restTimer);
+    this.restTimer = setTimeout(() => { this.restTimer = null; this.refine(); }, REST_MS);
+  }
+
+  async refine() {
+    const st = this.st, id = st.viewId, c = this.cam;
+    const q = `eye=${c.eye.join(',')}&target=${c.target.join(',')}&up=${c.up.join(',')}` +
+      `&vfov=${c.vfov_deg}&width=${c.width}&height=${c.height}&view=${id}`;
+    const ctl = new AbortController();
+    this.inflight = ctl;
+    st.refining = true;
+    this.statusExtra = 'refining...';
+    try {
+      const r = await fetch('/refine?' + q, { signal: ctl.signal, cache: 'no-store' });
+      const echoed = r.headers.get('X-View-Id');
+      if (id !== st.viewId || (echoed !== null && echoed !== String(id))) return; // stale
+      if (r.status === 409 || r.status === 204) return; // superseded server-side
+      if (!r.ok) { this.statusExtra = `refine failed: ${r.status} ${(await r.text()).trim()}`; return; }
+      const url = URL.createObjectURL(await r.blob());
+      this.refinedImg.src = url;
+      await this.refinedImg.decode();
+      if (id !== st.viewId) { URL.revokeObjectURL(url); return; }
+      if (this.refinedURL) URL.revokeObjectURL(this.refinedURL);
+      this.refinedURL = url;
+      this.refinedImg.classList.add('shown');
+      st.refinedView = id;
+      st.lastRefineMs = Math.round(performance.now() - this.movedAt);
+      st.lastRenderMs = parseFloat(r.headers.get('X-Render-Ms'));
+      this.statusExtra = `refined in ${st.lastRefineMs} ms after the last move (render ${Math.round(st.lastRenderMs)} ms)`;
+    } catch (e) {
+      if (e.name !== 'AbortError' && id === st.viewId) this.statusExtra = 'refine failed: ' + e.message;
+    } finally {
+      if (this.inflight === ctl) { this.inflight = null; st.refining = false; }
+    }
+  }
+
+  orbit(dx, dy) {
+    const cam = this.cam;
+    let off = rotate(sub(cam.eye, cam.target), this.upWorld, -dx * 0.005);
+    const right = norm(cross(scale(off, -1), this.upWorld));
+    const turned = rotate(off, right, -dy * 0.005);
+    // Stay off the poles, where up would be parallel to the view.
+    if (Math.abs(dot(norm(turned), this.upWorld)) < 0.995) off = turned;
+    cam.eye = add(cam.target, off);
+    this.changed();
+  }
+
+  pan(dx, dy) {
+    const cam = this.cam;
+    const f = norm(sub(cam.target, cam.eye));
+    const r = norm(cross(f, cam.up)), u = cross(r, f);
+    const k = len(sub(cam.eye, cam.target)) * 2 * Math.tan(cam.vfov_deg * Math.PI / 360) / cam.height;
+    this.move(add(scale(r, -dx * k), scale(u, dy * k)));
+  }
+
+  dolly(amount) {
+    const cam = this.cam, off = sub(cam.eye, cam.target), s = Math.exp(amount);
+    if (len(off) * s < this.renderer.diag * 1e-3) return;
+    cam.eye = add(cam.target, scale(off, s));
+    this.changed();
+  }
+
+  walk(fwd, side, vert) {
+    const f = norm(sub(this.cam.target, this.cam.eye));
+    const r = norm(cross(f, this.upWorld));
+    this.move(add(add(scale(f, fwd), scale(r, side)), scale(this.upWorld, vert)));
+  }
+
+  move(d) {
+    this.cam.eye = add(this.cam.eye, d);
+    this.cam.target = add(this.cam.target, d);
+    this.changed();
+  }
+
+  reset() { this.cam = JSON.parse(JSON.stringify(this.home)); this.changed(); }
+
+  attachInput() {
+    const canvas = this.canvas;
     let drag = null;
     canvas.addEventListener('contextmenu', (e) => e.preventDefault());
     canvas.addEventListener('pointerdown', (e) => {
@@ -476,66 +450,131 @@ async function main() {
       const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
       if (dx === 0 && dy === 0) return;
       drag.x = e.clientX; drag.y = e.clientY;
-      if (drag.button === 2 || e.shiftKey) pan(dx, dy); else orbit(dx, dy);
+      if (drag.button === 2 || e.shiftKey) this.pan(dx, dy); else this.orbit(dx, dy);
     });
     const up = () => { drag = null; };
     canvas.addEventListener('pointerup', up);
     canvas.addEventListener('pointercancel', up);
-    canvas.addEventListener('wheel', (e) => { e.preventDefault(); dolly(e.deltaY * 0.001); }, { passive: false });
-    const keys = new Set();
-    const WALK = { KeyW: [1, 0, 0], ArrowUp: [1, 0, 0], KeyS: [-1, 0, 0], ArrowDown: [-1, 0, 0],
-      KeyA: [0, -1, 0], ArrowLeft: [0, -1, 0], KeyD: [0, 1, 0], ArrowRight: [0, 1, 0], KeyQ: [0, 0, -1], KeyE: [0, 0, 1] };
+    canvas.addEventListener('wheel', (e) => { e.preventDefault(); this.dolly(e.deltaY * 0.001); }, { passive: false });
     window.addEventListener('keydown', (e) => {
-      if (e.code === 'KeyR') { reset(); return; }
-      if (WALK[e.code]) { keys.add(e.code); e.preventDefault(); }
+      if (e.code === 'KeyR') { this.reset(); return; }
+      if (WALK[e.code]) { this.keys.add(e.code); e.preventDefault(); }
     });
-    window.addEventListener('keyup', (e) => keys.delete(e.code));
-    window.addEventListener('blur', () => keys.clear());
+    window.addEventListener('keyup', (e) => this.keys.delete(e.code));
+    window.addEventListener('blur', () => this.keys.clear());
+  }
 
-    // ------------------------------------------------ frames
-    let benchRun = null;
-    hook.bench = (n) => new Promise((resolve) => {
-      benchRun = { n, i: 0, t0: null, resolve, pixel: new Uint8Array(4), gl };
-    });
-    let last = performance.now();
-    const frame = (now) => {
-      const dt = Math.min(0.1, (now - last) / 1000);
-      last = now;
-      if (keys.size) {
-        const v = [0, 0, 0];
-        for (const k of keys) for (let c = 0; c < 3; c++) v[c] += WALK[k][c];
-        const s = diag * 0.25 * dt;
-        walk(v[0] * s, v[1] * s, v[2] * s);
+  bench(n) {
+    return new Promise((resolve) => { this.benchRun = { n, i: 0, t0: null, resolve, pixel: new Uint8Array(4) }; });
+  }
+
+  // One animation frame: held keys walk, a bench run spins, a changed
+  // camera redraws; the fps count and the status line.
+  frame(now) {
+    const dt = Math.min(0.1, (now - this.last) / 1000);
+    this.last = now;
+    if (this.keys.size) {
+      const v = [0, 0, 0];
+      for (const k of this.keys) for (let c = 0; c < 3; c++) v[c] += WALK[k][c];
+      const s = this.renderer.diag * 0.25 * dt;
+      this.walk(v[0] * s, v[1] * s, v[2] * s);
+    }
+    const b = this.benchRun;
+    if (b) {
+      // One full turn about the target over the run; each frame is read
+      // back (one pixel) so the rate counts finished frames.
+      if (b.t0 === null) b.t0 = now;
+      const cam = this.cam;
+      cam.eye = add(cam.target, rotate(sub(cam.eye, cam.target), this.upWorld, 2 * Math.PI / b.n));
+      this.changed();
+      this.draw();
+      const gl = this.renderer.gl;
+      gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, b.pixel);
+      this.dirty = false;
+      if (++b.i === b.n) {
+        const ms = performance.now() - b.t0;
+        this.st.bench = { frames: b.n, ms, fps: b.n * 1000 / ms };
+        b.resolve(this.st.bench);
+        this.benchRun = null;
       }
-      if (benchRun) {
-        // One full turn about the target over the run; each frame is read
-        // back (one pixel) so the rate counts finished frames.
-        if (benchRun.t0 === null) benchRun.t0 = now;
-        cam.eye = add(cam.target, rotate(sub(cam.eye, cam.target), upWorld, 2 * Math.PI / benchRun.n));
-        changed();
-        draw();
-        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, benchRun.pixel);
-        dirty = false;
-        if (++benchRun.i === benchRun.n) {
-          const ms = performance.now() - benchRun.t0;
-          st.bench = { frames: benchRun.n, ms, fps: benchRun.n * 1000 / ms };
-          benchRun.resolve(st.bench);
-          benchRun = null;
-        }
-      } else if (dirty) {
-        draw();
-        dirty = false;
-      }
-      if (now - fpsT0 >= 1000) { fpsNow = Math.round(fpsCount * 1000 / (now - fpsT0)); fpsCount = 0; fpsT0 = now; }
-      showStatus(statusExtra);
-      requestAnimationFrame(frame);
+    } else if (this.dirty) {
+      this.draw();
+      this.dirty = false;
+    }
+    if (now - this.fpsT0 >= 1000) {
+      this.fpsNow = Math.round(this.fpsCount * 1000 / (now - this.fpsT0));
+      this.fpsCount = 0; this.fpsT0 = now;
+    }
+    const c = this.cam;
+    this.status.textContent = `${c.width}x${c.height} · ${this.fpsNow} fps` + (this.statusExtra ? ' · ' + this.statusExtra : '');
+    requestAnimationFrame((t) => this.frame(t));
+  }
+
+  // The test hook (see the top of this file).
+  hook() {
+    const img = this.refinedImg;
+    return {
+      state: () => Object.assign({}, this.st),
+      camera: () => JSON.parse(JSON.stringify(this.cam)),
+      frameDataURL: () => { this.draw(); return this.canvas.toDataURL('image/png'); },
+      refinedDataURL: () => {
+        if (this.st.refinedView === null) return null;
+        const c = document.createElement('canvas');
+        c.width = img.naturalWidth; c.height = img.naturalHeight;
+        c.getContext('2d').drawImage(img, 0, 0);
+        return c.toDataURL('image/png');
+      },
+      fps: () => this.fpsNow,
+      bench: (n) => this.bench(n),
+      reset: () => this.reset(),
     };
-    changed();
-    st.ready = true;
-    requestAnimationFrame(frame);
-    if (params.has('bench')) hook.bench(Math.max(1, parseInt(params.get('bench'), 10) || 120));
+  }
+}
+
+// The canvas size: the scene camera's, the window's (?size=window) or
+// ?width=&height=, within the server's limit.
+function canvasSize(params, start, maxSide) {
+  let width = start.width, height = start.height;
+  if (params.get('size') === 'window') { width = window.innerWidth; height = window.innerHeight; }
+  if (params.has('width')) width = parseInt(params.get('width'), 10);
+  if (params.has('height')) height = parseInt(params.get('height'), 10);
+  const clampSide = (v) => Math.max(1, Math.min(maxSide, v | 0));
+  return [clampSide(width), clampSide(height)];
+}
+
+async function main() {
+  const status = document.getElementById('status');
+  const canvas = document.getElementById('view');
+  const refinedImg = document.getElementById('refined');
+  const params = new URLSearchParams(location.search);
+  // Until the scene is up, the hook reports loading or the error.
+  const early = { ready: false, error: null };
+  window.twopassViewer = { state: () => Object.assign({}, early) };
+  try {
+    const [start, config, glbBuf] = await Promise.all([
+      fetch('/camera').then((r) => r.json()),
+      fetch('/config').then((r) => r.json()),
+      fetch('/scene.glb').then((r) => { if (!r.ok) throw new Error('/scene.glb: ' + r.status); return r.arrayBuffer(); }),
+    ]);
+    const [width, height] = canvasSize(params, start, config.max_side);
+    canvas.width = width; canvas.height = height;
+    for (const el of [canvas, refinedImg]) { el.style.width = width + 'px'; el.style.height = height + 'px'; }
+    // No antialiasing: one sample at each pixel centre, as the diffuse-only
+    // render. The drawing buffer is not preserved (that costs a copy a
+    // frame): frameDataURL() draws and reads in the same task.
+    const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: false, alpha: false, depth: true });
+    if (!gl) throw new Error('WebGL 2 is not available');
+    const renderer = new Renderer(gl, await upload(gl, parseGlb(glbBuf)), config.exposure);
+    const viewer = new Viewer(canvas, refinedImg, status, renderer, Object.assign({}, start, { width, height }));
+    window.twopassViewer = viewer.hook();
+    viewer.attachInput();
+    viewer.changed();
+    viewer.st.ready = true;
+    requestAnimationFrame((t) => viewer.frame(t));
+    if (params.has('bench')) viewer.bench(Math.max(1, parseInt(params.get('bench'), 10) || 120));
   } catch (e) {
-    fail(e);
+    early.error = String(e && e.message || e);
+    status.textContent = 'error: ' + early.error;
   }
 }
 
