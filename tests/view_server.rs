@@ -221,3 +221,29 @@ fn a_scene_file_is_solved_first_and_keeps_its_camera() {
     let declared = u32::from_le_bytes(glb.body[8..12].try_into().unwrap()) as usize;
     assert_eq!(declared, glb.body.len());
 }
+
+#[test]
+fn binding_elsewhere_warns_and_bad_inputs_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let sol = coarse_solution(&example("cornell-box/scene.toml"), dir.path(), "cornell");
+    // 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning
+    // comes before the bind, which then fails cleanly; nothing is exposed.
+    let out = Command::new(bin())
+        .arg("view")
+        .arg(&sol)
+        .args(["--bind", "192.0.2.1", "--port", "0", "-q"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("warning: --bind 192.0.2.1"), "{err}");
+    assert!(err.contains("cannot listen on 192.0.2.1"), "{err}");
+    assert!(out.stdout.is_empty(), "no URL printed");
+    let out = Command::new(bin())
+        .args(["view", "missing.tpsol", "--port", "0"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.tpsol"));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
