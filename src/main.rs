@@ -46,6 +46,35 @@ enum Command {
     Info(InfoArgs),
     /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
     Compare(CompareArgs),
+    /// Walk through a solution in the browser: serves a WebGL 2 viewer of the baked mesh (127.0.0.1 unless --bind) that fetches the full two-pass image from /refine (sides up to 2048) when the camera rests.
+    View(ViewArgs),
+}
+
+#[derive(Args)]
+struct ViewArgs {
+    /// A saved .tpsol solution, or a scene (.toml, .gltf/.glb, .obj files) to solve first.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// TCP port; 0 picks a free one (the URL printed on stdout names it).
+    #[arg(long, default_value_t = 8417)]
+    port: u16,
+    /// Address to listen on. Anything but loopback exposes the viewer (no authentication; each /refine is a render) and prints a warning.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: std::net::IpAddr,
+    /// Exposure in stops, of the WebGL frame and the refined PNGs alike [default: 0].
+    #[arg(long)]
+    exposure: Option<f32>,
+    /// Samples per pixel of the refinements (a perfect square) [default: 64].
+    #[arg(long)]
+    spp: Option<u32>,
+    /// Samples per pixel on emitter outlines in the refinements; 0 = off [default: 256].
+    #[arg(long)]
+    edge_spp: Option<u32>,
+    /// Specular bounces of the refinements [default: 2].
+    #[arg(long)]
+    specular_depth: Option<u32>,
+    #[command(flatten)]
+    pass: PassArgs,
 }
 
 #[derive(Args)]
@@ -353,6 +382,7 @@ fn main() -> ExitCode {
         Command::Info(a) => cli::tools::info(a),
         Command::Solve(a) => cli::render::solve(a, &progress, cli.quiet),
         Command::Compare(a) => cli::tools::compare(a),
+        Command::View(a) => cli::view::view(a, &progress, cli.quiet),
         Command::Export(a) => cli::export::export(a, cli.quiet),
     };
     match result {

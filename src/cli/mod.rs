@@ -5,6 +5,7 @@ pub mod export;
 pub mod path;
 pub mod render;
 pub mod tools;
+pub mod view;
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
