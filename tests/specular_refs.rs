@@ -22,9 +22,9 @@ use twopass::{Image, Solution};
 
 const RES: u32 = 64;
 
-/// Both renders of the example `name` at RES x RES: (two-pass, path
-/// tracer at `spp`), its scene text passed through `edit` first.
-fn renders(name: &str, spp: u32, edit: impl Fn(String) -> String) -> (Image, Image) {
+/// The example `name`'s scene file, its text passed through `edit`, and
+/// its camera at RES x RES.
+fn example(name: &str, edit: impl Fn(String) -> String) -> (file::SceneFile, twopass::Camera) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("examples")
         .join(name)
@@ -34,9 +34,24 @@ fn renders(name: &str, spp: u32, edit: impl Fn(String) -> String) -> (Image, Ima
     let mut camera = f.camera.clone().unwrap();
     camera.width = RES;
     camera.height = RES;
+    (f, camera)
+}
+
+/// The two-pass render of the example `name` at RES x RES (the scene
+/// file's settings).
+fn two_pass(name: &str, edit: impl Fn(String) -> String) -> Image {
+    let (f, camera) = example(name, edit);
     let solution = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
-    let (tp, _) =
-        twopass::postprocess::render(&solution, &camera, &f.settings.render, &Silent).unwrap();
+    twopass::postprocess::render(&solution, &camera, &f.settings.render, &Silent)
+        .unwrap()
+        .0
+}
+
+/// Both renders of the example `name` at RES x RES: (two-pass, path
+/// tracer at `spp`), its scene text passed through `edit` first.
+fn renders(name: &str, spp: u32, edit: impl Fn(String) -> String + Copy) -> (Image, Image) {
+    let tp = two_pass(name, edit);
+    let (f, camera) = example(name, edit);
     let ps = PathSettings {
         spp,
         ..Default::default()
@@ -344,8 +359,9 @@ fn gain_ratio(ours: (&Image, &Image), theirs: (&Image, &Image), m: &[bool]) -> V
 ///   2.4 %) and 20 % (back, 12.5 %: few pixels, the lobe's noise).
 /// - Two-pass with ks 0 (the diffuse part): the floor within 4 % (measured
 ///   +2.0 %); with ks 0.5 the walls within 4 % (-2.6 %: the preprocess has
-///   no glossy-to-diffuse transfer). Its glossy part is NOT right today:
-///   see `glossy_floor_two_pass_reflection_matches_mitsuba` (ignored).
+///   no glossy-to-diffuse transfer). Its glossy part is checked against a
+///   reference without that transfer, and the transfer's share bounded, in
+///   `glossy_floor_two_pass_reflection_matches_mitsuba_without_transfer`.
 #[test]
 fn glossy_cornell_box_matches_mitsuba() {
     let [tp, pt, tp0, pt0, reference, plain] = glossy_renders();
@@ -410,33 +426,139 @@ fn glossy_cornell_box_matches_mitsuba() {
 }
 
 /// The two-pass method's glossy reflection on the polished floor (its image
-/// less the same with ks 0) against Mitsuba's (with `twopass_lobe`): it
-/// should agree within 10 %, as the path tracer's does (2.4 % on the
-/// floor's front). Measured: -34 to -44 % on the floor's front rows and
-/// -100 % on rows 44..50 (the full and ks-0 images are equal there).
-/// Rows 44..50 lie above the floor's back edge, which the camera puts at
-/// row 50.0 (y = 0, z = 559.2 seen from the eye at a 39.3 degree field):
-/// they are the back wall and the blocks' faces, diffuse surfaces that
-/// Mitsuba lights 25 % more with ks 0.5 than with ks 0 (the two reference
-/// images) by light the glossy floor reflects onto them, a glossy-to-
-/// diffuse transfer the two-pass preprocess does not make (README,
-/// limitations). The floor front's deficit includes that missing light in
-/// what the floor reflects; whether a postprocess defect remains beyond it
-/// is open (compare against a reference without that transfer). Ignored
-/// until that is settled.
+/// less the same with ks 0) against Mitsuba's without glossy-to-diffuse
+/// transfer (`tests/data/glossy_cornell/glossy_no_transfer.exr`, 32768
+/// spp, `bench/mitsuba/mitsuba_first_glossy.py`): at each camera ray that
+/// meets the floor, ks times the radiance along one direction of the
+/// documented lobe in Mitsuba's own solution of the ks-0 scene. That is
+/// what the postprocess computes from its radiosity, which has no light
+/// reflected by the glossy floor onto the other surfaces (the preprocess
+/// treats a glossy surface as kd Lambert; only planar mirrors of spread
+/// up to `mirror_spread`, 0 by default, pass light on: `mesh::windows`).
+///
+/// No postprocess defect remains: the earlier -34 to -44 % against the
+/// full reference is the transfer (bounded below), and against this
+/// reference the postprocess reflects what its radiosity holds:
+/// - The floor's pixels (where this reference is lit: the floor between
+///   the blocks' feet and the camera), those left of the short block
+///   (columns < 32: the red wall, the tall block, the back wall) and those
+///   right of it (columns >= 48: the green wall): within 5 % in every band
+///   (measured +2.3 to +3.1 %, +1.6 to +2.5 %, +0.9 to +1.0 %).
+/// - In front of the short block (columns 32..48) the floor reflects the
+///   block's base, which the radiosity makes too bright (no contact shadow
+///   at this mesh: the two-pass's ks-0 image is +34 to +71 % of Mitsuba's
+///   on the block's face at rows 56..60, the method's diffuse bias, not
+///   the postprocess's); the glossy part there is +42 to +86 %, which is
+///   that excess carried over: (1 + glossy) / (1 + base) - 1 within 15 %
+///   (measured +1.9 to +9.0 %), the base's excess above 20 %.
+/// - The method's known bias, bounded from both sides: Mitsuba's full
+///   glossy part (`reference.exr` less `no_specular.exr`) is larger by the
+///   glossy-to-diffuse transfer (the back wall and the blocks lit by the
+///   floor's reflection of the lamp), so on the floor's pixels the
+///   two-pass's glossy part is -27 to -34 % of it (bound [-45 %, -18 %];
+///   -34 to -44 % over rows 50..63 with the blocks' faces); on rows 44..50
+///   (the back wall and the blocks' faces above the floor's back edge, row
+///   50.0) the two-pass adds nothing (its full and ks-0 images within
+///   0.5 %; measured equal) where Mitsuba's ks adds about 24 %: the
+///   two-pass is -17 to -20 % of Mitsuba's full image there (bound
+///   [-30 %, -12 %]; with ks 0 both agree within 1.1 %).
 #[test]
-#[ignore = "open: the two-pass glossy floor reflection is -34 to -44 % of Mitsuba's; part of it is the missing glossy-to-diffuse transfer"]
-fn glossy_floor_two_pass_reflection_matches_mitsuba() {
-    let [tp, _, tp0, _, reference, plain] = glossy_renders();
-    let regions = glossy_regions();
+fn glossy_floor_two_pass_reflection_matches_mitsuba_without_transfer() {
+    let dir = common::data("glossy_cornell");
+    let reference = Image::read(&dir.join("reference.exr")).unwrap();
+    let plain = Image::read(&dir.join("no_specular.exr")).unwrap();
+    let glossy = Image::read(&dir.join("glossy_no_transfer.exr")).unwrap();
+    let tp = two_pass("glossy-cornell", |t| t);
+    let tp0 = two_pass("glossy-cornell", |t| t.replace("ks = 0.5", "ks = 0.0"));
+    let floor: Vec<bool> = (0..RES * RES)
+        .map(|i| glossy.get(i % RES, i / RES).0.iter().all(|&c| c > 0.0))
+        .collect();
+    // The floor's pixels in columns x0..x1.
+    let cols = |x0: u32, x1: u32| -> Vec<bool> {
+        (0..RES * RES)
+            .map(|i| floor[i as usize] && (x0..x1).contains(&(i % RES)))
+            .collect()
+    };
+    let mean_diff = |a: &Image, b: &Image, m: &[bool]| {
+        let (a, b) = (masked_mean(a, m), masked_mean(b, m));
+        [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+    };
+    let ratio = |ours: [f64; 3], theirs: [f64; 3]| -> Vec<f64> {
+        ours.iter().zip(&theirs).map(|(a, b)| a / b - 1.0).collect()
+    };
     let mut failures = Vec::new();
-    for (name, m) in &regions[..2] {
-        let r = gain_ratio((&tp, &tp0), (&reference, &plain), m);
-        let line = format!("two-pass: the {name}'s glossy part, ours / theirs - 1: {r:+.4?}");
+    let mut report = |line: String, ok: bool| {
         eprintln!("{line}");
-        if r.iter().any(|d| d.abs() >= 0.1) {
+        if !ok {
             failures.push(line);
         }
+    };
+    for (name, m) in [
+        ("floor", floor.clone()),
+        ("floor left of the short block", cols(0, 32)),
+        ("floor right of the short block", cols(48, RES)),
+    ] {
+        let r = ratio(mean_diff(&tp, &tp0, &m), masked_mean(&glossy, &m));
+        report(
+            format!("two-pass: the {name}: glossy part / Mitsuba's without transfer - 1: {r:+.4?}"),
+            r.iter().all(|d| d.abs() < 0.05),
+        );
+    }
+    // In front of the short block the floor reflects the block's base,
+    // which the radiosity solution makes too bright (no contact shadow at
+    // this mesh): the glossy part must carry that excess, no more.
+    let base: Vec<bool> = rect(32, 46, 56, 60)
+        .iter()
+        .zip(&floor)
+        .map(|(&r, &f)| r && !f)
+        .collect();
+    let excess = ratio(masked_mean(&tp0, &base), masked_mean(&plain, &base));
+    let front = ratio(
+        mean_diff(&tp, &tp0, &cols(32, 48)),
+        masked_mean(&glossy, &cols(32, 48)),
+    );
+    let carried: Vec<f64> = front
+        .iter()
+        .zip(&excess)
+        .map(|(f, e)| (1.0 + f) / (1.0 + e) - 1.0)
+        .collect();
+    report(
+        format!(
+            "two-pass: the floor in front of the short block: glossy part / Mitsuba's without \
+             transfer - 1: {front:+.4?}; the block's base (ks 0) / Mitsuba's - 1: {excess:+.4?}; \
+             the reflection's excess over the base's: {carried:+.4?}"
+        ),
+        excess.iter().all(|e| *e > 0.2) && carried.iter().all(|d| d.abs() < 0.15),
+    );
+    // The known bias: Mitsuba's glossy part with the transfer.
+    let r = ratio(
+        mean_diff(&tp, &tp0, &floor),
+        mean_diff(&reference, &plain, &floor),
+    );
+    report(
+        format!("two-pass: the floor's glossy part / Mitsuba's with the transfer - 1: {r:+.4?}"),
+        r.iter().all(|d| (-0.45..-0.18).contains(d)),
+    );
+    let above = rect(4, 60, 44, 50);
+    let own = ratio(masked_mean(&tp, &above), masked_mean(&tp0, &above));
+    report(
+        format!("two-pass: rows 44..50 with ks 0.5 / with ks 0 - 1: {own:+.4?}"),
+        own.iter().all(|d| d.abs() < 0.005),
+    );
+    let r = ratio(masked_mean(&tp, &above), masked_mean(&reference, &above));
+    report(
+        format!("two-pass: rows 44..50 / Mitsuba's - 1: {r:+.4?}"),
+        r.iter().all(|d| (-0.3..-0.12).contains(d)),
+    );
+    let r = ratio(masked_mean(&tp0, &above), masked_mean(&plain, &above));
+    eprintln!("two-pass with ks 0: rows 44..50 / Mitsuba's with ks 0 - 1: {r:+.4?}");
+    if !failures.is_empty() {
+        let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/test-evidence");
+        std::fs::create_dir_all(&out).unwrap();
+        tp.write(&out.join("glossy-floor-two-pass.exr"), 0.0)
+            .unwrap();
+        tp0.write(&out.join("glossy-floor-two-pass-ks0.exr"), 0.0)
+            .unwrap();
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
