@@ -2,141 +2,31 @@
 //! rendered by `bench/mitsuba/mitsuba_specular.py` (commands and versions
 //! in `tests/data/mirror_room/README.md` and
 //! `tests/data/glass_spheres/README.md`), compared with both of our
-//! renderers at 64 x 64.
-//!
-//! Figures: the clamped relative RMSE with the reference's own noise
-//! removed in quadrature (`image::compare`), the relative L1 difference
-//! of 4 x 4 pixel bins (sum |a - b| / sum b over bins and bands: the path
-//! tracer's noise averages down), and the mean over named image regions
-//! per band.
+//! renderers at 64 x 64 (the figures: `common::refs`).
 
 mod common;
 
 use std::path::Path;
 
-use twopass::image::{compare, masked_mean};
-use twopass::pathtrace::{self, PathSettings};
-use twopass::progress::Silent;
-use twopass::scene::file;
-use twopass::{Image, Solution};
+use common::refs::{self, check, rect_in, sym, Bounds};
+use twopass::image::masked_mean;
+use twopass::Image;
 
 const RES: u32 = 64;
 
-/// The example `name`'s scene file, its text passed through `edit`, and
-/// its camera at RES x RES.
-fn example(name: &str, edit: impl Fn(String) -> String) -> (file::SceneFile, twopass::Camera) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples")
-        .join(name)
-        .join("scene.toml");
-    let text = edit(std::fs::read_to_string(&path).unwrap());
-    let f = file::parse(&text, &path).unwrap();
-    let mut camera = f.camera.clone().unwrap();
-    camera.width = RES;
-    camera.height = RES;
-    (f, camera)
-}
-
-/// The two-pass render of the example `name` at RES x RES (the scene
-/// file's settings).
-fn two_pass(name: &str, edit: impl Fn(String) -> String) -> Image {
-    let (f, camera) = example(name, edit);
-    let solution = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
-    twopass::postprocess::render(&solution, &camera, &f.settings.render, &Silent)
-        .unwrap()
-        .0
-}
-
-/// Both renders of the example `name` at RES x RES: (two-pass, path
-/// tracer at `spp`), its scene text passed through `edit` first.
-fn renders(name: &str, spp: u32, edit: impl Fn(String) -> String + Copy) -> (Image, Image) {
-    let tp = two_pass(name, edit);
-    let (f, camera) = example(name, edit);
-    let ps = PathSettings {
-        spp,
-        ..Default::default()
-    };
-    let (pt, _) = pathtrace::render(&f.scene, &camera, &ps, &Silent).unwrap();
-    (tp, pt)
-}
-
-/// Relative L1 difference of 4 x 4 bins.
-fn binned_l1(test: &Image, reference: &Image) -> f64 {
-    let (w, h) = (reference.width(), reference.height());
-    let (mut diff, mut total) = (0.0, 0.0);
-    for by in 0..h / 4 {
-        for bx in 0..w / 4 {
-            for c in 0..3 {
-                let (mut a, mut b) = (0.0, 0.0);
-                for y in by * 4..by * 4 + 4 {
-                    for x in bx * 4..bx * 4 + 4 {
-                        a += test.get(x, y).0[c] as f64;
-                        b += reference.get(x, y).0[c] as f64;
-                    }
-                }
-                diff += (a - b).abs();
-                total += b;
-            }
-        }
-    }
-    diff / total
-}
-
-/// Pixels of rows `y0..y1`, columns `x0..x1`.
+/// Pixels of rows `y0..y1`, columns `x0..x1` at RES x RES.
 fn rect(x0: u32, x1: u32, y0: u32, y1: u32) -> Vec<bool> {
-    (0..RES * RES)
-        .map(|i| (y0..y1).contains(&(i / RES)) && (x0..x1).contains(&(i % RES)))
-        .collect()
+    rect_in(RES, RES, x0, x1, y0, y1)
 }
 
-struct Bounds {
-    rmse: f64,
-    l1: f64,
-    /// Per region: ours / theirs - 1 inside (lo, hi) in every band.
-    regions: Vec<(f64, f64)>,
+/// Both renders of `examples/<name>/scene.toml` at RES x RES.
+fn renders(name: &str, spp: u32, edit: impl Fn(String) -> String + Copy) -> (Image, Image) {
+    refs::renders(&format!("{name}/scene.toml"), (RES, RES), spp, edit)
 }
 
-/// Symmetric region bounds.
-fn sym(b: &[f64]) -> Vec<(f64, f64)> {
-    b.iter().map(|&b| (-b, b)).collect()
-}
-
-/// Compares `img` with `reference` and returns a line of figures, or the
-/// line as an error when a bound fails (the image is then written to
-/// target/test-evidence).
-fn check(
-    label: &str,
-    img: &Image,
-    reference: &Image,
-    noise: f64,
-    regions: &[(&str, Vec<bool>)],
-    b: &Bounds,
-) -> Result<String, String> {
-    let m = compare(img, reference, noise).unwrap();
-    let l1 = binned_l1(img, reference);
-    let mut ok = m.rel_rmse_clamped_debiased < b.rmse && l1 < b.l1;
-    let mut line = format!(
-        "{label}: clamped rel RMSE {:.4} (debiased {:.4}), binned L1 {l1:.4}",
-        m.rel_rmse_clamped, m.rel_rmse_clamped_debiased
-    );
-    for ((name, mask), bound) in regions.iter().zip(&b.regions) {
-        let (a, r) = (masked_mean(img, mask), masked_mean(reference, mask));
-        let ratio: Vec<f64> = a.iter().zip(&r).map(|(a, r)| a / r - 1.0).collect();
-        ok &= ratio.iter().all(|d| bound.0 < *d && *d < bound.1);
-        line += &format!(
-            ", {name} {:+.4} {:+.4} {:+.4}",
-            ratio[0], ratio[1], ratio[2]
-        );
-    }
-    eprintln!("{line}");
-    if ok {
-        return Ok(line);
-    }
-    let out = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/test-evidence");
-    std::fs::create_dir_all(&out).unwrap();
-    img.write(&out.join(format!("{}.exr", label.replace(' ', "-"))), 0.0)
-        .unwrap();
-    Err(line)
+/// The two-pass render of `examples/<name>/scene.toml` at RES x RES.
+fn two_pass(name: &str, edit: impl Fn(String) -> String) -> Image {
+    refs::two_pass(&format!("{name}/scene.toml"), (RES, RES), edit)
 }
 
 /// The mirror room (examples/mirror-room: the Cornell box with a mirror

@@ -1,26 +1,34 @@
 #!/usr/bin/env python3
-"""Mitsuba 3 reference of a twopass TOML scene with ideal mirrors (issue 12).
+"""Mitsuba 3 reference of a twopass TOML scene with specular materials (issue 12).
 
 Reads a twopass scene file whose objects are OBJ files (one `usemtl` each,
 materials from the MTL beside them: Kd, Ke; Lambertian, one-sided),
-`quad`s (corner, u, v; front face u x v) and `sphere`s (the same UV mesh
-as twopass's, with its exact vertex normals) with TOML materials made of `kd`
-(Lambertian) plus `ks` with `spread = 0` (an ideal mirror, reflectance ks,
-no Fresnel term). A mirror material kd + ks is written as Mitsuba's
-`blendbsdf` of a `diffuse` and a `conductor` (`material` none: Fresnel
-factor 1, `specular_reflectance` the reflectance), weight w = ks / (kd + ks)
-and each part's reflectance divided by its weight, so the sum is exactly
-kd Lambert + ks mirror (the twopass material; docs/architecture.md). A
-spread > 0 (a glossy lobe) is refused: that lobe is no Mitsuba BSDF. A
-`dielectric` (kd 0, ks 1, tf 1: Fresnel reflection and Snell refraction)
-is Mitsuba's `dielectric`, int_ior the material's ior, ext_ior 1.
+`quad`s (corner, u, v; front face u x v), `box`es (six quads, fronts out,
+or in for `inward`) and `sphere`s (the same UV mesh as twopass's, default
+8 x 12, with its exact vertex normals) with TOML materials made of `kd`
+(Lambertian), `emission` (an `area` emitter on the front face) and:
+- `ks` with `spread = 0` (an ideal mirror, reflectance ks, no Fresnel
+  term): a material kd + ks is written as Mitsuba's `blendbsdf` of a
+  `diffuse` and a `conductor` (`material` none: Fresnel factor 1,
+  `specular_reflectance` the reflectance), weight w = ks / (kd + ks) and
+  each part's reflectance divided by its weight, so the sum is exactly kd
+  Lambert + ks mirror (the twopass material; docs/architecture.md);
+- `ks` with `spread > 0`: `twopass_lobe`, a Python BSDF of the documented
+  lobe (register_lobe);
+- `dielectric` (kd 0, ks 1, tf 1: Fresnel reflection and Snell
+  refraction): Mitsuba's `dielectric`, int_ior the material's ior, ext_ior 1;
+- a sheet (`td > 0` or `thin`, no ks, no dielectric: kd, td and tf with
+  `tspread > 0`): `twopass_sheet`, a Python BSDF of the documented
+  translucency model (register_sheet).
 
-The camera is the file's, at --res x --res. The render uses the `path`
-integrator (max_depth 65, rr_depth 5), a box pixel filter, and is the mean
-of two independent renders of --spp / 2 samples; the reference's clamped
-noise (half the RMS difference of the halves, clamped to [0, 1]) goes in
-a JSON beside the EXR. --no-specular sets every TOML material's ks to 0
-(the same scene without its mirrors' light).
+The camera is the file's, at --res x --height (default --res). The render
+uses the `path` integrator (max_depth 65, rr_depth 5), a box pixel filter,
+and is the mean of two independent renders of --spp / 2 samples; the
+reference's clamped noise (half the RMS difference of the halves, clamped
+to [0, 1]) goes in a JSON beside the EXR. --no-specular sets every TOML
+material's ks to 0, and tf where it is not a dielectric (the same scene
+without its mirrors' and sheets' specular light: what the two-pass
+preprocess sees of glossy surfaces and glossy sheets).
 
 Usage (from the repository root):
   /work/venv/bin/python bench/mitsuba/mitsuba_specular.py \
@@ -68,9 +76,20 @@ def colour(v):
 
 def toml_bsdf(name, m):
     for key in m:
-        if key not in ("kd", "ks", "spread", "tf", "ior", "dielectric"):
+        if key not in ("kd", "ks", "spread", "tf", "ior", "dielectric", "emission", "td",
+                       "tspread", "thin"):
             raise SystemExit("material %r: key %r not supported" % (name, key))
     kd, ks = rgb(m.get("kd", 0.0)), rgb(m.get("ks", 0.0))
+    td, tf = rgb(m.get("td", 0.0)), rgb(m.get("tf", 0.0))
+    if max(td) > 0.0 or m.get("thin", False):
+        if m.get("dielectric", False) or max(ks) > 0.0:
+            raise SystemExit("material %r: a sheet without ks or dielectric only" % name)
+        if len(set(tf)) != 1 or (max(tf) > 0.0 and float(m.get("tspread", 0.0)) == 0.0):
+            raise SystemExit("material %r: a sheet's tf grey, with tspread > 0" % name)
+        register_sheet()
+        return {"type": "twopass_sheet", "kd_r": kd[0], "kd_g": kd[1], "kd_b": kd[2],
+                "td_r": td[0], "td_g": td[1], "td_b": td[2], "tf": tf[0],
+                "tspread": float(m.get("tspread", 0.0))}
     if m.get("dielectric", False):
         if max(kd) != 0.0 or ks != [1.0] * 3 or rgb(m.get("tf", 0.0)) != [1.0] * 3:
             raise SystemExit("material %r: a dielectric with kd 0, ks 1, tf 1 only" % name)
@@ -110,7 +129,7 @@ def register_lobe():
     ks p(alpha) L d(omega) (the BSDF times the cosine is ks p(alpha)), and
     directions below the surface bring nothing. Sampled by the lobe (inverse
     CDF in cos alpha) or the cosine, mixed by ks : mean(kd)."""
-    if _REGISTERED:
+    if "lobe" in _REGISTERED:
         return
     import drjit as dr
     import mitsuba as mi
@@ -184,7 +203,117 @@ def register_lobe():
             return "TwopassLobe[ks=%g, N=%g]" % (self.ks, self.n)
 
     mi.register_bsdf("twopass_lobe", lambda props: TwopassLobe(props))
-    _REGISTERED.append(True)
+    _REGISTERED.append("lobe")
+
+
+def register_sheet():
+    """Registers `twopass_sheet`: a two-sided sheet (docs/scene-format.md:
+    `td > 0` or `thin` makes a material two-sided, each face its own
+    surface), written from the documented model: on the side the light
+    arrives, kd Lambert reflection; on the far side td Lambert transmission
+    (B_front = E + kd H_front + td H_back) and tf times the lobe of
+    docs/architecture.md ("The lobe") about the straight-through direction
+    (a thin sheet keeps the direction; without `dielectric` there is no
+    Fresnel factor; the cosine to the normal held constant over the lobe,
+    so BSDF times cosine is tf p(alpha)). Sampled by the three parts in
+    proportion to mean(kd) : mean(td) : tf."""
+    if "sheet" in _REGISTERED:
+        return
+    import drjit as dr
+    import mitsuba as mi
+
+    class TwopassSheet(mi.BSDF):
+        def __init__(self, props):
+            mi.BSDF.__init__(self, props)
+            kd = [props["kd_r"], props["kd_g"], props["kd_b"]]
+            td = [props["td_r"], props["td_g"], props["td_b"]]
+            self.kd, self.td = mi.Color3f(*kd), mi.Color3f(*td)
+            self.tf = props["tf"]
+            w = [sum(kd) / 3.0, sum(td) / 3.0, self.tf]
+            self.w = [x / sum(w) for x in w]
+            self.lobe = None
+            spread = props["tspread"]
+            if self.tf > 0.0:
+                h = 0.5 * spread
+                self.cos_h = math.cos(h)
+                self.n = math.log(1.0 / 16.0) / math.log(self.cos_h)
+                self.mass = 1.0 - self.cos_h ** (self.n + 1.0)
+                self.lobe = True
+            F = mi.BSDFFlags
+            self.m_components = [F.DiffuseReflection | F.FrontSide | F.BackSide,
+                                 F.DiffuseTransmission | F.FrontSide | F.BackSide,
+                                 F.GlossyTransmission | F.FrontSide | F.BackSide]
+            self.m_flags = (F.DiffuseReflection | F.DiffuseTransmission | F.GlossyTransmission
+                            | F.FrontSide | F.BackSide)
+
+        def lobe_pdf(self, c):
+            if self.lobe is None:
+                return mi.Float(0.0)
+            v = dr.power(dr.maximum(c, 1e-9), self.n) * (self.n + 1.0) / (2.0 * dr.pi * self.mass)
+            return dr.select(c >= self.cos_h, v, 0.0)
+
+        def parts(self, wi, wo):
+            """(same side, |cos_o|, lobe density) of wo for light from wi."""
+            same = mi.Frame3f.cos_theta(wi) * mi.Frame3f.cos_theta(wo) > 0.0
+            cos_o = dr.abs(mi.Frame3f.cos_theta(wo))
+            return same, cos_o, self.lobe_pdf(dr.dot(wo, -wi))
+
+        def value_cos(self, wi, wo):
+            same, cos_o, lp = self.parts(wi, wo)
+            refl = self.kd * cos_o / dr.pi
+            trans = self.td * cos_o / dr.pi + self.tf * lp
+            return dr.select(same, refl, trans)
+
+        def both_pdf(self, wi, wo):
+            same, cos_o, lp = self.parts(wi, wo)
+            return dr.select(same, self.w[0] * cos_o / dr.pi,
+                             self.w[1] * cos_o / dr.pi + self.w[2] * lp)
+
+        def sample(self, ctx, si, sample1, sample2, active):
+            wi = si.wi
+            side = dr.select(mi.Frame3f.cos_theta(wi) >= 0.0, 1.0, -1.0)
+            cosine = mi.warp.square_to_cosine_hemisphere(sample2)
+            refl = mi.Vector3f(cosine.x, cosine.y, cosine.z * side)
+            diff_t = mi.Vector3f(cosine.x, cosine.y, -cosine.z * side)
+            wo = dr.select(sample1 < self.w[0], refl, diff_t)
+            kind = dr.select(sample1 < self.w[0], mi.UInt32(0), mi.UInt32(1))
+            if self.lobe is not None:
+                c = dr.clip(dr.power(1.0 - sample2.x * self.mass, 1.0 / (self.n + 1.0)),
+                            self.cos_h, 1.0)
+                s = dr.sqrt(dr.maximum(1.0 - c * c, 0.0))
+                phi = 2.0 * dr.pi * sample2.y
+                glossy = mi.Frame3f(-wi).to_world(mi.Vector3f(s * dr.cos(phi), s * dr.sin(phi), c))
+                pick = sample1 >= self.w[0] + self.w[1]
+                wo = dr.select(pick, glossy, wo)
+                kind = dr.select(pick, mi.UInt32(2), kind)
+            bs = mi.BSDFSample3f()
+            bs.wo = wo
+            bs.pdf = self.both_pdf(wi, wo)
+            bs.eta = 1.0
+            F = mi.BSDFFlags
+            bs.sampled_type = dr.select(
+                kind == 0, mi.UInt32(+F.DiffuseReflection),
+                dr.select(kind == 1, mi.UInt32(+F.DiffuseTransmission),
+                          mi.UInt32(+F.GlossyTransmission)))
+            bs.sampled_component = kind
+            ok = active & (bs.pdf > 0.0)
+            value = dr.select(ok, self.value_cos(wi, wo) / dr.maximum(bs.pdf, 1e-20), 0.0)
+            return (bs, value)
+
+        def eval(self, ctx, si, wo, active):
+            return self.value_cos(si.wi, wo)
+
+        def pdf(self, ctx, si, wo, active):
+            return self.both_pdf(si.wi, wo)
+
+        def eval_pdf(self, ctx, si, wo, active):
+            return self.value_cos(si.wi, wo), self.both_pdf(si.wi, wo)
+
+        def to_string(self):
+            return "TwopassSheet[tf=%g]" % self.tf
+
+    mi.register_bsdf("twopass_sheet", lambda props: TwopassSheet(props))
+    _REGISTERED.append("sheet")
 
 
 def write_sphere(path, c, r, stacks, slices):
@@ -222,23 +351,70 @@ def write_sphere(path, c, r, stacks, slices):
             f.write("f %d//%d %d//%d %d//%d\n" % (t[0], t[0], t[1], t[1], t[2], t[2]))
 
 
-def build(mi, path, res, tmp, no_specular=False):
+def write_quads(path, quads):
+    """An OBJ of parallelograms (corner, u, v), each face counter-clockwise
+    seen from its front u x v."""
+    with open(path, "w") as out:
+        for c, u, v in quads:
+            for p in (c, [c[i] + u[i] for i in range(3)],
+                      [c[i] + u[i] + v[i] for i in range(3)], [c[i] + v[i] for i in range(3)]):
+                out.write("v %.9g %.9g %.9g\n" % tuple(p))
+        for k in range(len(quads)):
+            out.write("f %d %d %d %d\n" % (4 * k + 1, 4 * k + 2, 4 * k + 3, 4 * k + 4))
+
+
+def box_quads(lo, hi, inward):
+    """The six faces of an axis-aligned box as (corner, u, v), fronts
+    outwards, or inwards for `inward` (a room)."""
+    out = []
+    for axis in range(3):
+        a, b = (axis + 1) % 3, (axis + 2) % 3
+        for side, plane in ((-1.0, lo[axis]), (1.0, hi[axis])):
+            c = [0.0] * 3
+            c[axis], c[a], c[b] = plane, lo[a], lo[b]
+            u, v = [0.0] * 3, [0.0] * 3
+            u[a], v[b] = hi[a] - lo[a], hi[b] - lo[b]
+            # u x v points along +axis; swap for a front facing -axis.
+            if (side < 0.0) != inward:
+                u, v = v, u
+            out.append((c, u, v))
+    return out
+
+
+def toml_shape(filename, name, mats, face_normals):
+    """A shape of TOML material `name`: its BSDF, and an area emitter on the
+    front where the material has `emission` (front face only, as twopass)."""
+    m = mats[name]
+    shape = {"type": "obj", "filename": filename, "face_normals": face_normals,
+             "bsdf": toml_bsdf(name, m)}
+    if max(rgb(m.get("emission", 0.0))) > 0.0:
+        shape["emitter"] = {"type": "area", "radiance": colour(m["emission"])}
+    return shape
+
+
+def build(mi, path, res, tmp, no_specular=False, height=None):
+    """The Mitsuba scene of twopass scene file `path`, its camera at res x
+    height (height: res when None)."""
     scene = tomllib.load(open(path, "rb"))
     if no_specular:
         for m in scene.get("materials", {}).values():
             m["ks"] = 0.0
+            if not m.get("dielectric", False):
+                m["tf"] = 0.0
     here = os.path.dirname(path)
     cam = scene["camera"]
     T = mi.ScalarTransform4f
+    # 1 (mm) for the Cornell box; smaller for scenes in metres.
+    near = min(1.0, 0.01 * math.dist(cam["eye"], cam["target"]))
     d = {
         "type": "scene",
         "integrator": {"type": "path", "max_depth": 65, "rr_depth": 5, "hide_emitters": False},
         "sensor": {
             "type": "perspective", "fov_axis": "y", "fov": float(cam["vfov_deg"]),
-            "near_clip": 1.0, "far_clip": 1e5,
+            "near_clip": near, "far_clip": 1e5,
             "to_world": T().look_at(origin=cam["eye"], target=cam["target"], up=cam["up"]),
             "sampler": {"type": "independent", "sample_count": 4},
-            "film": {"type": "hdrfilm", "width": res, "height": res,
+            "film": {"type": "hdrfilm", "width": res, "height": height or res,
                      "pixel_format": "rgb", "component_format": "float32",
                      "rfilter": {"type": "box"}},
         },
@@ -254,27 +430,22 @@ def build(mi, path, res, tmp, no_specular=False):
                 shape["emitter"] = {"type": "area", "radiance": colour(m["Ke"])}
         elif "quad" in o:
             q = o["quad"]
-            c, u, v = q["corner"], q["u"], q["v"]
-            pts = [c, [c[i] + u[i] for i in range(3)],
-                   [c[i] + u[i] + v[i] for i in range(3)], [c[i] + v[i] for i in range(3)]]
             f = os.path.join(tmp, "quad%d.obj" % k)
-            with open(f, "w") as out:
-                for p in pts:
-                    out.write("v %.9g %.9g %.9g\n" % tuple(p))
-                out.write("f 1 2 3 4\n")
-            name = o["material"]
-            shape = {"type": "obj", "filename": f, "face_normals": True,
-                     "bsdf": toml_bsdf(name, mats[name])}
+            write_quads(f, [(q["corner"], q["u"], q["v"])])
+            shape = toml_shape(f, o["material"], mats, True)
+        elif "box" in o:
+            q = o["box"]
+            f = os.path.join(tmp, "box%d.obj" % k)
+            write_quads(f, box_quads(q["min"], q["max"], bool(q.get("inward", False))))
+            shape = toml_shape(f, o["material"], mats, True)
         elif "sphere" in o:
             q = o["sphere"]
             f = os.path.join(tmp, "sphere%d.obj" % k)
-            write_sphere(f, q["center"], float(q["radius"]), int(q.get("stacks", 16)),
-                         int(q.get("slices", 24)))
-            name = o["material"]
-            shape = {"type": "obj", "filename": f, "face_normals": False,
-                     "bsdf": toml_bsdf(name, mats[name])}
+            write_sphere(f, q["center"], float(q["radius"]), int(q.get("stacks", 8)),
+                         int(q.get("slices", 12)))
+            shape = toml_shape(f, o["material"], mats, False)
         else:
-            raise SystemExit("object %d: only `obj`, `quad` and `sphere` objects are supported" % k)
+            raise SystemExit("object %d: only `obj`, `quad`, `box` and `sphere` objects are supported" % k)
         d["shape%d" % k] = shape
     return mi.load_dict(d)
 
@@ -283,18 +454,20 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("scene")
     ap.add_argument("--res", type=int, default=64)
+    ap.add_argument("--height", type=int, help="image height (default: --res)")
     ap.add_argument("--spp", type=int, default=8192)
     ap.add_argument("--out", required=True)
     ap.add_argument("--variant", default="llvm_ad_rgb")
     ap.add_argument("--no-specular", action="store_true",
-                    help="set every TOML material's ks to 0 (the scene without its mirrors' light)")
+                    help="set every TOML material's ks to 0, and tf where it is no dielectric "
+                         "(the scene without its mirrors' and sheets' specular light)")
     args = ap.parse_args(argv)
     import drjit as dr
     import mitsuba as mi
     import numpy as np
     mi.set_variant(args.variant)
     with tempfile.TemporaryDirectory() as tmp:
-        sc = build(mi, args.scene, args.res, tmp, args.no_specular)
+        sc = build(mi, args.scene, args.res, tmp, args.no_specular, args.height)
         t0 = time.perf_counter()
         halves = []
         for seed in (1, 2):
@@ -307,12 +480,13 @@ def main(argv=None):
     c = [np.clip(h, 0, 1) for h in halves]
     info = dict(renderer="Mitsuba %s (drjit %s), variant %s" % (mi.__version__, dr.__version__,
                                                                mi.variant()),
-                scene=args.scene, spp=args.spp, res=args.res, seconds=round(secs, 1),
+                scene=args.scene, spp=args.spp, res=args.res, height=args.height or args.res, seconds=round(secs, 1),
                 integrator="path, max_depth 65, rr_depth 5, box filter, mean of two seeds",
                 noise_clamped_abs=float(np.sqrt(np.mean((c[0] - c[1]) ** 2)) / 2.0),
                 mean_clamped=float(np.mean(np.clip(mean, 0, 1))),
-                made_by="bench/mitsuba/mitsuba_specular.py %s --res %d --spp %d --out %s%s"
-                % (args.scene, args.res, args.spp, args.out,
+                made_by="bench/mitsuba/mitsuba_specular.py %s --res %d%s --spp %d --out %s%s"
+                % (args.scene, args.res, " --height %d" % args.height if args.height else "",
+                   args.spp, args.out,
                    " --no-specular" if args.no_specular else ""))
     with open(os.path.splitext(args.out)[0] + ".json", "w") as f:
         json.dump(info, f, indent=2)

@@ -2,6 +2,8 @@
 //! `tests/data/` (copied from `shared/validation/`) turned into scenes.
 #![allow(dead_code)]
 
+pub mod refs;
+
 use std::f64::consts::PI;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};

@@ -1,0 +1,182 @@
+//! Translucent sheets against Mitsuba 3 (issue 12): examples/glass (the
+//! paper's Figure 8: an opal pane, kd 0.15 + td 0.75; a frosted pane and
+//! a nearly clear one, thin, kd 0.02 + tf 0.9 with transmission spreads
+//! 0.79 and 0.16; a lamp on the camera's side, a striped back wall and an
+//! orange ball behind them), rendered at 96 x 64 by
+//! `bench/mitsuba/mitsuba_specular.py` with `twopass_sheet`, a Mitsuba BSDF
+//! written in Python from the documented model (docs/scene-format.md,
+//! "Translucency" and the `thin` sheet; the lobe of docs/architecture.md
+//! about the straight-through direction), and by
+//! `bench/mitsuba/mitsuba_first_glossy.py` for the panes' transmission
+//! without the transfer the preprocess lacks. Commands, times and noise:
+//! `tests/data/glass/README.md`; the figures: `common::refs`.
+
+mod common;
+
+use common::refs::{self, check, rect_in, sym, Bounds};
+use twopass::image::masked_mean;
+use twopass::Image;
+
+const SIZE: (u32, u32) = (96, 64);
+
+fn rect(x0: u32, x1: u32, y0: u32, y1: u32) -> Vec<bool> {
+    rect_in(SIZE.0, SIZE.1, x0, x1, y0, y1)
+}
+
+/// The image regions: the three panes (inside their edges), the floor in
+/// front of them, the walls and ceiling above them.
+fn regions() -> [(&'static str, Vec<bool>); 5] {
+    [
+        ("opal", rect(6, 28, 10, 45)),
+        ("frosted", rect(37, 59, 10, 45)),
+        ("clear", rect(68, 90, 10, 45)),
+        ("floor", rect(0, 96, 54, 64)),
+        ("above", rect(4, 92, 0, 6)),
+    ]
+}
+
+/// The scene without the sheets' specular transmission (tf 0 on the
+/// frosted and clear panes): what the two-pass preprocess sees of them.
+fn no_tf(text: String) -> String {
+    let out = text.replace("tf = 0.9", "tf = 0.0");
+    assert_ne!(out, text);
+    out
+}
+
+/// Both renderers against Mitsuba's image of the scene
+/// (`tests/data/glass/reference.exr`, 16384 spp).
+/// - Path tracer at 1024 spp: clamped relative RMSE below 11 % (measured
+///   7.9 %, its noise), binned L1 below 2.5 % (1.55 %), every region within
+///   1.5 % (0.77 % at worst): the path tracer's sheet (kd both faces, td
+///   Lambert through, tf along the lobe about the straight-through
+///   direction) and `twopass_sheet`, written apart, agree.
+/// - Two-pass (the scene file's settings): the method's known bias,
+///   bounded from both sides. Its preprocess passes light through a thin
+///   sheet only where it is a clear filter (transmission spread up to
+///   `mirror_spread`, 0 by default: `mesh::windows`), so the frosted and
+///   the clear pane are opaque there (their tf lost) and the room behind
+///   them is lit only over and beside the panes: the walls and ceiling
+///   above the panes -33 to -34 % (bound [-42 %, -25 %]), the panes, which
+///   show that darker room, frosted -30 to -38 % ([-45 %, -22 %]), clear
+///   -32 % ([-40 %, -24 %]), the opal pane, whose td carries the back
+///   room's light, -16 to -18 % ([-25 %, -10 %]), the floor in front -6 %
+///   ([-10 %, -3 %]); binned L1 below 28 % (21.9 %); the RMSE (27 %) is
+///   not bounded. `glass_panes_two_pass_without_transfer` shows that this
+///   is all of it.
+#[test]
+fn glass_panes_match_mitsuba() {
+    let dir = common::data("glass");
+    let reference = Image::read(&dir.join("reference.exr")).unwrap();
+    let info = common::json("glass/reference.json");
+    let noise = info["noise_clamped_abs"].as_f64().unwrap();
+    let (tp, pt) = refs::renders("glass/scene.toml", SIZE, 1024, |t| t);
+    let regions = regions();
+    let mut failures = Vec::new();
+    for (label, img, b) in [
+        (
+            "glass path tracer",
+            &pt,
+            Bounds {
+                rmse: 0.11,
+                l1: 0.025,
+                regions: sym(&[0.015; 5]),
+            },
+        ),
+        (
+            "glass two-pass",
+            &tp,
+            Bounds {
+                rmse: f64::INFINITY,
+                l1: 0.28,
+                regions: vec![
+                    (-0.25, -0.10),
+                    (-0.45, -0.22),
+                    (-0.40, -0.24),
+                    (-0.10, -0.03),
+                    (-0.42, -0.25),
+                ],
+            },
+        ),
+    ] {
+        if let Err(e) = check(label, img, &reference, noise, &regions, &b) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The two-pass method without the transfer its preprocess lacks:
+/// - With tf 0 on the frosted and clear panes (the scene as its
+///   preprocess sees it) against Mitsuba's the same (`no_specular.exr`,
+///   16384 spp): the radiosity solution, the opal pane's translucency
+///   (B = E + kd H_front + td H_back) included, within 3 % on every region
+///   (measured -0.15 % on the opal pane, +1.8 % at worst: above the
+///   panes), clamped relative RMSE below 8 % (6.1 %: the mesh's Gouraud
+///   shading at the panes' and stripes' edges), binned L1 below 2.5 %
+///   (1.35 %).
+/// - The panes' transmission (the image less the tf-0 image) against
+///   Mitsuba's transmission of its tf-0 solution through the same lobe
+///   (`transmission_no_transfer.exr`, 8192 spp,
+///   `bench/mitsuba/mitsuba_first_glossy.py`: tf times the tf-0 scene's
+///   radiance along one lobe direction about the straight-through one per
+///   camera ray meeting a pane), over each pane's pixels: the mean within
+///   5 % (measured -2.3 to -2.9 % frosted, -1.1 to -1.3 % clear), the
+///   pixel-by-pixel relative L1 below 4.5 % (3.6 %, 3.4 %; the reference's
+///   own noise is 1.4 % a pixel). What that catches: the clear pane's
+///   spread 0.16 rendered as 0.25 gives 5.1 %; the frosted pane's
+///   background is too smooth at 96 x 64 for its spread (0.79 as 0.6:
+///   4.05 %) to show.
+#[test]
+fn glass_panes_two_pass_without_transfer() {
+    let dir = common::data("glass");
+    let plain = Image::read(&dir.join("no_specular.exr")).unwrap();
+    let glossy = Image::read(&dir.join("transmission_no_transfer.exr")).unwrap();
+    let info = common::json("glass/no_specular.json");
+    let noise = info["noise_clamped_abs"].as_f64().unwrap();
+    let tp = refs::two_pass("glass/scene.toml", SIZE, |t| t);
+    let tp0 = refs::two_pass("glass/scene.toml", SIZE, no_tf);
+    let regions = regions();
+    let mut failures = Vec::new();
+    let b = Bounds {
+        rmse: 0.08,
+        l1: 0.025,
+        regions: sym(&[0.03; 5]),
+    };
+    if let Err(e) = check("glass two-pass tf 0", &tp0, &plain, noise, &regions, &b) {
+        failures.push(e);
+    }
+    let (w, h) = SIZE;
+    for (name, region) in &regions[1..3] {
+        let m: Vec<bool> = (0..w * h)
+            .map(|i| region[i as usize] && glossy.get(i % w, i / w).0.iter().all(|&c| c > 0.0))
+            .collect();
+        let (a, a0, g) = (
+            masked_mean(&tp, &m),
+            masked_mean(&tp0, &m),
+            masked_mean(&glossy, &m),
+        );
+        let r: Vec<f64> = (0..3).map(|c| (a[c] - a0[c]) / g[c] - 1.0).collect();
+        // Pixel by pixel: the blur's shape (a wrong spread moves light
+        // between the ball's and the stripes' pixels and the wall's).
+        let (mut diff, mut total) = (0.0, 0.0);
+        for i in (0..w * h).filter(|&i| m[i as usize]) {
+            let (x, y) = (i % w, i / w);
+            for c in 0..3 {
+                let ours = (tp.get(x, y).0[c] - tp0.get(x, y).0[c]) as f64;
+                let theirs = glossy.get(x, y).0[c] as f64;
+                diff += (ours - theirs).abs();
+                total += theirs;
+            }
+        }
+        let l1 = diff / total;
+        let line = format!(
+            "two-pass: the {name} pane's transmission / Mitsuba's without transfer - 1: \
+             {r:+.4?}, pixel L1 {l1:.4}"
+        );
+        eprintln!("{line}");
+        if r.iter().any(|d| d.abs() >= 0.05) || l1 >= 0.045 {
+            failures.push(line);
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}
