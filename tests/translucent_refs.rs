@@ -65,44 +65,60 @@ fn no_tf(text: String) -> String {
 ///   is all of it.
 #[test]
 fn glass_panes_match_mitsuba() {
+    let failures = full(
+        "glass/scene",
+        "reference",
+        &regions(),
+        Bounds {
+            rmse: 0.11,
+            l1: 0.025,
+            regions: sym(&[0.015; 5]),
+        },
+        Bounds {
+            rmse: f64::INFINITY,
+            l1: 0.28,
+            regions: vec![
+                (-0.25, -0.10),
+                (-0.45, -0.22),
+                (-0.40, -0.24),
+                (-0.10, -0.03),
+                (-0.42, -0.25),
+            ],
+        },
+    );
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// "glass/etched" as "glass etched" (evidence files are named by labels).
+fn label(scene: &str) -> String {
+    scene.replace('/', " ")
+}
+
+/// `examples/<scene>.toml`'s two renders against Mitsuba's
+/// `tests/data/glass/<reference>.exr` (path tracer at 1024 spp): the
+/// failed bounds' lines.
+fn full(
+    scene: &str,
+    reference: &str,
+    regions: &[(&str, Vec<bool>)],
+    pt_bounds: Bounds,
+    tp_bounds: Bounds,
+) -> Vec<String> {
     let dir = common::data("glass");
-    let reference = Image::read(&dir.join("reference.exr")).unwrap();
-    let info = common::json("glass/reference.json");
+    let image = Image::read(&dir.join(format!("{reference}.exr"))).unwrap();
+    let info = common::json(&format!("glass/{reference}.json"));
     let noise = info["noise_clamped_abs"].as_f64().unwrap();
-    let (tp, pt) = refs::renders("glass/scene.toml", SIZE, 1024, |t| t);
-    let regions = regions();
+    let (tp, pt) = refs::renders(&format!("{scene}.toml"), SIZE, 1024, |t| t);
     let mut failures = Vec::new();
     for (label, img, b) in [
-        (
-            "glass path tracer",
-            &pt,
-            Bounds {
-                rmse: 0.11,
-                l1: 0.025,
-                regions: sym(&[0.015; 5]),
-            },
-        ),
-        (
-            "glass two-pass",
-            &tp,
-            Bounds {
-                rmse: f64::INFINITY,
-                l1: 0.28,
-                regions: vec![
-                    (-0.25, -0.10),
-                    (-0.45, -0.22),
-                    (-0.40, -0.24),
-                    (-0.10, -0.03),
-                    (-0.42, -0.25),
-                ],
-            },
-        ),
+        (format!("{} path tracer", label(scene)), &pt, pt_bounds),
+        (format!("{} two-pass", label(scene)), &tp, tp_bounds),
     ] {
-        if let Err(e) = check(label, img, &reference, noise, &regions, &b) {
+        if let Err(e) = check(&label, img, &image, noise, regions, &b) {
             failures.push(e);
         }
     }
-    assert!(failures.is_empty(), "{failures:?}");
+    failures
 }
 
 /// The two-pass method without the transfer its preprocess lacks:
@@ -128,25 +144,51 @@ fn glass_panes_match_mitsuba() {
 ///   4.05 %) to show.
 #[test]
 fn glass_panes_two_pass_without_transfer() {
-    let dir = common::data("glass");
-    let plain = Image::read(&dir.join("no_specular.exr")).unwrap();
-    let glossy = Image::read(&dir.join("transmission_no_transfer.exr")).unwrap();
-    let info = common::json("glass/no_specular.json");
-    let noise = info["noise_clamped_abs"].as_f64().unwrap();
-    let tp = refs::two_pass("glass/scene.toml", SIZE, |t| t);
-    let tp0 = refs::two_pass("glass/scene.toml", SIZE, no_tf);
     let regions = regions();
+    let failures = without_transfer(
+        "glass/scene",
+        "",
+        &regions,
+        &regions[1..3],
+        Bounds {
+            rmse: 0.08,
+            l1: 0.025,
+            regions: sym(&[0.03; 5]),
+        },
+        (0.05, 0.045),
+    );
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// `examples/<scene>.toml`'s two-pass render with the sheets' tf 0 against
+/// Mitsuba's `<prefix>no_specular.exr` (`plain` bounds), and its sheets'
+/// transmission (the render less that one) on the pixels of each of
+/// `panes` where Mitsuba's `<prefix>transmission_no_transfer.exr` is lit:
+/// the mean ratio less 1 below `bound.0` in every band, the pixel-by-pixel
+/// relative L1 below `bound.1`. The failed bounds' lines.
+fn without_transfer(
+    scene: &str,
+    prefix: &str,
+    regions: &[(&str, Vec<bool>)],
+    panes: &[(&str, Vec<bool>)],
+    plain_bounds: Bounds,
+    bound: (f64, f64),
+) -> Vec<String> {
+    let dir = common::data("glass");
+    let plain = Image::read(&dir.join(format!("{prefix}no_specular.exr"))).unwrap();
+    let glossy = Image::read(&dir.join(format!("{prefix}transmission_no_transfer.exr"))).unwrap();
+    let info = common::json(&format!("glass/{prefix}no_specular.json"));
+    let noise = info["noise_clamped_abs"].as_f64().unwrap();
+    let file = format!("{scene}.toml");
+    let tp = refs::two_pass(&file, SIZE, |t| t);
+    let tp0 = refs::two_pass(&file, SIZE, no_tf);
     let mut failures = Vec::new();
-    let b = Bounds {
-        rmse: 0.08,
-        l1: 0.025,
-        regions: sym(&[0.03; 5]),
-    };
-    if let Err(e) = check("glass two-pass tf 0", &tp0, &plain, noise, &regions, &b) {
+    let tf0 = format!("{} two-pass tf 0", label(scene));
+    if let Err(e) = check(&tf0, &tp0, &plain, noise, regions, &plain_bounds) {
         failures.push(e);
     }
     let (w, h) = SIZE;
-    for (name, region) in &regions[1..3] {
+    for (name, region) in panes {
         let m: Vec<bool> = (0..w * h)
             .map(|i| region[i as usize] && glossy.get(i % w, i / w).0.iter().all(|&c| c > 0.0))
             .collect();
@@ -170,13 +212,14 @@ fn glass_panes_two_pass_without_transfer() {
         }
         let l1 = diff / total;
         let line = format!(
-            "two-pass: the {name} pane's transmission / Mitsuba's without transfer - 1: \
-             {r:+.4?}, pixel L1 {l1:.4}"
+            "{} two-pass: the {name} pane's transmission / Mitsuba's without transfer - 1: \
+             {r:+.4?}, pixel L1 {l1:.4}",
+            label(scene)
         );
         eprintln!("{line}");
-        if r.iter().any(|d| d.abs() >= 0.05) || l1 >= 0.045 {
+        if r.iter().any(|d| d.abs() >= bound.0) || l1 >= bound.1 {
             failures.push(line);
         }
     }
-    assert!(failures.is_empty(), "{failures:?}");
+    failures
 }

@@ -10,7 +10,8 @@ The scene is a twopass TOML scene that `mitsuba_specular.py` reads; its
 glossy quads must be planar quads: a material with ks > 0 and spread > 0
 (a reflection lobe, seen from the front), or a thin sheet with tf > 0 and
 tspread > 0 (a transmission lobe about the straight-through direction,
-seen from either face). The radiance field is Mitsuba's own solution of
+seen from either face; its spread may come from a `pattern:rings`
+translucency map, as `mitsuba_specular.rings_spread`). The radiance field is Mitsuba's own solution of
 the same scene with every ks, and every non-dielectric tf, set to 0
 (`mitsuba_specular.build(..., no_specular=True)`). For each pixel, camera
 rays (the file's camera, box filter: uniform over the pixel) that first
@@ -59,10 +60,11 @@ import mitsuba_specular  # noqa: E402
 
 
 def glossy_quads(path):
-    """(corner, u, v, unit normal u x v, k, spread, transmit) of each glossy
-    quad: a reflection lobe (k = ks, spread; seen from the front only), or a
-    thin sheet's transmission lobe (k = tf, tspread; seen from either face,
-    about the straight-through direction)."""
+    """(corner, u, v, unit normal u x v, k, spread, transmit, map) of each
+    glossy quad: a reflection lobe (k = ks, spread; seen from the front
+    only), or a thin sheet's transmission lobe (k = tf, tspread, or map =
+    (black, white, tile) of a `pattern:rings` translucency map; seen from
+    either face, about the straight-through direction)."""
     scene = tomllib.load(open(path, "rb"))
     mats = scene.get("materials", {})
     out = []
@@ -73,13 +75,19 @@ def glossy_quads(path):
         lobes = []
         ks = mitsuba_specular.rgb(m.get("ks", 0.0))
         if max(ks) > 0.0 and float(m.get("spread", 0.0)) > 0.0:
-            lobes.append((ks, float(m["spread"]), False))
+            lobes.append((ks, float(m["spread"]), False, None))
         tf = mitsuba_specular.rgb(m.get("tf", 0.0))
         if max(tf) > 0.0 and not m.get("dielectric", False):
-            if not m.get("thin", False) or float(m.get("tspread", 0.0)) == 0.0:
-                raise SystemExit("material %r: thin sheets with tspread > 0 only" % o["material"])
-            lobes.append((tf, float(m["tspread"]), True))
-        for k, spread, transmit in lobes:
+            tm = m.get("tspread_map")
+            if tm is not None:
+                if tm.get("map") != "pattern:rings":
+                    raise SystemExit("material %r: only pattern:rings maps" % o["material"])
+                tm = (float(tm["black"]), float(tm["white"]), float(tm.get("tile", 1.0)))
+            if not m.get("thin", False) or (float(m.get("tspread", 0.0)) == 0.0 and tm is None):
+                raise SystemExit("material %r: thin sheets with tspread > 0 or a map only"
+                                 % o["material"])
+            lobes.append((tf, float(m.get("tspread", 0.0)), True, tm))
+        for k, spread, transmit, tm in lobes:
             if "quad" not in o or len(set(k)) != 1:
                 raise SystemExit("glossy object %r: a quad with a grey ks or tf only" % o)
             q = o["quad"]
@@ -87,7 +95,7 @@ def glossy_quads(path):
             n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
                  u[0] * v[1] - u[1] * v[0]]
             ln = math.sqrt(sum(x * x for x in n))
-            out.append((c, u, v, [x / ln for x in n], k[0], spread, transmit))
+            out.append((c, u, v, [x / ln for x in n], k[0], spread, transmit, tm))
     if not out:
         raise SystemExit("%s: no glossy quad" % path)
     return out
@@ -115,7 +123,7 @@ def render_half(mi, dr, scene, quads, res, height, spp, seed, check):
         ray, _ = sensor.sample_ray(0.0, 0.5, pos, mi.Point2f(0.5))
         si = scene.ray_intersect(ray)
         g = mi.Color3f(0.0)
-        for c, u, v, nrm, k_lobe, spread, transmit in quads:
+        for c, u, v, nrm, k_lobe, spread, transmit, tm in quads:
             c3, u3, v3, n3 = (mi.Vector3f(*x) for x in (c, u, v, nrm))
             rel = si.p - c3
             a = dr.dot(rel, u3) / dr.squared_norm(u3)
@@ -128,10 +136,18 @@ def render_half(mi, dr, scene, quads, res, height, spp, seed, check):
                   & (dr.dot(d, nf) < 0.0) & (dr.abs(dr.dot(si.n, n3)) > 0.999))
             axis = d if transmit else d - n3 * (2.0 * dr.dot(d, n3))
             side = -1.0 if transmit else 1.0
-            h = 0.5 * spread
-            cos_h = math.cos(h)
-            expo = math.log(1.0 / 16.0) / math.log(cos_h)
-            mass = 1.0 - cos_h ** (expo + 1.0)
+            if tm is None:
+                cos_h = mi.Float(math.cos(0.5 * spread))
+            else:
+                # The map's spread at the hit (mitsuba_specular.rings_spread).
+                t, bt = mitsuba_specular.tangent_frame(nrm)
+                black, white, tile = tm
+                sp = mitsuba_specular.rings_spread(dr, dr.dot(rel, mi.Vector3f(*t)) / tile,
+                                                   dr.dot(rel, mi.Vector3f(*bt)) / tile,
+                                                   black, white)
+                cos_h = dr.cos(0.5 * dr.maximum(sp, mitsuba_specular.MIN_MAP_SPREAD))
+            expo = math.log(1.0 / 16.0) / dr.log(cos_h)
+            mass = 1.0 - dr.power(cos_h, expo + 1.0)
             u2 = sampler.next_2d()
             cz = dr.clip(dr.power(1.0 - u2.x * mass, 1.0 / (expo + 1.0)), cos_h, 1.0)
             s = dr.sqrt(dr.maximum(1.0 - cz * cz, 0.0))

@@ -74,22 +74,36 @@ def colour(v):
     return {"type": "rgb", "value": rgb(v)}
 
 
-def toml_bsdf(name, m):
+def toml_bsdf(name, m, plane=None):
+    """The Mitsuba BSDF of TOML material `name`; `plane` (first vertex,
+    unit front normal) of the polygon, for a translucency map."""
     for key in m:
         if key not in ("kd", "ks", "spread", "tf", "ior", "dielectric", "emission", "td",
-                       "tspread", "thin"):
+                       "tspread", "thin", "tspread_map"):
             raise SystemExit("material %r: key %r not supported" % (name, key))
     kd, ks = rgb(m.get("kd", 0.0)), rgb(m.get("ks", 0.0))
     td, tf = rgb(m.get("td", 0.0)), rgb(m.get("tf", 0.0))
     if max(td) > 0.0 or m.get("thin", False):
         if m.get("dielectric", False) or max(ks) > 0.0:
             raise SystemExit("material %r: a sheet without ks or dielectric only" % name)
-        if len(set(tf)) != 1 or (max(tf) > 0.0 and float(m.get("tspread", 0.0)) == 0.0):
-            raise SystemExit("material %r: a sheet's tf grey, with tspread > 0" % name)
+        mapped = "tspread_map" in m
+        if len(set(tf)) != 1 or (max(tf) > 0.0 and float(m.get("tspread", 0.0)) == 0.0
+                                 and not mapped):
+            raise SystemExit("material %r: a sheet's tf grey, with tspread > 0 or a map" % name)
         register_sheet()
-        return {"type": "twopass_sheet", "kd_r": kd[0], "kd_g": kd[1], "kd_b": kd[2],
-                "td_r": td[0], "td_g": td[1], "td_b": td[2], "tf": tf[0],
-                "tspread": float(m.get("tspread", 0.0))}
+        d = {"type": "twopass_sheet", "kd_r": kd[0], "kd_g": kd[1], "kd_b": kd[2],
+             "td_r": td[0], "td_g": td[1], "td_b": td[2], "tf": tf[0],
+             "tspread": float(m.get("tspread", 0.0))}
+        if mapped:
+            tm = m["tspread_map"]
+            if tm.get("map") != "pattern:rings" or plane is None:
+                raise SystemExit("material %r: only pattern:rings maps, on quads" % name)
+            t, b = tangent_frame(plane[1])
+            d.update(map_black=float(tm["black"]), map_white=float(tm["white"]),
+                     map_tile=float(tm.get("tile", 1.0)))
+            for i in range(3):
+                d["map_o%d" % i], d["map_t%d" % i], d["map_b%d" % i] = plane[0][i], t[i], b[i]
+        return d
     if m.get("dielectric", False):
         if max(kd) != 0.0 or ks != [1.0] * 3 or rgb(m.get("tf", 0.0)) != [1.0] * 3:
             raise SystemExit("material %r: a dielectric with kd 0, ks 1, tf 1 only" % name)
@@ -206,6 +220,44 @@ def register_lobe():
     _REGISTERED.append("lobe")
 
 
+# A map's spread below this is taken as this (radians): the lobe of a
+# spread of 0 (clear) is a delta, which a Python BSDF mixing it per point
+# with glossy lobes cannot be; 0.01 rad blurs by 1.5 cm at 3 m, far below a
+# pixel of these references.
+MIN_MAP_SPREAD = 0.01
+
+# Grey levels of a translucency map are quantised to this many steps
+# (src/material/translucency.rs, MAP_LEVELS).
+MAP_LEVELS = 32
+
+
+def rings_spread(dr, u, v, black, white):
+    """The transmission spread of the `pattern:rings` translucency map at
+    tile coordinates (u, v) (docs/scene-format.md: `tspread_map`, the map
+    tiled over the polygon's plane in squares of side `tile` from its first
+    vertex, u along the first tangent of the frame of its front normal):
+    the pattern's grey g = 1/2 + 1/2 cos(2 pi 4 r), r the distance from the
+    tile's centre (four rings a tile: `Pattern::Rings`), quantised to
+    MAP_LEVELS steps, the spread black + g (white - black)."""
+    u = u - dr.floor(u)
+    v = v - dr.floor(v)
+    r = dr.sqrt((u - 0.5) ** 2 + (v - 0.5) ** 2)
+    g = 0.5 + 0.5 * dr.cos(2.0 * dr.pi * 4.0 * r)
+    level = dr.round(dr.clip(g, 0.0, 1.0) * MAP_LEVELS)
+    return black + (white - black) * (level / MAP_LEVELS)
+
+
+def tangent_frame(n):
+    """The first tangent and the bitangent of unit normal n, as twopass's
+    `math::Frame::from_normal` and Mitsuba's `coordinate_system` make them
+    (Duff et al. 2017, "Building an orthonormal basis, revisited")."""
+    sign = math.copysign(1.0, n[2])
+    a = -1.0 / (sign + n[2])
+    b = n[0] * n[1] * a
+    return ([1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]],
+            [b, sign + n[1] * n[1] * a, -n[1]])
+
+
 def register_sheet():
     """Registers `twopass_sheet`: a two-sided sheet (docs/scene-format.md:
     `td > 0` or `thin` makes a material two-sided, each face its own
@@ -231,14 +283,14 @@ def register_sheet():
             self.tf = props["tf"]
             w = [sum(kd) / 3.0, sum(td) / 3.0, self.tf]
             self.w = [x / sum(w) for x in w]
-            self.lobe = None
-            spread = props["tspread"]
-            if self.tf > 0.0:
-                h = 0.5 * spread
-                self.cos_h = math.cos(h)
-                self.n = math.log(1.0 / 16.0) / math.log(self.cos_h)
-                self.mass = 1.0 - self.cos_h ** (self.n + 1.0)
-                self.lobe = True
+            self.spread = props["tspread"]
+            # A translucency map: (black, white, tile, origin, t, b).
+            self.map = None
+            if props.has_property("map_black"):
+                self.map = (props["map_black"], props["map_white"], props["map_tile"],
+                            [props["map_o%d" % i] for i in range(3)],
+                            [props["map_t%d" % i] for i in range(3)],
+                            [props["map_b%d" % i] for i in range(3)])
             F = mi.BSDFFlags
             self.m_components = [F.DiffuseReflection | F.FrontSide | F.BackSide,
                                  F.DiffuseTransmission | F.FrontSide | F.BackSide,
@@ -246,26 +298,42 @@ def register_sheet():
             self.m_flags = (F.DiffuseReflection | F.DiffuseTransmission | F.GlossyTransmission
                             | F.FrontSide | F.BackSide)
 
-        def lobe_pdf(self, c):
-            if self.lobe is None:
-                return mi.Float(0.0)
-            v = dr.power(dr.maximum(c, 1e-9), self.n) * (self.n + 1.0) / (2.0 * dr.pi * self.mass)
-            return dr.select(c >= self.cos_h, v, 0.0)
+        def lobe(self, si):
+            """(cos of the half-angle, N, mass) of the transmission lobe at
+            si.p; the map's spread (rings_spread) at least MIN_MAP_SPREAD."""
+            if self.map is None:
+                cos_h = mi.Float(math.cos(0.5 * self.spread))
+            else:
+                black, white, tile, o, t, b = self.map
+                d = si.p - mi.Vector3f(*o)
+                spread = rings_spread(dr, dr.dot(d, mi.Vector3f(*t)) / tile,
+                                      dr.dot(d, mi.Vector3f(*b)) / tile, black, white)
+                cos_h = dr.cos(0.5 * dr.maximum(spread, MIN_MAP_SPREAD))
+            n = math.log(1.0 / 16.0) / dr.log(cos_h)
+            return cos_h, n, 1.0 - dr.power(cos_h, n + 1.0)
 
-        def parts(self, wi, wo):
-            """(same side, |cos_o|, lobe density) of wo for light from wi."""
+        def lobe_pdf(self, c, lobe):
+            if self.tf == 0.0:
+                return mi.Float(0.0)
+            cos_h, n, mass = lobe
+            v = dr.power(dr.maximum(c, 1e-9), n) * (n + 1.0) / (2.0 * dr.pi * mass)
+            return dr.select(c >= cos_h, v, 0.0)
+
+        def parts(self, si, wo):
+            """(same side, |cos_o|, lobe density) of wo for light from si.wi."""
+            wi = si.wi
             same = mi.Frame3f.cos_theta(wi) * mi.Frame3f.cos_theta(wo) > 0.0
             cos_o = dr.abs(mi.Frame3f.cos_theta(wo))
-            return same, cos_o, self.lobe_pdf(dr.dot(wo, -wi))
+            return same, cos_o, self.lobe_pdf(dr.dot(wo, -wi), self.lobe(si))
 
-        def value_cos(self, wi, wo):
-            same, cos_o, lp = self.parts(wi, wo)
+        def value_cos(self, si, wo):
+            same, cos_o, lp = self.parts(si, wo)
             refl = self.kd * cos_o / dr.pi
             trans = self.td * cos_o / dr.pi + self.tf * lp
             return dr.select(same, refl, trans)
 
-        def both_pdf(self, wi, wo):
-            same, cos_o, lp = self.parts(wi, wo)
+        def both_pdf(self, si, wo):
+            same, cos_o, lp = self.parts(si, wo)
             return dr.select(same, self.w[0] * cos_o / dr.pi,
                              self.w[1] * cos_o / dr.pi + self.w[2] * lp)
 
@@ -277,9 +345,9 @@ def register_sheet():
             diff_t = mi.Vector3f(cosine.x, cosine.y, -cosine.z * side)
             wo = dr.select(sample1 < self.w[0], refl, diff_t)
             kind = dr.select(sample1 < self.w[0], mi.UInt32(0), mi.UInt32(1))
-            if self.lobe is not None:
-                c = dr.clip(dr.power(1.0 - sample2.x * self.mass, 1.0 / (self.n + 1.0)),
-                            self.cos_h, 1.0)
+            if self.tf > 0.0:
+                cos_h, n, mass = self.lobe(si)
+                c = dr.clip(dr.power(1.0 - sample2.x * mass, 1.0 / (n + 1.0)), cos_h, 1.0)
                 s = dr.sqrt(dr.maximum(1.0 - c * c, 0.0))
                 phi = 2.0 * dr.pi * sample2.y
                 glossy = mi.Frame3f(-wi).to_world(mi.Vector3f(s * dr.cos(phi), s * dr.sin(phi), c))
@@ -288,7 +356,7 @@ def register_sheet():
                 kind = dr.select(pick, mi.UInt32(2), kind)
             bs = mi.BSDFSample3f()
             bs.wo = wo
-            bs.pdf = self.both_pdf(wi, wo)
+            bs.pdf = self.both_pdf(si, wo)
             bs.eta = 1.0
             F = mi.BSDFFlags
             bs.sampled_type = dr.select(
@@ -297,17 +365,17 @@ def register_sheet():
                           mi.UInt32(+F.GlossyTransmission)))
             bs.sampled_component = kind
             ok = active & (bs.pdf > 0.0)
-            value = dr.select(ok, self.value_cos(wi, wo) / dr.maximum(bs.pdf, 1e-20), 0.0)
+            value = dr.select(ok, self.value_cos(si, wo) / dr.maximum(bs.pdf, 1e-20), 0.0)
             return (bs, value)
 
         def eval(self, ctx, si, wo, active):
-            return self.value_cos(si.wi, wo)
+            return self.value_cos(si, wo)
 
         def pdf(self, ctx, si, wo, active):
-            return self.both_pdf(si.wi, wo)
+            return self.both_pdf(si, wo)
 
         def eval_pdf(self, ctx, si, wo, active):
-            return self.value_cos(si.wi, wo), self.both_pdf(si.wi, wo)
+            return self.value_cos(si, wo), self.both_pdf(si, wo)
 
         def to_string(self):
             return "TwopassSheet[tf=%g]" % self.tf
@@ -381,12 +449,20 @@ def box_quads(lo, hi, inward):
     return out
 
 
-def toml_shape(filename, name, mats, face_normals):
+def quad_plane(q):
+    """(first vertex, unit front normal u x v) of a TOML quad."""
+    u, v = q["u"], q["v"]
+    n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    ln = math.sqrt(sum(x * x for x in n))
+    return q["corner"], [x / ln for x in n]
+
+
+def toml_shape(filename, name, mats, face_normals, plane=None):
     """A shape of TOML material `name`: its BSDF, and an area emitter on the
     front where the material has `emission` (front face only, as twopass)."""
     m = mats[name]
     shape = {"type": "obj", "filename": filename, "face_normals": face_normals,
-             "bsdf": toml_bsdf(name, m)}
+             "bsdf": toml_bsdf(name, m, plane)}
     if max(rgb(m.get("emission", 0.0))) > 0.0:
         shape["emitter"] = {"type": "area", "radiance": colour(m["emission"])}
     return shape
@@ -432,7 +508,7 @@ def build(mi, path, res, tmp, no_specular=False, height=None):
             q = o["quad"]
             f = os.path.join(tmp, "quad%d.obj" % k)
             write_quads(f, [(q["corner"], q["u"], q["v"])])
-            shape = toml_shape(f, o["material"], mats, True)
+            shape = toml_shape(f, o["material"], mats, True, quad_plane(q))
         elif "box" in o:
             q = o["box"]
             f = os.path.join(tmp, "box%d.obj" % k)
