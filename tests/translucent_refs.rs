@@ -8,7 +8,9 @@
 //! "Translucency" and the `thin` sheet; the lobe of docs/architecture.md
 //! about the straight-through direction), and by
 //! `bench/mitsuba/mitsuba_first_glossy.py` for the panes' transmission
-//! without the transfer the preprocess lacks. Commands, times and noise:
+//! without the transfer the preprocess lacks; and examples/glass/etched.toml
+//! (Figure 9: one pane whose spread comes from the `rings` translucency
+//! map). Commands, times and noise:
 //! `tests/data/glass/README.md`; the figures: `common::refs`.
 
 mod common;
@@ -163,7 +165,7 @@ fn glass_panes_two_pass_without_transfer() {
 /// `examples/<scene>.toml`'s two-pass render with the sheets' tf 0 against
 /// Mitsuba's `<prefix>no_specular.exr` (`plain` bounds), and its sheets'
 /// transmission (the render less that one) on the pixels of each of
-/// `panes` where Mitsuba's `<prefix>transmission_no_transfer.exr` is lit:
+/// `panes` (if any) where Mitsuba's `<prefix>transmission_no_transfer.exr` is lit:
 /// the mean ratio less 1 below `bound.0` in every band, the pixel-by-pixel
 /// relative L1 below `bound.1`. The failed bounds' lines.
 fn without_transfer(
@@ -176,7 +178,6 @@ fn without_transfer(
 ) -> Vec<String> {
     let dir = common::data("glass");
     let plain = Image::read(&dir.join(format!("{prefix}no_specular.exr"))).unwrap();
-    let glossy = Image::read(&dir.join(format!("{prefix}transmission_no_transfer.exr"))).unwrap();
     let info = common::json(&format!("glass/{prefix}no_specular.json"));
     let noise = info["noise_clamped_abs"].as_f64().unwrap();
     let file = format!("{scene}.toml");
@@ -187,6 +188,10 @@ fn without_transfer(
     if let Err(e) = check(&tf0, &tp0, &plain, noise, regions, &plain_bounds) {
         failures.push(e);
     }
+    if panes.is_empty() {
+        return failures;
+    }
+    let glossy = Image::read(&dir.join(format!("{prefix}transmission_no_transfer.exr"))).unwrap();
     let (w, h) = SIZE;
     for (name, region) in panes {
         let m: Vec<bool> = (0..w * h)
@@ -222,4 +227,88 @@ fn without_transfer(
         }
     }
     failures
+}
+
+/// The etched pane's regions (examples/glass/etched.toml: one pane, x
+/// 1.2..-1.2, y 0..2.4 at z = 0, its spread from the `rings` map, 0.6
+/// where black to 0 (clear) where white, one 2.4 tile): the pane inside
+/// its edges, the rings' centre (clear), the ball seen through it, the
+/// floor in front, the walls left and right of it.
+fn etched_regions() -> [(&'static str, Vec<bool>); 6] {
+    [
+        ("pane", rect(24, 72, 4, 50)),
+        ("centre", rect(44, 52, 24, 32)),
+        ("ball", rect(38, 48, 35, 45)),
+        ("floor", rect(0, 96, 56, 64)),
+        ("left", rect(2, 20, 4, 50)),
+        ("right", rect(76, 94, 4, 50)),
+    ]
+}
+
+/// Both renderers against Mitsuba's image of the etched pane
+/// (`tests/data/glass/etched.exr`, 16384 spp; `twopass_sheet` with the
+/// map's spread per point: `rings_spread` in the script, written from
+/// docs/scene-format.md and the pattern's definition, spreads below 0.01
+/// rad taken as 0.01, a blur far below a pixel).
+/// - Path tracer at 1024 spp: clamped relative RMSE below 13 % (measured
+///   9.6 %, its noise), binned L1 below 2.5 % (1.9 %), every region within
+///   3.5 % (1.8 % at worst: the rings' clear centre, 64 pixels).
+/// - Two-pass: its preprocess takes the etched pane as a clear filter
+///   (`mesh::windows` makes a thin sheet a filter when its `tspread`, 0
+///   here, is within `mirror_spread`; the map is not consulted), so unlike
+///   the frosted pane of `glass_panes_match_mitsuba` the light reaches the
+///   room behind, straight on rather than spread. Measured: the pane -3.2
+///   to -3.5 % (bound [-6 %, 0]), the rings' centre -4.5 to -6.0 %
+///   ([-9 %, -2 %]), the ball through it -2.5 to -2.9 % ([-6 %, 0]), the
+///   floor and the walls beside the pane within 0.8 % (2 %); clamped
+///   relative RMSE below 6 % (3.6 %), binned L1 below 3 % (1.9 %).
+#[test]
+fn etched_pane_matches_mitsuba() {
+    let failures = full(
+        "glass/etched",
+        "etched",
+        &etched_regions(),
+        Bounds {
+            rmse: 0.13,
+            l1: 0.025,
+            regions: sym(&[0.035; 6]),
+        },
+        Bounds {
+            rmse: 0.06,
+            l1: 0.03,
+            regions: vec![
+                (-0.06, 0.0),
+                (-0.09, -0.02),
+                (-0.06, 0.0),
+                (-0.02, 0.02),
+                (-0.02, 0.02),
+                (-0.02, 0.02),
+            ],
+        },
+    );
+    assert!(failures.is_empty(), "{failures:?}");
+}
+
+/// The etched scene's radiosity with the pane's tf 0 (opaque, kd 0.02 on
+/// both faces) against Mitsuba's the same (`etched_no_specular.exr`, 16384
+/// spp): every region within 2 % (measured 0.9 % at worst), clamped
+/// relative RMSE below 10 % (7.8 %: Gouraud shading at the edges), binned
+/// L1 below 2.5 % (1.8 %). (Its pane's transmission is not compared with a
+/// reference without transfer, as the glass panes' is: this pane's
+/// preprocess does pass its light on, as a filter.)
+#[test]
+fn etched_pane_two_pass_tf0_matches_mitsuba() {
+    let failures = without_transfer(
+        "glass/etched",
+        "etched_",
+        &etched_regions(),
+        &[],
+        Bounds {
+            rmse: 0.10,
+            l1: 0.025,
+            regions: sym(&[0.02; 6]),
+        },
+        (0.0, 0.0),
+    );
+    assert!(failures.is_empty(), "{failures:?}");
 }
