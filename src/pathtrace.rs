@@ -103,6 +103,8 @@ struct Tracer<'a> {
     light_total: f32,
     /// The sky, suns and point lights.
     daylight: &'a Lights,
+    /// How far ray origins leave their surface (along its normal): 1e-5 of
+    /// the scene's diagonal.
     eps: f32,
 }
 
@@ -177,6 +179,16 @@ impl<'a> Tracer<'a> {
         })
     }
 
+    /// The nearest hit a ray from `o` (already lifted off its surface by
+    /// `eps`) may take: a few dozen float steps of `o`'s coordinates, at
+    /// most `eps`. Not `eps` itself: in a scene with a far-away part (a
+    /// 4 km ground outside a 5 m room: eps 11 cm) that would skip walls
+    /// within `eps` of the origin, and light leaked through the room's
+    /// corners (+28 % on its walls under the sky against Mitsuba 3).
+    pub(super) fn t_min(&self, o: Vec3) -> f32 {
+        (o.abs().max_element() * 4e-6).min(self.eps)
+    }
+
     /// A point on an emitter, its triangle and the area density of picking it.
     fn sample_light(&self, rng: &mut HashStream) -> Option<(Vec3, u32, f32)> {
         if self.lights.is_empty() {
@@ -212,7 +224,7 @@ impl<'a> Tracer<'a> {
         // or the camera, whose emitter hits are not light-sampled).
         let mut last_pdf = 0.0f32;
         for depth in 0..s.max_depth {
-            let Some(hit) = self.bvh.intersect(o, d, self.eps, f32::INFINITY) else {
+            let Some(hit) = self.bvh.intersect(o, d, self.t_min(o), f32::INFINITY) else {
                 // Escaped: the sky, reached only by BSDF sampling (weight 1).
                 l += throughput * self.daylight.sky_radiance(d.normalize());
                 break;
@@ -330,7 +342,7 @@ impl<'a> Tracer<'a> {
                         && !self.bvh.occluded(
                             p + side * self.eps,
                             to,
-                            self.eps / dist2.sqrt(),
+                            self.t_min(p) / dist2.sqrt(),
                             1.0 - 1e-4,
                         )
                     {

@@ -74,7 +74,7 @@ impl Tracer<'_> {
     pub(super) fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
         let mut through = Rgb::WHITE;
         for _ in 0..MAX_SHEETS {
-            let Some(hit) = self.bvh.intersect(o, d, self.eps, t_max) else {
+            let Some(hit) = self.bvh.intersect(o, d, self.t_min(o), t_max) else {
                 return through;
             };
             let t = &self.tris[hit.id as usize];
