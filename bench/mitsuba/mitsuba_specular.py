@@ -55,6 +55,10 @@ def mtl_materials(path):
             cur = mats.setdefault(t[1], {})
         elif t[0] in ("Kd", "Ke", "Ks"):
             cur[t[0]] = [float(x) for x in t[1:4]]
+        elif t[0] == "map_Kd":
+            if len(t) != 2:
+                raise SystemExit("%s: map_Kd options are not supported" % path)
+            cur["map_Kd"] = os.path.join(os.path.dirname(path), t[1])
     return mats
 
 
@@ -468,7 +472,7 @@ def toml_shape(filename, name, mats, face_normals, plane=None):
     return shape
 
 
-def build(mi, path, res, tmp, no_specular=False, height=None):
+def build(mi, path, res, tmp, no_specular=False, height=None, point_sun=False):
     """The Mitsuba scene of twopass scene file `path`, its camera at res x
     height (height: res when None)."""
     scene = tomllib.load(open(path, "rb"))
@@ -500,8 +504,16 @@ def build(mi, path, res, tmp, no_specular=False, height=None):
         if "obj" in o:
             f = os.path.join(here, o["obj"])
             m = obj_material(f)
+            reflectance = colour(m.get("Kd", 0.0))
+            if "map_Kd" in m:
+                if m.get("Kd") != [1.0] * 3:
+                    raise SystemExit("%s: a texture with Kd 1 1 1 only" % f)
+                # twopass: 8-bit sRGB texels, bilinear, wrap repeat; Mitsuba's
+                # OBJ loader flips v as ours does (mitsuba_texture.py).
+                reflectance = {"type": "bitmap", "filename": m["map_Kd"],
+                               "filter_type": "bilinear", "wrap_mode": "repeat", "raw": False}
             shape = {"type": "obj", "filename": f, "face_normals": True,
-                     "bsdf": {"type": "diffuse", "reflectance": colour(m.get("Kd", 0.0))}}
+                     "bsdf": {"type": "diffuse", "reflectance": reflectance}}
             if max(m.get("Ke", [0.0])) > 0.0:
                 shape["emitter"] = {"type": "area", "radiance": colour(m["Ke"])}
         elif "quad" in o:
@@ -523,7 +535,50 @@ def build(mi, path, res, tmp, no_specular=False, height=None):
         else:
             raise SystemExit("object %d: only `obj`, `quad`, `box` and `sphere` objects are supported" % k)
         d["shape%d" % k] = shape
+    d.update(daylight(mi, scene, tmp, point_sun))
     return mi.load_dict(d)
+
+
+def daylight(mi, scene, tmp, point_sun):
+    """The scene file's `[sky]` and `[sun]` as Mitsuba emitters (src/light.rs
+    conventions): a uniform sky of radiance L is `constant`; the CIE
+    overcast sky, L_z (1 + 2 cos theta) / 3 above the horizon and nothing
+    below (theta from +Y), an `envmap` of a latitude-longitude image of it
+    written here (1024 rows: the horizon's step smeared over 0.18 deg); the
+    sun, an irradiance E on a plane facing it from unit `direction` (towards
+    the sun), `directional` with irradiance E shining along -direction. A
+    disc sun is refused unless `point_sun` (then rendered as a point sun:
+    the scene's twopass side must be told `disc = false`)."""
+    import numpy as np
+    out = {}
+    sky = scene.get("sky")
+    if sky is not None:
+        if sky.get("up", [0, 1, 0]) != [0, 1, 0]:
+            raise SystemExit("[sky]: up = +Y only")
+        model = sky.get("model", "uniform")
+        if model == "uniform":
+            out["sky"] = {"type": "constant", "radiance": colour(sky["radiance"])}
+        elif model == "cie-overcast":
+            h, w = 1024, 16
+            theta = (np.arange(h) + 0.5) / h * np.pi
+            c = np.cos(theta)
+            f = np.where(c > 0.0, (1.0 + 2.0 * c) / 3.0, 0.0)
+            z = np.array(rgb(sky["zenith_radiance"]))
+            img = np.repeat((f[:, None] * z[None, :])[:, None, :], w, axis=1)
+            path = os.path.join(tmp, "cie_sky.exr")
+            mi.Bitmap(img.astype(np.float32)).write(path)
+            out["sky"] = {"type": "envmap", "filename": path}
+        else:
+            raise SystemExit("[sky]: model %r not supported" % model)
+    sun = scene.get("sun")
+    if sun is not None:
+        if sun.get("disc", False) and not point_sun:
+            raise SystemExit("[sun]: a disc sun; --point-sun renders it as a point sun")
+        dv = [float(x) for x in sun["direction"]]
+        ln = math.sqrt(sum(x * x for x in dv))
+        out["sun"] = {"type": "directional", "direction": [-x / ln for x in dv],
+                      "irradiance": colour(sun["irradiance"])}
+    return out
 
 
 def main(argv=None):
@@ -534,6 +589,8 @@ def main(argv=None):
     ap.add_argument("--spp", type=int, default=8192)
     ap.add_argument("--out", required=True)
     ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--point-sun", action="store_true",
+                    help="render a disc sun ([sun] disc = true) as a point sun")
     ap.add_argument("--no-specular", action="store_true",
                     help="set every TOML material's ks to 0, and tf where it is no dielectric "
                          "(the scene without its mirrors' and sheets' specular light)")
@@ -543,7 +600,8 @@ def main(argv=None):
     import numpy as np
     mi.set_variant(args.variant)
     with tempfile.TemporaryDirectory() as tmp:
-        sc = build(mi, args.scene, args.res, tmp, args.no_specular, args.height)
+        sc = build(mi, args.scene, args.res, tmp, args.no_specular, args.height,
+                   args.point_sun)
         t0 = time.perf_counter()
         halves = []
         for seed in (1, 2):
@@ -563,7 +621,8 @@ def main(argv=None):
                 made_by="bench/mitsuba/mitsuba_specular.py %s --res %d%s --spp %d --out %s%s"
                 % (args.scene, args.res, " --height %d" % args.height if args.height else "",
                    args.spp, args.out,
-                   " --no-specular" if args.no_specular else ""))
+                   (" --no-specular" if args.no_specular else "")
+                   + (" --point-sun" if args.point_sun else "")))
     with open(os.path.splitext(args.out)[0] + ".json", "w") as f:
         json.dump(info, f, indent=2)
         f.write("\n")
