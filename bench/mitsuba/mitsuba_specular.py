@@ -18,8 +18,11 @@ or in for `inward`) and `sphere`s (the same UV mesh as twopass's, default
 - `dielectric` (kd 0, ks 1, tf 1: Fresnel reflection and Snell
   refraction): Mitsuba's `dielectric`, int_ior the material's ior, ext_ior 1;
 - a sheet (`td > 0` or `thin`, no ks, no dielectric: kd, td and tf with
-  `tspread > 0`): `twopass_sheet`, a Python BSDF of the documented
-  translucency model (register_sheet).
+  `tspread > 0` or a `pattern:rings` map): `twopass_sheet`, a Python BSDF
+  of the documented translucency model (register_sheet).
+An MTL `map_Kd` (with Kd 1) is a `bitmap` texture; `[sky]` and `[sun]`
+become emitters (daylight(): `constant` or a CIE overcast `envmap`;
+`directional`, a disc sun only with --point-sun).
 
 The camera is the file's, at --res x --height (default --res). The render
 uses the `path` integrator (max_depth 65, rr_depth 5), a box pixel filter,
