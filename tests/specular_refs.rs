@@ -47,14 +47,14 @@ fn two_pass(name: &str, edit: impl Fn(String) -> String) -> Image {
 ///   2 / 8 / 3 / 5 % (measured +0.6, +5.2, -1.2, +3.2 % at worst; the
 ///   plain box's floor and walls show the same +2 to +5 %: the method's
 ///   bias at these mesh sizes, not the mirror's).
-/// - Path tracer at 1024 spp: RMSE below 16 % (12.1 %: its noise, mostly
+/// - Path tracer at 1024 spp: RMSE below 16 % (10.5 %: its noise, mostly
 ///   the light that reaches a wall through the mirror, a caustic path it
-///   finds only by chance), L1 below 2 % (1.0 %), regions within 9 / 15
-///   / 6 / 1 % (measured 6.0, 9.7, 3.6, 0.45 %).
+///   finds only by chance), L1 below 2 % (0.87 %), regions within 9 / 15
+///   / 6 / 1 % (measured 5.7, 11.6, 2.4, 0.41 %).
 /// - The mirror's light alone (each image less the same scene with ks 0,
 ///   Mitsuba's `no_specular.exr`, 16384 spp) on the red wall and the block
 ///   top: the two-pass within 6 % of Mitsuba's (measured 3.3 % at worst),
-///   the path tracer within 20 % (13.5 %, the blue band on the red wall,
+///   the path tracer within 20 % (15.9 %, the blue band on the red wall,
 ///   its caustic noise).
 #[test]
 fn mirror_room_matches_mitsuba() {
@@ -134,8 +134,8 @@ fn mirror_room_matches_mitsuba() {
 /// mirror sphere's inside, the caustic under the glass sphere, the walls
 /// and ceiling above the spheres (rows 2..34), the floor's left corner.
 /// - Path tracer at 1024 spp: clamped relative RMSE below 16 % (measured
-///   12.5 %, its noise: the caustic), binned L1 below 2 % (1.2 %), regions
-///   within 3 / 4 / 5 / 1 / 1.5 % (measured 1.6, 2.6, 2.8, 0.17, 0.57 %).
+///   11.3 %, its noise: the caustic), binned L1 below 2 % (1.0 %), regions
+///   within 3 / 4 / 5 / 1 / 1.5 % (measured 0.37, 2.0, 1.9, 0.05, 0.54 %).
 /// - Two-pass (the scene file's settings): the method's known bias, bounded
 ///   from both sides. Its preprocess treats the curved specular objects as
 ///   opaque (no light through the glass, none off the mirror ball:
@@ -244,9 +244,10 @@ fn gain_ratio(ours: (&Image, &Image), theirs: (&Image, &Image), m: &[bool]) -> V
 /// Regions: the floor's front rows 50..63, its back rows 44..50 (both
 /// with the blocks' feet), the walls and ceiling rows 2..34.
 /// - Path tracer at 1024 spp: clamped relative RMSE below 14 % (measured
-///   9.8 %, its noise), binned L1 below 2 % (0.9 %), regions within 2 / 5
-///   / 1 % (0.8, 2.3, 0.06 %); the floor's glossy part within 5 % (front,
-///   2.4 %) and 20 % (back, 12.5 %: few pixels, the lobe's noise).
+///   8.2 %, its noise), binned L1 below 2 % (0.75 %), regions within 2 / 5
+///   / 1 % (1.4, 1.5, 0.02 %); the floor's glossy part within 5 % (front,
+///   4.1 %, the difference of two 1024-spp images) and 20 % (back, 7.9 %:
+///   few pixels, the lobe's noise).
 /// - Two-pass with ks 0 (the diffuse part): the floor within 4 % (measured
 ///   +2.0 %); with ks 0.5 the walls within 4 % (-2.6 %: the preprocess has
 ///   no glossy-to-diffuse transfer). Its glossy part is checked against a
