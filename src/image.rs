@@ -144,11 +144,23 @@ impl Image {
 
     /// The 8-bit sRGB display image, after `exposure` stops.
     pub fn to_srgb8(&self, exposure: f32) -> Vec<u8> {
+        use rayon::prelude::*;
+        // In parallel blocks of rows' worth of pixels: a `powf` a channel is
+        // a fifth of a diffuse-only preview frame's time on one thread; the
+        // bytes are the same whatever the split.
+        const BLOCK: usize = 4096;
         let scale = 2f32.powf(exposure);
-        self.pixels
-            .iter()
-            .flat_map(|p| p.0.map(|v| (srgb_encode(v * scale) * 255.0 + 0.5) as u8))
-            .collect()
+        let mut out = vec![0u8; 3 * self.pixels.len()];
+        out.par_chunks_mut(3 * BLOCK)
+            .zip(self.pixels.par_chunks(BLOCK))
+            .for_each(|(o, px)| {
+                for (o, p) in o.chunks_exact_mut(3).zip(px) {
+                    for c in 0..3 {
+                        o[c] = (srgb_encode(p.0[c] * scale) * 255.0 + 0.5) as u8;
+                    }
+                }
+            });
+        out
     }
 
     fn encode_png(&self, w: &mut std::fs::File, path: &Path, exposure: f32) -> Result<()> {
