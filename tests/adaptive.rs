@@ -3,10 +3,13 @@
 //!
 //! - At (slightly fewer than) equal element count, the adaptively refined
 //!   mesh is closer to the Mitsuba reference than the uniform one (measured
-//!   2.48 % with 4244 elements against 2.77 % with 4420, both with 50 mm
+//!   2.13 % with 4280 elements against 2.77 % with 4420, both with 50 mm
 //!   patches; the criterion is the interpolation error at each element's
-//!   centre, relative 0.05; 2.39 % with 4172 before the quarter points of
-//!   doubly refined neighbours were pinned).
+//!   centre, relative 0.06, the refinement 2:1 balanced. Before the balance
+//!   the threshold was 0.05: 2.48 % with 4244 elements, 2.39 % with 4172
+//!   before the quarter points of doubly refined neighbours were pinned;
+//!   balanced, 0.05 gives 2.15 % but 4733 elements, more than the uniform
+//!   mesh).
 //! - A closed, lit box refined twice renders with every pixel covered and
 //!   finite: elements tile their polygons exactly.
 //! - There, every vertex inside another element's edge (found by brute
@@ -49,7 +52,7 @@ fn adaptive_subdivision_beats_uniform_at_equal_element_count() {
     let mut adaptive = uniform;
     adaptive.mesh.max_element_size = Some(42.0);
     adaptive.mesh.adaptive_passes = 3;
-    adaptive.mesh.adaptive_threshold = 0.05;
+    adaptive.mesh.adaptive_threshold = 0.06;
     let (eu, nu) = cornell_error(&uniform);
     let (ea, na) = cornell_error(&adaptive);
     eprintln!("adaptive {ea:.4} ({na} elements), uniform {eu:.4} ({nu})");
@@ -291,7 +294,13 @@ fn shading_does_not_jump_across_t_junctions() {
     let mesh = sol.mesh();
     let pos = mesh.positions();
     let pixel_world = 2.0 * 0.95 / 480.0; // at the floor, 0.95 below the eye
-    let (block_lo, block_hi) = (Vec3::new(0.3, 0.0, 0.5), Vec3::new(0.6, 0.3, 0.8));
+                                          // The block, grown by two pixels: a pixel whose samples straddle its
+                                          // silhouette sees the block in part though its point does not.
+    let margin = Vec3::splat(2.0 * pixel_world);
+    let (block_lo, block_hi) = (
+        Vec3::new(0.3, 0.0, 0.5) - margin,
+        Vec3::new(0.6, 0.3, 0.8) + margin,
+    );
     let value = |p: Vec3| -> Option<f64> {
         if segment_hits_box(view.eye, p + Vec3::Y * 1e-4, block_lo, block_hi) {
             return None; // hidden by the block, or under it

@@ -7,6 +7,12 @@
 //! Neighbours at different levels meet at T-vertices; they are recorded
 //! ([`Mesh::hanging_vertices`]) so the display can pin each one to the mean
 //! of the coarser edge's ends: the image has no cracks and no seams.
+//!
+//! The refinement is kept 2:1 balanced (a restricted quadtree: Baum et al.
+//! 1991, Sullivan & Heckbert): an element next to one two levels finer is
+//! split too, until none is. Pinning throws away the finer side's values
+//! along a coarse edge; with the balance only the edge's midpoint is pinned,
+//! not its quarter points and beyond, so little is thrown away.
 
 use std::collections::HashMap;
 
@@ -15,10 +21,66 @@ use crate::mesh::{Element, Mesh, WeldClass, NO_TWIN, NO_VERTEX};
 use crate::texture::Vec2;
 
 impl Mesh {
-    /// Splits the elements marked in `split` (and their twins) into four.
-    /// Returns the refined mesh and, for each of its elements, the element
-    /// of `self` it is (unchanged), or `None` for a new child.
+    /// Splits the elements marked in `split` (and their twins) into four,
+    /// then, in turn, every element with a neighbour two levels finer
+    /// (balance). Returns the refined mesh and, for each of its elements,
+    /// the element of `self` it is (unchanged), or `None` for a new child.
     pub fn refine(&self, split: &[bool]) -> (Mesh, Vec<Option<u32>>) {
+        let (mut mesh, mut origin) = self.refine_once(split);
+        // Each round splits coarse elements only towards the finest level
+        // there is, which it never deepens: the loop ends.
+        loop {
+            let unbalanced = mesh.unbalanced();
+            if !unbalanced.iter().any(|&b| b) {
+                return (mesh, origin);
+            }
+            let (next, o) = mesh.refine_once(&unbalanced);
+            origin = o
+                .into_iter()
+                .map(|x| x.and_then(|i| origin[i as usize]))
+                .collect();
+            mesh = next;
+        }
+    }
+
+    /// The elements with an edge whose quarter point is a vertex: a
+    /// neighbour across it is two or more levels finer.
+    pub(crate) fn unbalanced(&self) -> Vec<bool> {
+        self.elements
+            .iter()
+            .map(|el| {
+                let material = self.element_material(el);
+                let ids = el.vertex_ids();
+                (0..ids.len()).any(|k| {
+                    let (a, b) = (ids[k], ids[(k + 1) % ids.len()]);
+                    self.midpoint(a, b, material).is_some_and(|m| {
+                        self.midpoint(a, m, material).is_some()
+                            || self.midpoint(m, b, material).is_some()
+                    })
+                })
+            })
+            .collect()
+    }
+
+    fn element_material(&self, el: &Element) -> crate::scene::MaterialId {
+        self.surfaces[self.patches[el.patch as usize].surface as usize].material
+    }
+
+    /// The vertex at the midpoint of `a`-`b` of the same material and
+    /// normal, other than `a` and `b`: what [`Mesh::find_hanging`] takes
+    /// for a T-vertex.
+    fn midpoint(&self, a: u32, b: u32, material: crate::scene::MaterialId) -> Option<u32> {
+        let (pa, pb) = (self.positions[a as usize], self.positions[b as usize]);
+        let n = (self.normals[a as usize] + self.normals[b as usize])
+            .normalize_or(self.normals[a as usize]);
+        self.welder
+            .find((pa + pb) * 0.5, WeldClass::new(material, n))
+            .filter(|&m| m != a && m != b)
+    }
+
+    /// One round of [`Mesh::refine`]: the marked elements and their twins,
+    /// without the balance.
+    fn refine_once(&self, split: &[bool]) -> (Mesh, Vec<Option<u32>>) {
         let mut split = split.to_vec();
         for (e, el) in self.elements.iter().enumerate() {
             if split[e] && el.twin != NO_TWIN {
@@ -167,23 +229,17 @@ impl Mesh {
         let mut found: Vec<(f32, (u32, u32, u32))> = Vec::new();
         let mut halves: Vec<(u32, u32)> = Vec::new();
         for el in &self.elements {
-            let material = self.surfaces[self.patches[el.patch as usize].surface as usize].material;
+            let material = self.element_material(el);
             let ids = el.vertex_ids();
             for k in 0..ids.len() {
                 halves.push((ids[k], ids[(k + 1) % ids.len()]));
                 while let Some((a, b)) = halves.pop() {
-                    let (pa, pb) = (self.positions[a as usize], self.positions[b as usize]);
-                    let n = (self.normals[a as usize] + self.normals[b as usize])
-                        .normalize_or(self.normals[a as usize]);
-                    if let Some(m) = self
-                        .welder
-                        .find((pa + pb) * 0.5, WeldClass::new(material, n))
-                    {
-                        if m != a && m != b {
-                            found.push(((pa - pb).length(), (m, a.min(b), a.max(b))));
-                            halves.push((a, m));
-                            halves.push((m, b));
-                        }
+                    if let Some(m) = self.midpoint(a, b, material) {
+                        let len =
+                            (self.positions[a as usize] - self.positions[b as usize]).length();
+                        found.push((len, (m, a.min(b), a.max(b))));
+                        halves.push((a, m));
+                        halves.push((m, b));
                     }
                 }
             }

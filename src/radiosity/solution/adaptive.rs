@@ -14,8 +14,9 @@ use crate::settings::Settings;
 use super::vertex::vertex_values;
 
 /// The mesh of the next adaptive pass and, for each of its elements, the
-/// element of `mesh` it is ([`Mesh::refine`]); `None` when no element needs
-/// splitting or splitting would pass `budget` elements.
+/// element of `mesh` it is ([`Mesh::refine`], which also splits the
+/// neighbours that keep the mesh 2:1 balanced); `None` when no element needs
+/// splitting or splitting (balance included) would pass `budget` elements.
 pub(super) fn refined(
     mesh: &Mesh,
     ff: &FormFactors,
@@ -46,7 +47,8 @@ pub(super) fn refined(
     if n_split == 0 || mesh.elements().len() + 3 * n_split > budget {
         return None;
     }
-    Some(mesh.refine(&split))
+    let (fine, origin) = mesh.refine(&split);
+    (fine.elements().len() <= budget).then_some((fine, origin))
 }
 
 /// Elements to split: visible, not emitting, larger than `min_size`, and
