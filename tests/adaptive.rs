@@ -127,7 +127,8 @@ fn refined_closed_scenes_have_no_cracks() {
 /// coarse element's edge and the fine elements' edges carry the same
 /// values. What the vertex would have without the pin, the area-weighted
 /// mean of the elements about it (the finer side only), differs from that
-/// by 9.5 % at the median T-vertex here (measured): the pin is what
+/// by 7.6 % at the median T-vertex here (measured, 240 T-vertices, with
+/// the 2:1 balanced refinement; 9.5 % before it): the pin is what
 /// removes the seam, and the test's last assertion (median above 2 %)
 /// shows the comparison is not idle. The T-vertices are also found
 /// independently, as every vertex inside another element's edge of its
@@ -274,9 +275,12 @@ fn segment_hits_box(a: Vec3, b: Vec3, lo: Vec3, hi: Vec3) -> bool {
 /// beside it, give or take a kink; a seam (a T-vertex off its coarse
 /// edge's interpolation) adds its jump to the straddling pair only. The
 /// excess, relative to the pixel's value, is bounded by 5e-3 across
-/// T-junction edges; measured 0 across them (and 1.3e-7 across ordinary
-/// edges shared by two elements), and 0.148 before the quarter points of
-/// doubly refined neighbours were recorded as T-vertices.
+/// T-junction edges; measured at most 0 across them and across ordinary
+/// edges shared by two elements (-9.3e-7 and -5.5e-7 with the 2:1 balanced
+/// refinement), and 0.148 before the quarter points of doubly refined
+/// neighbours were recorded as T-vertices. Pixels within two pixels of the
+/// block's silhouette are left out (one floor edge lies at it since the
+/// balance: 0.67 there, the block seen in part).
 #[test]
 fn shading_does_not_jump_across_t_junctions() {
     let (sol, mut s, _) = closed_solution();
