@@ -3,10 +3,13 @@
 //!
 //! - At (slightly fewer than) equal element count, the adaptively refined
 //!   mesh is closer to the Mitsuba reference than the uniform one (measured
-//!   2.48 % with 4244 elements against 2.77 % with 4420, both with 50 mm
+//!   2.13 % with 4280 elements against 2.77 % with 4420, both with 50 mm
 //!   patches; the criterion is the interpolation error at each element's
-//!   centre, relative 0.05; 2.39 % with 4172 before the quarter points of
-//!   doubly refined neighbours were pinned).
+//!   centre, relative 0.06, the refinement 2:1 balanced. Before the balance
+//!   the threshold was 0.05: 2.48 % with 4244 elements, 2.39 % with 4172
+//!   before the quarter points of doubly refined neighbours were pinned;
+//!   balanced, 0.05 gives 2.15 % but 4733 elements, more than the uniform
+//!   mesh).
 //! - A closed, lit box refined twice renders with every pixel covered and
 //!   finite: elements tile their polygons exactly.
 //! - There, every vertex inside another element's edge (found by brute
@@ -49,7 +52,7 @@ fn adaptive_subdivision_beats_uniform_at_equal_element_count() {
     let mut adaptive = uniform;
     adaptive.mesh.max_element_size = Some(42.0);
     adaptive.mesh.adaptive_passes = 3;
-    adaptive.mesh.adaptive_threshold = 0.05;
+    adaptive.mesh.adaptive_threshold = 0.06;
     let (eu, nu) = cornell_error(&uniform);
     let (ea, na) = cornell_error(&adaptive);
     eprintln!("adaptive {ea:.4} ({na} elements), uniform {eu:.4} ({nu})");
@@ -124,7 +127,8 @@ fn refined_closed_scenes_have_no_cracks() {
 /// coarse element's edge and the fine elements' edges carry the same
 /// values. What the vertex would have without the pin, the area-weighted
 /// mean of the elements about it (the finer side only), differs from that
-/// by 9.5 % at the median T-vertex here (measured): the pin is what
+/// by 7.6 % at the median T-vertex here (measured, 240 T-vertices, with
+/// the 2:1 balanced refinement; 9.5 % before it): the pin is what
 /// removes the seam, and the test's last assertion (median above 2 %)
 /// shows the comparison is not idle. The T-vertices are also found
 /// independently, as every vertex inside another element's edge of its
@@ -271,9 +275,12 @@ fn segment_hits_box(a: Vec3, b: Vec3, lo: Vec3, hi: Vec3) -> bool {
 /// beside it, give or take a kink; a seam (a T-vertex off its coarse
 /// edge's interpolation) adds its jump to the straddling pair only. The
 /// excess, relative to the pixel's value, is bounded by 5e-3 across
-/// T-junction edges; measured 0 across them (and 1.3e-7 across ordinary
-/// edges shared by two elements), and 0.148 before the quarter points of
-/// doubly refined neighbours were recorded as T-vertices.
+/// T-junction edges; measured at most 0 across them and across ordinary
+/// edges shared by two elements (-9.3e-7 and -5.5e-7 with the 2:1 balanced
+/// refinement), and 0.148 before the quarter points of doubly refined
+/// neighbours were recorded as T-vertices. Pixels within two pixels of the
+/// block's silhouette are left out (one floor edge lies at it since the
+/// balance: 0.67 there, the block seen in part).
 #[test]
 fn shading_does_not_jump_across_t_junctions() {
     let (sol, mut s, _) = closed_solution();
@@ -291,7 +298,13 @@ fn shading_does_not_jump_across_t_junctions() {
     let mesh = sol.mesh();
     let pos = mesh.positions();
     let pixel_world = 2.0 * 0.95 / 480.0; // at the floor, 0.95 below the eye
-    let (block_lo, block_hi) = (Vec3::new(0.3, 0.0, 0.5), Vec3::new(0.6, 0.3, 0.8));
+                                          // The block, grown by two pixels: a pixel whose samples straddle its
+                                          // silhouette sees the block in part though its point does not.
+    let margin = Vec3::splat(2.0 * pixel_world);
+    let (block_lo, block_hi) = (
+        Vec3::new(0.3, 0.0, 0.5) - margin,
+        Vec3::new(0.6, 0.3, 0.8) + margin,
+    );
     let value = |p: Vec3| -> Option<f64> {
         if segment_hits_box(view.eye, p + Vec3::Y * 1e-4, block_lo, block_hi) {
             return None; // hidden by the block, or under it
