@@ -104,6 +104,36 @@ fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, S
     Ok((scene, None, Settings::default(), stem))
 }
 
+/// The postprocess flags `render` and `view` share, onto its settings
+/// (each only when given).
+pub struct PostprocessFlags {
+    pub spp: Option<u32>,
+    pub edge_spp: Option<u32>,
+    pub exposure: Option<f32>,
+    pub specular_depth: Option<u32>,
+    pub seed: Option<u64>,
+}
+
+impl PostprocessFlags {
+    pub fn apply(&self, r: &mut twopass::settings::RenderSettings) {
+        if let Some(v) = self.spp {
+            r.spp = v;
+        }
+        if let Some(v) = self.edge_spp {
+            r.edge_spp = v;
+        }
+        if let Some(v) = self.exposure {
+            r.exposure = v;
+        }
+        if let Some(v) = self.specular_depth {
+            r.specular_depth = v;
+        }
+        if let Some(v) = self.seed {
+            r.seed = v;
+        }
+    }
+}
+
 pub fn apply(pass: &PassArgs, s: &mut Settings) {
     if let Some(v) = pass.patch_size {
         s.mesh.max_patch_size = Some(v);

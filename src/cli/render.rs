@@ -12,7 +12,7 @@ use twopass::{Camera, Scene, Solution};
 
 use super::{
     apply, apply_lights, is_solution, load_inputs, peak_memory, preprocess_summary,
-    report_symptoms, warn_all, Bar,
+    report_symptoms, warn_all, Bar, PostprocessFlags,
 };
 use crate::{MethodArg, RenderArgs, SolveArgs, VisibilityArg};
 
@@ -194,18 +194,15 @@ fn render_view(
 fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
     // The postprocess's spp (a perfect square); the path tracer takes any
     // count (below).
-    if let (Some(v), false) = (a.spp, a.method == MethodArg::Pathtrace) {
-        settings.render.spp = v;
-    }
-    if let Some(v) = a.edge_spp {
-        settings.render.edge_spp = v;
-    }
-    if let Some(v) = a.exposure {
-        settings.render.exposure = v;
-    }
-    if let Some(v) = a.specular_depth {
-        settings.render.specular_depth = v;
-    }
+    let spp = a.spp.filter(|_| a.method != MethodArg::Pathtrace);
+    let shared = PostprocessFlags {
+        spp,
+        edge_spp: a.edge_spp,
+        exposure: a.exposure,
+        specular_depth: a.specular_depth,
+        seed: a.pass.seed,
+    };
+    shared.apply(&mut settings.render);
     if let Some(v) = &a.frustum {
         settings.render.frustum = [v[0], *v.get(1).unwrap_or(&v[0])];
     }
@@ -220,9 +217,6 @@ fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
             VisibilityArg::Raycast => twopass::settings::FrustumVisibility::Raycast,
             VisibilityArg::Zbuffer => twopass::settings::FrustumVisibility::Zbuffer,
         };
-    }
-    if let Some(v) = a.pass.seed {
-        settings.render.seed = v;
     }
 }
 

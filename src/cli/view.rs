@@ -12,7 +12,7 @@ use anyhow::{anyhow, bail, Context, Result};
 use twopass::settings::Settings;
 use twopass::{Camera, Solution};
 
-use super::{apply, apply_lights, is_solution, load_inputs, warn_all, Bar};
+use super::{apply, apply_lights, is_solution, load_inputs, warn_all, Bar, PostprocessFlags};
 use crate::ViewArgs;
 
 pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
@@ -35,21 +35,14 @@ pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
         s.set_camera(camera.clone());
         (s, camera, settings)
     };
-    if let Some(v) = a.spp {
-        settings.render.spp = v;
+    PostprocessFlags {
+        spp: a.spp,
+        edge_spp: a.edge_spp,
+        exposure: a.exposure,
+        specular_depth: a.specular_depth,
+        seed: a.pass.seed,
     }
-    if let Some(v) = a.edge_spp {
-        settings.render.edge_spp = v;
-    }
-    if let Some(v) = a.exposure {
-        settings.render.exposure = v;
-    }
-    if let Some(v) = a.specular_depth {
-        settings.render.specular_depth = v;
-    }
-    if let Some(v) = a.pass.seed {
-        settings.render.seed = v;
-    }
+    .apply(&mut settings.render);
     settings.validate()?;
     let camera = match file_camera.or_else(|| solution.camera().cloned()) {
         Some(c) => c,
