@@ -366,11 +366,12 @@ fn view_bench() {
 
 /// Textured primitives (the daylight room's parquet floor): the page
 /// multiplies `_RADIANCE` (the irradiance part) by kd and the texel as the
-/// diffuse-only render does. The sky seen through the window is not drawn
-/// by the page (black there): the pixels where the render with every
-/// object hidden sees sky (the upper part of the image) are left out.
+/// diffuse-only render does; the CIE overcast sky seen through the window
+/// is drawn per pixel as the render's escaping rays see it. The sky pixels
+/// (where the render with every object hidden is not black, and the
+/// frame's surface does not cover it) are checked on their own.
 #[test]
-fn textured_floors_draw_as_the_diffuse_only_render() {
+fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
     if !tools_present("view_browser") {
         return;
     }
@@ -401,33 +402,56 @@ fn textured_floors_draw_as_the_diffuse_only_render() {
     let post = Postprocess::new(&solution, &RenderSettings::default()).unwrap();
     let diffuse = post.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
     // The sky: where the diffuse-only render with every object hidden is
-    // not black.
+    // not black and equals the render with them (nothing in front).
     let mut empty = Postprocess::new(&solution, &RenderSettings::default()).unwrap();
     let names: Vec<String> = solution.mesh().object_names().to_vec();
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     empty.hide_objects(&names).unwrap();
     let sky = empty.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
-    let d: Vec<u32> = pixel_diff(&frame, &diffuse)
-        .into_iter()
-        .zip(sky.chunks(3))
-        .filter(|(_, s)| s.iter().all(|&v| v == 0))
-        .map(|(d, _)| d)
+    let is_sky: Vec<bool> = sky
+        .chunks(3)
+        .zip(diffuse.chunks(3))
+        .map(|(s, d)| s.iter().any(|&v| v > 0) && s == d)
         .collect();
-    let mean = d.iter().sum::<u32>() as f64 / (3 * d.len()) as f64;
-    let p99 = percentile(&d, 0.99);
+    if let Ok(out) = std::env::var("TWOPASS_VIEW_DUMP") {
+        std::fs::write(format!("{out}/frame.rgb"), &frame).unwrap();
+        std::fs::write(format!("{out}/diffuse.rgb"), &diffuse).unwrap();
+    }
+    let all = pixel_diff(&frame, &diffuse);
+    let split = |want: bool| -> Vec<u32> {
+        all.iter()
+            .zip(&is_sky)
+            .filter(|(_, &s)| s == want)
+            .map(|(&d, _)| d)
+            .collect()
+    };
+    let (surface, sky_d) = (split(false), split(true));
+    let stats = |d: &[u32]| {
+        (
+            d.iter().sum::<u32>() as f64 / (3 * d.len()) as f64,
+            percentile(d, 0.99),
+            *d.iter().max().unwrap(),
+        )
+    };
+    let (mean, p99, max) = stats(&surface);
+    let (sky_mean, sky_p99, sky_max) = stats(&sky_d);
     eprintln!(
-        "textured room, WebGL vs diffuse-only over {} surface pixels of {}: mean |d| {mean:.3} per channel, 99th percentile {p99}",
-        d.len(),
-        W * H
+        "textured room, WebGL vs diffuse-only over {} surface pixels of {}: mean |d| {mean:.3} per channel, \
+         99th percentile {p99}, max {max} (sum of 3 channels); over {} sky pixels: mean {sky_mean:.3}, 99th percentile {sky_p99}, max {sky_max}",
+        surface.len(),
+        W * H,
+        sky_d.len()
     );
-    assert!(d.len() > (W * H / 2) as usize);
-    // Measured: mean 1.02, 99th percentile 35. Larger than the untextured
-    // box's (0.08, 3): the parquet's texels at minification and the sun
-    // patch's edges across the floor's quads (drawn as two triangles,
-    // bilinear in the postprocess) differ pixel by pixel.
+    assert!(surface.len() > (W * H / 2) as usize);
+    assert!(sky_d.len() > (W * H / 20) as usize, "the window shows sky");
+    // Measured: see BENCHMARKS.md, "Walkthrough viewer (issue 11)".
     assert!(mean < 1.5, "mean difference {mean}");
     assert!(p99 <= 48, "99th percentile {p99}");
-    // Not a black frame matching a black render.
+    // Measured on the sky: 0 everywhere (the same formula in f32 at the
+    // same pixel centres); a little room for another GPU's pow().
+    assert!(sky_mean < 0.1, "sky: mean difference {sky_mean}");
+    assert!(sky_max <= 3, "sky: largest difference {sky_max}");
+    // Not a black frame matching a black render; the sky is not black.
     let level = frame.iter().map(|&v| v as f64).sum::<f64>() / frame.len() as f64;
     assert!(level > 30.0, "mean level {level}");
 }

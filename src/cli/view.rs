@@ -67,6 +67,7 @@ pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
         camera,
         glb,
         settings.render.exposure,
+        solution.mesh().lights().sky.as_ref(),
     ));
     let addr = SocketAddr::new(a.bind, a.port);
     if !a.bind.is_loopback() {

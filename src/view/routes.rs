@@ -13,8 +13,8 @@ pub struct Asset {
     pub body: &'static [u8],
 }
 
-/// The page and its script (`src/view/assets/`).
-pub const ASSETS: [Asset; 2] = [
+/// The page and its scripts (`src/view/assets/`).
+pub const ASSETS: [Asset; 3] = [
     Asset {
         path: "/",
         content_type: "text/html; charset=utf-8",
@@ -24,6 +24,11 @@ pub const ASSETS: [Asset; 2] = [
         path: "/viewer.js",
         content_type: "text/javascript; charset=utf-8",
         body: include_bytes!("assets/viewer.js"),
+    },
+    Asset {
+        path: "/glb.js",
+        content_type: "text/javascript; charset=utf-8",
+        body: include_bytes!("assets/glb.js"),
     },
 ];
 
@@ -71,9 +76,11 @@ mod tests {
     fn the_table_is_all_there_is() {
         assert!(matches!(route("GET", "/"), Route::Asset(a) if a.path == "/"));
         assert!(matches!(route("GET", "/?bench=1"), Route::Asset(a) if a.path == "/"));
-        assert!(
-            matches!(route("GET", "/viewer.js"), Route::Asset(a) if a.content_type.starts_with("text/javascript"))
-        );
+        for js in ["/viewer.js", "/glb.js"] {
+            assert!(
+                matches!(route("GET", js), Route::Asset(a) if a.path == js && a.content_type.starts_with("text/javascript"))
+            );
+        }
         assert_eq!(route("GET", "/scene.glb"), Route::Scene);
         assert_eq!(route("GET", "/camera"), Route::Camera);
         assert_eq!(route("GET", "/refine?a=b"), Route::Refine("a=b"));
@@ -101,10 +108,11 @@ mod tests {
     #[test]
     fn the_page_and_script_are_embedded() {
         let page = std::str::from_utf8(ASSETS[0].body).unwrap();
-        assert!(page.contains("viewer.js"));
+        assert!(page.contains("/viewer.js") && page.contains("/glb.js"));
         let js = std::str::from_utf8(ASSETS[1].body).unwrap();
+        let glb = std::str::from_utf8(ASSETS[2].body).unwrap();
         // Nothing is fetched from elsewhere: the page works offline.
-        for s in [page, js] {
+        for s in [page, js, glb] {
             assert!(!s.contains("http://") && !s.contains("https://"));
         }
     }

@@ -14,6 +14,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::camera::Camera;
+use crate::light::{Sky, SkyModel};
 use crate::postprocess::Postprocess;
 use crate::progress::Silent;
 use crate::view::query::{parse_refine, MAX_REFINE_SIDE};
@@ -60,6 +61,36 @@ struct Config {
     /// `_RADIANCE` by 2^exposure before the sRGB curve, as the PNG does.
     exposure: f32,
     max_side: u32,
+    /// The sky the diffuse-only render shows where a pixel's ray leaves
+    /// the scene ([`crate::light::Sky::radiance`]); `null` without one
+    /// (the page clears to black, as the render's sky is black then).
+    sky: Option<SkyConfig>,
+}
+
+/// The sky as the page evaluates it per pixel: `model` is `"uniform"`
+/// (`radiance` from every direction) or `"cie_overcast"` (`radiance` the
+/// zenith radiance L_z, `L_z (1 + 2 cos theta) / 3` above the horizon of
+/// `up`, black below). Radiances unscaled, W sr^-1 m^-2. The sun's disc is
+/// not part of it: the diffuse-only render does not draw it either.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SkyConfig {
+    pub model: &'static str,
+    pub radiance: [f32; 3],
+    pub up: [f32; 3],
+}
+
+impl SkyConfig {
+    pub fn of(sky: &Sky) -> SkyConfig {
+        let (model, radiance) = match sky.model {
+            SkyModel::Uniform { radiance } => ("uniform", radiance),
+            SkyModel::CieOvercast { zenith } => ("cie_overcast", zenith),
+        };
+        SkyConfig {
+            model,
+            radiance: radiance.0,
+            up: sky.up.to_array(),
+        }
+    }
 }
 
 /// Everything the server answers from, built once at startup: the
@@ -69,6 +100,7 @@ pub struct Viewer {
     camera: Camera,
     glb: Vec<u8>,
     exposure: f32,
+    sky: Option<SkyConfig>,
     /// One refinement at a time.
     render_lock: Mutex<()>,
     /// The ticket of the newest `/refine` that arrived: one still waiting
@@ -88,13 +120,21 @@ impl std::fmt::Debug for Viewer {
 impl Viewer {
     /// `post` renders the refinements (its settings are those of `twopass
     /// render`), `camera` is the start view, `glb` the baked scene,
-    /// `exposure` in stops (the PNGs' and the shader's).
-    pub fn new(post: Postprocess<'static>, camera: Camera, glb: Vec<u8>, exposure: f32) -> Viewer {
+    /// `exposure` in stops (the PNGs' and the shader's), `sky` the scene's
+    /// (`solution.mesh().lights().sky`), drawn behind the mesh.
+    pub fn new(
+        post: Postprocess<'static>,
+        camera: Camera,
+        glb: Vec<u8>,
+        exposure: f32,
+        sky: Option<&Sky>,
+    ) -> Viewer {
         Viewer {
             post,
             camera,
             glb,
             exposure,
+            sky: sky.map(SkyConfig::of),
             render_lock: Mutex::new(()),
             newest: AtomicU64::new(0),
         }
@@ -124,6 +164,7 @@ impl Viewer {
                 let c = Config {
                     exposure: self.exposure,
                     max_side: MAX_REFINE_SIDE,
+                    sky: self.sky.clone(),
                 };
                 match serde_json::to_vec(&c) {
                     Ok(v) => Reply::data("application/json", v),

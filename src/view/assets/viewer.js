@@ -45,82 +45,6 @@ function rotate(v, k, t) {
   return add(add(scale(v, c), scale(cross(k, v), s)), scale(k, dot(k, v) * (1 - c)));
 }
 
-// ---------------------------------------------------------------- GLB
-const COMPONENTS = { SCALAR: 1, VEC2: 2, VEC3: 3, VEC4: 4, MAT4: 16 };
-const TYPED = { 5120: Int8Array, 5121: Uint8Array, 5122: Int16Array, 5123: Uint16Array, 5125: Uint32Array, 5126: Float32Array };
-const NORMALIZE = { 5120: 127, 5121: 255, 5122: 32767, 5123: 65535 };
-
-// Splits a GLB into its JSON and BIN chunks (glTF 2.0, section 4.4).
-function parseGlb(buf) {
-  const dv = new DataView(buf);
-  if (buf.byteLength < 20 || dv.getUint32(0, true) !== 0x46546c67) throw new Error('scene.glb: not a GLB file');
-  if (dv.getUint32(4, true) !== 2) throw new Error('scene.glb: not glTF 2.0');
-  let json = null, bin = null;
-  for (let off = 12; off + 8 <= buf.byteLength;) {
-    const length = dv.getUint32(off, true), type = dv.getUint32(off + 4, true);
-    if (off + 8 + length > buf.byteLength) throw new Error('scene.glb: a chunk runs past the end');
-    const body = new Uint8Array(buf, off + 8, length);
-    if (type === 0x4e4f534a) json = JSON.parse(new TextDecoder().decode(body));
-    else if (type === 0x004e4942) bin = body;
-    off += 8 + length;
-  }
-  if (!json) throw new Error('scene.glb: no JSON chunk');
-  return { json, bin };
-}
-
-// An accessor's elements as a tightly packed typed array (floats for
-// attributes, normalised integers scaled to [0, 1]); byteStride honoured.
-function readAccessor(g, index, asFloat) {
-  const acc = g.json.accessors[index];
-  const n = COMPONENTS[acc.type], T = TYPED[acc.componentType];
-  const out = asFloat ? new Float32Array(acc.count * n) : new T(acc.count * n);
-  if (acc.bufferView === undefined) return out; // all zeros, per the spec
-  const bv = g.json.bufferViews[acc.bufferView];
-  if ((bv.buffer || 0) !== 0 || !g.bin) throw new Error('scene.glb: only the BIN chunk buffer is supported');
-  const base = g.bin.byteOffset + (bv.byteOffset || 0) + (acc.byteOffset || 0);
-  const stride = bv.byteStride || n * T.BYTES_PER_ELEMENT;
-  const k = asFloat && acc.normalized ? 1 / NORMALIZE[acc.componentType] : 1;
-  if (stride === n * T.BYTES_PER_ELEMENT && (T === Float32Array || !asFloat) && k === 1) {
-    // Tightly packed (what twopass writes): one copy.
-    out.set(new T(g.bin.buffer, base, acc.count * n));
-    return out;
-  }
-  for (let i = 0; i < acc.count; i++) {
-    const src = new T(g.bin.buffer, base + i * stride, n);
-    for (let c = 0; c < n; c++) out[i * n + c] = asFloat ? src[c] * k : src[c];
-  }
-  return out;
-}
-
-// Unaligned data (a stride not a multiple of the type) would make the typed
-// view above throw; copy the chunk so every view starts aligned.
-function alignedGlb(g) {
-  const copy = new Uint8Array(g.bin.byteLength);
-  copy.set(g.bin);
-  return { json: g.json, bin: copy };
-}
-
-// A node's local matrix (column-major), from `matrix` or T * R * S.
-function localMatrix(node) {
-  if (node.matrix) return node.matrix.slice();
-  const [x, y, z, w] = node.rotation || [0, 0, 0, 1];
-  const [sx, sy, sz] = node.scale || [1, 1, 1];
-  const [tx, ty, tz] = node.translation || [0, 0, 0];
-  return [
-    (1 - 2 * (y * y + z * z)) * sx, 2 * (x * y + z * w) * sx, 2 * (x * z - y * w) * sx, 0,
-    2 * (x * y - z * w) * sy, (1 - 2 * (x * x + z * z)) * sy, 2 * (y * z + x * w) * sy, 0,
-    2 * (x * z + y * w) * sz, 2 * (y * z - x * w) * sz, (1 - 2 * (x * x + y * y)) * sz, 0,
-    tx, ty, tz, 1,
-  ];
-}
-
-function mul4(a, b) { // column-major a * b
-  const o = new Array(16).fill(0);
-  for (let c = 0; c < 4; c++) for (let r = 0; r < 4; r++) for (let k = 0; k < 4; k++) o[c * 4 + r] += a[k * 4 + r] * b[c * 4 + k];
-  return o;
-}
-const IDENTITY = [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1];
-
 // ---------------------------------------------------------------- GL
 const VERT = `#version 300 es
 layout(location = 0) in vec3 aPos;
@@ -160,6 +84,45 @@ void main() {
   outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
 }`;
 
+// The sky behind the mesh, one full-screen triangle: the ray through each
+// pixel centre (gl_FragCoord, origin bottom-left, is twopass's pixel
+// (x, H - y) centre: View::direction's sx, sy), its radiance as
+// src/light.rs Sky::radiance (uniform, or CIE overcast
+// L_z (1 + 2 cos theta) / 3 above the horizon), then the exposure and
+// sRGB curve of the mesh. No sun disc: the diffuse-only render has none.
+const SKY_VERT = `#version 300 es
+void main() {
+  vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+  gl_Position = vec4(p, 0.0, 1.0);
+}`;
+
+const SKY_FRAG = `#version 300 es
+precision highp float;
+uniform vec2 uSize;
+uniform vec2 uHalf;    // half extents of the image window at unit distance
+uniform vec3 uForward, uRight, uUp;
+uniform vec3 uSkyUp;
+uniform vec3 uSkyRadiance;
+uniform bool uOvercast;
+uniform float uScale;
+out vec4 outColor;
+float srgb(float v) {
+  v = clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
+}
+void main() {
+  float sx = (2.0 * gl_FragCoord.x / uSize.x - 1.0) * uHalf.x;
+  float sy = (1.0 - 2.0 * (uSize.y - gl_FragCoord.y) / uSize.y) * uHalf.y;
+  vec3 d = normalize(uForward + uRight * sx + uUp * sy);
+  vec3 l = uSkyRadiance;
+  if (uOvercast) {
+    float c = dot(d, uSkyUp);
+    l = c <= 0.0 ? vec3(0.0) : uSkyRadiance * ((1.0 + 2.0 * c) / 3.0);
+  }
+  l *= uScale;
+  outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
+}`;
+
 function compile(gl, type, src) {
   const s = gl.createShader(type);
   gl.shaderSource(s, src);
@@ -168,10 +131,10 @@ function compile(gl, type, src) {
   return s;
 }
 
-function program(gl) {
+function program(gl, vert, frag) {
   const p = gl.createProgram();
-  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, VERT));
-  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, FRAG));
+  gl.attachShader(p, compile(gl, gl.VERTEX_SHADER, vert));
+  gl.attachShader(p, compile(gl, gl.FRAGMENT_SHADER, frag));
   gl.linkProgram(p);
   if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error('program: ' + gl.getProgramInfoLog(p));
   return p;
@@ -289,13 +252,23 @@ const WALK = { KeyW: [1, 0, 0], ArrowUp: [1, 0, 0], KeyS: [-1, 0, 0], ArrowDown:
 
 // The GL state of one loaded scene: the program, its uniforms, the draws.
 class Renderer {
-  constructor(gl, scene, exposure) {
+  constructor(gl, scene, exposure, sky) {
     this.gl = gl;
     this.scene = scene;
-    this.prog = program(gl);
+    this.prog = program(gl, VERT, FRAG);
     const loc = (n) => gl.getUniformLocation(this.prog, n);
     this.u = { model: loc('uModel'), viewProj: loc('uViewProj'), scale: loc('uScale'), textured: loc('uTextured'), tex: loc('uTex'), factor: loc('uFactor') };
     this.exposureScale = Math.pow(2, exposure || 0);
+    // The sky (the server's /config `sky`, null without one: then the
+    // clear colour, black, is the render's sky).
+    this.sky = sky || null;
+    if (this.sky) {
+      this.skyProg = program(gl, SKY_VERT, SKY_FRAG);
+      const sl = (n) => gl.getUniformLocation(this.skyProg, n);
+      this.su = { size: sl('uSize'), half: sl('uHalf'), forward: sl('uForward'), right: sl('uRight'), up: sl('uUp'),
+        skyUp: sl('uSkyUp'), radiance: sl('uSkyRadiance'), overcast: sl('uOvercast'), scale: sl('uScale') };
+      this.skyVao = gl.createVertexArray();
+    }
     this.diag = len(sub(scene.hi, scene.lo)) || 1;
     this.centre = scale(add(scene.lo, scene.hi), 0.5);
     gl.enable(gl.DEPTH_TEST);
@@ -312,20 +285,62 @@ class Renderer {
     gl.viewport(0, 0, cam.width, cam.height);
     gl.clearColor(0, 0, 0, 1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    if (this.sky) this.drawSky(cam);
     gl.useProgram(this.prog);
     gl.uniformMatrix4fv(u.viewProj, false, viewProjection(cam, near, far));
     gl.uniform1i(u.tex, 0);
+    this.drawMesh(false);
+    // Where the nearest surface is the back of a one-sided one, the render
+    // shows black (Primary's BACK item), not what lies behind it nor the
+    // sky: the back faces drawn black, pushed back by a polygon offset so
+    // the front of a two-sided surface's other side, at the same place,
+    // wins. After the front faces, so the depth test rejects most of it.
+    gl.cullFace(gl.FRONT);
+    gl.enable(gl.POLYGON_OFFSET_FILL);
+    gl.polygonOffset(1, 1);
+    this.drawMesh(true);
+    gl.disable(gl.POLYGON_OFFSET_FILL);
+    gl.cullFace(gl.BACK);
+    gl.bindVertexArray(null);
+  }
+
+  // Every primitive; `black`: radiance scaled by 0 (the back-face pass).
+  drawMesh(black) {
+    const { gl, u } = this;
     for (const d of this.scene.draws) {
       gl.uniformMatrix4fv(u.model, false, d.model);
-      gl.uniform1f(u.scale, d.isColor ? 1 : this.exposureScale);
-      gl.uniform1i(u.textured, d.texture ? 1 : 0);
+      gl.uniform1f(u.scale, black ? 0 : d.isColor ? 1 : this.exposureScale);
+      gl.uniform1i(u.textured, d.texture && !black ? 1 : 0);
       gl.uniform3fv(u.factor, d.factor);
       if (d.texture) { gl.activeTexture(gl.TEXTURE0); gl.bindTexture(gl.TEXTURE_2D, d.texture); }
       gl.bindVertexArray(d.vao);
       if (d.indexType) gl.drawElements(gl.TRIANGLES, d.count, d.indexType, 0);
       else gl.drawArrays(gl.TRIANGLES, 0, d.count);
     }
-    gl.bindVertexArray(null);
+  }
+
+  // The sky pass: every pixel, no depth; the mesh then covers it.
+  drawSky(cam) {
+    const { gl, su, sky } = this;
+    const f = norm(sub(cam.target, cam.eye));
+    const r = norm(cross(f, cam.up));
+    const hh = Math.tan(cam.vfov_deg * Math.PI / 360);
+    gl.useProgram(this.skyProg);
+    gl.uniform2f(su.size, cam.width, cam.height);
+    gl.uniform2f(su.half, hh * cam.width / cam.height, hh);
+    gl.uniform3fv(su.forward, f);
+    gl.uniform3fv(su.right, r);
+    gl.uniform3fv(su.up, cross(r, f));
+    gl.uniform3fv(su.skyUp, sky.up);
+    gl.uniform3fv(su.radiance, sky.radiance);
+    gl.uniform1i(su.overcast, sky.model === 'cie_overcast' ? 1 : 0);
+    gl.uniform1f(su.scale, this.exposureScale);
+    gl.disable(gl.DEPTH_TEST);
+    gl.depthMask(false);
+    gl.bindVertexArray(this.skyVao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.depthMask(true);
+    gl.enable(gl.DEPTH_TEST);
   }
 }
 
@@ -564,7 +579,7 @@ async function main() {
     // frame): frameDataURL() draws and reads in the same task.
     const gl = canvas.getContext('webgl2', { antialias: false, preserveDrawingBuffer: false, alpha: false, depth: true });
     if (!gl) throw new Error('WebGL 2 is not available');
-    const renderer = new Renderer(gl, await upload(gl, parseGlb(glbBuf)), config.exposure);
+    const renderer = new Renderer(gl, await upload(gl, parseGlb(glbBuf)), config.exposure, config.sky);
     const viewer = new Viewer(canvas, refinedImg, status, renderer, Object.assign({}, start, { width, height }));
     window.twopassViewer = viewer.hook();
     viewer.attachInput();
