@@ -444,9 +444,14 @@ fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
     );
     assert!(surface.len() > (W * H / 2) as usize);
     assert!(sky_d.len() > (W * H / 20) as usize, "the window shows sky");
-    // Measured: see BENCHMARKS.md, "Walkthrough viewer (issue 11)".
-    assert!(mean < 1.5, "mean difference {mean}");
-    assert!(p99 <= 48, "99th percentile {p99}");
+    // Measured: mean 0.53, 99th percentile 19 (BENCHMARKS.md, "Walkthrough
+    // viewer (issue 11)"): the texels are looked up where the pixel
+    // centre's ray meets the plane, as the render does; what is left is
+    // the sun patch's edges across the floor's quads (bilinear in the
+    // render, two triangles in the glTF) and a few one-pixel cracks at
+    // T-junctions where the sky shows through.
+    assert!(mean < 0.8, "mean difference {mean}");
+    assert!(p99 <= 26, "99th percentile {p99}");
     // Measured on the sky: 0 everywhere (the same formula in f32 at the
     // same pixel centres); a little room for another GPU's pow().
     assert!(sky_mean < 0.1, "sky: mean difference {sky_mean}");

@@ -49,79 +49,107 @@ function rotate(v, k, t) {
 const VERT = `#version 300 es
 layout(location = 0) in vec3 aPos;
 layout(location = 1) in vec3 aRad;
-layout(location = 2) in vec2 aUv;
+layout(location = 3) in vec4 aPlane;
+layout(location = 4) in vec4 aUMap;
+layout(location = 5) in vec4 aVMap;
 uniform mat4 uModel;
 uniform mat4 uViewProj;
 out vec3 vRad;
-out vec2 vUv;
+flat out vec4 vPlane, vUMap, vVMap;
 void main() {
   vRad = aRad;
-  vUv = aUv;
+  vPlane = aPlane; vUMap = aUMap; vVMap = aVMap;
   gl_Position = uViewProj * (uModel * vec4(aPos, 1.0));
 }`;
 
-// src/color.rs srgb_encode after src/image.rs's 2^exposure; the 8-bit
-// conversion of the framebuffer rounds to nearest as to_srgb8's + 0.5 does.
-const FRAG = `#version 300 es
+// What both fragment shaders share: the sRGB curve (src/color.rs
+// srgb_encode after src/image.rs's 2^exposure; the 8-bit conversion of the
+// framebuffer rounds to nearest as to_srgb8's + 0.5 does) and the ray
+// through the pixel centre (gl_FragCoord, origin bottom-left, is twopass's
+// pixel (x, H - y) centre: View::direction's sx, sy; not normalised).
+const COMMON = `#version 300 es
 precision highp float;
-in vec3 vRad;
-in vec2 vUv;
+uniform vec2 uSize;
+uniform vec2 uHalf; // half extents of the image window at unit distance
+uniform vec3 uEye, uForward, uRight, uUp;
 uniform float uScale;
-uniform bool uTextured;
-uniform vec3 uFactor;
-uniform sampler2D uTex;
 out vec4 outColor;
 float srgb(float v) {
   v = clamp(v, 0.0, 1.0);
   return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
 }
+vec3 ray() {
+  float sx = (2.0 * gl_FragCoord.x / uSize.x - 1.0) * uHalf.x;
+  float sy = (1.0 - 2.0 * (uSize.y - gl_FragCoord.y) / uSize.y) * uHalf.y;
+  return uForward + uRight * sx + uUp * sy;
+}
+void encode(vec3 l) {
+  l *= uScale;
+  outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
+}
+`;
+
+const FRAG = COMMON + `
+in vec3 vRad;
+flat in vec4 vPlane, vUMap, vVMap;
+uniform bool uTextured;
+uniform vec3 uFactor;
+uniform sampler2D uTex;
 void main() {
   vec3 l = vRad;
   // Textured primitives carry the irradiance part H / pi: times kd
-  // (baseColorFactor) and the texel, as Mesh::textured_radiosity.
-  if (uTextured) l *= uFactor * texture(uTex, vUv).rgb;
-  l *= uScale;
-  outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
+  // (baseColorFactor) and the texel, as Mesh::textured_radiosity, the
+  // texel at the point of the plane the pixel centre's ray meets.
+  if (uTextured) {
+    vec3 d = ray();
+    vec3 p = uEye + d * (-(dot(vPlane.xyz, uEye) + vPlane.w) / dot(vPlane.xyz, d));
+    vec2 uv = vec2(dot(vUMap.xyz, p) + vUMap.w, dot(vVMap.xyz, p) + vVMap.w);
+    l *= uFactor * texture(uTex, uv).rgb;
+  }
+  encode(l);
 }`;
 
-// The sky behind the mesh, one full-screen triangle: the ray through each
-// pixel centre (gl_FragCoord, origin bottom-left, is twopass's pixel
-// (x, H - y) centre: View::direction's sx, sy), its radiance as
-// src/light.rs Sky::radiance (uniform, or CIE overcast
-// L_z (1 + 2 cos theta) / 3 above the horizon), then the exposure and
-// sRGB curve of the mesh. No sun disc: the diffuse-only render has none.
+// The sky behind the mesh, one full-screen triangle: the radiance of the
+// ray through each pixel centre as src/light.rs Sky::radiance (uniform, or
+// CIE overcast L_z (1 + 2 cos theta) / 3 above the horizon), with the
+// mesh's exposure and sRGB curve. No sun disc: the diffuse-only render has
+// none.
 const SKY_VERT = `#version 300 es
 void main() {
   vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
   gl_Position = vec4(p, 0.0, 1.0);
 }`;
 
-const SKY_FRAG = `#version 300 es
-precision highp float;
-uniform vec2 uSize;
-uniform vec2 uHalf;    // half extents of the image window at unit distance
-uniform vec3 uForward, uRight, uUp;
+const SKY_FRAG = COMMON + `
 uniform vec3 uSkyUp;
 uniform vec3 uSkyRadiance;
 uniform bool uOvercast;
-uniform float uScale;
-out vec4 outColor;
-float srgb(float v) {
-  v = clamp(v, 0.0, 1.0);
-  return v <= 0.0031308 ? 12.92 * v : 1.055 * pow(v, 1.0 / 2.4) - 0.055;
-}
 void main() {
-  float sx = (2.0 * gl_FragCoord.x / uSize.x - 1.0) * uHalf.x;
-  float sy = (1.0 - 2.0 * (uSize.y - gl_FragCoord.y) / uSize.y) * uHalf.y;
-  vec3 d = normalize(uForward + uRight * sx + uUp * sy);
   vec3 l = uSkyRadiance;
   if (uOvercast) {
-    float c = dot(d, uSkyUp);
+    float c = dot(normalize(ray()), uSkyUp);
     l = c <= 0.0 ? vec3(0.0) : uSkyRadiance * ((1.0 + 2.0 * c) / 3.0);
   }
-  l *= uScale;
-  outColor = vec4(srgb(l.r), srgb(l.g), srgb(l.b), 1.0);
+  encode(l);
 }`;
+
+// COMMON's camera uniforms of a program, and their values for `cam`
+// (src/camera.rs Camera::view: right = cross(forward, up), up re-made).
+function rayUniforms(gl, p) {
+  const l = (n) => gl.getUniformLocation(p, n);
+  return { size: l('uSize'), half: l('uHalf'), eye: l('uEye'), forward: l('uForward'), right: l('uRight'), up: l('uUp') };
+}
+function setRay(gl, u, cam) {
+  const f = norm(sub(cam.target, cam.eye));
+  const r = norm(cross(f, cam.up));
+  const hh = Math.tan(cam.vfov_deg * Math.PI / 360);
+  gl.uniform2f(u.size, cam.width, cam.height);
+  gl.uniform2f(u.half, hh * cam.width / cam.height, hh);
+  gl.uniform3fv(u.eye, cam.eye);
+  gl.uniform3fv(u.forward, f);
+  gl.uniform3fv(u.right, r);
+  gl.uniform3fv(u.up, cross(r, f));
+}
 
 function compile(gl, type, src) {
   const s = gl.createShader(type);
@@ -138,26 +166,6 @@ function program(gl, vert, frag) {
   gl.linkProgram(p);
   if (!gl.getProgramParameter(p, gl.LINK_STATUS)) throw new Error('program: ' + gl.getProgramInfoLog(p));
   return p;
-}
-
-// The texture of a material's baseColorTexture (an embedded PNG/JPEG),
-// sampled as sRGB so the shader multiplies linear reflectances.
-async function loadTexture(gl, g, texIndex) {
-  const tex = g.json.textures[texIndex];
-  const img = g.json.images[tex.source];
-  const bv = g.json.bufferViews[img.bufferView];
-  const bytes = g.bin.subarray(bv.byteOffset || 0, (bv.byteOffset || 0) + bv.byteLength);
-  const bitmap = await createImageBitmap(new Blob([bytes], { type: img.mimeType }),
-    { colorSpaceConversion: 'none', premultiplyAlpha: 'none', imageOrientation: 'none' });
-  const t = gl.createTexture();
-  gl.bindTexture(gl.TEXTURE_2D, t);
-  gl.texImage2D(gl.TEXTURE_2D, 0, gl.SRGB8_ALPHA8, gl.RGBA, gl.UNSIGNED_BYTE, bitmap);
-  const s = tex.sampler !== undefined ? g.json.samplers[tex.sampler] : {};
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, s.magFilter || gl.LINEAR);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, s.wrapS || gl.REPEAT);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, s.wrapT || gl.REPEAT);
-  return t;
 }
 
 // Uploads every primitive of every node of the default scene: a list of
@@ -177,43 +185,55 @@ async function upload(gl, g0) {
         if (a.POSITION === undefined || radiance === undefined) continue;
         const vao = gl.createVertexArray();
         gl.bindVertexArray(vao);
-        const attr = (loc, acc, size) => {
-          const data = readAccessor(g, acc, true);
-          const n = COMPONENTS[g.json.accessors[acc].type];
+        const buffer = (loc, data, size, stride) => {
           gl.bindBuffer(gl.ARRAY_BUFFER, gl.createBuffer());
           gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
           gl.enableVertexAttribArray(loc);
           // COLOR_0 may be RGBA: read its first three components.
-          gl.vertexAttribPointer(loc, size, gl.FLOAT, false, n * 4, 0);
+          gl.vertexAttribPointer(loc, size, gl.FLOAT, false, stride * 4, 0);
           return data;
         };
-        const pos = attr(0, a.POSITION, 3);
+        const attr = (loc, acc, size) => buffer(loc, readAccessor(g, acc, true), size, COMPONENTS[g.json.accessors[acc].type]);
+        const pos = readAccessor(g, a.POSITION, true);
         for (let i = 0; i < pos.length; i += 3) {
           const p = [0, 1, 2].map((r) => model[r] * pos[i] + model[4 + r] * pos[i + 1] + model[8 + r] * pos[i + 2] + model[12 + r]);
           for (let c = 0; c < 3; c++) { lo[c] = Math.min(lo[c], p[c]); hi[c] = Math.max(hi[c], p[c]); }
         }
-        attr(1, radiance, 3);
         // The COLOR_0 fallback carries the exposure already (uScale 1).
         const isColor = a._RADIANCE === undefined;
         const mat = prim.material !== undefined ? g.json.materials[prim.material] : {};
         const bct = mat.pbrMetallicRoughness && mat.pbrMetallicRoughness.baseColorTexture;
         let texture = null;
         const factor = (mat.pbrMetallicRoughness && mat.pbrMetallicRoughness.baseColorFactor) || [1, 1, 1, 1];
+        const idx = prim.indices !== undefined ? readAccessor(g, prim.indices, false) : null;
+        let count = g.json.accessors[a.POSITION].count, indexType = null, drawModel = model;
         if (bct && a.TEXCOORD_0 !== undefined) {
-          attr(2, a.TEXCOORD_0, 2);
+          // Separate triangles in world space with their planes and UV
+          // maps (planarTriangles, glb.js), drawn unindexed.
+          const rn = COMPONENTS[g.json.accessors[radiance].type], r4 = readAccessor(g, radiance, true);
+          const rad = rn === 3 ? r4 : r4.filter((_, i) => i % rn < 3);
+          const tri = planarTriangles(pos, rad, readAccessor(g, a.TEXCOORD_0, true), idx, model);
+          buffer(0, tri.pos, 3, 3);
+          buffer(1, tri.rad, 3, 3);
+          buffer(3, tri.plane, 4, 4);
+          buffer(4, tri.uMap, 4, 4);
+          buffer(5, tri.vMap, 4, 4);
+          count = tri.count;
+          drawModel = IDENTITY;
           if (!textures.has(bct.index)) textures.set(bct.index, await loadTexture(gl, g, bct.index));
           texture = textures.get(bct.index);
-        }
-        let count = g.json.accessors[a.POSITION].count, indexType = null;
-        if (prim.indices !== undefined) {
-          const idx = readAccessor(g, prim.indices, false);
-          gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, gl.createBuffer());
-          gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, idx, gl.STATIC_DRAW);
-          count = idx.length;
-          indexType = { 1: gl.UNSIGNED_BYTE, 2: gl.UNSIGNED_SHORT, 4: gl.UNSIGNED_INT }[idx.BYTES_PER_ELEMENT];
+        } else {
+          buffer(0, pos, 3, 3);
+          attr(1, radiance, 3);
+          if (idx) {
+            gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, gl.createBuffer());
+            gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, idx, gl.STATIC_DRAW);
+            count = idx.length;
+            indexType = { 1: gl.UNSIGNED_BYTE, 2: gl.UNSIGNED_SHORT, 4: gl.UNSIGNED_INT }[idx.BYTES_PER_ELEMENT];
+          }
         }
         gl.bindVertexArray(null);
-        draws.push({ vao, count, indexType, model: new Float32Array(model), texture, factor: factor.slice(0, 3), isColor });
+        draws.push({ vao, count, indexType, model: new Float32Array(drawModel), texture, factor: factor.slice(0, 3), isColor });
       }
     }
     for (const c of node.children || []) await visit(c, model);
@@ -257,7 +277,8 @@ class Renderer {
     this.scene = scene;
     this.prog = program(gl, VERT, FRAG);
     const loc = (n) => gl.getUniformLocation(this.prog, n);
-    this.u = { model: loc('uModel'), viewProj: loc('uViewProj'), scale: loc('uScale'), textured: loc('uTextured'), tex: loc('uTex'), factor: loc('uFactor') };
+    this.u = { model: loc('uModel'), viewProj: loc('uViewProj'), scale: loc('uScale'), textured: loc('uTextured'), tex: loc('uTex'), factor: loc('uFactor'),
+      ray: rayUniforms(gl, this.prog) };
     this.exposureScale = Math.pow(2, exposure || 0);
     // The sky (the server's /config `sky`, null without one: then the
     // clear colour, black, is the render's sky).
@@ -265,8 +286,7 @@ class Renderer {
     if (this.sky) {
       this.skyProg = program(gl, SKY_VERT, SKY_FRAG);
       const sl = (n) => gl.getUniformLocation(this.skyProg, n);
-      this.su = { size: sl('uSize'), half: sl('uHalf'), forward: sl('uForward'), right: sl('uRight'), up: sl('uUp'),
-        skyUp: sl('uSkyUp'), radiance: sl('uSkyRadiance'), overcast: sl('uOvercast'), scale: sl('uScale') };
+      this.su = { ray: rayUniforms(gl, this.skyProg), skyUp: sl('uSkyUp'), radiance: sl('uSkyRadiance'), overcast: sl('uOvercast'), scale: sl('uScale') };
       this.skyVao = gl.createVertexArray();
     }
     this.diag = len(sub(scene.hi, scene.lo)) || 1;
@@ -288,6 +308,7 @@ class Renderer {
     if (this.sky) this.drawSky(cam);
     gl.useProgram(this.prog);
     gl.uniformMatrix4fv(u.viewProj, false, viewProjection(cam, near, far));
+    setRay(gl, u.ray, cam);
     gl.uniform1i(u.tex, 0);
     this.drawMesh(false);
     // Where the nearest surface is the back of a one-sided one, the render
@@ -322,15 +343,8 @@ class Renderer {
   // The sky pass: every pixel, no depth; the mesh then covers it.
   drawSky(cam) {
     const { gl, su, sky } = this;
-    const f = norm(sub(cam.target, cam.eye));
-    const r = norm(cross(f, cam.up));
-    const hh = Math.tan(cam.vfov_deg * Math.PI / 360);
     gl.useProgram(this.skyProg);
-    gl.uniform2f(su.size, cam.width, cam.height);
-    gl.uniform2f(su.half, hh * cam.width / cam.height, hh);
-    gl.uniform3fv(su.forward, f);
-    gl.uniform3fv(su.right, r);
-    gl.uniform3fv(su.up, cross(r, f));
+    setRay(gl, su.ray, cam);
     gl.uniform3fv(su.skyUp, sky.up);
     gl.uniform3fv(su.radiance, sky.radiance);
     gl.uniform1i(su.overcast, sky.model === 'cie_overcast' ? 1 : 0);
