@@ -274,3 +274,30 @@ pub fn serve(server: tiny_http::Server, viewer: Arc<Viewer>) {
         let _ = w.join();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::color::Rgb;
+    use crate::math::Vec3;
+
+    /// What `/config` gives the page for each sky model: the page's
+    /// shader evaluates the same formula as `Sky::radiance` from these.
+    #[test]
+    fn the_sky_config_names_the_model_and_its_radiance() {
+        let u = SkyConfig::of(&Sky::uniform(Rgb([1.0, 2.0, 3.0])));
+        assert_eq!(
+            serde_json::to_value(&u).unwrap(),
+            serde_json::json!({"model": "uniform", "radiance": [1.0, 2.0, 3.0], "up": [0.0, 1.0, 0.0]})
+        );
+        let o = SkyConfig::of(&Sky {
+            model: SkyModel::CieOvercast {
+                zenith: Rgb([30.0, 36.0, 46.0]),
+            },
+            up: Vec3::Z,
+        });
+        assert_eq!(o.model, "cie_overcast");
+        assert_eq!(o.radiance, [30.0, 36.0, 46.0]);
+        assert_eq!(o.up, [0.0, 0.0, 1.0]);
+    }
+}
