@@ -316,12 +316,17 @@ class Renderer {
     // sky: the back faces drawn black, pushed back by a polygon offset so
     // the front of a two-sided surface's other side, at the same place,
     // wins. After the front faces, so the depth test rejects most of it.
-    gl.cullFace(gl.FRONT);
-    gl.enable(gl.POLYGON_OFFSET_FILL);
-    gl.polygonOffset(1, 1);
-    this.drawMesh(true);
-    gl.disable(gl.POLYGON_OFFSET_FILL);
-    gl.cullFace(gl.BACK);
+    // Only under a sky: SwiftShader still pays the rejected fragments (the
+    // Cornell box: 34 -> 28 fps at 640 x 480), and without a sky what
+    // shows instead is black where nothing lies behind.
+    if (this.sky) {
+      gl.cullFace(gl.FRONT);
+      gl.enable(gl.POLYGON_OFFSET_FILL);
+      gl.polygonOffset(1, 1);
+      this.drawMesh(true);
+      gl.disable(gl.POLYGON_OFFSET_FILL);
+      gl.cullFace(gl.BACK);
+    }
     gl.bindVertexArray(null);
   }
 
