@@ -16,6 +16,11 @@
 //!   the refined image at once, and the next refinement is the render of
 //!   the page's new camera.
 //!
+//! On the daylight room (a textured floor, the CIE overcast sky through the
+//! window, and the same room under a uniform sky) the frame is the
+//! diffuse-only render on the surfaces (bounded mean and 99th percentile)
+//! and exactly it on the sky away from outlines.
+//!
 //! `view_bench` (ignored) measures the frame rate and the refinement
 //! latency of BENCHMARKS.md.
 
@@ -375,11 +380,32 @@ fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
     if !tools_present("view_browser") {
         return;
     }
+    check_room(&example("daylight-room/scene.toml"), "CIE overcast");
+    // The same room under a uniform sky (the whole sphere: through the
+    // window the sky above the ground, beyond the ground's edge below),
+    // unsaturated at the exposure (8 x 2^-4 = 0.5 ...).
+    let dir = tempfile::tempdir().unwrap();
+    let src = example("daylight-room/scene.toml");
+    let src_dir = src.parent().unwrap();
+    for f in ["floor.obj", "floor.mtl", "parquet.png"] {
+        std::fs::copy(src_dir.join(f), dir.path().join(f)).unwrap();
+    }
+    let toml = std::fs::read_to_string(&src).unwrap();
+    let cie = "model = \"cie-overcast\"\nzenith_radiance = [30, 36, 46]";
+    assert!(toml.contains(cie), "the example's sky changed");
+    let uniform = dir.path().join("scene.toml");
+    std::fs::write(&uniform, toml.replace(cie, "radiance = [8, 10, 12]")).unwrap();
+    check_room(&uniform, "uniform");
+}
+
+/// Solves the room coarsely, opens the viewer and compares its frame with
+/// the diffuse-only render, surfaces and sky apart.
+fn check_room(scene: &std::path::Path, label: &str) {
     let dir = tempfile::tempdir().unwrap();
     let sol_path = dir.path().join("room.tpsol");
     let status = std::process::Command::new(view_util::bin())
         .arg("solve")
-        .arg(example("daylight-room/scene.toml"))
+        .arg(scene)
         .args(["-q", "-o"])
         .arg(&sol_path)
         .args([
@@ -408,14 +434,19 @@ fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     empty.hide_objects(&names).unwrap();
     let sky = empty.render_diffuse(&cam).unwrap().to_srgb8(-4.0);
-    let is_sky: Vec<bool> = sky
+    let sees_sky: Vec<bool> = sky
         .chunks(3)
         .zip(diffuse.chunks(3))
         .map(|(s, d)| s.iter().any(|&v| v > 0) && s == d)
         .collect();
+    // Sky pixels away from the window's and the ground's outlines (where
+    // the two rasterisers may pick different sides of an edge): the sky
+    // itself, not the edges, is what is checked there.
+    let near_surface = dilate(&sees_sky.iter().map(|&s| !s).collect::<Vec<_>>());
+    let is_sky: Vec<bool> = near_surface.iter().map(|&n| !n).collect();
     if let Ok(out) = std::env::var("TWOPASS_VIEW_DUMP") {
-        std::fs::write(format!("{out}/frame.rgb"), &frame).unwrap();
-        std::fs::write(format!("{out}/diffuse.rgb"), &diffuse).unwrap();
+        std::fs::write(format!("{out}/frame-{label}.rgb"), &frame).unwrap();
+        std::fs::write(format!("{out}/diffuse-{label}.rgb"), &diffuse).unwrap();
     }
     let all = pixel_diff(&frame, &diffuse);
     let split = |want: bool| -> Vec<u32> {
@@ -425,7 +456,13 @@ fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
             .map(|(&d, _)| d)
             .collect()
     };
-    let (surface, sky_d) = (split(false), split(true));
+    let surface: Vec<u32> = all
+        .iter()
+        .zip(&sees_sky)
+        .filter(|(_, &s)| !s)
+        .map(|(&d, _)| d)
+        .collect();
+    let sky_d = split(true);
     let stats = |d: &[u32]| {
         (
             d.iter().sum::<u32>() as f64 / (3 * d.len()) as f64,
@@ -436,14 +473,14 @@ fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
     let (mean, p99, max) = stats(&surface);
     let (sky_mean, sky_p99, sky_max) = stats(&sky_d);
     eprintln!(
-        "textured room, WebGL vs diffuse-only over {} surface pixels of {}: mean |d| {mean:.3} per channel, \
+        "textured room, {label} sky, WebGL vs diffuse-only over {} surface pixels of {}: mean |d| {mean:.3} per channel, \
          99th percentile {p99}, max {max} (sum of 3 channels); over {} sky pixels: mean {sky_mean:.3}, 99th percentile {sky_p99}, max {sky_max}",
         surface.len(),
         W * H,
         sky_d.len()
     );
     assert!(surface.len() > (W * H / 2) as usize);
-    assert!(sky_d.len() > (W * H / 20) as usize, "the window shows sky");
+    assert!(sky_d.len() > (W * H / 40) as usize, "the window shows sky");
     // Measured: mean 0.53, 99th percentile 19 (BENCHMARKS.md, "Walkthrough
     // viewer (issue 11)"): the texels are looked up where the pixel
     // centre's ray meets the plane, as the render does; what is left is
@@ -452,8 +489,8 @@ fn textured_floors_and_the_sky_draw_as_the_diffuse_only_render() {
     // T-junctions where the sky shows through.
     assert!(mean < 0.8, "mean difference {mean}");
     assert!(p99 <= 26, "99th percentile {p99}");
-    // Measured on the sky: 0 everywhere (the same formula in f32 at the
-    // same pixel centres); a little room for another GPU's pow().
+    // Measured on the sky, both models: 0 everywhere (the same formula in
+    // f32 at the same pixel centres); a little room for another GPU's pow().
     assert!(sky_mean < 0.1, "sky: mean difference {sky_mean}");
     assert!(sky_max <= 3, "sky: largest difference {sky_max}");
     // Not a black frame matching a black render; the sky is not black.

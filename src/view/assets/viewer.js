@@ -7,7 +7,8 @@
 // (src/camera.rs: vfov is the full vertical field of view, image right =
 // cross(forward, up), pixel (0, 0) top-left), and encodes it as twopass's
 // PNGs do (src/image.rs `to_srgb8`: 2^exposure, clamp to [0, 1], the sRGB
-// curve, rounded to 8 bits), so a frame at the scene camera is the
+// curve, rounded to 8 bits), with /config's sky (uniform or CIE overcast)
+// behind it per pixel centre, so a frame at the scene camera is the
 // diffuse-only render of that view. When the camera has rested for
 // REST_MS it asks /refine for the full two-pass image of the view and
 // fades it in over the WebGL frame; any camera change hides it at once and
