@@ -26,6 +26,10 @@ pub(super) struct DisplayElement {
     pub(super) twin: u32,
     /// Shown as its irradiance times a texture ([`Postprocess::diffuse_with`]).
     textured: bool,
+    /// A parallelogram quad's bilinear map is affine: (u, v) = M (q - c0),
+    /// M = [e f]^-1 as `[m00, m01, m10, m11]`, precomputed (the primary
+    /// samples spent two fifths of a render inverting it afresh).
+    affine: Option<[f32; 4]>,
 }
 
 impl DisplayElement {
@@ -53,6 +57,11 @@ impl DisplayElement {
             surface: mesh.patch_of(e).surface,
             twin: el.twin,
             textured: mesh.element_uvs(e).is_some(),
+            affine: if el.n_vertices() == 4 {
+                parallelogram_inverse(&corners)
+            } else {
+                None
+            },
         }
     }
 }
@@ -62,7 +71,12 @@ impl Postprocess<'_> {
     pub(super) fn weights(el: &DisplayElement, p: Vec3) -> [f32; 4] {
         let d = p - el.origin;
         let q = [d.dot(el.frame.t), d.dot(el.frame.b)];
-        if el.quad {
+        if let Some(m) = el.affine {
+            let h = [q[0] - el.corners[0][0], q[1] - el.corners[0][1]];
+            let u = (m[0] * h[0] + m[1] * h[1]).clamp(0.0, 1.0);
+            let v = (m[2] * h[0] + m[3] * h[1]).clamp(0.0, 1.0);
+            [(1.0 - u) * (1.0 - v), u * (1.0 - v), u * v, (1.0 - u) * v]
+        } else if el.quad {
             let (u, v) = inverse_bilinear(q, &el.corners);
             [(1.0 - u) * (1.0 - v), u * (1.0 - v), u * v, (1.0 - u) * v]
         } else {
@@ -117,6 +131,25 @@ fn barycentric(p: [f32; 2], c: &[[f32; 2]; 4]) -> [f32; 3] {
     let w1 = w1.clamp(0.0, 1.0);
     let w2 = w2.clamp(0.0, 1.0 - w1);
     [1.0 - w1 - w2, w1, w2]
+}
+
+/// The inverse of the affine map (u, v) -> c0 + u e + v f of the quad `c`
+/// when it is a parallelogram to float precision (`g = c0 - c1 + c2 - c3`
+/// vanishes beside its edges), where [`inverse_bilinear`] takes its linear
+/// branch; `None` otherwise or when it is degenerate.
+fn parallelogram_inverse(c: &[[f32; 2]; 4]) -> Option<[f32; 4]> {
+    let e = [c[1][0] - c[0][0], c[1][1] - c[0][1]];
+    let f = [c[3][0] - c[0][0], c[3][1] - c[0][1]];
+    let g = [
+        c[0][0] - c[1][0] + c[2][0] - c[3][0],
+        c[0][1] - c[1][1] + c[2][1] - c[3][1],
+    ];
+    let det = e[0] * f[1] - e[1] * f[0];
+    let size = e[0].abs() + e[1].abs() + f[0].abs() + f[1].abs();
+    if det == 0.0 || !det.is_finite() || g[0].abs() + g[1].abs() > 1e-6 * size {
+        return None;
+    }
+    Some([f[1] / det, -f[0] / det, -e[1] / det, e[0] / det])
 }
 
 /// The bilinear coordinates `(u, v)` of `p` in the quad `c` (corners at
@@ -195,6 +228,35 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The precomputed affine inverse of a parallelogram gives the point's
+    /// known (u, v) as the general inverse does; a trapezoid has none.
+    #[test]
+    fn a_parallelograms_affine_inverse_gives_the_known_coordinates() {
+        let par = [[1.0, 2.0], [4.0, 2.5], [4.5, 4.5], [1.5, 4.0]];
+        let m = parallelogram_inverse(&par).expect("a parallelogram");
+        for i in 0..=8 {
+            for j in 0..=8 {
+                let (u, v) = (i as f32 / 8.0, j as f32 / 8.0);
+                let p = [
+                    par[0][0] + u * (par[1][0] - par[0][0]) + v * (par[3][0] - par[0][0]),
+                    par[0][1] + u * (par[1][1] - par[0][1]) + v * (par[3][1] - par[0][1]),
+                ];
+                let h = [p[0] - par[0][0], p[1] - par[0][1]];
+                let (a, b) = (m[0] * h[0] + m[1] * h[1], m[2] * h[0] + m[3] * h[1]);
+                assert!(
+                    (a - u).abs() < 1e-5 && (b - v).abs() < 1e-5,
+                    "{u} {v}: {a} {b}"
+                );
+                let (a2, b2) = inverse_bilinear(p, &par);
+                assert!((a - a2).abs() < 1e-5 && (b - b2).abs() < 1e-5);
+            }
+        }
+        let trapezoid = [[0.0, 0.0], [3.0, 0.0], [2.5, 2.0], [0.5, 2.0]];
+        assert!(parallelogram_inverse(&trapezoid).is_none());
+        let flat = [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [1.0, 0.0]];
+        assert!(parallelogram_inverse(&flat).is_none());
     }
 
     /// Barycentric weights at known points of a right triangle, where they
