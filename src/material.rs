@@ -163,6 +163,20 @@ impl Material {
             && self.tspread_map.is_none()
     }
 
+    /// What a shadow ray along unit `d` keeps when it crosses this surface
+    /// (geometric normal `ng`, either side): a clear pane's specular
+    /// transmittance at that angle (Fresnel of a thin slab for a
+    /// dielectric), `None` when it is not a clear pane and stops the ray.
+    /// The one rule the postprocess's and the path tracer's shadow rays to
+    /// suns and point lights share.
+    pub fn pane_transmittance(&self, d: crate::math::Vec3, ng: crate::math::Vec3) -> Option<Rgb> {
+        if !self.is_clear_pane() {
+            return None;
+        }
+        let n = if ng.dot(d) < 0.0 { ng } else { -ng };
+        Some(crate::lobe::SpecularSplit::new(self, d, n, n, false).transmit)
+    }
+
     /// The diffuse reflectance at texture coordinate `uv`: `kd` times the
     /// texel there (bilinear), `kd` without a texture. The one lookup the
     /// postprocess, the mesh's display and the path tracer share.

@@ -5,7 +5,7 @@
 
 use super::Tracer;
 use crate::color::Rgb;
-use crate::lobe::{Lobe, SpecularSplit};
+use crate::lobe::Lobe;
 use crate::math::{HashStream, Vec3};
 
 /// Most thin sheets a shadow ray passes before it counts as blocked.
@@ -79,15 +79,10 @@ impl Tracer<'_> {
             };
             let t = &self.tris[hit.id as usize];
             let m = &self.materials[t.material as usize];
-            if !m.is_clear_pane() {
+            let Some(t_pane) = m.pane_transmittance(d, t.normal) else {
                 return Rgb::BLACK;
-            }
-            let n = if t.normal.dot(d) < 0.0 {
-                t.normal
-            } else {
-                -t.normal
             };
-            through = through * SpecularSplit::new(m, d, n, n, false).transmit;
+            through = through * t_pane;
             if through.is_black() {
                 return Rgb::BLACK;
             }

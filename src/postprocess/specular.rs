@@ -240,15 +240,10 @@ impl Postprocess<'_> {
             };
             let el = &self.elements[hit.id as usize];
             let m = &materials[el.material as usize];
-            if !m.is_clear_pane() {
+            let Some(t_pane) = m.pane_transmittance(d, el.normal) else {
                 return Rgb::BLACK;
-            }
-            let n = if el.normal.dot(d) < 0.0 {
-                el.normal
-            } else {
-                -el.normal
             };
-            through = through * SpecularSplit::new(m, d, n, n, false).transmit;
+            through = through * t_pane;
             if through.is_black() {
                 return Rgb::BLACK;
             }
