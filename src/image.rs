@@ -163,7 +163,15 @@ impl Image {
         out
     }
 
-    fn encode_png(&self, w: &mut std::fs::File, path: &Path, exposure: f32) -> Result<()> {
+    /// The PNG that [`Image::write`] writes, in memory (the viewer's
+    /// `/refine` answers with it: the same bytes as `twopass render`).
+    pub fn to_png(&self, exposure: f32) -> Result<Vec<u8>> {
+        let mut out = Vec::new();
+        self.encode_png(&mut out, Path::new("<memory>"), exposure)?;
+        Ok(out)
+    }
+
+    fn encode_png(&self, w: impl Write, path: &Path, exposure: f32) -> Result<()> {
         use image::ImageEncoder;
         let bytes = self.to_srgb8(exposure);
         image::codecs::png::PngEncoder::new(BufWriter::new(w))

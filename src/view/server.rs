@@ -202,7 +202,7 @@ impl Viewer {
             Err(e) => return echo(Reply::text(500, format!("render: {e}"))),
         };
         let ms = t0.elapsed().as_secs_f64() * 1e3;
-        match encode_png(&image, self.exposure) {
+        match image.to_png(self.exposure).map_err(|e| e.to_string()) {
             Ok(png) => {
                 let mut r = Reply::data("image/png", png);
                 r.headers.push(("X-Render-Ms", format!("{ms:.1}")));
@@ -211,22 +211,6 @@ impl Viewer {
             Err(e) => echo(Reply::text(500, e)),
         }
     }
-}
-
-/// The PNG encoding of [`crate::image::Image::write`]: 8-bit sRGB of
-/// `to_srgb8(exposure)`, so the bytes decode to the same pixels.
-pub fn encode_png(image: &crate::image::Image, exposure: f32) -> Result<Vec<u8>, String> {
-    use image::ImageEncoder;
-    let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(
-            &image.to_srgb8(exposure),
-            image.width(),
-            image.height(),
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| format!("PNG encoding failed: {e}"))?;
-    Ok(out)
 }
 
 /// Answers requests on `server` with [`WORKERS`] threads until the process
