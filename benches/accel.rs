@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use twopass::accel::Bvh;
-use twopass::math::hash_unit;
+use twopass::base::math::hash_unit;
 use twopass::settings::MeshSettings;
 use twopass::{Camera, Mesh, Scene};
 

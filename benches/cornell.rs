@@ -10,8 +10,8 @@
 use std::path::Path;
 use std::time::Instant;
 
-use twopass::image::{compare, masked_mean, read_pgm_mask};
-use twopass::progress::Silent;
+use twopass::base::image::{compare, masked_mean, read_pgm_mask};
+use twopass::base::progress::Silent;
 use twopass::settings::Settings;
 use twopass::{Camera, Image, Scene, Solution};
 

@@ -17,11 +17,11 @@
 
 use std::path::Path;
 
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::light::{Sky, Sun};
-use twopass::math::Vec3;
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::{Rgb, Solution};
 

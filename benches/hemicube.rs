@@ -14,8 +14,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use rayon::prelude::*;
+use twopass::base::math::Frame;
 use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
-use twopass::math::Frame;
 use twopass::radiosity::occluders;
 use twopass::settings::MeshSettings;
 use twopass::{Mesh, Scene};

@@ -18,8 +18,8 @@
 use std::path::Path;
 use std::time::Instant;
 
+use twopass::base::progress::Silent;
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::radiosity::PreprocessReport;
 use twopass::scene::file;
 use twopass::{Mesh, Rgb, Solution};

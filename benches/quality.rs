@@ -13,9 +13,9 @@
 use std::path::Path;
 use std::time::Instant;
 
-use twopass::image::compare;
+use twopass::base::image::compare;
+use twopass::base::progress::Silent;
 use twopass::pathtrace::{self, PathSettings};
-use twopass::progress::Silent;
 use twopass::settings::Settings;
 use twopass::{Camera, Image, Scene, Solution};
 

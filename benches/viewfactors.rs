@@ -9,7 +9,7 @@
 use std::fmt::Write;
 use std::time::Instant;
 
-use twopass::progress::Silent;
+use twopass::base::progress::Silent;
 use twopass::viewfactors::{self, Accuracy, ViewFactorSettings};
 use twopass::Scene;
 

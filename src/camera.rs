@@ -12,8 +12,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Location, Result};
-use crate::math::Vec3;
+use crate::base::error::{Error, Location, Result};
+use crate::base::math::Vec3;
 
 pub use path::CameraPath;
 

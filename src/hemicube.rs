@@ -33,8 +33,8 @@ pub use windows::{decode_mirror_chain, mirror_chain, MirrorWindow, Windows};
 
 use std::sync::Arc;
 
+use crate::base::math::{Frame, Vec3};
 use crate::light::Sky;
-use crate::math::{Frame, Vec3};
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 use sky::{add_sky_side, add_sky_top, add_uniform_sky, varying_sky};
 use windows::FaceTable;
@@ -421,7 +421,7 @@ mod tests {
             .enumerate()
             .map(|(i, mut f)| {
                 f.reverse(); // faces point inwards
-                let n = crate::math::polygon_normal(&f).unwrap();
+                let n = crate::base::math::polygon_normal(&f).unwrap();
                 Occluder {
                     corners: [f[0], f[1], f[2], f[3]],
                     n_corners: 4,

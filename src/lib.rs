@@ -25,7 +25,7 @@
 //!   engineers use them, with the same hemi-cube.
 //!
 //! ```no_run
-//! use twopass::{Camera, Scene, Settings, Solution, progress::Silent};
+//! use twopass::{Camera, Scene, Settings, Solution, base::progress::Silent};
 //! let scene = Scene::load_obj_files(&["room.obj"])?;
 //! let settings = Settings::default();
 //! let solution = Solution::compute(&scene, &settings, &Silent)?;
@@ -39,20 +39,16 @@
 #![warn(missing_debug_implementations)]
 
 pub mod accel;
+pub mod base;
 pub mod camera;
-pub mod color;
-pub mod error;
 pub mod export;
 pub mod hemicube;
-pub mod image;
 pub mod light;
 pub mod lobe;
 pub mod material;
-pub mod math;
 pub mod mesh;
 pub mod pathtrace;
 pub mod postprocess;
-pub mod progress;
 pub mod radiosity;
 pub mod raster;
 pub mod scene;
@@ -61,10 +57,10 @@ pub mod texture;
 pub mod view;
 pub mod viewfactors;
 
+pub use base::color::Rgb;
+pub use base::error::{Error, Result};
+pub use base::image::Image;
 pub use camera::Camera;
-pub use color::Rgb;
-pub use error::{Error, Result};
-pub use image::Image;
 pub use material::Material;
 pub use mesh::Mesh;
 pub use radiosity::Solution;

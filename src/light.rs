@@ -11,9 +11,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
-use crate::math::Vec3;
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Location, Result};
+use crate::base::math::Vec3;
 
 /// The sun's mean angular diameter seen from the earth, radians (0.53 deg).
 pub const SUN_ANGULAR_DIAMETER: f32 = 0.00925;
@@ -287,7 +287,7 @@ impl Sun {
         let c = 1.0 - u * (1.0 - cos_max);
         let s = (1.0 - c * c).max(0.0).sqrt();
         let phi = std::f32::consts::TAU * v;
-        crate::math::Frame::from_normal(self.direction)
+        crate::base::math::Frame::from_normal(self.direction)
             .to_world(Vec3::new(s * phi.cos(), s * phi.sin(), c))
             .normalize()
     }

@@ -25,9 +25,9 @@
 
 use std::f64::consts::PI;
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::math::Vec3;
 use crate::material::Material;
-use crate::math::Vec3;
 
 /// The lobe's value at the edge of its cone, relative to its peak.
 pub const EDGE_FRACTION: f64 = 1.0 / 16.0;

@@ -12,7 +12,7 @@ use std::sync::Mutex;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use twopass::progress::Progress;
+use twopass::base::progress::Progress;
 
 /// A two-pass global-illumination renderer: hemi-cube radiosity preprocess and
 /// view-dependent postprocess (Wallace, Cohen & Greenberg 1987).

@@ -23,7 +23,7 @@ mod translucency;
 
 use serde::{Deserialize, Serialize};
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
 use crate::texture::TextureMap;
 
 pub use translucency::{SpreadMap, MAP_LEVELS};
@@ -101,7 +101,7 @@ impl Pattern {
 /// A per-point transmission spread: `black + grey * (white - black)`, the
 /// map tiled over each surface's plane in squares of side `tile` (scene
 /// units) from its first vertex, u along the first tangent of the
-/// [`crate::math::Frame`] of its front normal.
+/// [`crate::base::math::Frame`] of its front normal.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TranslucencyMap {
     pub source: MapSource,
@@ -169,7 +169,11 @@ impl Material {
     /// dielectric), `None` when it is not a clear pane and stops the ray.
     /// The one rule the postprocess's and the path tracer's shadow rays to
     /// suns and point lights share.
-    pub fn pane_transmittance(&self, d: crate::math::Vec3, ng: crate::math::Vec3) -> Option<Rgb> {
+    pub fn pane_transmittance(
+        &self,
+        d: crate::base::math::Vec3,
+        ng: crate::base::math::Vec3,
+    ) -> Option<Rgb> {
         if !self.is_clear_pane() {
             return None;
         }

@@ -36,10 +36,10 @@ use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
+use crate::base::math::{self, Vec3};
 use crate::light::Lights;
 use crate::material::Material;
-use crate::math::{self, Vec3};
 use crate::scene::{MaterialId, ObjectId, Scene};
 use crate::settings::{MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVISOR, MAX_ELEMENTS};
 use crate::texture::Vec2;
@@ -144,15 +144,15 @@ pub struct Mesh {
     /// The mean reflectance of each textured element ([`Mesh::reflectance`]);
     /// empty when no element is textured.
     #[serde(default)]
-    element_reflectance: Vec<crate::color::Rgb>,
+    element_reflectance: Vec<crate::base::color::Rgb>,
     /// The area-weighted mean reflectance of the textured elements about
     /// each vertex ([`Mesh::vertex_reflectance`]); empty when no element is
     /// textured.
     #[serde(default)]
-    vertex_reflectance: Vec<crate::color::Rgb>,
+    vertex_reflectance: Vec<crate::base::color::Rgb>,
     /// Its inverse per band (0 where the mean is 0), for the display.
     #[serde(default)]
-    vertex_inv_reflectance: Vec<crate::color::Rgb>,
+    vertex_inv_reflectance: Vec<crate::base::color::Rgb>,
 }
 
 impl Mesh {
@@ -316,9 +316,9 @@ impl Mesh {
 
     /// Emitted radiosity E = pi L_e of element `e` (W m^-2): its material's
     /// on a front face, nothing on a back face.
-    pub fn emitted_radiosity(&self, e: usize) -> crate::color::Rgb {
+    pub fn emitted_radiosity(&self, e: usize) -> crate::base::color::Rgb {
         if self.surface_of(e).is_back {
-            crate::color::Rgb::BLACK
+            crate::base::color::Rgb::BLACK
         } else {
             self.material_of(e).emitted_radiosity()
         }
@@ -434,8 +434,8 @@ impl Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::color::Rgb;
-    use crate::error::Location;
+    use crate::base::color::Rgb;
+    use crate::base::error::Location;
     use crate::scene::{Object, ObjectMeshing, Polygon};
 
     fn scene_of(polys: &[Vec<Vec3>], two_sided: bool) -> Scene {

@@ -33,15 +33,15 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::accel::Bvh;
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Result};
+use crate::base::image::Image;
+use crate::base::math::{self, hash_u64, Frame, HashStream, Vec3};
+use crate::base::progress::Progress;
 use crate::camera::Camera;
-use crate::color::Rgb;
-use crate::error::{Error, Result};
-use crate::image::Image;
 use crate::light::Lights;
 use crate::lobe::{Lobe, SpecularSplit};
 use crate::material::{Material, SpreadMap};
-use crate::math::{self, hash_u64, Frame, HashStream, Vec3};
-use crate::progress::Progress;
 use crate::scene::Scene;
 
 /// Settings of a path-traced render.
@@ -444,7 +444,7 @@ pub fn render(
     settings: &PathSettings,
     progress: &dyn Progress,
 ) -> Result<(Image, PathReport)> {
-    camera.validate(&crate::error::Location::file(""))?;
+    camera.validate(&crate::base::error::Location::file(""))?;
     if !(1..=1_000_000).contains(&settings.spp) || settings.max_depth == 0 {
         return Err(Error::setting(
             "spp",

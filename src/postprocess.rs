@@ -54,13 +54,13 @@ use std::sync::OnceLock;
 use std::time::Instant;
 
 use crate::accel::Bvh;
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Result};
+use crate::base::image::Image;
+use crate::base::math::Vec3;
+use crate::base::progress::Progress;
 use crate::camera::Camera;
-use crate::color::Rgb;
-use crate::error::{Error, Result};
-use crate::image::Image;
-use crate::math::Vec3;
 use crate::mesh::NO_TWIN;
-use crate::progress::Progress;
 use crate::radiosity::Solution;
 use crate::settings::{grid_side, RenderSettings};
 
@@ -242,7 +242,7 @@ impl<'a> Postprocess<'a> {
         camera: &Camera,
         progress: &dyn Progress,
     ) -> Result<(Image, RenderReport)> {
-        camera.validate(&crate::error::Location::file(""))?;
+        camera.validate(&crate::base::error::Location::file(""))?;
         let t0 = Instant::now();
         self.frusta.store(0, Ordering::Relaxed);
         self.frustum_rays.store(0, Ordering::Relaxed);
@@ -289,7 +289,7 @@ impl<'a> Postprocess<'a> {
     /// `specular_depth = 0` (up to the rounding of the band windows), but
     /// drawn without the BVH, which this never builds.
     pub fn render_diffuse(&self, camera: &Camera) -> Result<Image> {
-        camera.validate(&crate::error::Location::file(""))?;
+        camera.validate(&crate::base::error::Location::file(""))?;
         Ok(Primary::new(self, camera.view()).diffuse_pass())
     }
 }

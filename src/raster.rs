@@ -13,7 +13,7 @@
 //! broken towards the smaller item id, so the result does not depend on draw
 //! order; nothing nearer than the near plane or outside the window is drawn.
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 
 /// The id of a pixel that sees nothing.
 pub const NO_ITEM: u32 = u32::MAX;

@@ -14,10 +14,10 @@ pub mod repair;
 
 use std::path::Path;
 
-use crate::error::{Error, Location, Result};
+use crate::base::error::{Error, Location, Result};
+use crate::base::math::{self, Vec3};
 use crate::light::Lights;
 use crate::material::Material;
-use crate::math::{self, Vec3};
 use crate::texture::Vec2;
 
 /// Coordinates beyond this magnitude are refused as absurd (f32 geometry
@@ -301,7 +301,7 @@ fn polygon_problem(p: &Polygon) -> Option<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::color::Rgb;
+    use crate::base::color::Rgb;
 
     fn tri(scene: &mut Scene, vs: [[f32; 3]; 3]) {
         let m = scene.add_material(Material::diffuse("m", Rgb::splat(0.5)));

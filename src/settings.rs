@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::base::error::{Error, Result};
 
 /// Meshing: patches (shooters) and elements (receivers), Cohen et al. 1986.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

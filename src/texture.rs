@@ -16,8 +16,8 @@ use std::sync::{Arc, OnceLock};
 
 use serde::{Deserialize, Serialize};
 
-use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Location, Result};
 
 pub use glam::Vec2;
 
@@ -90,7 +90,7 @@ fn srgb_table() -> &'static [f32; 256] {
     TABLE.get_or_init(|| {
         let mut t = [0.0; 256];
         for (i, v) in t.iter_mut().enumerate() {
-            *v = crate::color::srgb_to_linear(i as f32 / 255.0);
+            *v = crate::base::color::srgb_to_linear(i as f32 / 255.0);
         }
         t
     })

@@ -8,7 +8,7 @@ mod common;
 
 use common::{cornell_scene, data};
 use twopass::accel::Bvh;
-use twopass::math::Vec3;
+use twopass::base::math::Vec3;
 use twopass::raster::{draw_polygon, ItemBuffer, Window, NO_ITEM};
 use twopass::settings::MeshSettings;
 use twopass::{Camera, Mesh};

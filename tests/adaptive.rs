@@ -22,9 +22,9 @@ mod common;
 use std::path::Path;
 
 use common::{cornell_scene, data};
-use twopass::image::compare;
-use twopass::math::Vec3;
-use twopass::progress::Silent;
+use twopass::base::image::compare;
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::Settings;
 use twopass::{Camera, Image, Solution};

@@ -16,12 +16,12 @@
 mod common;
 
 use common::cornell_scene;
-use twopass::color::Rgb;
-use twopass::error::Location;
+use twopass::base::color::Rgb;
+use twopass::base::error::Location;
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::material::Material;
-use twopass::math::Vec3;
 use twopass::mesh::Mesh;
-use twopass::progress::Silent;
 use twopass::scene::{Object, ObjectMeshing, Polygon, Scene};
 use twopass::settings::{MeshSettings, Settings};
 use twopass::Solution;

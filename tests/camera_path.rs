@@ -18,9 +18,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use twopass::base::error::Location;
 use twopass::camera::path::{Interpolation, KeyCamera, Keyframe};
 use twopass::camera::CameraPath;
-use twopass::error::Location;
 use twopass::{Camera, Image};
 
 fn twopass(args: &[&str]) -> Output {

@@ -20,9 +20,9 @@
 
 use std::process::Command;
 
-use twopass::color::Rgb;
-use twopass::image::compare;
-use twopass::math::hash_unit;
+use twopass::base::color::Rgb;
+use twopass::base::image::compare;
+use twopass::base::math::hash_unit;
 use twopass::Image;
 
 const W: u32 = 256;

@@ -13,8 +13,8 @@
 mod common;
 
 use common::{cornell_scene, data};
-use twopass::image::{compare, masked_mean, read_pgm_mask};
-use twopass::progress::Silent;
+use twopass::base::image::{compare, masked_mean, read_pgm_mask};
+use twopass::base::progress::Silent;
 use twopass::settings::Settings;
 use twopass::{Camera, Image, Solution};
 

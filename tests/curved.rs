@@ -19,9 +19,9 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use twopass::base::math::{Frame, Vec3};
+use twopass::base::progress::Silent;
 use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
-use twopass::math::{Frame, Vec3};
-use twopass::progress::Silent;
 use twopass::radiosity::occluders;
 use twopass::raster::NO_ITEM;
 use twopass::scene::file;

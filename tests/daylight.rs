@@ -11,8 +11,8 @@
 
 use std::f64::consts::PI;
 
-use twopass::math::Vec3;
-use twopass::progress::Silent;
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::Method;
 use twopass::Solution;

@@ -39,13 +39,13 @@
 use std::f32::consts::PI;
 use std::path::Path;
 
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::camera::Camera;
 use twopass::light::{PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
 use twopass::lobe::reflect;
-use twopass::math::Vec3;
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::FrustumVisibility;
 use twopass::{Image, Rgb, Scene, Solution};

@@ -33,11 +33,11 @@
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
+use twopass::base::math::{Frame, Vec3};
+use twopass::base::progress::Silent;
 use twopass::light::{PointLight, Sky, Spot, Sun};
-use twopass::math::{Frame, Vec3};
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::scene::file::{self, SceneFile};
 use twopass::{Image, Rgb, Solution};
 

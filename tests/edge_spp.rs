@@ -15,7 +15,7 @@
 mod common;
 
 use common::{cornell_scene, data};
-use twopass::progress::Silent;
+use twopass::base::progress::Silent;
 use twopass::settings::{RenderSettings, Settings};
 use twopass::{Camera, Image, Solution};
 
@@ -51,7 +51,7 @@ fn more_edge_samples_lower_the_outline_error_and_touch_nothing_else() {
                     }
                 }
             }
-            reference.set(x, y, twopass::color::Rgb::new(sum[0], sum[1], sum[2]));
+            reference.set(x, y, twopass::base::color::Rgb::new(sum[0], sum[1], sum[2]));
         }
     }
     let (base, refined0, reported0) = render(&sol, &camera, 16, 0);

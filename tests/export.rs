@@ -15,8 +15,8 @@ use std::process::Command;
 use std::sync::OnceLock;
 
 use export_read::*;
+use twopass::base::progress::Silent;
 use twopass::export::{self, ExportOptions};
-use twopass::progress::Silent;
 use twopass::{Image, Scene, Settings, Solution};
 
 /// The Cornell box at 100 mm elements (quick), with its camera.

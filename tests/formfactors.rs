@@ -18,9 +18,9 @@ mod common;
 use std::sync::Arc;
 
 use common::*;
+use twopass::base::math::{Frame, Vec3};
+use twopass::base::progress::Silent;
 use twopass::hemicube::{exact, DeltaFormFactors, Hemicube, Viewpoint};
-use twopass::math::{Frame, Vec3};
-use twopass::progress::Silent;
 use twopass::radiosity::occluders;
 use twopass::raster::NO_ITEM;
 use twopass::settings::MeshSettings;
@@ -229,7 +229,7 @@ fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
     // 2.9e-4 (F 0.043).
     let mut seed = 12345u64;
     let mut rnd = || {
-        seed = twopass::math::hash_u64(seed);
+        seed = twopass::base::math::hash_u64(seed);
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     let delta = Arc::new(DeltaFormFactors::new(256));

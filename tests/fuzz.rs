@@ -367,7 +367,7 @@ fn solution_bytes() -> Vec<u8> {
     settings.mesh.max_patch_size = Some(200.0);
     settings.mesh.max_element_size = Some(200.0);
     settings.hemicube.resolution = 16;
-    let sol = Solution::compute(&scene.scene, &settings, &twopass::progress::Silent).unwrap();
+    let sol = Solution::compute(&scene.scene, &settings, &twopass::base::progress::Silent).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("s.tpsol");
     sol.save(&p).unwrap();

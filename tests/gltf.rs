@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use common::data;
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::light::Lights;
-use twopass::math::Vec3;
-use twopass::progress::Silent;
 use twopass::scene::{Polygon, Scene};
 use twopass::settings::Settings;
 use twopass::texture::{TextureSource, Vec2, Wrap};
@@ -217,7 +217,7 @@ fn the_khronos_cube_loads_its_external_buffer_and_texture() {
     assert_eq!((ulo, uhi), (lo, hi));
     // Outward faces: each normal points away from the centre.
     for p in scene.polygons() {
-        let n = twopass::math::polygon_normal(&p.vertices).unwrap();
+        let n = twopass::base::math::polygon_normal(&p.vertices).unwrap();
         let c = p.vertices.iter().copied().sum::<Vec3>() / 3.0;
         assert!(n.dot(c) > 0.0, "{}", p.source);
     }
@@ -310,7 +310,7 @@ fn instancing_transforms_and_every_index_type() {
             [[1., 0., 5.], [2., 0., 5.], [2., 1., 5.]]
         ));
         for p in scene.polygons() {
-            let n = twopass::math::polygon_normal(&p.vertices).unwrap();
+            let n = twopass::base::math::polygon_normal(&p.vertices).unwrap();
             assert!(close(n, Vec3::Z), "{}: {n}", p.source);
         }
         // UVs follow the corners; the texture is the 2 x 2 PNG, sRGB.

@@ -7,7 +7,7 @@
 //! consecutive indices (16 x 16 bins: the path tracer draws its 2-D
 //! samples so) and seeds that differ in one bit (the per-pixel streams).
 
-use twopass::math::{hash_unit, HashStream};
+use twopass::base::math::{hash_unit, HashStream};
 
 /// Chi-square of `counts` against equal expectation.
 fn chi2(counts: &[u64]) -> f64 {

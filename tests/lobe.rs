@@ -13,8 +13,8 @@
 //! deterministic, and a wrong density (a 1 % error in the exponent is
 //! enough) exceeds it many times over.
 
+use twopass::base::math::hash_unit;
 use twopass::lobe::{Lobe, WeightTable};
-use twopass::math::hash_unit;
 
 const SAMPLES: u64 = 400_000;
 

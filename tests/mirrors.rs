@@ -23,11 +23,11 @@
 use std::path::Path;
 use std::sync::Arc;
 
+use twopass::base::math::{Frame, Vec3};
+use twopass::base::progress::Silent;
 use twopass::hemicube::{
     exact, mirror_chain, DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows,
 };
-use twopass::math::{Frame, Vec3};
-use twopass::progress::Silent;
 use twopass::raster::NO_ITEM;
 use twopass::scene::file;
 use twopass::settings::{Mode, Settings};
@@ -55,7 +55,7 @@ fn look(p: Vec3, n: Vec3, scene: &[Occluder], windows: &[MirrorWindow], depth: u
 }
 
 fn quad(corners: [Vec3; 4], item: u32) -> Occluder {
-    let normal = twopass::math::polygon_normal(&corners).unwrap();
+    let normal = twopass::base::math::polygon_normal(&corners).unwrap();
     Occluder {
         corners,
         n_corners: 4,
@@ -385,7 +385,7 @@ fn nested_mirrors_show_the_image_of_an_image() {
         c
     };
     let target = t(-0.1, true);
-    assert!(twopass::math::polygon_normal(&target).unwrap().x < 0.0);
+    assert!(twopass::base::math::polygon_normal(&target).unwrap().x < 0.0);
     let scene = [quad(m1, 0), quad(m2, 1), quad(target, 2)];
     let windows = [
         MirrorWindow {
@@ -445,7 +445,7 @@ fn a_patch_sees_a_target_directly_and_again_in_the_mirror() {
         ]
     };
     let target = wall(0.5, 1.5);
-    assert!(twopass::math::polygon_normal(&target).unwrap().x < 0.0);
+    assert!(twopass::base::math::polygon_normal(&target).unwrap().x < 0.0);
     let floor = square(-100.0, 100.0, 0.0, true);
     let scene = [quad(floor, 0), quad(target, 1)];
     let windows = [MirrorWindow {

@@ -18,9 +18,9 @@ mod common;
 use std::path::Path;
 
 use common::{cornell_scene, data};
-use twopass::image::{compare, masked_mean, read_pgm_mask};
+use twopass::base::image::{compare, masked_mean, read_pgm_mask};
+use twopass::base::progress::Silent;
 use twopass::pathtrace::{render, PathSettings};
-use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::{Camera, Image};
 

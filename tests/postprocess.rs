@@ -15,10 +15,10 @@
 
 use std::path::Path;
 
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::camera::Camera;
-use twopass::math::Vec3;
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::Settings;
 use twopass::{Image, Rgb, Solution};

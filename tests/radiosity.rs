@@ -21,7 +21,7 @@ use std::path::Path;
 
 use common::*;
 use serde_json::Value;
-use twopass::progress::Silent;
+use twopass::base::progress::Silent;
 use twopass::radiosity::{solve_progressive, FormFactors, System};
 use twopass::scene::{mtl, obj};
 use twopass::settings::{Settings, SolverSettings};

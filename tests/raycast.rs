@@ -9,9 +9,9 @@
 mod common;
 
 use common::{cornell_scene, data};
-use twopass::image::compare;
-use twopass::math::Vec3;
-use twopass::progress::Silent;
+use twopass::base::image::compare;
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::scene::{Object, Polygon};
 use twopass::settings::{Method, Settings};
 use twopass::{Camera, Image, Material, Rgb, Scene, Solution};
@@ -67,7 +67,7 @@ fn inward_box(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, name: &
     let o = scene.add_object(Object {
         name: name.into(),
         meshing: Default::default(),
-        source: twopass::error::Location::file("test"),
+        source: twopass::base::error::Location::file("test"),
     });
     let c = |x: usize, y: usize, z: usize| {
         Vec3::new(
@@ -92,7 +92,7 @@ fn inward_box(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, name: &
             uvs: None,
             material: m,
             object: o,
-            source: twopass::error::Location::file("test"),
+            source: twopass::base::error::Location::file("test"),
         });
     }
 }
@@ -221,7 +221,7 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
     let lo = coarse.add_object(Object {
         name: "lamp".into(),
         meshing: Default::default(),
-        source: twopass::error::Location::file("test"),
+        source: twopass::base::error::Location::file("test"),
     });
     coarse.add_polygon(Polygon {
         vertices: vec![
@@ -234,7 +234,7 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
         uvs: None,
         material: lm,
         object: lo,
-        source: twopass::error::Location::file("test"),
+        source: twopass::base::error::Location::file("test"),
     });
     let fine = tessellate(&coarse, 92);
     assert!(fine.polygons().len() > 100_000, "{}", fine.polygons().len());

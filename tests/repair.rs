@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use common::data;
-use twopass::math::{self, Vec3};
+use twopass::base::math::{self, Vec3};
 use twopass::Scene;
 
 const MTL: &str = "newmtl white\nKd 0.7 0.7 0.7\nnewmtl light\nKd 0 0 0\nKe 5 5 5\n";

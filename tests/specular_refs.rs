@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 
 use common::refs::{self, check, rect_in, sym, Bounds};
-use twopass::image::masked_mean;
+use twopass::base::image::masked_mean;
 use twopass::Image;
 
 const RES: u32 = 64;

@@ -12,9 +12,9 @@ mod common;
 use std::path::Path;
 
 use common::data;
-use twopass::image::{compare, masked_mean};
+use twopass::base::image::{compare, masked_mean};
+use twopass::base::progress::Silent;
 use twopass::pathtrace::{self, PathSettings};
-use twopass::progress::Silent;
 use twopass::settings::{Method, Settings};
 use twopass::{Camera, Image, Scene, Solution};
 

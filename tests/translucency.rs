@@ -16,9 +16,9 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::hemicube::exact;
-use twopass::math::Vec3;
-use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::{Mode, Settings};
 use twopass::Solution;
@@ -255,8 +255,8 @@ fn the_floor_under_a_sheet_gets_the_transmitted_light() {
 /// rounding boundary are left out (f32 against f64).
 #[test]
 fn the_rings_pattern_is_its_definition() {
+    use twopass::base::math::Frame;
     use twopass::material::{MapSource, Pattern, SpreadMap, TranslucencyMap, MAP_LEVELS};
-    use twopass::math::Frame;
     let (black, white, tile) = (0.79f32, 0.05f32, 0.4f32);
     let map = SpreadMap::load(&TranslucencyMap {
         source: MapSource::Pattern(Pattern::Rings),

@@ -16,7 +16,7 @@
 mod common;
 
 use common::refs::{self, check, rect_in, sym, Bounds};
-use twopass::image::masked_mean;
+use twopass::base::image::masked_mean;
 use twopass::Image;
 
 const SIZE: (u32, u32) = (96, 64);

@@ -16,7 +16,7 @@
 
 use std::path::Path;
 
-use twopass::progress::Silent;
+use twopass::base::progress::Silent;
 use twopass::scene::file;
 use twopass::settings::Mode;
 use twopass::Solution;

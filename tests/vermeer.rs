@@ -27,9 +27,9 @@
 
 use std::path::{Path, PathBuf};
 
-use twopass::math::Vec3;
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::scene::file::{self, SceneFile};
 use twopass::settings::RenderSettings;
 use twopass::{Camera, Image, Mesh, Solution};

@@ -30,8 +30,8 @@ use std::time::Duration;
 
 use serde_json::{json, Value};
 
+use twopass::base::progress::Silent;
 use twopass::postprocess::Postprocess;
-use twopass::progress::Silent;
 use twopass::settings::RenderSettings;
 use twopass::{Camera, Solution};
 use view_util::webdriver::{data_url_bytes, tools_present, Browser};

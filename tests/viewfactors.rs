@@ -8,7 +8,7 @@
 mod common;
 
 use common::*;
-use twopass::progress::Silent;
+use twopass::base::progress::Silent;
 use twopass::viewfactors::{self, Accuracy, ViewFactorSettings, ViewFactors};
 
 const EXACT: ViewFactorSettings = ViewFactorSettings {
@@ -182,22 +182,22 @@ fn an_enclosure_with_an_obstacle_closes_in_exact_mode() {
     // and the cube too, over 1).
     let mut polys = Vec::new();
     let names = ["x0", "x1", "y0", "y1", "z0", "z1"];
-    let to64 = |f: Vec<twopass::math::Vec3>| -> Vec<[f64; 3]> {
+    let to64 = |f: Vec<twopass::base::math::Vec3>| -> Vec<[f64; 3]> {
         f.iter()
             .map(|v| [v.x as f64, v.y as f64, v.z as f64])
             .collect()
     };
     let room = twopass::scene::file::box_faces(
-        twopass::math::Vec3::ZERO,
-        twopass::math::Vec3::new(2.0, 1.0, 1.0),
+        twopass::base::math::Vec3::ZERO,
+        twopass::base::math::Vec3::new(2.0, 1.0, 1.0),
     );
     for (mut f, n) in room.into_iter().zip(names) {
         f.reverse();
         polys.push((n.to_string(), vec![to64(f)]));
     }
     let cube = twopass::scene::file::box_faces(
-        twopass::math::Vec3::new(0.7, 0.3, 0.2),
-        twopass::math::Vec3::new(1.1, 0.7, 0.6),
+        twopass::base::math::Vec3::new(0.7, 0.3, 0.2),
+        twopass::base::math::Vec3::new(1.1, 0.7, 0.6),
     );
     polys.push(("cube".into(), cube.into_iter().map(to64).collect()));
     let vf = viewfactors::compute(&scene_of(&polys), &EXACT, &Silent).unwrap();

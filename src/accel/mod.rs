@@ -63,7 +63,7 @@
 //! exactly the brute-force answer; primary rays through pixel centres see the
 //! same element as the rasteriser's item buffer.
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 use glam::{BVec4A, Vec4};
 
 /// Triangles per leaf at most (one [`Tri4`] packet).

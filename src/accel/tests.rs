@@ -2,7 +2,7 @@
 //! nearest (or any) hit of all triangles.
 
 use super::*;
-use crate::math::hash_unit;
+use crate::base::math::hash_unit;
 
 fn random_soup(n: usize) -> Vec<[Vec3; 3]> {
     let r = |k: u64| hash_unit(11, k) * 10.0 - 5.0;

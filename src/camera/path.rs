@@ -22,8 +22,8 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use crate::base::error::{Error, Location, Result};
 use crate::camera::Camera;
-use crate::error::{Error, Location, Result};
 
 /// Most frames a path may have (a guard against absurd counts).
 pub const MAX_FRAMES: u32 = 100_000;

@@ -13,7 +13,7 @@ use std::sync::Mutex;
 use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use twopass::progress::Progress;
+use twopass::base::progress::Progress;
 use twopass::scene::file::SceneFile;
 use twopass::settings::{Method, Mode, Settings};
 use twopass::{Camera, Scene};
@@ -203,10 +203,10 @@ pub fn apply(pass: &PassArgs, s: &mut Settings) {
 /// validated: a bad value is an error naming the flag.
 pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
     use twopass::light::{Sky, SkyModel, Sun, SUN_ANGULAR_DIAMETER};
-    let colour = |flag: &str, v: &[f32]| -> Result<twopass::color::Rgb> {
+    let colour = |flag: &str, v: &[f32]| -> Result<twopass::base::color::Rgb> {
         match *v {
-            [g] => Ok(twopass::color::Rgb::splat(g)),
-            [r, g, b] => Ok(twopass::color::Rgb::new(r, g, b)),
+            [g] => Ok(twopass::base::color::Rgb::splat(g)),
+            [r, g, b] => Ok(twopass::base::color::Rgb::new(r, g, b)),
             _ => bail!("--{flag}: give one grey value or R,G,B"),
         }
     };
@@ -218,7 +218,7 @@ pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
                 Some(SkyModelArg::CieOvercast) => SkyModel::CieOvercast { zenith: c },
                 _ => SkyModel::Uniform { radiance: c },
             };
-            let up = lights.sky.map_or(twopass::math::Vec3::Y, |s| s.up);
+            let up = lights.sky.map_or(twopass::base::math::Vec3::Y, |s| s.up);
             lights.sky = Some(Sky { model, up });
         }
         (None, Some(_)) => {
@@ -231,7 +231,7 @@ pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
             let &[x, y, z] = d.as_slice() else {
                 bail!("--sun-direction: give X,Y,Z (towards the sun)");
             };
-            let d = twopass::math::Vec3::new(x, y, z);
+            let d = twopass::base::math::Vec3::new(x, y, z);
             if !(d.is_finite() && d.length() > 0.0) {
                 bail!("--sun-direction: {d} is not a direction");
             }
@@ -259,7 +259,7 @@ pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
         }
         (None, None) => {}
     }
-    lights.validate(&twopass::error::Location::file("the command line"))?;
+    lights.validate(&twopass::base::error::Location::file("the command line"))?;
     Ok(())
 }
 

@@ -89,7 +89,7 @@ impl FramePattern {
                 "output `{text}` names one file, but the camera path has {frames} frames: put the frame number in it, e.g. frames/%04d.png"
             );
         }
-        twopass::image::Format::from_path(&out.path(0))?;
+        twopass::base::image::Format::from_path(&out.path(0))?;
         Ok(out)
     }
 
@@ -122,7 +122,7 @@ impl Frames {
         let mut path = CameraPath::load(file)?;
         path.resize(a.width, a.height);
         for (k, c) in path.cameras().iter().enumerate() {
-            c.validate(&twopass::error::Location::file(file))
+            c.validate(&twopass::base::error::Location::file(file))
                 .with_context(|| format!("frame {k} at the size of --width/--height"))?;
         }
         let output = a
@@ -222,7 +222,7 @@ fn render_frames(
         let image = if diffuse_only {
             post.render_diffuse(camera)?
         } else {
-            post.render(camera, &twopass::progress::Silent)?.0
+            post.render(camera, &twopass::base::progress::Silent)?.0
         };
         render_seconds += t.elapsed().as_secs_f64();
         let t = Instant::now();

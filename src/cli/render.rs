@@ -94,7 +94,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     // Refuse a bad extension before doing any work.
-    twopass::image::Format::from_path(&output)?;
+    twopass::base::image::Format::from_path(&output)?;
     if a.method == MethodArg::Pathtrace {
         let camera = camera.expect("a single view");
         return path_trace(a, &scene, &camera, &settings, &output, progress, quiet, t0);
@@ -252,7 +252,10 @@ fn view_camera(
         }
         (None, None) => {
             let (lo, hi) = scene.bounds();
-            let up = scene.lights().sky.map_or(twopass::math::Vec3::Y, |s| s.up);
+            let up = scene
+                .lights()
+                .sky
+                .map_or(twopass::base::math::Vec3::Y, |s| s.up);
             let c = Camera::framing(lo, hi, up, 512, 512);
             if !quiet {
                 eprintln!(
@@ -265,7 +268,7 @@ fn view_camera(
     };
     camera.resize(a.width, a.height);
     camera
-        .validate(&twopass::error::Location::file(
+        .validate(&twopass::base::error::Location::file(
             a.camera.clone().unwrap_or_default(),
         ))
         .context("invalid camera")?;

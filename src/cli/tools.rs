@@ -32,7 +32,7 @@ pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
         VfFormat::Csv => vf.to_csv(),
     };
     match &a.output {
-        Some(p) => twopass::image::atomic_write(p, |f| {
+        Some(p) => twopass::base::image::atomic_write(p, |f| {
             use std::io::Write;
             f.write_all(text.as_bytes())
                 .map_err(|e| twopass::Error::io(p, e))
@@ -193,7 +193,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     }
     let test = twopass::Image::read(&a.test)?;
     let reference = twopass::Image::read(&a.reference)?;
-    let Some(m) = twopass::image::compare(&test, &reference, a.noise) else {
+    let Some(m) = twopass::base::image::compare(&test, &reference, a.noise) else {
         bail!(
             "{} is {}x{} but {} is {}x{}",
             a.test.display(),
@@ -209,7 +209,7 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
     }
     let mask_ratio = match &a.mask {
         Some(p) => {
-            let (w, h, mask) = twopass::image::read_pgm_mask(p)?;
+            let (w, h, mask) = twopass::base::image::read_pgm_mask(p)?;
             if (w, h) != (test.width(), test.height()) {
                 bail!(
                     "{}: the mask is {w}x{h}, the images {}x{}",
@@ -219,16 +219,16 @@ pub fn compare(a: &CompareArgs) -> Result<()> {
                 );
             }
             let (t, r) = (
-                twopass::image::masked_mean(&test, &mask),
-                twopass::image::masked_mean(&reference, &mask),
+                twopass::base::image::masked_mean(&test, &mask),
+                twopass::base::image::masked_mean(&reference, &mask),
             );
             Some([t[0] / r[0], t[1] / r[1], t[2] / r[2]])
         }
         None => None,
     };
     if let Some(p) = &a.diff {
-        let d =
-            twopass::image::difference_image(&test, &reference, a.diff_scale).expect("same size");
+        let d = twopass::base::image::difference_image(&test, &reference, a.diff_scale)
+            .expect("same size");
         d.write(p, 0.0)?;
     }
     if a.json {

@@ -49,7 +49,7 @@ pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
         None => framing(&solution),
     };
     camera
-        .validate(&twopass::error::Location::file(&a.inputs[0]))
+        .validate(&twopass::base::error::Location::file(&a.inputs[0]))
         .context("invalid camera")?;
     let glb = bake(&solution, settings.render.exposure)?;
     // The solution lives as long as the server, which is the process.
@@ -93,15 +93,15 @@ fn framing(solution: &Solution) -> Camera {
     let p = solution.mesh().positions();
     let lo = p
         .iter()
-        .fold(twopass::math::Vec3::splat(f32::MAX), |a, &b| a.min(b));
+        .fold(twopass::base::math::Vec3::splat(f32::MAX), |a, &b| a.min(b));
     let hi = p
         .iter()
-        .fold(twopass::math::Vec3::splat(f32::MIN), |a, &b| a.max(b));
+        .fold(twopass::base::math::Vec3::splat(f32::MIN), |a, &b| a.max(b));
     let up = solution
         .mesh()
         .lights()
         .sky
-        .map_or(twopass::math::Vec3::Y, |s| s.up);
+        .map_or(twopass::base::math::Vec3::Y, |s| s.up);
     Camera::framing(lo, hi, up, 640, 480)
 }
 

@@ -31,8 +31,8 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
-use crate::color::Rgb;
-use crate::math::{self, Vec3};
+use crate::base::color::Rgb;
+use crate::base::math::{self, Vec3};
 use crate::texture::{Texture, TextureMap, Wrap};
 use crate::Solution;
 

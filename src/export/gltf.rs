@@ -17,7 +17,7 @@ use serde_json::{json, Value};
 
 use super::bake::{Baked, BakedMaterial, BakedPrimitive, BakedTexture};
 use super::ExportOptions;
-use crate::error::{Error, Location, Result};
+use crate::base::error::{Error, Location, Result};
 use crate::texture::Wrap;
 use crate::Solution;
 use glam::{Mat3, Quat, Vec3};
@@ -301,7 +301,7 @@ fn encode_png(t: &BakedTexture) -> Result<Vec<u8>> {
     for y in 0..h {
         for x in 0..w {
             let l = tex.texel(x, y);
-            rgb.extend(l.0.map(|v| (crate::color::srgb_encode(v) * 255.0 + 0.5) as u8));
+            rgb.extend(l.0.map(|v| (crate::base::color::srgb_encode(v) * 255.0 + 0.5) as u8));
         }
     }
     let mut out = Vec::new();

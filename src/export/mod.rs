@@ -29,7 +29,7 @@ mod ply;
 
 use std::path::Path;
 
-use crate::error::{Error, Location, Result};
+use crate::base::error::{Error, Location, Result};
 use crate::Solution;
 pub use bake::{bake, Baked};
 
@@ -149,7 +149,7 @@ pub fn encode(
 pub fn write(path: &Path, solution: &Solution, options: &ExportOptions) -> Result<Exported> {
     let format = Format::of_path(path)?;
     let (bytes, vertices, triangles) = encode(solution, options, format)?;
-    crate::image::atomic_write(path, |f| {
+    crate::base::image::atomic_write(path, |f| {
         use std::io::Write;
         f.write_all(&bytes).map_err(|e| Error::io(path, e))
     })?;

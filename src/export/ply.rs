@@ -51,7 +51,7 @@ pub(super) fn encode(baked: &Baked, options: &ExportOptions) -> Vec<u8> {
                 out.extend_from_slice(&c.to_le_bytes());
             }
             for c in p.radiance[i] {
-                out.push((crate::color::srgb_encode(c * scale) * 255.0 + 0.5) as u8);
+                out.push((crate::base::color::srgb_encode(c * scale) * 255.0 + 0.5) as u8);
             }
             for c in p.radiance[i] {
                 out.extend_from_slice(&c.to_le_bytes());

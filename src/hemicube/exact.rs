@@ -8,7 +8,7 @@
 //! half-space above the point's tangent plane. This is the independent check
 //! of the hemi-cube, and of anything else that estimates form factors.
 
-use crate::math::{DVec3, Vec3};
+use crate::base::math::{DVec3, Vec3};
 
 /// Form factor from the point `p` with unit normal `n` to the planar polygon
 /// `polygon`, ignoring occlusion and the polygon's orientation (both faces

@@ -8,8 +8,8 @@
 //! uniform sky costs no lookups (`pi L` times [`RowSums::empty`]).
 
 use super::RowSums;
+use crate::base::math::{Frame, Vec3};
 use crate::light::{Sky, SkyModel};
-use crate::math::{Frame, Vec3};
 use crate::raster::NO_ITEM;
 
 /// The sky if its radiance varies with direction (so that every empty

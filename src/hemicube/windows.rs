@@ -10,7 +10,7 @@
 //! the methods here extend [`Hemicube`] with that pass.
 
 use super::{seen_as, Hemicube, Occluder, Viewpoint, BACK_ITEM};
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 
 /// A planar specular surface seen as a window into a virtual world (the

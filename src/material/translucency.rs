@@ -5,8 +5,8 @@
 //! weight table per level).
 
 use super::{MapSource, Pattern, TranslucencyMap};
-use crate::error::{Error, Location, Result};
-use crate::math::{Frame, Vec3};
+use crate::base::error::{Error, Location, Result};
+use crate::base::math::{Frame, Vec3};
 
 /// A translucency map's grey levels are quantised to this many steps.
 pub const MAP_LEVELS: u32 = 32;

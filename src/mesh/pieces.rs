@@ -8,8 +8,8 @@
 //! Its own file because it is pure polygon geometry, decided once per
 //! polygon before any patch exists; the lattices only see its pieces.
 
+use crate::base::math::{self, Vec3};
 use crate::material::Material;
-use crate::math::{self, Vec3};
 use crate::scene::Polygon;
 use crate::texture::Vec2;
 

@@ -16,7 +16,7 @@
 
 use std::collections::HashMap;
 
-use crate::math::{self, Vec3};
+use crate::base::math::{self, Vec3};
 use crate::mesh::{Element, Mesh, WeldClass, NO_TWIN, NO_VERTEX};
 use crate::texture::Vec2;
 
@@ -155,7 +155,7 @@ impl Mesh {
                 for (ci, c) in children.into_iter().enumerate() {
                     if textured {
                         out.element_uvs.push(child_uvs.as_ref().map(|u| u[ci]));
-                        out.element_reflectance.push(crate::color::Rgb::BLACK);
+                        out.element_reflectance.push(crate::base::color::Rgb::BLACK);
                         fresh.push(true);
                     }
                     let k = if c[3] == NO_VERTEX { 3 } else { 4 };
@@ -284,10 +284,10 @@ fn child_uvs(uv: &[Vec2; 4], n: usize) -> [[Vec2; 4]; 4] {
 
 #[cfg(test)]
 mod tests {
-    use crate::color::Rgb;
-    use crate::error::Location;
+    use crate::base::color::Rgb;
+    use crate::base::error::Location;
+    use crate::base::math::{self, Vec3};
     use crate::material::Material;
-    use crate::math::{self, Vec3};
     use crate::mesh::Mesh;
     use crate::scene::{Object, ObjectMeshing, Polygon, Scene};
     use crate::settings::MeshSettings;

@@ -25,7 +25,7 @@
 
 use rayon::prelude::*;
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::texture::Vec2;
 
@@ -188,10 +188,10 @@ pub(super) fn triangle_uv(uv: &[Vec2; 3], a: f32, b: f32) -> Vec2 {
 /// holds it (exact for an affine mapping, which a planar polygon's UVs
 /// are when they come from a projection).
 pub(super) fn uv_of_point(
-    vs: &[crate::math::Vec3],
+    vs: &[crate::base::math::Vec3],
     uv: &[Vec2],
-    p: crate::math::Vec3,
-    normal: crate::math::Vec3,
+    p: crate::base::math::Vec3,
+    normal: crate::base::math::Vec3,
 ) -> Vec2 {
     let mut best = (f32::NEG_INFINITY, uv[0]);
     for k in 1..vs.len() - 1 {
@@ -217,9 +217,9 @@ mod tests {
     use std::sync::Arc;
 
     use super::*;
-    use crate::error::Location;
+    use crate::base::error::Location;
+    use crate::base::math::Vec3;
     use crate::material::Material;
-    use crate::math::Vec3;
     use crate::scene::{Object, ObjectMeshing, Polygon, Scene};
     use crate::settings::MeshSettings;
     use crate::texture::{Texture, TextureMap, Wrap};

@@ -7,7 +7,7 @@
 //! Its own file because twins are a relation between elements, built once
 //! after a surface's lattices and kept by refinement and texturing.
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 use crate::mesh::{Mesh, NO_VERTEX};
 use crate::texture::Vec2;
 

@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 use crate::mesh::Mesh;
 use crate::scene::MaterialId;
 

@@ -10,7 +10,7 @@ use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 use crate::mesh::{Mesh, Surface};
 
 /// A planar specular surface seen as a window into a virtual world.

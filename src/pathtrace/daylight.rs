@@ -4,9 +4,9 @@
 //! panes) weighted by their transmittance.
 
 use super::Tracer;
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::math::{HashStream, Vec3};
 use crate::lobe::Lobe;
-use crate::math::{HashStream, Vec3};
 
 /// Most thin sheets a shadow ray passes before it counts as blocked.
 const MAX_SHEETS: u32 = 16;

@@ -4,8 +4,8 @@
 //! file because primary samples and frustum rays alike shade through it:
 //! it is the one place the postprocess turns a solution into radiance.
 
-use crate::color::Rgb;
-use crate::math::{Frame, Vec3};
+use crate::base::color::Rgb;
+use crate::base::math::{Frame, Vec3};
 use crate::mesh::Mesh;
 
 use super::Postprocess;

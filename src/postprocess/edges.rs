@@ -7,8 +7,8 @@
 
 use rayon::prelude::*;
 
-use crate::color::Rgb;
-use crate::image::Image;
+use crate::base::color::Rgb;
+use crate::base::image::Image;
 use crate::raster::ItemBuffer;
 
 use super::primary::Primary;

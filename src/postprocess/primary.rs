@@ -9,12 +9,12 @@
 use glam::Vec4;
 use rayon::prelude::*;
 
+use crate::base::color::Rgb;
+use crate::base::image::Image;
+use crate::base::math::{hash_u64, Vec3};
+use crate::base::progress::Progress;
 use crate::camera::View;
-use crate::color::Rgb;
-use crate::image::Image;
-use crate::math::{hash_u64, Vec3};
 use crate::mesh::NO_TWIN;
-use crate::progress::Progress;
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 
 use super::edges::Coverage;
@@ -364,7 +364,7 @@ impl<'p, 'a> Primary<'p, 'a> {
         if !glossy.is_empty() {
             let m = glossy.len();
             let k = (post.settings.frusta_per_pixel as usize).min(m);
-            let offset = crate::math::hash_unit(key, 1);
+            let offset = crate::base::math::hash_unit(key, 1);
             for j in 0..k {
                 let idx = (((j as f32 + offset) * m as f32 / k as f32) as usize).min(m - 1);
                 let hit = glossy[idx];

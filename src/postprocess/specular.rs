@@ -29,11 +29,11 @@ use std::sync::atomic::Ordering;
 use std::time::Instant;
 
 use super::{DisplayElement, Postprocess};
-use crate::color::Rgb;
-use crate::error::Result;
+use crate::base::color::Rgb;
+use crate::base::error::Result;
+use crate::base::math::{hash_u64, hash_unit, Frame, Vec3};
 use crate::lobe::{Lobe, SpecularSplit, WeightTable};
 use crate::material::{Material, SpreadMap};
-use crate::math::{hash_u64, hash_unit, Frame, Vec3};
 use crate::mesh::Mesh;
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 use crate::settings::{FrustumVisibility, RenderSettings};

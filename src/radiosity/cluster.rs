@@ -16,7 +16,7 @@
 //! Invariant (tested below): every element is in exactly one cluster, and
 //! a cluster's area is the sum of its elements'.
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 use crate::mesh::Mesh;
 
 /// Largest angle between an element's normal and its cluster's mean normal.

@@ -4,7 +4,7 @@
 //! rays, enters the solution before the shooting.
 
 use super::{SolveReport, System};
-use crate::color::Rgb;
+use crate::base::color::Rgb;
 
 /// The exact first bounce of the sky, suns and point lights: each
 /// element's `rho H` joins its radiosity and (unless `direct_only`) its

@@ -16,12 +16,12 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::math::{hash_unit, Frame};
+use crate::base::progress::Progress;
 use crate::hemicube::{DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows};
-use crate::math::{hash_unit, Frame};
 use crate::mesh::Mesh;
 use crate::mesh::MirrorSurface;
-use crate::progress::Progress;
 use crate::settings::{HemicubeSettings, Mode};
 
 /// Per element: its row, its rows through windows, (row sum, back-face

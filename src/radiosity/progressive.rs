@@ -13,8 +13,8 @@
 //! the furnace; a shot cap stops early and the ambient term fills in.
 
 use super::{direct, DirectLight, FormFactors};
-use crate::color::Rgb;
-use crate::progress::Progress;
+use crate::base::color::Rgb;
+use crate::base::progress::Progress;
 use crate::settings::{Mode, SolverSettings};
 
 /// The linear system in the solver's terms.
@@ -369,7 +369,7 @@ fn add_ambient(sys: &System, unshot: &[[f64; 3]], b: &mut [[f64; 3]], report: &m
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::progress::Silent;
+    use crate::base::progress::Silent;
 
     /// Two facing unit squares 1 apart, open (case c1 of
     /// radiosity_cases.json): the closed form

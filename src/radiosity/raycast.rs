@@ -40,9 +40,9 @@ use std::time::{Duration, Instant};
 
 use super::cluster::Clusters;
 use super::SolveReport;
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
-use crate::progress::Progress;
 use crate::settings::{Mode, Settings};
 
 pub mod daylight;

@@ -16,10 +16,10 @@ mod vertex;
 
 use std::time::Instant;
 
-use crate::color::Rgb;
-use crate::error::{Error, Result};
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Result};
+use crate::base::progress::Progress;
 use crate::mesh::Mesh;
-use crate::progress::Progress;
 use crate::radiosity::raycast::{self, RaycastReport};
 use crate::radiosity::{FormFactorStats, FormFactors, SolveReport};
 use crate::scene::Scene;
@@ -83,7 +83,7 @@ impl Solution {
         // Loaders validate where they read the lights; this guards the API.
         scene
             .lights()
-            .validate(&crate::error::Location::file("the scene's lights"))?;
+            .validate(&crate::base::error::Location::file("the scene's lights"))?;
         let t0 = Instant::now();
         let mesh = Mesh::build(scene, &settings.mesh)?;
         let seconds_mesh = t0.elapsed().as_secs_f64();

@@ -16,8 +16,8 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::base::error::{Error, Location, Result};
 use crate::camera::Camera;
-use crate::error::{Error, Location, Result};
 use crate::scene::lights_file::{lights_from_defs, PointDef, SkyDef, SunDef};
 use crate::scene::Scene;
 use crate::settings::{
@@ -146,7 +146,7 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::polygon_normal;
+    use crate::base::math::polygon_normal;
 
     const GOOD: &str = r#"
 [camera]

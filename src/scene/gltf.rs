@@ -46,11 +46,11 @@ use ::gltf::mesh::Mode;
 use ::gltf::{Document, Semantic};
 use glam::{Mat3, Mat4};
 
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Location, Result};
+use crate::base::math::Vec3;
 use crate::camera::Camera;
-use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
 use crate::light::{PointLight, Spot, Sun};
-use crate::math::Vec3;
 use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
 use crate::scene::{MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
 use crate::texture::{TextureMap, Vec2};

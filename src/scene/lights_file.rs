@@ -4,9 +4,9 @@
 
 use serde::Deserialize;
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::math::Vec3;
 use crate::light::{Lights, PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
-use crate::math::Vec3;
 
 /// A colour: one grey number or `[r, g, b]`.
 #[derive(Deserialize, Clone, Copy)]

@@ -29,10 +29,10 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Location, Result};
+use crate::base::math::Vec3;
 use crate::material::Material;
-use crate::math::Vec3;
 use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
 use crate::scene::{mtl, MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
 use crate::texture::Vec2;

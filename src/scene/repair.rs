@@ -8,8 +8,8 @@
 
 use std::collections::HashMap;
 
-use crate::error::Location;
-use crate::math::{self, Vec3};
+use crate::base::error::Location;
+use crate::base::math::{self, Vec3};
 use crate::scene::MAX_COORDINATE;
 use crate::texture::Vec2;
 

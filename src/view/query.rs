@@ -3,8 +3,8 @@
 //! validated [`Camera`], or a message for a 400 answer that names the
 //! parameter at fault.
 
+use crate::base::error::Location;
 use crate::camera::Camera;
-use crate::error::Location;
 
 /// Largest refinement side in pixels: one `/refine` at 2048 x 2048 of the
 /// Cornell box takes seconds; anything larger is a mistake or an attack.

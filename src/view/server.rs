@@ -13,10 +13,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::base::progress::Silent;
 use crate::camera::Camera;
 use crate::light::{Sky, SkyModel};
 use crate::postprocess::Postprocess;
-use crate::progress::Silent;
 use crate::view::query::{parse_refine, MAX_REFINE_SIDE};
 use crate::view::routes::{route, Route};
 
@@ -262,8 +262,8 @@ pub fn serve(server: tiny_http::Server, viewer: Arc<Viewer>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::color::Rgb;
-    use crate::math::Vec3;
+    use crate::base::color::Rgb;
+    use crate::base::math::Vec3;
 
     /// What `/config` gives the page for each sky model: the page's
     /// shader evaluates the same formula as `Sky::radiance` from these.

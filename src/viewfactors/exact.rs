@@ -27,9 +27,9 @@
 use rayon::prelude::*;
 
 use crate::accel::Bvh;
+use crate::base::math::{DVec3, Vec3};
+use crate::base::progress::Progress;
 use crate::hemicube::exact::point_to_polygon_f64;
-use crate::math::{DVec3, Vec3};
-use crate::progress::Progress;
 use glam::Vec4;
 
 /// Dunavant's degree-5 rule: (barycentric a, b, weight) for the orbit
@@ -105,7 +105,7 @@ pub struct Poly {
 impl Poly {
     pub fn new(vertices: &[Vec3]) -> Poly {
         let v: Vec<DVec3> = vertices.iter().map(|p| p.as_dvec3()).collect();
-        let nn = crate::math::newell(vertices);
+        let nn = crate::base::math::newell(vertices);
         let area = nn.length() / 2.0;
         let normal = nn.normalize_or_zero();
         let tris: Vec<[DVec3; 3]> = (1..v.len().saturating_sub(1))

@@ -25,10 +25,10 @@ use serde::Serialize;
 
 use crate::accel::Bvh;
 
-use crate::error::{Error, Result};
-use crate::math;
+use crate::base::error::{Error, Result};
+use crate::base::math;
+use crate::base::progress::Progress;
 use crate::mesh::Mesh;
-use crate::progress::Progress;
 use crate::radiosity::FormFactors;
 use crate::scene::{ObjectId, Scene};
 use crate::settings::{HemicubeSettings, MeshSettings, Mode};

@@ -10,9 +10,9 @@
 
 use std::path::Path;
 
-use twopass::image::{compare, masked_mean};
+use twopass::base::image::{compare, masked_mean};
+use twopass::base::progress::Silent;
 use twopass::pathtrace::{self, PathSettings};
-use twopass::progress::Silent;
 use twopass::scene::file;
 use twopass::{Image, Solution};
 

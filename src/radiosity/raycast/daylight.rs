@@ -11,9 +11,9 @@
 use rayon::prelude::*;
 
 use super::tracer::{stream, Tracer};
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::math::{HashStream, Vec3};
 use crate::light::Lights;
-use crate::math::{HashStream, Vec3};
 use crate::mesh::Mesh;
 use crate::settings::Settings;
 

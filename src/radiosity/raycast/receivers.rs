@@ -13,9 +13,9 @@ use rayon::prelude::*;
 use super::daylight::{points_at, suns_at};
 use super::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use super::Materials;
-use crate::color::Rgb;
-use crate::math::{Frame, Vec3};
-use crate::progress::Progress;
+use crate::base::color::Rgb;
+use crate::base::math::{Frame, Vec3};
+use crate::base::progress::Progress;
 use crate::radiosity::cluster::Clusters;
 use crate::radiosity::solution::fill_from_neighbours;
 

@@ -6,8 +6,8 @@
 use rayon::prelude::*;
 
 use crate::accel::Bvh;
-use crate::color::Rgb;
-use crate::math::{cosine_hemisphere, hash_u64, Frame, HashStream, Vec3};
+use crate::base::color::Rgb;
+use crate::base::math::{cosine_hemisphere, hash_u64, Frame, HashStream, Vec3};
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::settings::{Mode, Settings};
 

@@ -16,9 +16,9 @@ use rayon::prelude::*;
 
 use super::tracer::{cosine_direction, near_distance, stream, Tracer};
 use super::Materials;
-use crate::color::Rgb;
-use crate::math::Frame;
-use crate::progress::Progress;
+use crate::base::color::Rgb;
+use crate::base::math::Frame;
+use crate::base::progress::Progress;
 use crate::radiosity::cluster::Clusters;
 use crate::radiosity::SolveReport;
 use crate::settings::SolverSettings;

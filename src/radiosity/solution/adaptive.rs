@@ -6,7 +6,7 @@
 //! Its own file because choosing what to split is a criterion of its own
 //! (the interpolation error), apart from the solve it follows.
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
 use crate::mesh::Mesh;
 use crate::radiosity::FormFactors;
 use crate::settings::Settings;

@@ -14,7 +14,7 @@
 //! passes (bake once, render many views), apart from how a solution is
 //! computed.
 
-use crate::error::{Error, Location, Result};
+use crate::base::error::{Error, Location, Result};
 use crate::radiosity::solution::Solution;
 
 /// The first word of a saved solution.
@@ -44,7 +44,7 @@ impl Solution {
             body.len(),
             fnv1a64(&body)
         );
-        crate::image::atomic_write(path, |f| {
+        crate::base::image::atomic_write(path, |f| {
             use std::io::Write;
             let mut w = std::io::BufWriter::new(f);
             w.write_all(header.as_bytes())

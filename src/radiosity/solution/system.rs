@@ -10,10 +10,10 @@
 
 use std::time::Instant;
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
+use crate::base::progress::Progress;
 use crate::hemicube::decode_mirror_chain;
 use crate::mesh::Mesh;
-use crate::progress::Progress;
 use crate::radiosity::raycast::daylight::element_direct_light;
 use crate::radiosity::{solve_progressive, FormFactors, SolveReport, System};
 use crate::settings::Settings;
@@ -143,7 +143,7 @@ fn sky_with_windows(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::progress::Silent;
+    use crate::base::progress::Silent;
     use crate::scene::file;
 
     #[test]

@@ -8,7 +8,7 @@
 //! the ray-cast receivers fill their unreached vertices the same way
 //! ([`fill_from_neighbours`]).
 
-use crate::color::Rgb;
+use crate::base::color::Rgb;
 use crate::mesh::Mesh;
 
 /// Sets each T-vertex to the mean of its coarse edge's ends, coarse to fine.

@@ -9,8 +9,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Location, Result};
 use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
 use crate::scene::{MaterialId, Scene};
 use crate::texture::{TextureMap, TextureSource, Wrap};

@@ -9,8 +9,8 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use crate::error::{Error, Location};
-use crate::math::Vec3;
+use crate::base::error::{Error, Location};
+use crate::base::math::Vec3;
 use crate::scene::{obj, MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
 
 use super::primitives::{BoxDef, CylinderDef, Faces, QuadDef, SphereDef};

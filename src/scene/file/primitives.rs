@@ -6,7 +6,7 @@
 
 use serde::Deserialize;
 
-use crate::math::Vec3;
+use crate::base::math::Vec3;
 
 /// A primitive's faces: corners (counter-clockwise seen from the front) and,
 /// for curved shapes, each corner's exact normal.
@@ -207,7 +207,7 @@ pub fn cylinder_faces(
     inward: bool,
 ) -> Vec<(Vec<Vec3>, Option<Vec<Vec3>>)> {
     let axis = (top - base).normalize();
-    let f = crate::math::Frame::from_normal(axis);
+    let f = crate::base::math::Frame::from_normal(axis);
     let radial = |j: u32| {
         let ph = std::f32::consts::TAU * (j % slices) as f32 / slices as f32;
         f.t * ph.cos() + f.b * ph.sin()
@@ -264,7 +264,7 @@ pub fn box_faces(lo: Vec3, hi: Vec3) -> Vec<Vec<Vec3>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::{polygon_centroid, polygon_normal};
+    use crate::base::math::{polygon_centroid, polygon_normal};
 
     #[test]
     fn box_faces_point_outwards() {
@@ -283,7 +283,7 @@ mod tests {
         assert_eq!(faces.len(), 96);
         let area: f64 = faces
             .iter()
-            .map(|(v, _)| crate::math::polygon_area(v))
+            .map(|(v, _)| crate::base::math::polygon_area(v))
             .sum();
         // Inscribed: a little below 4 pi r^2.
         let sphere = 4.0 * std::f64::consts::PI * 0.25;

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::{buffer, Accessor, Document};
 
-use crate::error::{Error, Location, Result};
+use crate::base::error::{Error, Location, Result};
 use crate::texture::TextureSource;
 
 /// Every buffer's bytes, index by index, each checked to hold at least its

@@ -28,8 +28,8 @@
 use ::gltf::texture::WrappingMode;
 
 use super::{data, Loader};
-use crate::color::Rgb;
-use crate::error::{Error, Location, Result};
+use crate::base::color::Rgb;
+use crate::base::error::{Error, Location, Result};
 use crate::material::{spread_from_ns, Material};
 use crate::scene::MaterialId;
 use crate::texture::{Texture, TextureMap, Wrap};

@@ -8,8 +8,8 @@
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use crate::color::{srgb_encode, Rgb};
-use crate::error::{Error, Result};
+use crate::base::color::{srgb_encode, Rgb};
+use crate::base::error::{Error, Result};
 
 /// A linear RGB image, row-major, row 0 at the top.
 #[derive(Debug, Clone, PartialEq)]
