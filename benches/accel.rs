@@ -10,7 +10,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use twopass::accel::Bvh;
 use twopass::base::math::hash_unit;
-use twopass::settings::MeshSettings;
+use twopass::scene::settings::MeshSettings;
 use twopass::{Camera, Mesh, Scene};
 
 fn main() {

@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use twopass::base::image::{compare, masked_mean, read_pgm_mask};
 use twopass::base::progress::Silent;
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Camera, Image, Scene, Solution};
 
 struct Setting {

@@ -19,10 +19,10 @@ use std::path::Path;
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::light::{Sky, Sun};
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
 use twopass::scene::file;
+use twopass::scene::light::{Sky, Sun};
 use twopass::{Rgb, Solution};
 
 /// CPU seconds (user + system) this process has used so far (Linux).

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use twopass::base::math::Frame;
 use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::radiosity::occluders;
-use twopass::settings::MeshSettings;
+use twopass::scene::settings::MeshSettings;
 use twopass::{Mesh, Scene};
 
 fn main() {

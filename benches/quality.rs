@@ -16,7 +16,7 @@ use std::time::Instant;
 use twopass::base::image::compare;
 use twopass::base::progress::Silent;
 use twopass::pathtrace::{self, PathSettings};
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Camera, Image, Scene, Solution};
 
 fn main() {

@@ -40,29 +40,23 @@
 
 pub mod accel;
 pub mod base;
-pub mod camera;
 pub mod export;
 pub mod hemicube;
-pub mod light;
-pub mod lobe;
-pub mod material;
 pub mod mesh;
 pub mod pathtrace;
 pub mod postprocess;
 pub mod radiosity;
 pub mod raster;
 pub mod scene;
-pub mod settings;
-pub mod texture;
 pub mod view;
 pub mod viewfactors;
 
 pub use base::color::Rgb;
 pub use base::error::{Error, Result};
 pub use base::image::Image;
-pub use camera::Camera;
-pub use material::Material;
 pub use mesh::Mesh;
 pub use radiosity::Solution;
+pub use scene::camera::Camera;
+pub use scene::material::Material;
+pub use scene::settings::Settings;
 pub use scene::Scene;
-pub use settings::Settings;

@@ -38,11 +38,13 @@ use serde::{Deserialize, Serialize};
 
 use crate::base::error::{Error, Result};
 use crate::base::math::{self, Vec3};
-use crate::light::Lights;
-use crate::material::Material;
+use crate::scene::light::Lights;
+use crate::scene::material::Material;
+use crate::scene::settings::{
+    MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVISOR, MAX_ELEMENTS,
+};
+use crate::scene::texture::Vec2;
 use crate::scene::{MaterialId, ObjectId, Scene};
-use crate::settings::{MeshSettings, DEFAULT_ELEMENT_DIVISOR, DEFAULT_PATCH_DIVISOR, MAX_ELEMENTS};
-use crate::texture::Vec2;
 use lattice::{planned_elements, Sizes};
 use pieces::{polygon_pieces, Piece};
 use weld::{WeldClass, Welder};

@@ -8,13 +8,13 @@
 //! texture at the hit's UV, [`Material::kd_at`], the lookup the
 //! postprocess uses), diffuse
 //! transmission `td` (two-sided sheets), specular reflection `ks` and
-//! transmission `tf` with the postprocess's own lobe ([`crate::lobe::Lobe`],
+//! transmission `tf` with the postprocess's own lobe ([`crate::scene::lobe::Lobe`],
 //! sampled exactly; spread 0 is an ideal mirror), refraction by Snell's law
 //! with total internal reflection, Fresnel for dielectrics, thin sheets, and
 //! interpolated shading normals on curved surfaces, and translucency maps
 //! (the same [`SpreadMap`] lookup), so both renderers see the same scene.
 //!
-//! Daylight ([`crate::light`]): a path that escapes sees the sky in its
+//! Daylight ([`crate::scene::light`]): a path that escapes sees the sky in its
 //! direction (reached by BSDF sampling only, so weight 1); suns and point
 //! or spot lights are delta lights, estimated at every diffuse bounce by a
 //! shadow ray (a disc sun: one direction uniform in its cone) and through
@@ -38,10 +38,10 @@ use crate::base::error::{Error, Result};
 use crate::base::image::Image;
 use crate::base::math::{self, hash_u64, Frame, HashStream, Vec3};
 use crate::base::progress::Progress;
-use crate::camera::Camera;
-use crate::light::Lights;
-use crate::lobe::{Lobe, SpecularSplit};
-use crate::material::{Material, SpreadMap};
+use crate::scene::camera::Camera;
+use crate::scene::light::Lights;
+use crate::scene::lobe::{Lobe, SpecularSplit};
+use crate::scene::material::{Material, SpreadMap};
 use crate::scene::Scene;
 
 /// Settings of a path-traced render.
@@ -88,7 +88,7 @@ struct Tri {
     corners: [Vec3; 3],
     material: u32,
     /// Corner UVs on a textured material, if the polygon has them.
-    uvs: Option<[crate::texture::Vec2; 3]>,
+    uvs: Option<[crate::scene::texture::Vec2; 3]>,
 }
 
 struct Tracer<'a> {

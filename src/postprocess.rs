@@ -15,7 +15,7 @@
 //! Where the surface is specular, the specular intensity is added by
 //! reflection and transmission frusta (`postprocess/specular.rs`): low-resolution views
 //! along the mirror and refracted directions whose pixels are weighted by a
-//! precomputed table of the lobe ([`crate::lobe`]), recursively. The frusta
+//! precomputed table of the lobe ([`crate::scene::lobe`]), recursively. The frusta
 //! are ray cast through exactly their pixel centres with the same BVH (the
 //! same point sampling as z-buffering them, at a cost that grows with the
 //! log of the scene size).
@@ -26,7 +26,7 @@
 //! dominated by those outline pixels.
 //!
 //! A sample or frustum ray that meets no surface sees the sky
-//! ([`crate::light::Sky`]) in its direction, so mirrors and glossy surfaces
+//! ([`crate::scene::light::Sky`]) in its direction, so mirrors and glossy surfaces
 //! reflect it and windows show it; pixels whose samples see both the
 //! (non-black) sky and a surface are refined at `edge_spp` too (themselves
 //! only: the sky is large, so the emitters' dilation to the neighbours is
@@ -59,10 +59,10 @@ use crate::base::error::{Error, Result};
 use crate::base::image::Image;
 use crate::base::math::Vec3;
 use crate::base::progress::Progress;
-use crate::camera::Camera;
 use crate::mesh::NO_TWIN;
 use crate::radiosity::Solution;
-use crate::settings::{grid_side, RenderSettings};
+use crate::scene::camera::Camera;
+use crate::scene::settings::{grid_side, RenderSettings};
 
 use display::DisplayElement;
 use primary::Primary;

@@ -5,20 +5,26 @@
 //! validated as a whole ([`Scene::validate`]) and every problem is reported
 //! with its file and line. The scene knows nothing of meshing or radiosity.
 
+pub mod camera;
 pub mod file;
 pub mod gltf;
+pub mod light;
 mod lights_file;
+pub mod lobe;
+pub mod material;
 pub mod mtl;
 pub mod obj;
 pub mod repair;
+pub mod settings;
+pub mod texture;
 
 use std::path::Path;
 
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::{self, Vec3};
-use crate::light::Lights;
-use crate::material::Material;
-use crate::texture::Vec2;
+use crate::scene::light::Lights;
+use crate::scene::material::Material;
+use crate::scene::texture::Vec2;
 
 /// Coordinates beyond this magnitude are refused as absurd (f32 geometry
 /// loses all precision long before it overflows).
@@ -56,7 +62,7 @@ pub struct Polygon {
     pub vertices: Vec<Vec3>,
     /// Per-corner shading normals, when the file gives them.
     pub normals: Option<Vec<Vec3>>,
-    /// Per-corner texture coordinates (see [`crate::texture`] for the
+    /// Per-corner texture coordinates (see [`crate::scene::texture`] for the
     /// convention), when the file gives them.
     pub uvs: Option<Vec<Vec2>>,
     pub material: MaterialId,
@@ -176,7 +182,7 @@ impl Scene {
 
     /// Loads a glTF 2.0 file (`.gltf` or `.glb`, see [`gltf`]): its default
     /// scene, with its first perspective camera when it has one.
-    pub fn load_gltf(path: &Path) -> Result<(Scene, Option<crate::camera::Camera>)> {
+    pub fn load_gltf(path: &Path) -> Result<(Scene, Option<crate::scene::camera::Camera>)> {
         let (scene, camera) = gltf::load(path)?;
         scene.validate()?;
         Ok((scene, camera))

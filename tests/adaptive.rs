@@ -26,7 +26,7 @@ use twopass::base::image::compare;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
 use twopass::scene::file;
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Camera, Image, Solution};
 
 fn cornell_error(settings: &Settings) -> (f64, usize) {
@@ -236,7 +236,7 @@ fn t_vertices_carry_the_interpolation_of_their_coarse_edge() {
 }
 
 /// The pixel `(x, y)` a world point projects to, if it is in the image.
-fn pixel_of(view: &twopass::camera::View, p: Vec3) -> Option<(u32, u32)> {
+fn pixel_of(view: &twopass::scene::camera::View, p: Vec3) -> Option<(u32, u32)> {
     let v = view.to_view(p);
     if v.z <= 0.0 {
         return None;

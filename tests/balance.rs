@@ -20,10 +20,10 @@ use twopass::base::color::Rgb;
 use twopass::base::error::Location;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::material::Material;
 use twopass::mesh::Mesh;
+use twopass::scene::material::Material;
+use twopass::scene::settings::{MeshSettings, Settings};
 use twopass::scene::{Object, ObjectMeshing, Polygon, Scene};
-use twopass::settings::{MeshSettings, Settings};
 use twopass::Solution;
 
 /// A planar element: corners, unit normal, material.

@@ -19,8 +19,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use twopass::base::error::Location;
-use twopass::camera::path::{Interpolation, KeyCamera, Keyframe};
-use twopass::camera::CameraPath;
+use twopass::scene::camera::path::{Interpolation, KeyCamera, Keyframe};
+use twopass::scene::camera::CameraPath;
 use twopass::{Camera, Image};
 
 fn twopass(args: &[&str]) -> Output {

@@ -15,7 +15,7 @@ mod common;
 use common::{cornell_scene, data};
 use twopass::base::image::{compare, masked_mean, read_pgm_mask};
 use twopass::base::progress::Silent;
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Camera, Image, Solution};
 
 #[test]

@@ -25,7 +25,7 @@ use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::radiosity::occluders;
 use twopass::raster::NO_ITEM;
 use twopass::scene::file;
-use twopass::settings::{MeshSettings, Settings};
+use twopass::scene::settings::{MeshSettings, Settings};
 use twopass::viewfactors::{self, ViewFactorSettings};
 use twopass::{Mesh, Solution};
 

@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
 use twopass::scene::file;
-use twopass::settings::Method;
+use twopass::scene::settings::Method;
 use twopass::Solution;
 
 const METHODS: [Method; 2] = [Method::Hemicube, Method::Raycast];

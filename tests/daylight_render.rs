@@ -41,13 +41,13 @@ use std::path::Path;
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::camera::Camera;
-use twopass::light::{PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
-use twopass::lobe::reflect;
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
+use twopass::scene::camera::Camera;
 use twopass::scene::file;
-use twopass::settings::FrustumVisibility;
+use twopass::scene::light::{PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
+use twopass::scene::lobe::reflect;
+use twopass::scene::settings::FrustumVisibility;
 use twopass::{Image, Rgb, Scene, Solution};
 
 const RHO: [f32; 3] = [0.2, 0.5, 0.8];
@@ -415,7 +415,7 @@ fn glossy_surfaces_show_the_sun_through_their_lobe() {
         irradiance: e,
         angular_diameter: 0.0,
     });
-    let lobe = twopass::lobe::Lobe::new(0.3).unwrap();
+    let lobe = twopass::scene::lobe::Lobe::new(0.3).unwrap();
     let post = post_render(&scene, &cam, FrustumVisibility::Raycast);
     let mut lit = 0;
     for y in 0..cam.height {
@@ -591,7 +591,7 @@ material = "pane"
         irradiance: e,
         angular_diameter: 0.0,
     });
-    let lobe = twopass::lobe::Lobe::new(0.3).unwrap();
+    let lobe = twopass::scene::lobe::Lobe::new(0.3).unwrap();
     let post = post_render(&scene, &cam, FrustumVisibility::Raycast);
     let mut lit = 0;
     for y in 0..cam.height {

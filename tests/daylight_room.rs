@@ -35,10 +35,10 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use twopass::base::math::{Frame, Vec3};
 use twopass::base::progress::Silent;
-use twopass::light::{PointLight, Sky, Spot, Sun};
 use twopass::pathtrace::{self, PathSettings};
 use twopass::postprocess::Postprocess;
 use twopass::scene::file::{self, SceneFile};
+use twopass::scene::light::{PointLight, Sky, Spot, Sun};
 use twopass::{Image, Rgb, Solution};
 
 fn data(name: &str) -> PathBuf {

@@ -16,7 +16,7 @@ mod common;
 
 use common::{cornell_scene, data};
 use twopass::base::progress::Silent;
-use twopass::settings::{RenderSettings, Settings};
+use twopass::scene::settings::{RenderSettings, Settings};
 use twopass::{Camera, Image, Solution};
 
 fn render(sol: &Solution, camera: &Camera, spp: u32, edge_spp: u32) -> (Image, usize, u32) {

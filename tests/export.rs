@@ -353,7 +353,7 @@ fn textured_scenes_round_trip_uvs_and_image() {
                     let shown = mesh
                         .textured_radiosity(e, s.vertex_radiosity(), &w)
                         .unwrap();
-                    let uv = twopass::texture::Vec2::from(uvs[i]);
+                    let uv = twopass::scene::texture::Vec2::from(uvs[i]);
                     let texel = mesh.material_of(e).kd_at(uv);
                     for c in 0..3 {
                         let ours = p.radiance[i][c] * texel.0[c];

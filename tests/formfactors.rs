@@ -23,7 +23,7 @@ use twopass::base::progress::Silent;
 use twopass::hemicube::{exact, DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::radiosity::occluders;
 use twopass::raster::NO_ITEM;
-use twopass::settings::MeshSettings;
+use twopass::scene::settings::MeshSettings;
 use twopass::viewfactors::{self, ViewFactorSettings};
 use twopass::Mesh;
 

@@ -12,10 +12,10 @@ use std::process::{Command, Output};
 use common::data;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::light::Lights;
+use twopass::scene::light::Lights;
+use twopass::scene::settings::Settings;
+use twopass::scene::texture::{TextureSource, Vec2, Wrap};
 use twopass::scene::{Polygon, Scene};
-use twopass::settings::Settings;
-use twopass::texture::{TextureSource, Vec2, Wrap};
 use twopass::{Camera, Image, Rgb, Solution};
 
 fn gltf(name: &str) -> PathBuf {

@@ -1,4 +1,4 @@
-//! The specular lobe ([`twopass::lobe`]) shared by the path tracer and the
+//! The specular lobe ([`twopass::scene::lobe`]) shared by the path tracer and the
 //! postprocess:
 //!
 //! - sampling matches the density: a chi-square test over (cos alpha, phi)
@@ -14,7 +14,7 @@
 //! enough) exceeds it many times over.
 
 use twopass::base::math::hash_unit;
-use twopass::lobe::{Lobe, WeightTable};
+use twopass::scene::lobe::{Lobe, WeightTable};
 
 const SAMPLES: u64 = 400_000;
 

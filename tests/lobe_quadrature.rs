@@ -15,7 +15,7 @@
 
 use std::f64::consts::PI;
 
-use twopass::lobe::{Lobe, WeightTable};
+use twopass::scene::lobe::{Lobe, WeightTable};
 
 /// (per-pixel weights by polar quadrature, the cone's mass by it / the
 /// closed form).

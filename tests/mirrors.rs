@@ -30,7 +30,7 @@ use twopass::hemicube::{
 };
 use twopass::raster::NO_ITEM;
 use twopass::scene::file;
-use twopass::settings::{Mode, Settings};
+use twopass::scene::settings::{Mode, Settings};
 use twopass::Solution;
 
 /// A hemi-cube's direct row and its rows through windows.

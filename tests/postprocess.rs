@@ -17,10 +17,10 @@ use std::path::Path;
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::camera::Camera;
 use twopass::postprocess::Postprocess;
+use twopass::scene::camera::Camera;
 use twopass::scene::file;
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Image, Rgb, Solution};
 
 fn solve_toml(text: &str, tweak: impl FnOnce(&mut Settings)) -> (Solution, Settings) {
@@ -752,7 +752,7 @@ fn z_buffered_and_ray_cast_frusta_agree() {
         48,
     );
     let (cast, rc) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
-    settings.render.frustum_visibility = twopass::settings::FrustumVisibility::Zbuffer;
+    settings.render.frustum_visibility = twopass::scene::settings::FrustumVisibility::Zbuffer;
     let (zbuf, rz) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
     assert!(
         rc.frusta.abs_diff(rz.frusta) * 100 < rc.frusta,

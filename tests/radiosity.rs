@@ -23,8 +23,8 @@ use common::*;
 use serde_json::Value;
 use twopass::base::progress::Silent;
 use twopass::radiosity::{solve_progressive, FormFactors, System};
+use twopass::scene::settings::{Settings, SolverSettings};
 use twopass::scene::{mtl, obj};
-use twopass::settings::{Settings, SolverSettings};
 use twopass::{Rgb, Solution};
 
 /// A value per patch as RGB (grey cases replicate their one value).

@@ -12,8 +12,8 @@ use common::{cornell_scene, data};
 use twopass::base::image::compare;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
+use twopass::scene::settings::{Method, Settings};
 use twopass::scene::{Object, Polygon};
-use twopass::settings::{Method, Settings};
 use twopass::{Camera, Image, Material, Rgb, Scene, Solution};
 
 /// `scene` with every polygon cut into `n x n` cells of two triangles each

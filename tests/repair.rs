@@ -39,7 +39,7 @@ fn load(text: &str) -> (tempfile::TempDir, Scene) {
     let p = write_obj(dir.path(), "a.obj", text);
     let scene = Scene::load_obj_files(&[&p]).unwrap_or_else(|e| panic!("{e}"));
     // Repaired scenes mesh: no polygon the mesh would call degenerate.
-    twopass::Mesh::build(&scene, &twopass::settings::MeshSettings::default())
+    twopass::Mesh::build(&scene, &twopass::scene::settings::MeshSettings::default())
         .unwrap_or_else(|e| panic!("{e}"));
     (dir, scene)
 }

@@ -15,7 +15,7 @@ use common::data;
 use twopass::base::image::{compare, masked_mean};
 use twopass::base::progress::Silent;
 use twopass::pathtrace::{self, PathSettings};
-use twopass::settings::{Method, Settings};
+use twopass::scene::settings::{Method, Settings};
 use twopass::{Camera, Image, Scene, Solution};
 
 /// The half wall's folder with its MTL replaced by `mtl` (the texture and
@@ -290,13 +290,19 @@ fn vt_is_flipped_and_clamp_is_read() {
     let p = scene.polygons().iter().find(|p| p.uvs.is_some()).unwrap();
     let uv = p.uvs.as_ref().unwrap();
     // Corner (0, 0, 0) has vt (0, 0): uv (0, 1); corner (1, 1, 0) vt (1, 1): uv (1, 0).
-    assert_eq!(uv[0], twopass::texture::Vec2::new(0.0, 1.0));
-    assert_eq!(uv[2], twopass::texture::Vec2::new(1.0, 0.0));
+    assert_eq!(uv[0], twopass::scene::texture::Vec2::new(0.0, 1.0));
+    assert_eq!(uv[2], twopass::scene::texture::Vec2::new(1.0, 0.0));
     let m = scene.material(p.material).kd_map.as_ref().unwrap();
-    assert_eq!(m.wrap, [twopass::texture::Wrap::Clamp; 2]);
+    assert_eq!(m.wrap, [twopass::scene::texture::Wrap::Clamp; 2]);
     // Clamped: far right stays white, far left black; repeated it would wrap.
-    assert_eq!(m.sample(twopass::texture::Vec2::new(1.7, 0.5)).0[0], 1.0);
-    assert_eq!(m.sample(twopass::texture::Vec2::new(-0.7, 0.5)).0[0], 0.0);
+    assert_eq!(
+        m.sample(twopass::scene::texture::Vec2::new(1.7, 0.5)).0[0],
+        1.0
+    );
+    assert_eq!(
+        m.sample(twopass::scene::texture::Vec2::new(-0.7, 0.5)).0[0],
+        0.0
+    );
 }
 
 /// The textured Cornell box (the back wall an 8 x 8 checker with a red top

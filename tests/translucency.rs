@@ -20,7 +20,7 @@ use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
 use twopass::hemicube::exact;
 use twopass::scene::file;
-use twopass::settings::{Mode, Settings};
+use twopass::scene::settings::{Mode, Settings};
 use twopass::Solution;
 
 /// The box with a sheet at x = 1 of material `sheet`; the floor of the left
@@ -256,7 +256,7 @@ fn the_floor_under_a_sheet_gets_the_transmitted_light() {
 #[test]
 fn the_rings_pattern_is_its_definition() {
     use twopass::base::math::Frame;
-    use twopass::material::{MapSource, Pattern, SpreadMap, TranslucencyMap, MAP_LEVELS};
+    use twopass::scene::material::{MapSource, Pattern, SpreadMap, TranslucencyMap, MAP_LEVELS};
     let (black, white, tile) = (0.79f32, 0.05f32, 0.4f32);
     let map = SpreadMap::load(&TranslucencyMap {
         source: MapSource::Pattern(Pattern::Rings),

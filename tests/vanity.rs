@@ -18,7 +18,7 @@ use std::path::Path;
 
 use twopass::base::progress::Silent;
 use twopass::scene::file;
-use twopass::settings::Mode;
+use twopass::scene::settings::Mode;
 use twopass::Solution;
 
 const SCENE: &str = include_str!("../examples/vanity/scene.toml");

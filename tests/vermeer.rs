@@ -31,7 +31,7 @@ use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
 use twopass::postprocess::Postprocess;
 use twopass::scene::file::{self, SceneFile};
-use twopass::settings::RenderSettings;
+use twopass::scene::settings::RenderSettings;
 use twopass::{Camera, Image, Mesh, Solution};
 
 /// The window openings in the wall x = 5: (y0, y1, z0, z1).

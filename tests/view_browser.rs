@@ -32,7 +32,7 @@ use serde_json::{json, Value};
 
 use twopass::base::progress::Silent;
 use twopass::postprocess::Postprocess;
-use twopass::settings::RenderSettings;
+use twopass::scene::settings::RenderSettings;
 use twopass::{Camera, Solution};
 use view_util::webdriver::{data_url_bytes, tools_present, Browser};
 use view_util::{coarse_solution, decode_png, example, start_view};

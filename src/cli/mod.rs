@@ -15,7 +15,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use twopass::base::progress::Progress;
 use twopass::scene::file::SceneFile;
-use twopass::settings::{Method, Mode, Settings};
+use twopass::scene::settings::{Method, Mode, Settings};
 use twopass::{Camera, Scene};
 
 use crate::{LightArgs, ModeArg, PassArgs, PreprocessArg, SkyModelArg};
@@ -115,7 +115,7 @@ pub struct PostprocessFlags {
 }
 
 impl PostprocessFlags {
-    pub fn apply(&self, r: &mut twopass::settings::RenderSettings) {
+    pub fn apply(&self, r: &mut twopass::scene::settings::RenderSettings) {
         if let Some(v) = self.spp {
             r.spp = v;
         }
@@ -202,7 +202,7 @@ pub fn apply(pass: &PassArgs, s: &mut Settings) {
 /// The sky and sun flags onto the scene (also for OBJ and glTF input),
 /// validated: a bad value is an error naming the flag.
 pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
-    use twopass::light::{Sky, SkyModel, Sun, SUN_ANGULAR_DIAMETER};
+    use twopass::scene::light::{Sky, SkyModel, Sun, SUN_ANGULAR_DIAMETER};
     let colour = |flag: &str, v: &[f32]| -> Result<twopass::base::color::Rgb> {
         match *v {
             [g] => Ok(twopass::base::color::Rgb::splat(g)),

@@ -11,9 +11,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use twopass::camera::CameraPath;
 use twopass::postprocess::Postprocess;
-use twopass::settings::RenderSettings;
+use twopass::scene::camera::CameraPath;
+use twopass::scene::settings::RenderSettings;
 
 use super::render::Clock;
 use crate::RenderArgs;

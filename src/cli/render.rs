@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 
 use twopass::postprocess::Postprocess;
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Camera, Scene, Solution};
 
 use super::{
@@ -214,8 +214,8 @@ fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
     }
     if let Some(v) = a.frustum_visibility {
         settings.render.frustum_visibility = match v {
-            VisibilityArg::Raycast => twopass::settings::FrustumVisibility::Raycast,
-            VisibilityArg::Zbuffer => twopass::settings::FrustumVisibility::Zbuffer,
+            VisibilityArg::Raycast => twopass::scene::settings::FrustumVisibility::Raycast,
+            VisibilityArg::Zbuffer => twopass::scene::settings::FrustumVisibility::Zbuffer,
         };
     }
 }
@@ -224,10 +224,10 @@ fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
 fn check_sizes(a: &RenderArgs) -> Result<()> {
     for (flag, v) in [("--width", a.width), ("--height", a.height)] {
         if let Some(v) = v {
-            if v == 0 || v > twopass::camera::MAX_IMAGE_SIDE {
+            if v == 0 || v > twopass::scene::camera::MAX_IMAGE_SIDE {
                 bail!(
                     "{flag} {v} is outside 1..={} (image height and width)",
-                    twopass::camera::MAX_IMAGE_SIDE
+                    twopass::scene::camera::MAX_IMAGE_SIDE
                 );
             }
         }

@@ -141,8 +141,8 @@ pub fn info(a: &InfoArgs) -> Result<()> {
 }
 
 /// The lights that are not polygons, for `info`.
-fn print_lights(l: &twopass::light::Lights) {
-    use twopass::light::SkyModel;
+fn print_lights(l: &twopass::scene::light::Lights) {
+    use twopass::scene::light::SkyModel;
     match &l.sky {
         Some(s) => match s.model {
             SkyModel::Uniform { radiance } => {

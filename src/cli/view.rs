@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, bail, Context, Result};
 
-use twopass::settings::Settings;
+use twopass::scene::settings::Settings;
 use twopass::{Camera, Solution};
 
 use super::{apply, apply_lights, is_solution, load_inputs, warn_all, Bar, PostprocessFlags};

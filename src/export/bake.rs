@@ -33,7 +33,7 @@ use std::sync::Arc;
 
 use crate::base::color::Rgb;
 use crate::base::math::{self, Vec3};
-use crate::texture::{Texture, TextureMap, Wrap};
+use crate::scene::texture::{Texture, TextureMap, Wrap};
 use crate::Solution;
 
 /// What a primitive's vertex colour is multiplied by in the viewer.
@@ -234,7 +234,7 @@ impl Builder {
         &mut self,
         solution: &Solution,
         v: u32,
-        uv: Option<crate::texture::Vec2>,
+        uv: Option<crate::scene::texture::Vec2>,
         surface_normal: Vec3,
         b: &[Rgb],
     ) -> u32 {

@@ -18,7 +18,7 @@ use serde_json::{json, Value};
 use super::bake::{Baked, BakedMaterial, BakedPrimitive, BakedTexture};
 use super::ExportOptions;
 use crate::base::error::{Error, Location, Result};
-use crate::texture::Wrap;
+use crate::scene::texture::Wrap;
 use crate::Solution;
 use glam::{Mat3, Quat, Vec3};
 

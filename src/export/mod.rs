@@ -48,7 +48,7 @@ pub struct ExportOptions {
 impl Default for ExportOptions {
     fn default() -> Self {
         ExportOptions {
-            exposure: crate::settings::RenderSettings::default().exposure,
+            exposure: crate::scene::settings::RenderSettings::default().exposure,
             camera: true,
         }
     }

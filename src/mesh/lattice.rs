@@ -12,8 +12,8 @@
 use std::collections::HashMap;
 
 use crate::mesh::{Mesh, NO_VERTEX};
+use crate::scene::texture::Vec2;
 use crate::scene::MaterialId;
-use crate::texture::Vec2;
 
 use super::pieces::{Corners, Piece};
 use super::texture;

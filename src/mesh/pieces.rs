@@ -9,9 +9,9 @@
 //! polygon before any patch exists; the lattices only see its pieces.
 
 use crate::base::math::{self, Vec3};
-use crate::material::Material;
+use crate::scene::material::Material;
+use crate::scene::texture::Vec2;
 use crate::scene::Polygon;
-use crate::texture::Vec2;
 
 use super::texture;
 

@@ -18,7 +18,7 @@ use std::collections::HashMap;
 
 use crate::base::math::{self, Vec3};
 use crate::mesh::{Element, Mesh, WeldClass, NO_TWIN, NO_VERTEX};
-use crate::texture::Vec2;
+use crate::scene::texture::Vec2;
 
 impl Mesh {
     /// Splits the elements marked in `split` (and their twins) into four,
@@ -287,10 +287,10 @@ mod tests {
     use crate::base::color::Rgb;
     use crate::base::error::Location;
     use crate::base::math::{self, Vec3};
-    use crate::material::Material;
     use crate::mesh::Mesh;
+    use crate::scene::material::Material;
+    use crate::scene::settings::MeshSettings;
     use crate::scene::{Object, ObjectMeshing, Polygon, Scene};
-    use crate::settings::MeshSettings;
 
     fn square_scene() -> Scene {
         let mut s = Scene::new();

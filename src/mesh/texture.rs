@@ -27,7 +27,7 @@ use rayon::prelude::*;
 
 use crate::base::color::Rgb;
 use crate::mesh::{Mesh, NO_TWIN};
-use crate::texture::Vec2;
+use crate::scene::texture::Vec2;
 
 impl Mesh {
     /// The UVs of element `e`'s corners (unused fourth for a triangle), if
@@ -219,10 +219,10 @@ mod tests {
     use super::*;
     use crate::base::error::Location;
     use crate::base::math::Vec3;
-    use crate::material::Material;
+    use crate::scene::material::Material;
+    use crate::scene::settings::MeshSettings;
+    use crate::scene::texture::{Texture, TextureMap, Wrap};
     use crate::scene::{Object, ObjectMeshing, Polygon, Scene};
-    use crate::settings::MeshSettings;
-    use crate::texture::{Texture, TextureMap, Wrap};
 
     /// Polygons in z = 0 with UVs u = x / 2, v = 1 - y (an affine map), on a
     /// two-sided textured material.

@@ -9,7 +9,7 @@
 
 use crate::base::math::Vec3;
 use crate::mesh::{Mesh, NO_VERTEX};
-use crate::texture::Vec2;
+use crate::scene::texture::Vec2;
 
 use super::weld::Welder;
 

@@ -6,7 +6,7 @@
 use super::Tracer;
 use crate::base::color::Rgb;
 use crate::base::math::{HashStream, Vec3};
-use crate::lobe::Lobe;
+use crate::scene::lobe::Lobe;
 
 /// Most thin sheets a shadow ray passes before it counts as blocked.
 const MAX_SHEETS: u32 = 16;

@@ -13,9 +13,9 @@ use crate::base::color::Rgb;
 use crate::base::image::Image;
 use crate::base::math::{hash_u64, Vec3};
 use crate::base::progress::Progress;
-use crate::camera::View;
 use crate::mesh::NO_TWIN;
 use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
+use crate::scene::camera::View;
 
 use super::edges::Coverage;
 use super::Postprocess;

@@ -186,7 +186,7 @@ fn spatial_split(set: &mut [u32], centre: impl Fn(u32) -> Vec3) -> usize {
 mod tests {
     use super::*;
     use crate::scene::file;
-    use crate::settings::Settings;
+    use crate::scene::settings::Settings;
 
     #[test]
     fn every_element_is_in_one_cluster_of_one_material_and_orientation() {

@@ -22,7 +22,7 @@ use crate::base::progress::Progress;
 use crate::hemicube::{DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows};
 use crate::mesh::Mesh;
 use crate::mesh::MirrorSurface;
-use crate::settings::{HemicubeSettings, Mode};
+use crate::scene::settings::{HemicubeSettings, Mode};
 
 /// Per element: its row, its rows through windows, (row sum, back-face
 /// fraction), its irradiance from the sky and its factors to the sky

@@ -15,7 +15,7 @@
 use super::{direct, DirectLight, FormFactors};
 use crate::base::color::Rgb;
 use crate::base::progress::Progress;
-use crate::settings::{Mode, SolverSettings};
+use crate::scene::settings::{Mode, SolverSettings};
 
 /// The linear system in the solver's terms.
 #[derive(Debug)]

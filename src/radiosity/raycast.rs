@@ -43,7 +43,7 @@ use super::SolveReport;
 use crate::base::color::Rgb;
 use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
-use crate::settings::{Mode, Settings};
+use crate::scene::settings::{Mode, Settings};
 
 pub mod daylight;
 mod receivers;

@@ -22,8 +22,8 @@ use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::radiosity::raycast::{self, RaycastReport};
 use crate::radiosity::{FormFactorStats, FormFactors, SolveReport};
+use crate::scene::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
 use crate::scene::Scene;
-use crate::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
 pub use system::solve_mesh;
 pub(crate) use vertex::fill_from_neighbours;
 use vertex::vertex_radiosity;
@@ -69,7 +69,7 @@ pub struct Solution {
     /// The scene's camera, if it had one: the default view of `render
     /// x.tpsol`, `export` and `view` (absent in files saved before it).
     #[serde(default)]
-    camera: Option<crate::camera::Camera>,
+    camera: Option<crate::scene::camera::Camera>,
 }
 
 impl Solution {
@@ -252,13 +252,13 @@ impl Solution {
     }
 
     /// The scene's camera saved with the solution, if any.
-    pub fn camera(&self) -> Option<&crate::camera::Camera> {
+    pub fn camera(&self) -> Option<&crate::scene::camera::Camera> {
         self.camera.as_ref()
     }
 
     /// Saves `camera` (the scene's) with the solution: the default view of
     /// whatever renders it later.
-    pub fn set_camera(&mut self, camera: Option<crate::camera::Camera>) {
+    pub fn set_camera(&mut self, camera: Option<crate::scene::camera::Camera>) {
         self.camera = camera;
     }
 

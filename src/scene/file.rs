@@ -17,12 +17,12 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use crate::base::error::{Error, Location, Result};
-use crate::camera::Camera;
+use crate::scene::camera::Camera;
 use crate::scene::lights_file::{lights_from_defs, PointDef, SkyDef, SunDef};
-use crate::scene::Scene;
-use crate::settings::{
+use crate::scene::settings::{
     HemicubeSettings, MeshSettings, RaycastSettings, RenderSettings, Settings, SolverSettings,
 };
+use crate::scene::Scene;
 
 use materials::MaterialDef;
 use objects::ObjectDef;

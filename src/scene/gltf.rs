@@ -7,7 +7,7 @@
 //! per node. Every triangle becomes a [`Polygon`] whose location names the
 //! file, mesh, primitive and triangle (`scene.glb: mesh `Chair` primitive 0
 //! triangle 12`); `NORMAL` is kept as per-corner shading normals and
-//! `TEXCOORD_0` as UVs (glTF's convention is [`crate::texture`]'s).
+//! `TEXCOORD_0` as UVs (glTF's convention is [`crate::scene::texture`]'s).
 //!
 //! | glTF                        | twopass                                  |
 //! |-----------------------------|------------------------------------------|
@@ -49,11 +49,11 @@ use glam::{Mat3, Mat4};
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::Vec3;
-use crate::camera::Camera;
-use crate::light::{PointLight, Spot, Sun};
+use crate::scene::camera::Camera;
+use crate::scene::light::{PointLight, Spot, Sun};
 use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
+use crate::scene::texture::{TextureMap, Vec2};
 use crate::scene::{MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
-use crate::texture::{TextureMap, Vec2};
 
 /// Lumens per watt: photometric glTF light values over this are radiometric.
 pub const LUMENS_PER_WATT: f32 = 683.0;

@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use crate::base::color::Rgb;
 use crate::base::math::Vec3;
-use crate::light::{Lights, PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
+use crate::scene::light::{Lights, PointLight, Sky, SkyModel, Spot, Sun, SUN_ANGULAR_DIAMETER};
 
 /// A colour: one grey number or `[r, g, b]`.
 #[derive(Deserialize, Clone, Copy)]

@@ -24,8 +24,8 @@ use std::path::Path;
 
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
-use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
-use crate::texture::{TextureMap, TextureSource, Wrap};
+use crate::scene::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
+use crate::scene::texture::{TextureMap, TextureSource, Wrap};
 
 /// Materials of one MTL file, in file order, and warnings.
 #[derive(Debug)]

@@ -1,7 +1,7 @@
 //! Wavefront OBJ, polygons only (`v`, `vn`, `vt`, `f`, `o`, `g`, `usemtl`,
 //! `mtllib`), materials from the referenced MTL files. Texture coordinates
 //! `vt u v` become UVs `(u, 1 - v)` (texture space has v downwards, see
-//! [`crate::texture`]) and follow their corners through the repairs.
+//! [`crate::scene::texture`]) and follow their corners through the repairs.
 //!
 //! Hand-written rather than `tobj` because every error must name the file and
 //! line, and SPEC's extension statements live in the MTL, which we parse
@@ -32,10 +32,10 @@ use std::path::Path;
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::Vec3;
-use crate::material::Material;
+use crate::scene::material::Material;
 use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
+use crate::scene::texture::Vec2;
 use crate::scene::{mtl, MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
-use crate::texture::Vec2;
 
 /// Loads one OBJ file and the MTL files it names.
 pub fn load(path: &Path) -> Result<Scene> {
@@ -95,7 +95,7 @@ pub fn parse(
                 Ok(v) => normals.push(Vec3::new(v[0], v[1], v[2])),
                 Err(e) => errors.push(e),
             },
-            // v up in OBJ, down in texture space (crate::texture).
+            // v up in OBJ, down in texture space (crate::scene::texture).
             "vt" => match floats(&args, 1, 3, &at, "vt") {
                 Ok(t) => texcoords.push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0))),
                 Err(e) => errors.push(e),

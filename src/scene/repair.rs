@@ -10,8 +10,8 @@ use std::collections::HashMap;
 
 use crate::base::error::Location;
 use crate::base::math::{self, Vec3};
+use crate::scene::texture::Vec2;
 use crate::scene::MAX_COORDINATE;
-use crate::texture::Vec2;
 
 /// Below this width (twice the area over the extent, relative to the
 /// extent), a face is taken as flat and skipped. Collinear corners written in

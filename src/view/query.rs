@@ -4,7 +4,7 @@
 //! parameter at fault.
 
 use crate::base::error::Location;
-use crate::camera::Camera;
+use crate::scene::camera::Camera;
 
 /// Largest refinement side in pixels: one `/refine` at 2048 x 2048 of the
 /// Cornell box takes seconds; anything larger is a mistake or an attack.

@@ -14,9 +14,9 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::base::progress::Silent;
-use crate::camera::Camera;
-use crate::light::{Sky, SkyModel};
 use crate::postprocess::Postprocess;
+use crate::scene::camera::Camera;
+use crate::scene::light::{Sky, SkyModel};
 use crate::view::query::{parse_refine, MAX_REFINE_SIDE};
 use crate::view::routes::{route, Route};
 
@@ -62,7 +62,7 @@ struct Config {
     exposure: f32,
     max_side: u32,
     /// The sky the diffuse-only render shows where a pixel's ray leaves
-    /// the scene ([`crate::light::Sky::radiance`]); `null` without one
+    /// the scene ([`crate::scene::light::Sky::radiance`]); `null` without one
     /// (the page clears to black, as the render's sky is black then).
     sky: Option<SkyConfig>,
 }

@@ -30,8 +30,8 @@ use crate::base::math;
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::radiosity::FormFactors;
+use crate::scene::settings::{HemicubeSettings, MeshSettings, Mode};
 use crate::scene::{ObjectId, Scene};
-use crate::settings::{HemicubeSettings, MeshSettings, Mode};
 
 /// Accuracy settings of a view-factor computation.
 #[derive(Debug, Clone, Copy, PartialEq)]

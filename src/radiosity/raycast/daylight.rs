@@ -13,9 +13,9 @@ use rayon::prelude::*;
 use super::tracer::{stream, Tracer};
 use crate::base::color::Rgb;
 use crate::base::math::{HashStream, Vec3};
-use crate::light::Lights;
 use crate::mesh::Mesh;
-use crate::settings::Settings;
+use crate::scene::light::Lights;
+use crate::scene::settings::Settings;
 
 /// Points per element where the hemi-cube preprocess shoots shadow rays to
 /// the sun and the point lights (a 4 x 4 stratified grid): the element's

@@ -21,7 +21,7 @@ use crate::base::math::Frame;
 use crate::base::progress::Progress;
 use crate::radiosity::cluster::Clusters;
 use crate::radiosity::SolveReport;
-use crate::settings::SolverSettings;
+use crate::scene::settings::SolverSettings;
 
 /// Per shooter, `(receiver, F_ij per band)`, and each cluster's
 /// irradiance from the sky its rays that escape see (empty without a sky).

@@ -9,7 +9,7 @@
 use crate::base::color::Rgb;
 use crate::mesh::Mesh;
 use crate::radiosity::FormFactors;
-use crate::settings::Settings;
+use crate::scene::settings::Settings;
 
 use super::vertex::vertex_values;
 
@@ -32,7 +32,7 @@ pub(super) fn refined(
         settings
             .mesh
             .max_element_size
-            .unwrap_or(mesh.diagonal() / crate::settings::DEFAULT_ELEMENT_DIVISOR)
+            .unwrap_or(mesh.diagonal() / crate::scene::settings::DEFAULT_ELEMENT_DIVISOR)
             / 8.0
     });
     let split = marks(

@@ -16,7 +16,7 @@ use crate::hemicube::decode_mirror_chain;
 use crate::mesh::Mesh;
 use crate::radiosity::raycast::daylight::element_direct_light;
 use crate::radiosity::{solve_progressive, FormFactors, SolveReport, System};
-use crate::settings::Settings;
+use crate::scene::settings::Settings;
 
 /// The area each patch shoots from: the part of it that is not buried (a
 /// wholly buried patch keeps its area; it receives nothing and never shoots).
@@ -124,8 +124,8 @@ fn sky_with_windows(
     chain_attenuation: &std::collections::HashMap<u32, Rgb>,
 ) -> Vec<Rgb> {
     let mut sky = ff.sky_irradiance().to_vec();
-    let Some(crate::light::Sky {
-        model: crate::light::SkyModel::Uniform { radiance },
+    let Some(crate::scene::light::Sky {
+        model: crate::scene::light::SkyModel::Uniform { radiance },
         ..
     }) = mesh.lights().sky
     else {

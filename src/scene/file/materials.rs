@@ -11,9 +11,9 @@ use serde::Deserialize;
 
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
-use crate::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
+use crate::scene::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
+use crate::scene::texture::{TextureMap, TextureSource, Wrap};
 use crate::scene::{MaterialId, Scene};
-use crate::texture::{TextureMap, TextureSource, Wrap};
 
 use super::absolute;
 

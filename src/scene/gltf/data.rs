@@ -9,7 +9,7 @@ use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::{buffer, Accessor, Document};
 
 use crate::base::error::{Error, Location, Result};
-use crate::texture::TextureSource;
+use crate::scene::texture::TextureSource;
 
 /// Every buffer's bytes, index by index, each checked to hold at least its
 /// declared `byteLength`, and every buffer view checked to lie inside its

@@ -4,7 +4,7 @@
 //! - roughness r gives a GGX width alpha = r^2, and the Phong exponent of
 //!   the same width `Ns = 2 / alpha^2 - 2` (Walter et al. 2007's
 //!   Beckmann-Phong correspondence), whose spread is MTL's
-//!   ([`crate::material::spread_from_ns`]): r 0 is a mirror, r 0.3 gives
+//!   ([`crate::scene::material::spread_from_ns`]): r 0 is a mirror, r 0.3 gives
 //!   Ns 245 (0.30 rad), r 0.5 Ns 30 (0.84 rad), r 0.8 Ns 2.9 (2.36 rad);
 //! - below [`DIFFUSE_NS`] (r above 0.904, the default r = 1 included) the
 //!   lobe is as wide as a diffuse one: kd = baseColor, ks = 0;
@@ -30,9 +30,9 @@ use ::gltf::texture::WrappingMode;
 use super::{data, Loader};
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
-use crate::material::{spread_from_ns, Material};
+use crate::scene::material::{spread_from_ns, Material};
+use crate::scene::texture::{Texture, TextureMap, Wrap};
 use crate::scene::MaterialId;
-use crate::texture::{Texture, TextureMap, Wrap};
 
 /// A dielectric's reflectance at normal incidence (glTF's 4 %, n = 1.5).
 pub const F0: f32 = 0.04;

@@ -13,7 +13,7 @@
 //! cone's edge, so N = ln(EDGE_FRACTION) / ln cos(spread / 2) and "varying the
 //! size of the frustum" varies the finish, as in the paper. MTL's `Ns` maps
 //! to the spread whose lobe is exactly cos^Ns: spread = 2 acos(EDGE_FRACTION
-//! ^ (1 / Ns)) ([`crate::material::spread_from_ns`]).
+//! ^ (1 / Ns)) ([`crate::scene::material::spread_from_ns`]).
 //!
 //! The lobe is normalised over its cone, and the cosine to the surface
 //! normal is taken as constant over it (the paper's approximation, "the
@@ -27,7 +27,7 @@ use std::f64::consts::PI;
 
 use crate::base::color::Rgb;
 use crate::base::math::Vec3;
-use crate::material::Material;
+use crate::scene::material::Material;
 
 /// The lobe's value at the edge of its cone, relative to its peak.
 pub const EDGE_FRACTION: f64 = 1.0 / 16.0;

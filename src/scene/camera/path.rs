@@ -23,7 +23,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::base::error::{Error, Location, Result};
-use crate::camera::Camera;
+use crate::scene::camera::Camera;
 
 /// Most frames a path may have (a guard against absurd counts).
 pub const MAX_FRAMES: u32 = 100_000;

@@ -17,14 +17,14 @@
 //!
 //! The diffuse preprocess uses `kd`, `td` and `emission`; the specular terms
 //! are the postprocess's (and the path tracer's), through the lobe of
-//! [`crate::lobe`].
+//! [`crate::scene::lobe`].
 
 mod translucency;
 
 use serde::{Deserialize, Serialize};
 
 use crate::base::color::Rgb;
-use crate::texture::TextureMap;
+use crate::scene::texture::TextureMap;
 
 pub use translucency::{SpreadMap, MAP_LEVELS};
 
@@ -135,19 +135,19 @@ impl Default for Material {
 }
 
 /// The documented mapping from a Phong exponent `Ns` to a spread: the spread
-/// whose lobe ([`crate::lobe`]) is exactly cos^Ns, i.e. the full angle at
-/// which cos^Ns falls to [`crate::lobe::EDGE_FRACTION`] (1/16) of its peak,
-/// 2 acos(EDGE_FRACTION^(1/Ns)), capped at 2 [`crate::lobe::MAX_HALF_ANGLE`];
+/// whose lobe ([`crate::scene::lobe`]) is exactly cos^Ns, i.e. the full angle at
+/// which cos^Ns falls to [`crate::scene::lobe::EDGE_FRACTION`] (1/16) of its peak,
+/// 2 acos(EDGE_FRACTION^(1/Ns)), capped at 2 [`crate::scene::lobe::MAX_HALF_ANGLE`];
 /// `Ns >= 1000` is an ideal mirror (spread 0). For example Ns 10 -> 1.43,
 /// Ns 100 -> 0.47, Ns 500 -> 0.21 rad.
 pub fn spread_from_ns(ns: f32) -> f32 {
-    let max = 2.0 * crate::lobe::MAX_HALF_ANGLE;
+    let max = 2.0 * crate::scene::lobe::MAX_HALF_ANGLE;
     if ns >= MIRROR_NS {
         0.0
     } else if ns <= 0.0 {
         max
     } else {
-        let c = crate::lobe::EDGE_FRACTION.powf(1.0 / ns as f64);
+        let c = crate::scene::lobe::EDGE_FRACTION.powf(1.0 / ns as f64);
         ((2.0 * c.acos()) as f32).min(max)
     }
 }
@@ -159,7 +159,7 @@ impl Material {
     pub fn is_clear_pane(&self) -> bool {
         self.thin
             && !self.tf.is_black()
-            && crate::lobe::Lobe::new(self.tspread).is_none()
+            && crate::scene::lobe::Lobe::new(self.tspread).is_none()
             && self.tspread_map.is_none()
     }
 
@@ -178,13 +178,13 @@ impl Material {
             return None;
         }
         let n = if ng.dot(d) < 0.0 { ng } else { -ng };
-        Some(crate::lobe::SpecularSplit::new(self, d, n, n, false).transmit)
+        Some(crate::scene::lobe::SpecularSplit::new(self, d, n, n, false).transmit)
     }
 
     /// The diffuse reflectance at texture coordinate `uv`: `kd` times the
     /// texel there (bilinear), `kd` without a texture. The one lookup the
     /// postprocess, the mesh's display and the path tracer share.
-    pub fn kd_at(&self, uv: crate::texture::Vec2) -> Rgb {
+    pub fn kd_at(&self, uv: crate::scene::texture::Vec2) -> Rgb {
         match &self.kd_map {
             Some(map) => self.kd * map.sample(uv),
             None => self.kd,
@@ -215,9 +215,9 @@ impl Material {
             return (self.ks, self.tf);
         }
         let r = if self.thin {
-            crate::lobe::fresnel_thin(1.0, self.ior)
+            crate::scene::lobe::fresnel_thin(1.0, self.ior)
         } else {
-            crate::lobe::fresnel_dielectric(1.0, 1.0 / self.ior)
+            crate::scene::lobe::fresnel_dielectric(1.0, 1.0 / self.ior)
         };
         (self.ks * r, self.tf * (1.0 - r))
     }
@@ -318,7 +318,7 @@ mod tests {
         // cos(s/2)^Ns = 1/16, and the lobe of that spread is cos^Ns.
         let s = spread_from_ns(50.0);
         assert!(((s / 2.0).cos().powf(50.0) - 1.0 / 16.0).abs() < 1e-4);
-        let lobe = crate::lobe::Lobe::new(s).unwrap();
+        let lobe = crate::scene::lobe::Lobe::new(s).unwrap();
         assert!((lobe.exponent - 50.0).abs() < 0.05, "{}", lobe.exponent);
     }
 
