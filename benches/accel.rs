@@ -8,9 +8,9 @@ use std::path::Path;
 use std::time::Instant;
 
 use rayon::prelude::*;
-use twopass::accel::Bvh;
 use twopass::base::math::hash_unit;
 use twopass::scene::settings::MeshSettings;
+use twopass::visibility::accel::Bvh;
 use twopass::{Camera, Mesh, Scene};
 
 fn main() {

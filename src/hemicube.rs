@@ -34,8 +34,8 @@ pub use windows::{decode_mirror_chain, mirror_chain, MirrorWindow, Windows};
 use std::sync::Arc;
 
 use crate::base::math::{Frame, Vec3};
-use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 use crate::scene::light::Sky;
+use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 use sky::{add_sky_side, add_sky_top, add_uniform_sky, varying_sky};
 use windows::FaceTable;
 

@@ -38,7 +38,6 @@
 #![forbid(unsafe_code)]
 #![warn(missing_debug_implementations)]
 
-pub mod accel;
 pub mod base;
 pub mod export;
 pub mod hemicube;
@@ -46,10 +45,10 @@ pub mod mesh;
 pub mod pathtrace;
 pub mod postprocess;
 pub mod radiosity;
-pub mod raster;
 pub mod scene;
 pub mod view;
 pub mod viewfactors;
+pub mod visibility;
 
 pub use base::color::Rgb;
 pub use base::error::{Error, Result};

@@ -32,7 +32,6 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::accel::Bvh;
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Result};
 use crate::base::image::Image;
@@ -43,6 +42,7 @@ use crate::scene::light::Lights;
 use crate::scene::lobe::{Lobe, SpecularSplit};
 use crate::scene::material::{Material, SpreadMap};
 use crate::scene::Scene;
+use crate::visibility::accel::Bvh;
 
 /// Settings of a path-traced render.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,7 +2,7 @@
 //! (the paper's section 3.2).
 //!
 //! For each image sample the visible element is found by z-buffering the
-//! mesh at the supersampled resolution (the [`crate::raster`] item
+//! mesh at the supersampled resolution (the [`crate::visibility::raster`] item
 //! buffer, drawn in horizontal bands in parallel, each band drawing only the
 //! elements the [`Bvh`] culls to its frustum); its diffuse intensity is the
 //! Gouraud (bilinear on quads, barycentric on triangles) interpolation of
@@ -53,7 +53,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use crate::accel::Bvh;
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Result};
 use crate::base::image::Image;
@@ -63,6 +62,7 @@ use crate::mesh::NO_TWIN;
 use crate::radiosity::Solution;
 use crate::scene::camera::Camera;
 use crate::scene::settings::{grid_side, RenderSettings};
+use crate::visibility::accel::Bvh;
 
 use display::DisplayElement;
 use primary::Primary;

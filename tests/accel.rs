@@ -7,10 +7,10 @@
 mod common;
 
 use common::{cornell_scene, data};
-use twopass::accel::Bvh;
 use twopass::base::math::Vec3;
-use twopass::raster::{draw_polygon, ItemBuffer, Window, NO_ITEM};
 use twopass::scene::settings::MeshSettings;
+use twopass::visibility::accel::Bvh;
+use twopass::visibility::raster::{draw_polygon, ItemBuffer, Window, NO_ITEM};
 use twopass::{Camera, Mesh};
 
 #[test]

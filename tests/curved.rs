@@ -23,10 +23,10 @@ use twopass::base::math::{Frame, Vec3};
 use twopass::base::progress::Silent;
 use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::radiosity::occluders;
-use twopass::raster::NO_ITEM;
 use twopass::scene::file;
 use twopass::scene::settings::{MeshSettings, Settings};
 use twopass::viewfactors::{self, ViewFactorSettings};
+use twopass::visibility::raster::NO_ITEM;
 use twopass::{Mesh, Solution};
 
 fn point_to_sphere(stacks: u32, slices: u32) -> f64 {

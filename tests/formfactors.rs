@@ -22,9 +22,9 @@ use twopass::base::math::{Frame, Vec3};
 use twopass::base::progress::Silent;
 use twopass::hemicube::{exact, DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::radiosity::occluders;
-use twopass::raster::NO_ITEM;
 use twopass::scene::settings::MeshSettings;
 use twopass::viewfactors::{self, ViewFactorSettings};
+use twopass::visibility::raster::NO_ITEM;
 use twopass::Mesh;
 
 fn f32v(v: [f64; 3]) -> Vec3 {

@@ -28,9 +28,9 @@ use twopass::base::progress::Silent;
 use twopass::hemicube::{
     exact, mirror_chain, DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows,
 };
-use twopass::raster::NO_ITEM;
 use twopass::scene::file;
 use twopass::scene::settings::{Mode, Settings};
+use twopass::visibility::raster::NO_ITEM;
 use twopass::Solution;
 
 /// A hemi-cube's direct row and its rows through windows.

@@ -9,8 +9,8 @@
 
 use super::RowSums;
 use crate::base::math::{Frame, Vec3};
-use crate::raster::NO_ITEM;
 use crate::scene::light::{Sky, SkyModel};
+use crate::visibility::raster::NO_ITEM;
 
 /// The sky if its radiance varies with direction (so that every empty
 /// pixel looks it up); `None` for no sky or a uniform one.

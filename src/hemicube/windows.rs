@@ -11,7 +11,7 @@
 
 use super::{seen_as, Hemicube, Occluder, Viewpoint, BACK_ITEM};
 use crate::base::math::Vec3;
-use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
+use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 
 /// A planar specular surface seen as a window into a virtual world (the
 /// paper's 3.12 and Figure 3): through a mirror the scene reflected in its

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use crate::base::color::Rgb;
 use crate::base::image::Image;
-use crate::raster::ItemBuffer;
+use crate::visibility::raster::ItemBuffer;
 
 use super::primary::Primary;
 

@@ -14,8 +14,8 @@ use crate::base::image::Image;
 use crate::base::math::{hash_u64, Vec3};
 use crate::base::progress::Progress;
 use crate::mesh::NO_TWIN;
-use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 use crate::scene::camera::View;
+use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 
 use super::edges::Coverage;
 use super::Postprocess;

@@ -33,10 +33,10 @@ use crate::base::color::Rgb;
 use crate::base::error::Result;
 use crate::base::math::{hash_u64, hash_unit, Frame, Vec3};
 use crate::mesh::Mesh;
-use crate::raster::{self, ItemBuffer, Window, NO_ITEM};
 use crate::scene::lobe::{Lobe, SpecularSplit, WeightTable};
 use crate::scene::material::{Material, SpreadMap};
 use crate::scene::settings::{FrustumVisibility, RenderSettings};
+use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 use glam::Vec4;
 
 /// What the postprocess needs of each material's specular terms.

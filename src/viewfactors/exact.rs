@@ -26,10 +26,10 @@
 
 use rayon::prelude::*;
 
-use crate::accel::Bvh;
 use crate::base::math::{DVec3, Vec3};
 use crate::base::progress::Progress;
 use crate::hemicube::exact::point_to_polygon_f64;
+use crate::visibility::accel::Bvh;
 use glam::Vec4;
 
 /// Dunavant's degree-5 rule: (barycentric a, b, weight) for the orbit

@@ -23,7 +23,7 @@ pub mod exact;
 
 use serde::Serialize;
 
-use crate::accel::Bvh;
+use crate::visibility::accel::Bvh;
 
 use crate::base::error::{Error, Result};
 use crate::base::math;

@@ -5,11 +5,11 @@
 
 use rayon::prelude::*;
 
-use crate::accel::Bvh;
 use crate::base::color::Rgb;
 use crate::base::math::{cosine_hemisphere, hash_u64, Frame, HashStream, Vec3};
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::scene::settings::{Mode, Settings};
+use crate::visibility::accel::Bvh;
 
 /// Where a ray lands: the element (on the side it was met), the vertices
 /// of the triangle it met with their interpolation weights, and the
