@@ -77,7 +77,7 @@ fn main() {
             cfg.mesh.adaptive_threshold = s.threshold;
             let sol = Solution::compute(&scene, &cfg, &Silent).unwrap();
             let (img, rr) =
-                twopass::postprocess::render(&sol, &camera, &cfg.render, &Silent).unwrap();
+                twopass::render::postprocess::render(&sol, &camera, &cfg.render, &Silent).unwrap();
             let tw = Instant::now();
             img.write(&out, 0.0).unwrap();
             let write = tw.elapsed().as_secs_f64();

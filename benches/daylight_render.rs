@@ -19,8 +19,8 @@ use std::path::Path;
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::pathtrace::{self, PathSettings};
-use twopass::postprocess::Postprocess;
+use twopass::render::pathtrace::{self, PathSettings};
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::file;
 use twopass::scene::light::{Sky, Sun};
 use twopass::{Rgb, Solution};

@@ -19,8 +19,8 @@ use std::path::Path;
 use std::time::Instant;
 
 use twopass::base::progress::Silent;
-use twopass::postprocess::Postprocess;
 use twopass::radiosity::PreprocessReport;
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::file;
 use twopass::{Mesh, Rgb, Solution};
 
@@ -80,7 +80,7 @@ fn main() {
     }
 }
 
-fn row(name: &str, sol: &Solution, total: f64, rep: &twopass::postprocess::RenderReport) {
+fn row(name: &str, sol: &Solution, total: f64, rep: &twopass::render::postprocess::RenderReport) {
     let (tris, _) = sol.mesh().element_triangles();
     println!(
         "{:<26} {:>8} {:>9.2} {:>10.2} {:>12} {:>11.1} {:>10.2}",

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use twopass::base::image::compare;
 use twopass::base::progress::Silent;
-use twopass::pathtrace::{self, PathSettings};
+use twopass::render::pathtrace::{self, PathSettings};
 use twopass::scene::settings::Settings;
 use twopass::{Camera, Image, Scene, Solution};
 
@@ -46,7 +46,8 @@ fn main() {
         s.mesh.adaptive_passes = adaptive;
         s.mesh.adaptive_threshold = threshold;
         let sol = Solution::compute(&scene, &s, &Silent).unwrap();
-        let (img, _) = twopass::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
+        let (img, _) =
+            twopass::render::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
         let secs = t.elapsed().as_secs_f64();
         let e = compare(&img, &reference, 0.00053)
             .unwrap()

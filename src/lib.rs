@@ -30,7 +30,7 @@
 //! let settings = Settings::default();
 //! let solution = Solution::compute(&scene, &settings, &Silent)?;
 //! let camera = Camera::load("camera.json".as_ref())?;
-//! let (image, _) = twopass::postprocess::render(&solution, &camera, &settings.render, &Silent)?;
+//! let (image, _) = twopass::render::postprocess::render(&solution, &camera, &settings.render, &Silent)?;
 //! image.write("room.exr".as_ref(), 0.0)?;
 //! # Ok::<(), twopass::Error>(())
 //! ```
@@ -39,14 +39,12 @@
 #![warn(missing_debug_implementations)]
 
 pub mod base;
-pub mod export;
 pub mod hemicube;
 pub mod mesh;
-pub mod pathtrace;
-pub mod postprocess;
+pub mod output;
 pub mod radiosity;
+pub mod render;
 pub mod scene;
-pub mod view;
 pub mod viewfactors;
 pub mod visibility;
 

@@ -34,7 +34,8 @@ fn cornell_error(settings: &Settings) -> (f64, usize) {
     let scene = cornell_scene();
     let camera = Camera::load(&dir.join("camera.json")).unwrap();
     let sol = Solution::compute(&scene, settings, &Silent).unwrap();
-    let (img, _) = twopass::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();
+    let (img, _) =
+        twopass::render::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();
     let reference = Image::read(&dir.join("reference.exr")).unwrap();
     (
         compare(&img, &reference, 0.00053)
@@ -108,7 +109,7 @@ fn refined_closed_scenes_have_no_cracks() {
         !sol.mesh().hanging_vertices().is_empty(),
         "the mesh was refined"
     );
-    let (img, _) = twopass::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
+    let (img, _) = twopass::render::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
     for y in 0..img.height() {
         for x in 0..img.width() {
             let v = img.get(x, y);
@@ -293,7 +294,7 @@ fn shading_does_not_jump_across_t_junctions() {
         height: 480,
     };
     s.render.spp = 4;
-    let (img, _) = twopass::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
+    let (img, _) = twopass::render::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
     let view = camera.view();
     let mesh = sol.mesh();
     let pos = mesh.positions();

@@ -26,7 +26,8 @@ fn cornell_box_matches_the_path_traced_reference() {
     let settings = Settings::default();
     let solution = Solution::compute(&scene, &settings, &Silent).unwrap();
     let (image, _) =
-        twopass::postprocess::render(&solution, &camera, &settings.render, &Silent).unwrap();
+        twopass::render::postprocess::render(&solution, &camera, &settings.render, &Silent)
+            .unwrap();
     let reference = Image::read(&dir.join("reference.exr")).unwrap();
     let m = compare(&image, &reference, 0.00053).unwrap();
     let (w, h, mask) = read_pgm_mask(&dir.join("floor_mask.pgm")).unwrap();

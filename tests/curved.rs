@@ -145,7 +145,8 @@ fn largest_jump(smooth: bool) -> f32 {
         width: 128,
         height: 128,
     };
-    let (img, _) = twopass::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();
+    let (img, _) =
+        twopass::render::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();
     // The row through the sphere centre; the sphere spans about the middle
     // half of the image.
     let y = 64;
@@ -204,7 +205,7 @@ fn strip_error(smooth: bool) -> f64 {
     }
     let f = file::parse(&text, Path::new("strips.toml")).unwrap();
     let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
-    let post = twopass::postprocess::Postprocess::new(&sol, &f.settings.render).unwrap();
+    let post = twopass::render::postprocess::Postprocess::new(&sol, &f.settings.render).unwrap();
     let (mut sum, mut n) = (0.0f64, 0);
     for i in -10..=10 {
         for j in -10..=10 {

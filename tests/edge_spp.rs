@@ -25,7 +25,8 @@ fn render(sol: &Solution, camera: &Camera, spp: u32, edge_spp: u32) -> (Image, u
         edge_spp,
         ..Default::default()
     };
-    let (img, report) = twopass::postprocess::render(sol, camera, &settings, &Silent).unwrap();
+    let (img, report) =
+        twopass::render::postprocess::render(sol, camera, &settings, &Silent).unwrap();
     (img, report.refined_pixels, report.edge_spp)
 }
 

@@ -16,7 +16,7 @@ use std::sync::OnceLock;
 
 use export_read::*;
 use twopass::base::progress::Silent;
-use twopass::export::{self, ExportOptions};
+use twopass::output::export::{self, ExportOptions};
 use twopass::{Image, Scene, Settings, Solution};
 
 /// The Cornell box at 100 mm elements (quick), with its camera.

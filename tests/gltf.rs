@@ -130,7 +130,7 @@ fn small(camera: &mut Camera) -> Settings {
 fn render(scene: &Scene, mut camera: Camera) -> Image {
     let settings = small(&mut camera);
     let solution = Solution::compute(scene, &settings, &Silent).unwrap();
-    twopass::postprocess::render(&solution, &camera, &settings.render, &Silent)
+    twopass::render::postprocess::render(&solution, &camera, &settings.render, &Silent)
         .unwrap()
         .0
 }

@@ -20,7 +20,7 @@ use std::path::Path;
 use common::{cornell_scene, data};
 use twopass::base::image::{compare, masked_mean, read_pgm_mask};
 use twopass::base::progress::Silent;
-use twopass::pathtrace::{render, PathSettings};
+use twopass::render::pathtrace::{render, PathSettings};
 use twopass::scene::file;
 use twopass::{Camera, Image};
 

@@ -17,7 +17,7 @@ use std::path::Path;
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::postprocess::Postprocess;
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::camera::Camera;
 use twopass::scene::file;
 use twopass::scene::settings::Settings;
@@ -294,7 +294,8 @@ fn a_furnace_shows_ks_l_plus_the_diffuse_part_whatever_the_spread() {
         for res in [5u32, 10, 15] {
             settings.render.frustum = [res, res];
             let (img, rep) =
-                twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+                twopass::render::postprocess::render(&sol, &cam, &settings.render, &Silent)
+                    .unwrap();
             assert!(spread == 0.0 || rep.frustum_rays > 1000);
             let m = centre_mean(&img, 0.5);
             // Diffuse kd L within the hemi-cube's closure error, specular
@@ -366,7 +367,8 @@ fn a_clear_pane_of_transmittance_t_shows_t_l() {
         24,
     );
     let (sol, settings) = solve_toml(&pane("kd = 0.0\ntf = 0.6\nthin = true"), |_| {});
-    let (img, _) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+    let (img, _) =
+        twopass::render::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
     let m = centre_mean(&img, 0.8);
     assert!((m.0[0] - 0.6).abs() < 1e-4, "{m:?}");
     // A dielectric thin pane: 1 - 2r/(1+r), r = 0.04, near normal incidence
@@ -375,7 +377,8 @@ fn a_clear_pane_of_transmittance_t_shows_t_l() {
         &pane("kd = 0.0\nks = 1.0\ntf = 1.0\nior = 1.5\ndielectric = true\nthin = true"),
         |_| {},
     );
-    let (img, _) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+    let (img, _) =
+        twopass::render::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
     let m = centre_mean(&img, 0.3);
     let t = 1.0 - 0.08 / 1.04;
     assert!((m.0[1] - t).abs() < 1e-3, "{m:?} vs {t}");
@@ -594,7 +597,7 @@ fn frustum_rotation_is_deterministic_and_the_seed_changes_only_noise() {
             .build()
             .unwrap();
         pool.install(|| {
-            twopass::postprocess::render(&sol, &cam, &r, &Silent)
+            twopass::render::postprocess::render(&sol, &cam, &r, &Silent)
                 .unwrap()
                 .0
         })
@@ -693,18 +696,18 @@ max_element_size = 2.0
     let mut r = f.settings.render;
     r.spp = 16;
     r.frusta_per_pixel = 4;
-    let (two, _) = twopass::postprocess::render(&sol, &cam, &r, &Silent).unwrap();
-    let ps = twopass::pathtrace::PathSettings {
+    let (two, _) = twopass::render::postprocess::render(&sol, &cam, &r, &Silent).unwrap();
+    let ps = twopass::render::pathtrace::PathSettings {
         spp: 1024,
         ..Default::default()
     };
-    let (pt, _) = twopass::pathtrace::render(&f.scene, &cam, &ps, &Silent).unwrap();
+    let (pt, _) = twopass::render::pathtrace::render(&f.scene, &cam, &ps, &Silent).unwrap();
     // The pixels that show the glossy quad or the pane: black without the
     // specular part (kd 0), lit with it. The pane is on the left (x > 0 is
     // on the left), the glossy quad on the right.
     let mut d0 = r;
     d0.specular_depth = 0;
-    let (diffuse_only, _) = twopass::postprocess::render(&sol, &cam, &d0, &Silent).unwrap();
+    let (diffuse_only, _) = twopass::render::postprocess::render(&sol, &cam, &d0, &Silent).unwrap();
     let (w, h) = (cam.width, cam.height);
     let specular_pixel = |x: u32, y: u32| {
         diffuse_only.get(x, y).max_component() == 0.0 && two.get(x, y).max_component() > 0.0
@@ -751,9 +754,11 @@ fn z_buffered_and_ray_cast_frusta_agree() {
         64,
         48,
     );
-    let (cast, rc) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+    let (cast, rc) =
+        twopass::render::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
     settings.render.frustum_visibility = twopass::scene::settings::FrustumVisibility::Zbuffer;
-    let (zbuf, rz) = twopass::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
+    let (zbuf, rz) =
+        twopass::render::postprocess::render(&sol, &cam, &settings.render, &Silent).unwrap();
     assert!(
         rc.frusta.abs_diff(rz.frusta) * 100 < rc.frusta,
         "{} vs {} frusta",

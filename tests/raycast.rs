@@ -154,7 +154,8 @@ fn fine_cut_cornell_box_agrees_with_the_hemicube_and_the_reference() {
     rc.solver.method = Method::Raycast;
     let render = |s: &Settings| {
         let sol = Solution::compute(&scene, s, &Silent).unwrap();
-        let (img, _) = twopass::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
+        let (img, _) =
+            twopass::render::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
         (sol, img)
     };
     let (sol_h, img_h) = render(&hc);
@@ -257,9 +258,11 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
         height: 36,
     };
     let (img, _) =
-        twopass::postprocess::render(&solution, &camera, &settings.render, &Silent).unwrap();
+        twopass::render::postprocess::render(&solution, &camera, &settings.render, &Silent)
+            .unwrap();
     let (ref_img, _) =
-        twopass::postprocess::render(&reference, &camera, &settings.render, &Silent).unwrap();
+        twopass::render::postprocess::render(&reference, &camera, &settings.render, &Silent)
+            .unwrap();
     let m = compare(&img, &ref_img, 0.0).unwrap();
     eprintln!("image vs coarse hemicube {:.4}", m.rel_rmse_clamped);
     assert!(m.rel_rmse_clamped < 0.03, "{}", m.rel_rmse_clamped);

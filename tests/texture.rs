@@ -14,7 +14,7 @@ use std::path::Path;
 use common::data;
 use twopass::base::image::{compare, masked_mean};
 use twopass::base::progress::Silent;
-use twopass::pathtrace::{self, PathSettings};
+use twopass::render::pathtrace::{self, PathSettings};
 use twopass::scene::settings::{Method, Settings};
 use twopass::{Camera, Image, Scene, Solution};
 
@@ -59,7 +59,8 @@ fn solve_and_render(dir: &Path, method: Method) -> (Solution, Image) {
     let settings = half_settings(method);
     let solution = Solution::compute(&scene, &settings, &Silent).unwrap();
     let (image, _) =
-        twopass::postprocess::render(&solution, &half_camera(), &settings.render, &Silent).unwrap();
+        twopass::render::postprocess::render(&solution, &half_camera(), &settings.render, &Silent)
+            .unwrap();
     (solution, image)
 }
 
@@ -330,7 +331,8 @@ fn textured_cornell_box_matches_mitsuba() {
     let settings = Settings::default();
     let solution = Solution::compute(&scene, &settings, &Silent).unwrap();
     let (twopass_img, _) =
-        twopass::postprocess::render(&solution, &camera, &settings.render, &Silent).unwrap();
+        twopass::render::postprocess::render(&solution, &camera, &settings.render, &Silent)
+            .unwrap();
     let ps = PathSettings {
         spp: 512,
         ..Default::default()
@@ -422,7 +424,7 @@ fn a_saved_textured_solution_renders_the_same_image() {
     let back = Solution::load(&path).unwrap();
     assert!(back.mesh().is_textured());
     let render = |s: &Solution| {
-        twopass::postprocess::render(s, &half_camera(), &settings.render, &Silent)
+        twopass::render::postprocess::render(s, &half_camera(), &settings.render, &Silent)
             .unwrap()
             .0
     };

@@ -29,7 +29,7 @@ use std::path::{Path, PathBuf};
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::postprocess::Postprocess;
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::file::{self, SceneFile};
 use twopass::scene::settings::RenderSettings;
 use twopass::{Camera, Image, Mesh, Solution};

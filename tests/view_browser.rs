@@ -31,7 +31,7 @@ use std::time::Duration;
 use serde_json::{json, Value};
 
 use twopass::base::progress::Silent;
-use twopass::postprocess::Postprocess;
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::settings::RenderSettings;
 use twopass::{Camera, Solution};
 use view_util::webdriver::{data_url_bytes, tools_present, Browser};

@@ -128,7 +128,7 @@ fn refine_is_the_render_and_bad_requests_are_refused() {
         "/assets/../../etc/passwd",
         "/viewer.js/../../Cargo.toml",
         "/..%2f..%2fCargo.toml",
-        "/src/view/assets/viewer.js",
+        "/src/output/view/assets/viewer.js",
         "/nothing",
     ] {
         let a = get(addr, target);

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
-use twopass::export::{ExportOptions, Format};
+use twopass::output::export::{ExportOptions, Format};
 use twopass::Solution;
 
 use super::is_solution;
@@ -28,7 +28,7 @@ pub fn export(a: &ExportArgs, quiet: bool) -> Result<()> {
     options.validate().context("--exposure")?;
     let solution = Solution::load(&a.input)?;
     let t_load = t0.elapsed().as_secs_f64();
-    let done = twopass::export::write(&a.output, &solution, &options)
+    let done = twopass::output::export::write(&a.output, &solution, &options)
         .with_context(|| format!("cannot export to {}", a.output.display()))?;
     if !quiet {
         eprintln!(

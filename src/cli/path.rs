@@ -11,7 +11,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use twopass::postprocess::Postprocess;
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::camera::CameraPath;
 use twopass::scene::settings::RenderSettings;
 

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 
-use twopass::postprocess::Postprocess;
+use twopass::render::postprocess::Postprocess;
 use twopass::scene::settings::Settings;
 use twopass::{Camera, Scene, Solution};
 
@@ -145,7 +145,7 @@ fn render_view(
     let (image, rr) = if a.diffuse_only {
         let t = Instant::now();
         let image = post.render_diffuse(camera)?;
-        let rr = twopass::postprocess::RenderReport {
+        let rr = twopass::render::postprocess::RenderReport {
             width: camera.width,
             height: camera.height,
             spp: 1,
@@ -292,13 +292,13 @@ fn path_trace(
             bail!("--time-limit must be a positive number of seconds, got {t}");
         }
     }
-    let ps = twopass::pathtrace::PathSettings {
+    let ps = twopass::render::pathtrace::PathSettings {
         spp: a.spp.unwrap_or(64),
         seed: a.pass.seed.unwrap_or(0),
         time_limit: a.pass.time_limit,
         ..Default::default()
     };
-    let (image, rep) = twopass::pathtrace::render(scene, camera, &ps, progress)?;
+    let (image, rep) = twopass::render::pathtrace::render(scene, camera, &ps, progress)?;
     image
         .write(output, settings.render.exposure)
         .with_context(|| format!("cannot write {}", output.display()))?;

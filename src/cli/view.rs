@@ -1,6 +1,6 @@
 //! `twopass view`: loads a solution (or solves a scene), bakes it to GLB,
 //! builds the postprocess once and serves the walkthrough viewer
-//! ([`twopass::view`]: the routes, the query checks and the worker pool
+//! ([`twopass::output::view`]: the routes, the query checks and the worker pool
 //! live in the library, where they are unit-tested; this file only loads,
 //! binds and prints the URL).
 
@@ -54,8 +54,8 @@ pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let glb = bake(&solution, settings.render.exposure)?;
     // The solution lives as long as the server, which is the process.
     let solution: &'static Solution = Box::leak(Box::new(solution));
-    let post = twopass::postprocess::Postprocess::new(solution, &settings.render)?;
-    let viewer = Arc::new(twopass::view::Viewer::new(
+    let post = twopass::render::postprocess::Postprocess::new(solution, &settings.render)?;
+    let viewer = Arc::new(twopass::output::view::Viewer::new(
         post,
         camera,
         glb,
@@ -83,7 +83,7 @@ pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
     println!("twopass view: serving http://{host}:{}/", actual.port());
     use std::io::Write;
     let _ = std::io::stdout().flush();
-    twopass::view::serve(server, viewer);
+    twopass::output::view::serve(server, viewer);
     Ok(())
 }
 
@@ -108,9 +108,9 @@ fn framing(solution: &Solution) -> Camera {
 /// The GLB the page draws (`twopass export`'s; the page reads `_RADIANCE`
 /// and applies the exposure itself).
 fn bake(solution: &Solution, exposure: f32) -> Result<Vec<u8>> {
-    let options = twopass::export::ExportOptions {
+    let options = twopass::output::export::ExportOptions {
         exposure,
         camera: false,
     };
-    twopass::export::glb(solution, &options).context("baking the solution to GLB")
+    twopass::output::export::glb(solution, &options).context("baking the solution to GLB")
 }

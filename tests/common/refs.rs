@@ -12,7 +12,7 @@ use std::path::Path;
 
 use twopass::base::image::{compare, masked_mean};
 use twopass::base::progress::Silent;
-use twopass::pathtrace::{self, PathSettings};
+use twopass::render::pathtrace::{self, PathSettings};
 use twopass::scene::file;
 use twopass::{Image, Solution};
 
@@ -38,7 +38,7 @@ pub fn example(
 pub fn two_pass(file: &str, size: (u32, u32), edit: impl Fn(String) -> String) -> Image {
     let (f, camera) = example(file, size, edit);
     let solution = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
-    twopass::postprocess::render(&solution, &camera, &f.settings.render, &Silent)
+    twopass::render::postprocess::render(&solution, &camera, &f.settings.render, &Silent)
         .unwrap()
         .0
 }

@@ -1,5 +1,5 @@
 //! Readers for tests/export.rs, independent of the writers in
-//! `twopass::export`: glTF through the `gltf` crate, PLY parsed here by
+//! `twopass::output::export`: glTF through the `gltf` crate, PLY parsed here by
 //! hand from its header, and the expectations of the documented baking rule
 //! computed straight from the solution's mesh.
 #![allow(dead_code)]

@@ -4,7 +4,7 @@
 //! the viewer lingers at a certain view, refinement of the shading of
 //! visible surfaces by the postprocess may commence."
 //!
-//! The browser draws the baked solution (the glTF of [`crate::export`])
+//! The browser draws the baked solution (the glTF of [`crate::output::export`])
 //! with WebGL 2; when the camera rests, the page asks `/refine` for the
 //! full two-pass image of exactly that view and blends it in.
 //!

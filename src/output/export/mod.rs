@@ -17,7 +17,7 @@
 //! Baking rules (winding, vertex and triangle counts): [`bake`].
 //!
 //! ```no_run
-//! use twopass::export::{self, ExportOptions};
+//! use twopass::output::export::{self, ExportOptions};
 //! let solution = twopass::Solution::load("room.tpsol".as_ref())?;
 //! let glb: Vec<u8> = export::glb(&solution, &ExportOptions::default())?;
 //! # Ok::<(), twopass::Error>(())

@@ -14,11 +14,11 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::base::progress::Silent;
-use crate::postprocess::Postprocess;
+use crate::output::view::query::{parse_refine, MAX_REFINE_SIDE};
+use crate::output::view::routes::{route, Route};
+use crate::render::postprocess::Postprocess;
 use crate::scene::camera::Camera;
 use crate::scene::light::{Sky, SkyModel};
-use crate::view::query::{parse_refine, MAX_REFINE_SIDE};
-use crate::view::routes::{route, Route};
 
 /// Threads answering requests.
 pub const WORKERS: usize = 4;

@@ -1,0 +1,5 @@
+//! What leaves the program besides images: a solution baked for other
+//! programs ([`export`]) and the interactive walkthrough viewer ([`view`]).
+
+pub mod export;
+pub mod view;
