@@ -15,8 +15,8 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 use twopass::base::math::Frame;
-use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
-use twopass::radiosity::occluders;
+use twopass::radiosity::hemicube::occluders;
+use twopass::radiosity::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::scene::settings::MeshSettings;
 use twopass::{Mesh, Scene};
 

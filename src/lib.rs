@@ -39,12 +39,12 @@
 #![warn(missing_debug_implementations)]
 
 pub mod base;
-pub mod hemicube;
 pub mod mesh;
 pub mod output;
 pub mod radiosity;
 pub mod render;
 pub mod scene;
+pub mod solution;
 pub mod viewfactors;
 pub mod visibility;
 
@@ -52,8 +52,8 @@ pub use base::color::Rgb;
 pub use base::error::{Error, Result};
 pub use base::image::Image;
 pub use mesh::Mesh;
-pub use radiosity::Solution;
 pub use scene::camera::Camera;
 pub use scene::material::Material;
 pub use scene::settings::Settings;
 pub use scene::Scene;
+pub use solution::Solution;

@@ -21,8 +21,8 @@ use std::sync::Arc;
 
 use twopass::base::math::{Frame, Vec3};
 use twopass::base::progress::Silent;
-use twopass::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
-use twopass::radiosity::occluders;
+use twopass::radiosity::hemicube::occluders;
+use twopass::radiosity::hemicube::{DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::scene::file;
 use twopass::scene::settings::{MeshSettings, Settings};
 use twopass::viewfactors::{self, ViewFactorSettings};

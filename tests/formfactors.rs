@@ -20,8 +20,8 @@ use std::sync::Arc;
 use common::*;
 use twopass::base::math::{Frame, Vec3};
 use twopass::base::progress::Silent;
-use twopass::hemicube::{exact, DeltaFormFactors, Hemicube, Viewpoint};
-use twopass::radiosity::occluders;
+use twopass::radiosity::hemicube::occluders;
+use twopass::radiosity::hemicube::{exact, DeltaFormFactors, Hemicube, Viewpoint};
 use twopass::scene::settings::MeshSettings;
 use twopass::viewfactors::{self, ViewFactorSettings};
 use twopass::visibility::raster::NO_ITEM;
@@ -253,7 +253,7 @@ fn hemicube_agrees_with_lamberts_formula_at_random_configurations() {
             c + qf.t * a + qf.b * b,
             c - qf.t * a + qf.b * b,
         ];
-        let occ = [twopass::hemicube::Occluder {
+        let occ = [twopass::radiosity::hemicube::Occluder {
             corners,
             n_corners: 4,
             normal: qn,

@@ -384,7 +384,7 @@ fn resign(b: Vec<u8>) -> Vec<u8> {
     let mut out = format!(
         "twopass-solution 2 {} fnv1a64={:016x}\n",
         body.len(),
-        twopass::radiosity::solution::fnv1a64(body)
+        twopass::solution::fnv1a64(body)
     )
     .into_bytes();
     out.extend_from_slice(body);

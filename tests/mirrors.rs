@@ -25,7 +25,7 @@ use std::sync::Arc;
 
 use twopass::base::math::{Frame, Vec3};
 use twopass::base::progress::Silent;
-use twopass::hemicube::{
+use twopass::radiosity::hemicube::{
     exact, mirror_chain, DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows,
 };
 use twopass::scene::file;

@@ -22,7 +22,7 @@ use std::path::Path;
 use common::*;
 use serde_json::Value;
 use twopass::base::progress::Silent;
-use twopass::radiosity::{solve_progressive, FormFactors, System};
+use twopass::radiosity::hemicube::{solve_progressive, FormFactors, System};
 use twopass::scene::settings::{Settings, SolverSettings};
 use twopass::scene::{mtl, obj};
 use twopass::{Rgb, Solution};

@@ -18,7 +18,7 @@ use std::path::Path;
 
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::hemicube::exact;
+use twopass::radiosity::hemicube::exact;
 use twopass::scene::file;
 use twopass::scene::settings::{Mode, Settings};
 use twopass::Solution;

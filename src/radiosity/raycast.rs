@@ -38,21 +38,23 @@
 
 use std::time::{Duration, Instant};
 
-use super::cluster::Clusters;
-use super::SolveReport;
 use crate::base::color::Rgb;
+use crate::base::error::{Error, Result};
 use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
+use crate::radiosity::report::{
+    FormFactorStats, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
+};
+use crate::radiosity::tracer::{self, Tracer};
 use crate::scene::settings::{Mode, Settings};
 
-pub mod daylight;
+pub mod cluster;
 mod receivers;
-mod tracer;
 mod transport;
 
+use cluster::Clusters;
 pub use receivers::RECEIVER_INSET;
 use receivers::{Field, Receivers};
-use tracer::Tracer;
 
 /// Emitters are sampled by shadow rays unless they cover more than this
 /// share of the scene's area (a furnace), where the gather finds them well.
@@ -64,33 +66,10 @@ pub const ELEMENTS_PER_CLUSTER: usize = 64;
 pub const AUTO_CLUSTERS_MIN: usize = 256;
 pub const AUTO_CLUSTERS_MAX: usize = 4096;
 
-/// What the ray-cast preprocess did.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct RaycastReport {
-    pub clusters: usize,
-    /// Rays cast in each stage.
-    pub transport_rays: u64,
-    pub shadow_rays: u64,
-    pub gather_rays: u64,
-    /// Final-gather rays per vertex actually used (fewer than asked when a
-    /// time limit thinned them).
-    pub gather_rays_per_vertex: u32,
-    /// Emitters sampled by shadow rays (else found by the gather).
-    pub lights_sampled: bool,
-    /// Vertices inside closed objects, given their neighbours' value.
-    pub buried_vertices: usize,
-    pub seconds_clusters: f64,
-    pub seconds_transport: f64,
-    /// The cluster solve alone.
-    #[serde(default)]
-    pub seconds_solve: f64,
-    pub seconds_direct: f64,
-    pub seconds_gather: f64,
-}
-
-/// The result: radiosity at every vertex and element, and the reports.
+/// The stages' result: radiosity at every vertex and element, and the
+/// reports.
 #[derive(Debug)]
-pub struct RaycastSolution {
+struct RaycastSolution {
     pub vertex_radiosity: Vec<Rgb>,
     pub element_radiosity: Vec<Rgb>,
     pub solve: SolveReport,
@@ -133,9 +112,52 @@ impl Materials {
     }
 }
 
-/// Runs the ray-cast preprocess on a mesh; `started` is when the whole
-/// preprocess began (for the time limit).
+/// The ray-cast preprocess (Wallace, Elmquist & Haines 1989) on `mesh`,
+/// built `seconds_mesh` after `t0`, when the whole preprocess began (for
+/// the time limit).
 pub fn solve(
+    mesh: Mesh,
+    settings: &Settings,
+    t0: Instant,
+    seconds_mesh: f64,
+    progress: &dyn Progress,
+) -> Result<Preprocessed> {
+    if settings.mesh.adaptive_passes > 0 {
+        return Err(Error::setting(
+            "adaptive_passes",
+            settings.mesh.adaptive_passes,
+            "adaptive subdivision needs the hemi-cube preprocess (--preprocess hemicube); the ray-cast one receives at every vertex",
+        ));
+    }
+    let r = run(&mesh, settings, t0, progress);
+    let report = PreprocessReport {
+        n_surfaces: mesh.surfaces().len(),
+        n_patches: r.report.clusters,
+        n_elements: mesh.elements().len(),
+        n_vertices: mesh.n_vertices(),
+        hemicube_resolution: 0,
+        form_factors: FormFactorStats::default(),
+        n_form_factors: 0,
+        n_window_factors: 0,
+        solve: r.solve,
+        seconds_mesh,
+        seconds_form_factors: r.report.seconds_clusters + r.report.seconds_transport,
+        seconds_solve: r.report.seconds_solve + r.report.seconds_direct + r.report.seconds_gather,
+        refinement_passes: 0,
+        method: "raycast".into(),
+        raycast: Some(r.report),
+    };
+    Ok(Preprocessed {
+        mesh,
+        element_radiosity: r.element_radiosity,
+        vertex_radiosity: r.vertex_radiosity,
+        report,
+    })
+}
+
+/// Runs the stages on a mesh; `started` is when the whole preprocess began
+/// (for the time limit).
+fn run(
     mesh: &Mesh,
     settings: &Settings,
     started: Instant,
@@ -189,7 +211,7 @@ pub fn solve(
         .solver
         .time_limit
         .map(|s| started + Duration::from_secs_f64(s * 0.5));
-    let sun_points = daylight::cluster_sun_and_points(&tracer, &clusters, &buried, seed);
+    let sun_points = transport::cluster_sun_and_points(&tracer, &clusters, &buried, seed);
     let light = transport::solve(
         &columns,
         &clusters,
@@ -216,14 +238,14 @@ pub fn solve(
     };
     let direct = receivers::direct_light(&tracer, &receivers, &materials, ns, seed, progress);
     // With the vertices' rays to the suns and point lights, and the
-    // clusters' (see `daylight`).
+    // clusters' (see `transport`).
     let lights = mesh.lights();
     let disc = lights.suns.iter().any(|s| s.angular_diameter > 0.0);
     let k = if disc { receivers::SUN_DISC_RAYS } else { 1 } as u64;
     let per_point = (lights.suns.len() + lights.points.len()) as u64;
     let day = k * (lights.suns.len() as u64) + lights.points.len() as u64;
     report.shadow_rays = n_v as u64 * (ns as u64 + day)
-        + (sun_points.len() as u64) * daylight::CLUSTER_SHADOW_POINTS as u64 * per_point;
+        + (sun_points.len() as u64) * transport::CLUSTER_SHADOW_POINTS as u64 * per_point;
     report.seconds_direct = t.elapsed().as_secs_f64();
 
     let t = Instant::now();

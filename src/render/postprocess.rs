@@ -59,9 +59,9 @@ use crate::base::image::Image;
 use crate::base::math::Vec3;
 use crate::base::progress::Progress;
 use crate::mesh::NO_TWIN;
-use crate::radiosity::Solution;
 use crate::scene::camera::Camera;
 use crate::scene::settings::{grid_side, RenderSettings};
+use crate::solution::Solution;
 use crate::visibility::accel::Bvh;
 
 use display::DisplayElement;

@@ -1,6 +1,6 @@
 //! The accurate mode of `viewfactors`: the factor between two polygons by
 //! area integration of the exact point-to-polygon factor (Lambert's contour
-//! integral, [`crate::hemicube::exact`]), as NIST's View3D does.
+//! integral, [`crate::radiosity::hemicube::exact`]), as NIST's View3D does.
 //!
 //! For each pair of polygons `p`, `q` the product `A_p F_pq = A_q F_qp` is
 //! computed once, integrating over the smaller of the two:
@@ -28,7 +28,7 @@ use rayon::prelude::*;
 
 use crate::base::math::{DVec3, Vec3};
 use crate::base::progress::Progress;
-use crate::hemicube::exact::point_to_polygon_f64;
+use crate::radiosity::hemicube::exact::point_to_polygon_f64;
 use crate::visibility::accel::Bvh;
 use glam::Vec4;
 

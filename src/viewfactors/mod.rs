@@ -29,7 +29,7 @@ use crate::base::error::{Error, Result};
 use crate::base::math;
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
-use crate::radiosity::FormFactors;
+use crate::radiosity::hemicube::FormFactors;
 use crate::scene::settings::{HemicubeSettings, MeshSettings, Mode};
 use crate::scene::{ObjectId, Scene};
 

@@ -10,14 +10,14 @@
 
 use rayon::prelude::*;
 
-use super::daylight::{points_at, suns_at};
-use super::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
+use super::cluster::Clusters;
 use super::Materials;
 use crate::base::color::Rgb;
 use crate::base::math::{Frame, Vec3};
 use crate::base::progress::Progress;
-use crate::radiosity::cluster::Clusters;
-use crate::radiosity::solution::fill_from_neighbours;
+use crate::radiosity::direct_light::{points_at, suns_at};
+use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
+use crate::radiosity::vertex::fill_from_neighbours;
 
 /// Receivers stand this share of the way from their vertex to the mean
 /// centre of its elements.

@@ -14,13 +14,14 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::tracer::{cosine_direction, near_distance, stream, Tracer};
+use super::cluster::Clusters;
 use super::Materials;
 use crate::base::color::Rgb;
 use crate::base::math::Frame;
 use crate::base::progress::Progress;
-use crate::radiosity::cluster::Clusters;
-use crate::radiosity::SolveReport;
+use crate::radiosity::direct_light::at_point;
+use crate::radiosity::report::SolveReport;
+use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Tracer};
 use crate::scene::settings::SolverSettings;
 
 /// Per shooter, `(receiver, F_ij per band)`, and each cluster's
@@ -439,4 +440,47 @@ pub(super) fn solve(
         indirect: (0..n_c).map(|c| rgb(sh.total[c], sh.direct[c])).collect(),
         report,
     }
+}
+
+/// Points per cluster where the ray-cast preprocess shoots shadow rays to
+/// the sun and the point lights, stratified over its unburied area.
+pub const CLUSTER_SHADOW_POINTS: u32 = 64;
+
+/// Each cluster's mean sun and point-light irradiance over its unburied
+/// elements ([`CLUSTER_SHADOW_POINTS`] points stratified by area): its
+/// first bounce, which the cluster solve then carries on. Empty without
+/// suns and point lights.
+pub(super) fn cluster_sun_and_points(
+    tracer: &Tracer,
+    clusters: &Clusters,
+    buried: &[bool],
+    seed: u64,
+) -> Vec<(Rgb, Rgb)> {
+    let mesh = tracer.mesh;
+    let lights = mesh.lights();
+    if lights.suns.is_empty() && lights.points.is_empty() {
+        return Vec::new();
+    }
+    let k = CLUSTER_SHADOW_POINTS;
+    (0..clusters.len())
+        .into_par_iter()
+        .map(|c| {
+            let picks = clusters.area_sampler(c, mesh, buried);
+            if picks.total() <= 0.0 {
+                return (Rgb::BLACK, Rgb::BLACK);
+            }
+            let mut rng = stream(seed, 0x5c1, c as u64);
+            let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
+            for i in 0..k {
+                let e = picks.pick(i, k, rng.uniform());
+                let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
+                let n = mesh.surface_of(e).normal;
+                let (s, q) = at_point(tracer, lights, p, n, &mut rng);
+                sun += s;
+                points += q;
+            }
+            let w = 1.0 / k as f32;
+            (sun * w, points * w)
+        })
+        .collect()
 }

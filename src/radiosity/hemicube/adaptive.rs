@@ -8,10 +8,10 @@
 
 use crate::base::color::Rgb;
 use crate::mesh::Mesh;
-use crate::radiosity::FormFactors;
+use crate::radiosity::vertex::vertex_values;
 use crate::scene::settings::Settings;
 
-use super::vertex::vertex_values;
+use super::FormFactors;
 
 /// The mesh of the next adaptive pass and, for each of its elements, the
 /// element of `mesh` it is ([`Mesh::refine`], which also splits the

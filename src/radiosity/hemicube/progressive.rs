@@ -12,9 +12,11 @@
 //! Invariants (tests here and in `tests/`): the closed form of two patches;
 //! the furnace; a shot cap stops early and the ambient term fills in.
 
-use super::{direct, DirectLight, FormFactors};
+use super::{direct, FormFactors};
 use crate::base::color::Rgb;
 use crate::base::progress::Progress;
+use crate::radiosity::direct_light::DirectLight;
+use crate::radiosity::report::SolveReport;
 use crate::scene::settings::{Mode, SolverSettings};
 
 /// The linear system in the solver's terms.
@@ -45,48 +47,6 @@ pub struct System<'a> {
     /// Per element, the irradiance straight from the sky, the suns and the
     /// point lights (their exact first bounce); empty if none.
     pub direct: &'a [DirectLight],
-}
-
-/// What the solver did.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct SolveReport {
-    pub shots: u64,
-    /// Unshot power over emitted power when it stopped.
-    pub residual: f64,
-    pub converged: bool,
-    /// Total emitted power, W (sum of bands).
-    pub emitted_power: f64,
-    /// Power absorbed by the elements, and lost to the outside (rays that
-    /// saw nothing), W; emitted = absorbed + escaped + unshot.
-    pub absorbed_power: f64,
-    pub escaped_power: f64,
-    pub unshot_power: f64,
-    /// Largest ratio of the power a patch's shot delivers to the power it
-    /// shoots (sum_e A_e F_ej / A_j; above 1 the hemi-cube's lack of
-    /// reciprocity creates energy), and how many patches exceed 1.01.
-    pub max_delivery_ratio: f64,
-    pub patches_over_delivering: usize,
-    /// The ambient radiosity added for display (zero unless asked for).
-    pub ambient: [f64; 3],
-    /// Power the sky, the suns and the point lights deliver to the
-    /// surfaces straight (their first bounce), W (sum of bands); the
-    /// bookkeeping's input is `emitted + sky + sun + point`
-    /// ([`SolveReport::input_power`]). What windows pass on counts where
-    /// it lands, not at the window.
-    #[serde(default)]
-    pub sky_power: f64,
-    #[serde(default)]
-    pub sun_power: f64,
-    #[serde(default)]
-    pub point_power: f64,
-}
-
-impl SolveReport {
-    /// All the power that entered: emitted by polygons and delivered by
-    /// the sky, suns and point lights. input = absorbed + escaped + unshot.
-    pub fn input_power(&self) -> f64 {
-        self.emitted_power + self.sky_power + self.sun_power + self.point_power
-    }
 }
 
 /// Progressive refinement: returns element radiosities and the report.

@@ -3,8 +3,9 @@
 //! direct irradiance, found by its hemi-cube's empty pixels and by shadow
 //! rays, enters the solution before the shooting.
 
-use super::{SolveReport, System};
+use super::System;
 use crate::base::color::Rgb;
+use crate::radiosity::report::SolveReport;
 
 /// The exact first bounce of the sky, suns and point lights: each
 /// element's `rho H` joins its radiosity and (unless `direct_only`) its

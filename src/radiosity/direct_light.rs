@@ -1,7 +1,8 @@
 //! The first bounce of the lights that are not polygons (the sun, point
 //! and spot lights) by shadow rays, for both preprocesses: at a point
-//! (the ray-cast receivers), and as the mean over an element (hemi-cube
-//! elements) or a cluster (ray-cast shooters) by stratified points.
+//! (the ray-cast receivers, and the ray-cast shooters' stratified points,
+//! `raycast::transport`), and as the mean over an element (hemi-cube
+//! elements) by stratified points.
 //!
 //! Shadow rays pass thin filter sheets the preprocess follows as windows,
 //! weighted by their transmittance ([`Tracer::transmittance`]); every
@@ -171,49 +172,6 @@ pub fn element_direct_light(mesh: &Mesh, settings: &Settings, sky: &[Rgb]) -> Ve
                 sun,
                 points,
             }
-        })
-        .collect()
-}
-
-/// Points per cluster where the ray-cast preprocess shoots shadow rays to
-/// the sun and the point lights, stratified over its unburied area.
-pub const CLUSTER_SHADOW_POINTS: u32 = 64;
-
-/// Each cluster's mean sun and point-light irradiance over its unburied
-/// elements ([`CLUSTER_SHADOW_POINTS`] points stratified by area): its
-/// first bounce, which the cluster solve then carries on. Empty without
-/// suns and point lights.
-pub(super) fn cluster_sun_and_points(
-    tracer: &Tracer,
-    clusters: &crate::radiosity::cluster::Clusters,
-    buried: &[bool],
-    seed: u64,
-) -> Vec<(Rgb, Rgb)> {
-    let mesh = tracer.mesh;
-    let lights = mesh.lights();
-    if lights.suns.is_empty() && lights.points.is_empty() {
-        return Vec::new();
-    }
-    let k = CLUSTER_SHADOW_POINTS;
-    (0..clusters.len())
-        .into_par_iter()
-        .map(|c| {
-            let picks = clusters.area_sampler(c, mesh, buried);
-            if picks.total() <= 0.0 {
-                return (Rgb::BLACK, Rgb::BLACK);
-            }
-            let mut rng = stream(seed, 0x5c1, c as u64);
-            let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
-            for i in 0..k {
-                let e = picks.pick(i, k, rng.uniform());
-                let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
-                let n = mesh.surface_of(e).normal;
-                let (s, q) = at_point(tracer, lights, p, n, &mut rng);
-                sun += s;
-                points += q;
-            }
-            let w = 1.0 / k as f32;
-            (sun * w, points * w)
         })
         .collect()
 }

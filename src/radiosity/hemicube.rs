@@ -22,19 +22,41 @@
 //! through mirror and filter windows, `sky` the sky in the empty pixels,
 //! [`exact`] the closed-form factor the tests compare with; this file
 //! projects the scene onto the five faces and sums the factors per item.
+//!
+//! The hemi-cube preprocess around it, in this folder: [`form_factors`]
+//! finds and stores every element's factors, `system` makes the solver's
+//! system from the mesh and [`progressive`] solves it by shooting (with
+//! `direct`, the first bounce of the lights that are not polygons),
+//! `adaptive` picks the elements a refinement pass splits; [`solve`] runs
+//! the stages.
 
+mod adaptive;
 pub mod delta;
+mod direct;
 pub mod exact;
+pub mod form_factors;
+pub mod progressive;
 mod sky;
+mod system;
 pub mod windows;
 
 pub use delta::DeltaFormFactors;
+pub use form_factors::{occluders, FormFactors, BURIED_BACK_FRACTION};
+pub use progressive::{solve_progressive, System};
+pub use system::solve_mesh;
 pub use windows::{decode_mirror_chain, mirror_chain, MirrorWindow, Windows};
 
 use std::sync::Arc;
+use std::time::Instant;
 
+use crate::base::error::{Error, Result};
 use crate::base::math::{Frame, Vec3};
+use crate::base::progress::Progress;
+use crate::mesh::Mesh;
+use crate::radiosity::report::{PreprocessReport, Preprocessed};
+use crate::radiosity::vertex::vertex_radiosity;
 use crate::scene::light::Sky;
+use crate::scene::settings::Settings;
 use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 use sky::{add_sky_side, add_sky_top, add_uniform_sky, varying_sky};
 use windows::FaceTable;
@@ -409,6 +431,101 @@ fn accumulate(
             *a += f;
         }
     }
+}
+
+/// Most element-to-patch pairs a mesh may have (each stored factor takes 8
+/// bytes, twice during the solve): about 16 GB in the worst case.
+pub const MAX_FORM_FACTORS: f64 = 1e9;
+
+/// The hemi-cube preprocess (the paper's 3.1) on `mesh`, built in
+/// `seconds_mesh`: form factors, progressive refinement, then the adaptive
+/// passes.
+pub fn solve(
+    mesh: Mesh,
+    settings: &Settings,
+    seconds_mesh: f64,
+    progress: &dyn Progress,
+) -> Result<Preprocessed> {
+    // Each element stores a factor for every patch it sees: refuse
+    // meshes whose worst case would not fit in memory.
+    let worst = mesh.elements().len() as f64 * mesh.patches().len() as f64;
+    if worst > MAX_FORM_FACTORS {
+        return Err(Error::setting(
+            "max_patch_size",
+            format!("{:?}", settings.mesh.max_patch_size),
+            format!(
+                "{} elements x {} patches could need {:.0} GB of form factors for the hemi-cube preprocess; use --preprocess raycast (memory linear in the scene), or larger patches or elements",
+                mesh.elements().len(),
+                mesh.patches().len(),
+                worst * 16.0 / 1e9
+            ),
+        ));
+    }
+    let t1 = Instant::now();
+    let mut ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, progress);
+    let mut seconds_form_factors = t1.elapsed().as_secs_f64();
+    let t2 = Instant::now();
+    let (mut element_radiosity, mut solve) = solve_mesh(&mesh, &ff, settings, progress);
+    let mut seconds_solve = t2.elapsed().as_secs_f64();
+    // Adaptive subdivision: split where the radiosity varies too much,
+    // compute hemi-cubes for the new elements only, solve again.
+    let mut mesh = mesh;
+    let mut refinements = 0;
+    let budget = match settings.mesh.adaptive_max_elements {
+        0 => 4 * mesh.elements().len(),
+        n => n,
+    };
+    for _ in 0..settings.mesh.adaptive_passes {
+        let Some((fine, origin)) =
+            adaptive::refined(&mesh, &ff, &element_radiosity, settings, budget)
+        else {
+            break;
+        };
+        let t = Instant::now();
+        ff = FormFactors::compute_reusing(
+            &fine,
+            &settings.hemicube,
+            settings.solver.mode,
+            Some((&ff, &origin)),
+            progress,
+        );
+        seconds_form_factors += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        (element_radiosity, solve) = solve_mesh(&fine, &ff, settings, progress);
+        seconds_solve += t.elapsed().as_secs_f64();
+        mesh = fine;
+        refinements += 1;
+    }
+
+    let report = PreprocessReport {
+        n_surfaces: mesh.surfaces().len(),
+        n_patches: mesh.patches().len(),
+        n_elements: mesh.elements().len(),
+        n_vertices: mesh.n_vertices(),
+        hemicube_resolution: settings.hemicube.resolution,
+        form_factors: *ff.stats(),
+        n_form_factors: ff.n_entries(),
+        n_window_factors: (0..mesh.elements().len())
+            .map(|e| ff.through_row(e).len())
+            .sum(),
+        solve,
+        seconds_mesh,
+        seconds_form_factors,
+        seconds_solve,
+        refinement_passes: refinements,
+        method: "hemicube".into(),
+        raycast: None,
+    };
+    let buried: Vec<bool> = (0..mesh.elements().len())
+        .map(|e| ff.is_buried(e))
+        .collect();
+    let vertex_radiosity = vertex_radiosity(&mesh, &element_radiosity, &buried);
+    Ok(Preprocessed {
+        mesh,
+        element_radiosity,
+        vertex_radiosity,
+        report,
+    })
 }
 
 #[cfg(test)]

@@ -16,12 +16,13 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
+use super::{DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows};
 use crate::base::color::Rgb;
 use crate::base::math::{hash_unit, Frame};
 use crate::base::progress::Progress;
-use crate::hemicube::{DeltaFormFactors, Hemicube, MirrorWindow, Occluder, Viewpoint, Windows};
 use crate::mesh::Mesh;
 use crate::mesh::MirrorSurface;
+use crate::radiosity::report::FormFactorStats;
 use crate::scene::settings::{HemicubeSettings, Mode};
 
 /// Per element: its row, its rows through windows, (row sum, back-face
@@ -46,7 +47,7 @@ pub struct FormFactors {
     /// Each element's row sum (closure).
     row_sum: Vec<f32>,
     /// Factors on paths through mirror and filter windows: per element,
-    /// `(chain, patch, F)` (see [`crate::hemicube::mirror_chain`]).
+    /// `(chain, patch, F)` (see [`crate::radiosity::hemicube::mirror_chain`]).
     through_start: Vec<usize>,
     through: Vec<(u32, u32, f32)>,
     /// The window surfaces the chains refer to.
@@ -67,26 +68,6 @@ pub struct FormFactors {
 /// object (the floor under a block), receives no light and is never seen, so
 /// it is left out of vertex averages and of its patch's shooting area.
 pub const BURIED_BACK_FRACTION: f32 = 0.5;
-
-/// Numerical symptoms of the form factors, counted rather than corrected.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct FormFactorStats {
-    pub n_rows: usize,
-    /// Smallest and largest row sum (closure: 1 for a closed scene).
-    pub min_row_sum: f64,
-    pub max_row_sum: f64,
-    /// Rows whose sum exceeds 1 by more than 1e-4 (cannot happen with one
-    /// item per pixel; a sign of a broken table or buffer).
-    pub rows_above_one: usize,
-    /// Elements whose hemi-cube saw the back of a one-sided polygon over more
-    /// than 1 % of its solid angle (elements inside closed objects, or
-    /// geometry facing the wrong way).
-    pub rows_seeing_backs: usize,
-    /// Largest such back-face fraction.
-    pub max_back_fraction: f64,
-    /// Elements buried inside closed objects (see [`BURIED_BACK_FRACTION`]).
-    pub buried: usize,
-}
 
 impl FormFactors {
     /// From dense rows `F[e][j]` (for tests and for factors computed

@@ -30,7 +30,7 @@ fn pin_hanging(mesh: &Mesh, values: &mut [Option<[f64; 3]>]) {
 /// element, from its opposite interior vertex: v = 2 B_e - V_opposite
 /// (clamped at 0), which removes the O(h) bias at concave corners. Vertices
 /// that only buried elements share take the mean of their valid neighbours.
-pub(super) fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
+pub(crate) fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
     vertex_values(mesh, element, buried, true)
 }
 

@@ -15,7 +15,7 @@
 //! computed.
 
 use crate::base::error::{Error, Location, Result};
-use crate::radiosity::solution::Solution;
+use crate::solution::Solution;
 
 /// The first word of a saved solution.
 const SOLUTION_MAGIC: &str = "twopass-solution";

@@ -10,12 +10,13 @@
 
 use std::time::Instant;
 
+use super::decode_mirror_chain;
+use super::{solve_progressive, FormFactors, System};
 use crate::base::color::Rgb;
 use crate::base::progress::Progress;
-use crate::hemicube::decode_mirror_chain;
 use crate::mesh::Mesh;
-use crate::radiosity::raycast::daylight::element_direct_light;
-use crate::radiosity::{solve_progressive, FormFactors, SolveReport, System};
+use crate::radiosity::direct_light::element_direct_light;
+use crate::radiosity::report::SolveReport;
 use crate::scene::settings::Settings;
 
 /// The area each patch shoots from: the part of it that is not buried (a

@@ -1,0 +1,130 @@
+//! What a preprocess returns, whichever ran: the mesh with its element and
+//! vertex radiosities ([`Preprocessed`]) and the report of how it went
+//! ([`PreprocessReport`]), with the energy bookkeeping both solvers fill
+//! ([`SolveReport`]) and each preprocess's own figures ([`FormFactorStats`],
+//! [`RaycastReport`]).
+
+use crate::base::color::Rgb;
+use crate::mesh::Mesh;
+
+/// The result of a preprocess: the mesh it solved (refined, for adaptive
+/// passes), the radiosity of every element and vertex, and the report.
+#[derive(Debug, Clone)]
+pub struct Preprocessed {
+    pub mesh: Mesh,
+    pub element_radiosity: Vec<Rgb>,
+    pub vertex_radiosity: Vec<Rgb>,
+    pub report: PreprocessReport,
+}
+
+/// How the preprocess went: sizes, timings and numerical symptoms.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+pub struct PreprocessReport {
+    pub n_surfaces: usize,
+    pub n_patches: usize,
+    pub n_elements: usize,
+    pub n_vertices: usize,
+    pub hemicube_resolution: u32,
+    pub form_factors: FormFactorStats,
+    pub n_form_factors: usize,
+    /// Factors stored for paths through mirror and filter windows.
+    pub n_window_factors: usize,
+    pub solve: SolveReport,
+    pub seconds_mesh: f64,
+    pub seconds_form_factors: f64,
+    pub seconds_solve: f64,
+    /// Adaptive subdivision passes that split elements.
+    pub refinement_passes: u32,
+    /// Which preprocess ran: `hemicube` or `raycast`.
+    #[serde(default)]
+    pub method: String,
+    /// The ray-cast preprocess's figures (when it ran).
+    #[serde(default)]
+    pub raycast: Option<RaycastReport>,
+}
+
+/// What the solver did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SolveReport {
+    pub shots: u64,
+    /// Unshot power over emitted power when it stopped.
+    pub residual: f64,
+    pub converged: bool,
+    /// Total emitted power, W (sum of bands).
+    pub emitted_power: f64,
+    /// Power absorbed by the elements, and lost to the outside (rays that
+    /// saw nothing), W; emitted = absorbed + escaped + unshot.
+    pub absorbed_power: f64,
+    pub escaped_power: f64,
+    pub unshot_power: f64,
+    /// Largest ratio of the power a patch's shot delivers to the power it
+    /// shoots (sum_e A_e F_ej / A_j; above 1 the hemi-cube's lack of
+    /// reciprocity creates energy), and how many patches exceed 1.01.
+    pub max_delivery_ratio: f64,
+    pub patches_over_delivering: usize,
+    /// The ambient radiosity added for display (zero unless asked for).
+    pub ambient: [f64; 3],
+    /// Power the sky, the suns and the point lights deliver to the
+    /// surfaces straight (their first bounce), W (sum of bands); the
+    /// bookkeeping's input is `emitted + sky + sun + point`
+    /// ([`SolveReport::input_power`]). What windows pass on counts where
+    /// it lands, not at the window.
+    #[serde(default)]
+    pub sky_power: f64,
+    #[serde(default)]
+    pub sun_power: f64,
+    #[serde(default)]
+    pub point_power: f64,
+}
+
+impl SolveReport {
+    /// All the power that entered: emitted by polygons and delivered by
+    /// the sky, suns and point lights. input = absorbed + escaped + unshot.
+    pub fn input_power(&self) -> f64 {
+        self.emitted_power + self.sky_power + self.sun_power + self.point_power
+    }
+}
+
+/// Numerical symptoms of the form factors, counted rather than corrected.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FormFactorStats {
+    pub n_rows: usize,
+    /// Smallest and largest row sum (closure: 1 for a closed scene).
+    pub min_row_sum: f64,
+    pub max_row_sum: f64,
+    /// Rows whose sum exceeds 1 by more than 1e-4 (cannot happen with one
+    /// item per pixel; a sign of a broken table or buffer).
+    pub rows_above_one: usize,
+    /// Elements whose hemi-cube saw the back of a one-sided polygon over more
+    /// than 1 % of its solid angle (elements inside closed objects, or
+    /// geometry facing the wrong way).
+    pub rows_seeing_backs: usize,
+    /// Largest such back-face fraction.
+    pub max_back_fraction: f64,
+    /// Elements buried inside closed objects (see [`BURIED_BACK_FRACTION`](crate::radiosity::hemicube::BURIED_BACK_FRACTION)).
+    pub buried: usize,
+}
+
+/// What the ray-cast preprocess did.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RaycastReport {
+    pub clusters: usize,
+    /// Rays cast in each stage.
+    pub transport_rays: u64,
+    pub shadow_rays: u64,
+    pub gather_rays: u64,
+    /// Final-gather rays per vertex actually used (fewer than asked when a
+    /// time limit thinned them).
+    pub gather_rays_per_vertex: u32,
+    /// Emitters sampled by shadow rays (else found by the gather).
+    pub lights_sampled: bool,
+    /// Vertices inside closed objects, given their neighbours' value.
+    pub buried_vertices: usize,
+    pub seconds_clusters: f64,
+    pub seconds_transport: f64,
+    /// The cluster solve alone.
+    #[serde(default)]
+    pub seconds_solve: f64,
+    pub seconds_direct: f64,
+    pub seconds_gather: f64,
+}

@@ -1,0 +1,144 @@
+//! The result of the preprocess: the mesh and the diffuse radiosity at every
+//! element and vertex. It is view-independent; the postprocess renders any
+//! number of views from it without seeing solver internals.
+//!
+//! This file holds the [`Solution`] and [`Solution::compute`], which picks
+//! the preprocess ([`radiosity::hemicube`] or [`radiosity::raycast`]) and
+//! wraps its result; `save` writes and reads the `.tpsol` file.
+
+mod save;
+pub use save::fnv1a64;
+
+use std::time::Instant;
+
+use crate::base::color::Rgb;
+use crate::base::error::Result;
+use crate::base::progress::Progress;
+use crate::mesh::Mesh;
+use crate::radiosity::vertex::vertex_radiosity;
+use crate::radiosity::{self, PreprocessReport};
+use crate::scene::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
+use crate::scene::Scene;
+
+/// The diffuse solution of a scene: view-independent, it can be saved
+/// ([`Solution::save`]) and rendered from any number of views.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct Solution {
+    mesh: Mesh,
+    element_radiosity: Vec<Rgb>,
+    vertex_radiosity: Vec<Rgb>,
+    report: PreprocessReport,
+    /// The scene's camera, if it had one: the default view of `render
+    /// x.tpsol`, `export` and `view` (absent in files saved before it).
+    #[serde(default)]
+    camera: Option<crate::scene::camera::Camera>,
+}
+
+impl Solution {
+    /// Runs the whole preprocess: mesh, form factors, solve.
+    pub fn compute(
+        scene: &Scene,
+        settings: &Settings,
+        progress: &dyn Progress,
+    ) -> Result<Solution> {
+        settings.validate()?;
+        // Loaders validate where they read the lights; this guards the API.
+        scene
+            .lights()
+            .validate(&crate::base::error::Location::file("the scene's lights"))?;
+        let t0 = Instant::now();
+        let mesh = Mesh::build(scene, &settings.mesh)?;
+        let seconds_mesh = t0.elapsed().as_secs_f64();
+        // Each element stores a factor for every patch it sees: the worst
+        // case picks the preprocess.
+        let worst = mesh.elements().len() as f64 * mesh.patches().len() as f64;
+        let method = match settings.solver.method {
+            Method::Auto if worst <= AUTO_HEMICUBE_PAIRS => Method::Hemicube,
+            Method::Auto => Method::Raycast,
+            m => m,
+        };
+        let p = match method {
+            Method::Raycast => {
+                radiosity::raycast::solve(mesh, settings, t0, seconds_mesh, progress)?
+            }
+            _ => radiosity::hemicube::solve(mesh, settings, seconds_mesh, progress)?,
+        };
+        Ok(Solution {
+            mesh: p.mesh,
+            element_radiosity: p.element_radiosity,
+            vertex_radiosity: p.vertex_radiosity,
+            report: p.report,
+            camera: None,
+        })
+    }
+
+    /// A solution from element radiosities computed elsewhere; `buried`
+    /// marks elements left out of the vertex averages (empty: none).
+    pub fn new(
+        mesh: Mesh,
+        element_radiosity: Vec<Rgb>,
+        buried: &[bool],
+        report: PreprocessReport,
+    ) -> Solution {
+        let vertex_radiosity = vertex_radiosity(&mesh, &element_radiosity, buried);
+        Solution {
+            mesh,
+            element_radiosity,
+            vertex_radiosity,
+            report,
+            camera: None,
+        }
+    }
+
+    /// The scene's camera saved with the solution, if any.
+    pub fn camera(&self) -> Option<&crate::scene::camera::Camera> {
+        self.camera.as_ref()
+    }
+
+    /// Saves `camera` (the scene's) with the solution: the default view of
+    /// whatever renders it later.
+    pub fn set_camera(&mut self, camera: Option<crate::scene::camera::Camera>) {
+        self.camera = camera;
+    }
+
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Radiosity B (W m^-2) of each element, emission included.
+    pub fn element_radiosity(&self) -> &[Rgb] {
+        &self.element_radiosity
+    }
+    /// Radiosity at each mesh vertex: the area-weighted average of the
+    /// unburied elements around it, extrapolated at surface boundaries.
+    pub fn vertex_radiosity(&self) -> &[Rgb] {
+        &self.vertex_radiosity
+    }
+    pub fn report(&self) -> &PreprocessReport {
+        &self.report
+    }
+
+    /// Area-weighted mean radiosity of the elements of the surfaces of one
+    /// object, by name.
+    pub fn object_mean_radiosity(&self, name: &str) -> Option<Rgb> {
+        let mesh = &self.mesh;
+        let mut sum = [0f64; 3];
+        let mut area = 0.0;
+        for (e, el) in mesh.elements().iter().enumerate() {
+            let s = mesh.surface_of(e);
+            if mesh.object_names()[s.object.0 as usize] == name {
+                for c in 0..3 {
+                    sum[c] += self.element_radiosity[e][c] as f64 * el.area;
+                }
+                area += el.area;
+            }
+        }
+        (area > 0.0).then(|| {
+            Rgb::new(
+                (sum[0] / area) as f32,
+                (sum[1] / area) as f32,
+                (sum[2] / area) as f32,
+            )
+        })
+    }
+}
