@@ -8,21 +8,33 @@
 //! Data flows one way, as in the method:
 //!
 //! ```text
-//! scene -> mesh -> hemicube (-> raster) -> radiosity -> Solution
-//!       -> postprocess (-> raster) -> image
+//! scene -> mesh -> radiosity (hemicube | raycast; -> visibility) -> Solution
+//!       -> render (postprocess | pathtrace; -> visibility) -> image, output
 //! ```
 //!
-//! - [`scene`]: OBJ/MTL and TOML scene files become one [`Scene`].
+//! - [`base`]: the ground types: colour, geometry, the error type,
+//!   progress, images.
+//! - [`scene`]: OBJ/MTL, glTF and TOML scene files become one [`Scene`],
+//!   with its camera, materials, lights, textures and settings.
 //! - [`mesh`]: polygons become patches (shooters) and elements (receivers).
-//! - [`hemicube`]: form factors from a point by the hemi-cube, drawn with
-//!   the [`raster`] item buffer; [`hemicube::exact`] has the closed form.
-//! - [`radiosity`]: the preprocess, progressive refinement; its result, the
-//!   view-independent [`Solution`].
-//! - [`postprocess`]: the view-dependent image of a solution.
-//! - [`export`]: a solution baked to glTF 2.0 (GLB) and PLY for other
-//!   programs.
+//! - [`visibility`]: what a point sees, by rays through the [`Bvh`]
+//!   ([`visibility::accel`]) or by the [`visibility::raster`] item buffer.
+//! - [`radiosity`]: pass 1, the preprocess, by the hemi-cube
+//!   ([`radiosity::hemicube`], form factors and progressive refinement;
+//!   [`radiosity::hemicube::exact`] has the closed form) or by ray casting
+//!   ([`radiosity::raycast`]), with what the two share.
+//! - [`solution`]: the view-independent [`Solution`], which picks and runs
+//!   a preprocess, and its `.tpsol` file.
+//! - [`render`]: pass 2, the view-dependent image of a solution
+//!   ([`render::postprocess`]), and the reference path tracer
+//!   ([`render::pathtrace`]).
+//! - [`output`]: a solution baked to glTF 2.0 (GLB) and PLY for other
+//!   programs ([`output::export`]), and the walkthrough viewer
+//!   ([`output::view`]).
 //! - [`viewfactors`]: surface-to-surface view factors, as heat-transfer
 //!   engineers use them, with the same hemi-cube.
+//!
+//! [`Bvh`]: visibility::accel::Bvh
 //!
 //! ```no_run
 //! use twopass::{Camera, Scene, Settings, Solution, base::progress::Silent};
@@ -39,14 +51,22 @@
 #![warn(missing_debug_implementations)]
 
 pub mod base;
-pub mod mesh;
-pub mod output;
-pub mod radiosity;
-pub mod render;
+
 pub mod scene;
-pub mod solution;
-pub mod viewfactors;
+
+pub mod mesh;
+
 pub mod visibility;
+
+pub mod radiosity;
+
+pub mod solution;
+
+pub mod render;
+
+pub mod output;
+
+pub mod viewfactors;
 
 pub use base::color::Rgb;
 pub use base::error::{Error, Result};

@@ -237,7 +237,7 @@ fn gain_ratio(ours: (&Image, &Image), theirs: (&Image, &Image), m: &[bool]) -> V
 /// constant over it), and a different lobe (roughplastic, a microfacet
 /// model) would make any difference unreadable; so the reference uses
 /// `twopass_lobe`, a Python BSDF in the script written from the lobe's
-/// definition in docs/architecture.md, not from src/lobe.rs. The floor's
+/// definition in docs/architecture.md, not from src/scene/lobe.rs. The floor's
 /// glossy part alone is each image less the same scene with ks 0 (Mitsuba's
 /// `no_specular.exr`, 8192 spp).
 ///

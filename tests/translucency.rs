@@ -11,7 +11,7 @@
 //!   through the sheet has kd B_back F(floor -> sheet) (2e-3).
 //! - With Td = 0 the sheet is opaque: the far half stays black (to 1e-5 of
 //!   what Td = 0.5 gives it). That the transmission path with Td = 0 is
-//!   bitwise the opaque solver is tested in `radiosity::solution`.
+//!   bitwise the opaque solver is tested in `radiosity::hemicube::system`.
 
 use std::f64::consts::PI;
 use std::path::Path;

@@ -234,7 +234,7 @@ def register_lobe():
 MIN_MAP_SPREAD = 0.01
 
 # Grey levels of a translucency map are quantised to this many steps
-# (src/material/translucency.rs, MAP_LEVELS).
+# (src/scene/material/translucency.rs, MAP_LEVELS).
 MAP_LEVELS = 32
 
 
@@ -543,7 +543,7 @@ def build(mi, path, res, tmp, no_specular=False, height=None, point_sun=False):
 
 
 def daylight(mi, scene, tmp, point_sun):
-    """The scene file's `[sky]` and `[sun]` as Mitsuba emitters (src/light.rs
+    """The scene file's `[sky]` and `[sun]` as Mitsuba emitters (src/scene/light.rs
     conventions): a uniform sky of radiance L is `constant`; the CIE
     overcast sky, L_z (1 + 2 cos theta) / 3 above the horizon and nothing
     below (theta from +Y), an `envmap` of a latitude-longitude image of it

@@ -16,9 +16,9 @@
 //! - a zero or non-finite vertex normal: the face normal is used there;
 //! - repeated corners (consecutive ones, or a face touching itself): removed,
 //!   the face cut into its simple loops;
-//! - zero area ([`FLAT_TOLERANCE`]) or fewer than 3 distinct corners: the
+//! - zero area ([`FLAT_TOLERANCE`](super::repair::FLAT_TOLERANCE)) or fewer than 3 distinct corners: the
 //!   face is skipped;
-//! - non-planar, 4 corners or more ([`NON_PLANAR_TOLERANCE`]): triangulated,
+//! - non-planar, 4 corners or more ([`NON_PLANAR_TOLERANCE`](super::repair::NON_PLANAR_TOLERANCE)): triangulated,
 //!   keeping its orientation.
 //!
 //! What cannot be repaired stays an error with its file and line: bad syntax,

@@ -1,8 +1,8 @@
-//! Single-threaded closest-hit benchmark: twopass's BVH (src/accel.rs, a
+//! Single-threaded closest-hit benchmark: twopass's BVH (src/visibility/accel/, a
 //! 4-wide SAH hierarchy) against obvhs 0.4 CWBVH on the same rays.
 //!     cargo run --release --manifest-path bench/obvhs/Cargo.toml
 #![allow(dead_code)]
-use twopass::accel;
+use twopass::visibility::accel;
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
