@@ -62,7 +62,7 @@ fn main() {
                 l.sky = Some(Sky::uniform(Rgb::new(0.5, 0.6, 0.8)));
             }
             if lights == "sky+sun" {
-                l.suns.push(Sun {
+                l.push(Sun {
                     direction: Vec3::new(0.2, 0.4, -1.0).normalize(),
                     irradiance: Rgb::splat(10.0),
                     angular_diameter: 0.0,

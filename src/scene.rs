@@ -158,11 +158,7 @@ impl Scene {
         self.materials.extend(other.materials);
         self.objects.extend(other.objects);
         self.warnings.extend(other.warnings);
-        if other.lights.sky.is_some() {
-            self.lights.sky = other.lights.sky;
-        }
-        self.lights.suns.extend(other.lights.suns);
-        self.lights.points.extend(other.lights.points);
+        self.lights.extend(other.lights);
         for mut p in other.polygons {
             p.material = MaterialId(p.material.0 + m0);
             p.object = ObjectId(p.object.0 + o0);

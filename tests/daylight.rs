@@ -182,7 +182,7 @@ fn a_plane_at_theta_to_the_sun_has_rho_e_cos_theta() {
                     "{m:?} theta {deg}, at {p}: {b} vs {want}"
                 );
             }
-            let power = sol.report().solve.sun_power;
+            let power = sol.report().solve.source_power;
             assert!((power - 3.0 * 2.0 * want).abs() < 1e-4 * power, "{power}");
             assert_balance(&sol);
         }
@@ -303,7 +303,7 @@ fn a_point_light_falls_off_as_cos_cubed() {
         // 4 x 4 square from 1 above its centre (a rectangle 2a x 2b at
         // height h subtends 4 asin(ab / sqrt((a^2+h^2)(b^2+h^2)))), per band.
         let omega = 4.0 * (4.0f64 / 5.0).asin();
-        let power = sol.report().solve.point_power;
+        let power = sol.report().solve.source_power;
         let want = 3.0 * i * omega;
         assert!(
             (power - want).abs() < 0.01 * want,
@@ -387,9 +387,9 @@ fn the_energy_bookkeeping_counts_what_the_sun_and_sky_deliver() {
         let sol = solve(&text, m);
         let r = &sol.report().solve;
         assert!(
-            (r.sun_power - want).abs() < 0.03 * want,
+            (r.source_power - want).abs() < 0.03 * want,
             "{m:?}: {} vs {want}",
-            r.sun_power
+            r.source_power
         );
         // All the sky light crossing the hole lands inside: pi L A_hole
         // per band (a leak at the room's corners would add to it).
@@ -446,7 +446,7 @@ fn the_command_line_flags_equal_the_scene_tables() {
     assert!(o.status.success(), "{o:?}");
     let (sa, sb) = (Solution::load(&a).unwrap(), Solution::load(&b).unwrap());
     assert_eq!(sa.element_radiosity(), sb.element_radiosity());
-    assert!(sa.report().solve.sun_power > 0.0 && sa.report().solve.sky_power > 0.0);
+    assert!(sa.report().solve.source_power > 0.0 && sa.report().solve.sky_power > 0.0);
     let mut args = vec!["info", plain_s.as_str()];
     args.extend(flags);
     args.push("--sun-disc");

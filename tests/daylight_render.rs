@@ -143,7 +143,7 @@ fn path_tracer_plane_at_theta_to_the_sun_is_rho_e_cos_over_pi() {
         let th = deg.to_radians();
         for diameter in [0.0, SUN_ANGULAR_DIAMETER] {
             let mut scene = diffuse_plane();
-            scene.lights_mut().suns.push(Sun {
+            scene.lights_mut().push(Sun {
                 direction: Vec3::new(th.sin(), th.cos(), 0.0),
                 irradiance: e,
                 angular_diameter: diameter,
@@ -225,7 +225,7 @@ fn path_tracer_point_light_over_a_plane_falls_off_as_cos_cubed() {
     let intensity = Rgb::new(5.0, 10.0, 15.0);
     let cam = camera([0.0, 3.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0], 70.0, 48);
     let mut scene = diffuse_plane();
-    scene.lights_mut().points.push(PointLight {
+    scene.lights_mut().push(PointLight {
         name: "bulb".into(),
         position: Vec3::new(0.0, h, 0.0),
         intensity,
@@ -250,7 +250,8 @@ fn path_tracer_point_light_over_a_plane_falls_off_as_cos_cubed() {
             outer_cone: 1.2,
         }),
     };
-    scene.lights_mut().points = vec![spot.clone()];
+    scene.lights_mut().retain(|_| false);
+    scene.lights_mut().push(spot.clone());
     let img = trace(&scene, &cam, 128);
     check_footprints(&img, &cam, 0.03, |q| {
         let to = q - spot.position;
@@ -410,7 +411,7 @@ fn glossy_surfaces_show_the_sun_through_their_lobe() {
     // The mirror direction of the image centre, turned by 0.05 rad.
     let centre = reflect(centre_dir(&cam, 12, 12), Vec3::Y);
     let sun_dir = (centre + Vec3::X * 0.05).normalize();
-    scene.lights_mut().suns.push(Sun {
+    scene.lights_mut().push(Sun {
         direction: sun_dir,
         irradiance: e,
         angular_diameter: 0.0,
@@ -530,7 +531,7 @@ material = "pane"
             );
             let mut scene = file::parse(&text, Path::new("pane.toml")).unwrap().scene;
             let th = deg.to_radians();
-            scene.lights_mut().suns.push(Sun {
+            scene.lights_mut().push(Sun {
                 direction: Vec3::new(th.sin(), th.cos(), 0.0),
                 irradiance: e,
                 angular_diameter: 0.0,
@@ -586,7 +587,7 @@ material = "pane"
     let mut scene = file::parse(text, Path::new("pane.toml")).unwrap().scene;
     let centre = reflect(centre_dir(&cam, 12, 12), Vec3::Y);
     let sun_dir = (centre + Vec3::X * 0.05).normalize();
-    scene.lights_mut().suns.push(Sun {
+    scene.lights_mut().push(Sun {
         direction: sun_dir,
         irradiance: e,
         angular_diameter: 0.0,

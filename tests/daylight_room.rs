@@ -67,14 +67,14 @@ fn room(lights: &str) -> SceneFile {
         l.sky = Some(Sky::uniform(rgb(&v["sky_radiance"])));
     }
     if !v["sun_direction"].is_null() {
-        l.suns.push(Sun {
+        l.push(Sun {
             direction: Vec3::from(rgb(&v["sun_direction"]).0).normalize(),
             irradiance: rgb(&v["sun_irradiance"]),
             angular_diameter: 0.0,
         });
     }
     for (k, p) in v["points"].as_array().into_iter().flatten().enumerate() {
-        l.points.push(PointLight {
+        l.push(PointLight {
             name: format!("point{k}"),
             position: Vec3::from(rgb(&p["position"]).0),
             intensity: rgb(&p["intensity"]),
@@ -296,7 +296,7 @@ fn path_tracer_matches_mitsuba_in_the_room_lit_by_a_spot_light() {
     let mut fig = figures(&img, &reference("room_spot_mitsuba.exr"), false);
     // The falloffs differ between the cones (0.5 and 0.501 rad): -0.35 %
     // of the flux, which the means follow.
-    let expected = spot_flux_ratio(&f.scene.lights().points[0]);
+    let expected = spot_flux_ratio(f.scene.lights().of_type::<PointLight>().next().unwrap());
     assert!((expected - 0.9965).abs() < 5e-4, "{expected}");
     fig.mean_ratio = fig.mean_ratio.map(|r| r / expected);
     check("path tracer, spot light", &fig, 0.02, 0.003, 1.0);
@@ -314,7 +314,7 @@ fn two_pass_matches_mitsuba_in_the_room_lit_by_a_spot_light() {
         .unwrap();
     keep(&img, "room_spot_twopass.exr");
     let mut fig = figures(&img, &reference("room_spot_mitsuba.exr"), false);
-    let expected = spot_flux_ratio(&f.scene.lights().points[0]);
+    let expected = spot_flux_ratio(f.scene.lights().of_type::<PointLight>().next().unwrap());
     fig.mean_ratio = fig.mean_ratio.map(|r| r / expected);
     check("two-pass, spot light", &fig, 0.07, 0.02, 1.0);
 }

@@ -12,7 +12,7 @@ use std::process::{Command, Output};
 use common::data;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
-use twopass::scene::light::Lights;
+use twopass::scene::light::{Lights, PointLight, Sun};
 use twopass::scene::settings::Settings;
 use twopass::scene::texture::{TextureSource, Vec2, Wrap};
 use twopass::scene::{Polygon, Scene};
@@ -360,15 +360,17 @@ fn check_camera_and_lights(c: Camera, lights: &Lights) {
     assert!((c.vfov_deg - 0.8f32.to_degrees()).abs() < 1e-4);
     assert_eq!((c.width, c.height), (512, 341), "aspect 1.5");
     // 683 lux of (1, 0.5, 0.25) from +y: 1 W m^-2 per unit colour.
-    assert_eq!(lights.suns.len(), 1);
-    let sun = lights.suns[0];
+    assert_eq!(lights.of_type::<Sun>().count(), 1);
+    assert_eq!(lights.sources().len(), 3);
+    let sun = *lights.of_type::<Sun>().next().unwrap();
     assert!(close(sun.direction, Vec3::Y), "{}", sun.direction);
     assert!((sun.irradiance.r() - 1.0).abs() < 1e-6 && (sun.irradiance.b() - 0.25).abs() < 1e-6);
-    assert_eq!(lights.points.len(), 2);
-    let bulb = &lights.points[0];
+    let points: Vec<&PointLight> = lights.of_type::<PointLight>().collect();
+    assert_eq!(points.len(), 2);
+    let bulb = points[0];
     assert!(close(bulb.position, Vec3::new(0., 3., 0.)) && bulb.spot.is_none());
     assert!((bulb.intensity.g() - 0.1).abs() < 1e-7, "68.3 cd / 683");
-    let spot = &lights.points[1];
+    let spot = points[1];
     let cone = spot.spot.unwrap();
     assert!(close(spot.position, Vec3::new(1., 2., 3.)));
     assert!(close(cone.direction, -Vec3::Y));
@@ -388,7 +390,7 @@ fn a_toml_scene_takes_a_glb_as_an_object() {
     .unwrap();
     let f = twopass::scene::file::load(&toml).unwrap();
     assert_eq!(f.scene.polygons().len(), 20);
-    assert_eq!(f.scene.lights().points.len(), 2);
+    assert_eq!(f.scene.lights().of_type::<PointLight>().count(), 2);
     assert_eq!(
         f.camera.unwrap().eye,
         [0.0, 0.0, 9.0],

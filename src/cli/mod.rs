@@ -235,7 +235,8 @@ pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
             if !(d.is_finite() && d.length() > 0.0) {
                 bail!("--sun-direction: {d} is not a direction");
             }
-            lights.suns = vec![Sun {
+            lights.retain(|l| l.as_any().downcast_ref::<Sun>().is_none());
+            lights.push(Sun {
                 direction: d.normalize(),
                 irradiance: colour("sun-irradiance", e)?,
                 angular_diameter: if a.sun_disc {
@@ -243,19 +244,23 @@ pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
                 } else {
                     0.0
                 },
-            }];
+            });
         }
         (Some(_), None) => bail!("--sun-direction needs --sun-irradiance"),
         (None, Some(_)) => bail!("--sun-irradiance needs --sun-direction"),
         (None, None) if a.sun_disc => {
-            if lights.suns.is_empty() {
+            if lights.of_type::<Sun>().next().is_none() {
                 bail!(
                     "--sun-disc needs a sun (--sun-direction and --sun-irradiance, or the scene's)"
                 );
             }
-            for s in &mut lights.suns {
-                s.angular_diameter = SUN_ANGULAR_DIAMETER;
-            }
+            lights.map_sources(|l| {
+                let s = l.as_any().downcast_ref::<Sun>()?;
+                Some(std::sync::Arc::new(Sun {
+                    angular_diameter: SUN_ANGULAR_DIAMETER,
+                    ..*s
+                }))
+            });
         }
         (None, None) => {}
     }
@@ -283,14 +288,13 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
     } else {
         String::new()
     };
-    let daylight = if s.sky_power + s.sun_power + s.point_power > 0.0 {
+    let daylight = if s.sky_power + s.source_power > 0.0 {
         format!(
-            "; input {:.4} W (emitted {:.4}, sky {:.4}, sun {:.4}, point lights {:.4})",
+            "; input {:.4} W (emitted {:.4}, sky {:.4}, light sources {:.4})",
             s.input_power(),
             s.emitted_power,
             s.sky_power,
-            s.sun_power,
-            s.point_power
+            s.source_power
         )
     } else {
         String::new()

@@ -142,46 +142,13 @@ pub fn info(a: &InfoArgs) -> Result<()> {
 
 /// The lights that are not polygons, for `info`.
 fn print_lights(l: &twopass::scene::light::Lights) {
-    use twopass::scene::light::SkyModel;
     match &l.sky {
-        Some(s) => match s.model {
-            SkyModel::Uniform { radiance } => {
-                println!("sky        uniform, radiance {:?}", radiance.0)
-            }
-            SkyModel::CieOvercast { zenith } => println!(
-                "sky        CIE overcast, zenith radiance {:?}, up {}",
-                zenith.0, s.up
-            ),
-        },
+        Some(s) => println!("sky        {}", s.describe()),
         None => println!("sky        none"),
     }
-    println!("suns       {}", l.suns.len());
-    for s in &l.suns {
-        println!(
-            "  towards {} irradiance {:?} {}",
-            s.direction,
-            s.irradiance.0,
-            if s.angular_diameter > 0.0 {
-                format!("disc {:.3} deg", s.angular_diameter.to_degrees())
-            } else {
-                "point".into()
-            }
-        );
-    }
-    println!("lights     {}", l.points.len());
-    for p in &l.points {
-        let spot = p.spot.map_or(String::new(), |s| {
-            format!(
-                " spot towards {} cones {:.1}..{:.1} deg",
-                s.direction,
-                s.inner_cone.to_degrees(),
-                s.outer_cone.to_degrees()
-            )
-        });
-        println!(
-            "  {:<24} at {} intensity {:?} W/sr{spot}",
-            p.name, p.position, p.intensity.0
-        );
+    println!("lights     {}", l.sources().len());
+    for s in l.sources() {
+        println!("  {}", s.describe());
     }
 }
 

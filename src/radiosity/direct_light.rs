@@ -1,5 +1,6 @@
-//! The first bounce of the lights that are not polygons (the sun, point
-//! and spot lights) by shadow rays, for both preprocesses: at a point
+//! The first bounce of the light sources (suns, point and spot lights,
+//! any [`Light`]) by shadow rays through the light interface alone, for
+//! both preprocesses: at a point
 //! (the ray-cast receivers, and the ray-cast shooters' stratified points,
 //! `raycast::transport`), and as the mean over an element (hemi-cube
 //! elements) by stratified points.
@@ -15,47 +16,52 @@ use super::tracer::{stream, Tracer};
 use crate::base::color::Rgb;
 use crate::base::math::{HashStream, Vec3};
 use crate::mesh::Mesh;
-use crate::scene::light::Lights;
+use crate::scene::light::{Light, LightSample, Lights};
 use crate::scene::settings::Settings;
 
 /// Points per element where the hemi-cube preprocess shoots shadow rays to
-/// the sun and the point lights (a 4 x 4 stratified grid): the element's
+/// the light sources (a 4 x 4 stratified grid): the element's
 /// value is its mean irradiance, so a shadow edge across it is partial.
 pub const ELEMENT_SHADOW_POINTS: u32 = 16;
 
-/// Irradiance per kind of source at one place (W m^-2).
+/// Irradiance at one place by how it arrives (W m^-2): from the sky (the
+/// hemi-cube's empty pixels) and from the light sources (shadow rays).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct DirectLight {
     pub sky: Rgb,
-    pub sun: Rgb,
-    pub points: Rgb,
+    pub sources: Rgb,
 }
 
 impl DirectLight {
     pub fn total(&self) -> Rgb {
-        self.sky + self.sun + self.points
+        self.sky + self.sources
     }
 }
 
-/// Sun and point-light irradiance at `p` (unit normal `n`), one shadow
-/// ray to each sun (a direction in its disc from `rng`) and each point
-/// light: `(sun, points)`.
-pub(super) fn at_point(
-    tracer: &Tracer,
-    lights: &Lights,
-    p: Vec3,
-    n: Vec3,
-    rng: &mut HashStream,
-) -> (Rgb, Rgb) {
-    (
-        suns_at(tracer, lights, p, n, rng),
-        points_at(tracer, lights, p, n),
-    )
+/// Shadow rays per point towards an extended source (a disc sun's
+/// penumbrae) where a receiver's value is final (the ray-cast vertices);
+/// a delta source needs one.
+pub const EXTENDED_SOURCE_RAYS: u32 = 16;
+
+/// What one light sample gives a surface at `o` (already off the surface)
+/// with unit normal `n`: `E cos` where a shadow ray reaches the light
+/// through the filters the preprocess follows ([`Tracer::transmittance`]).
+fn shadowed(tracer: &Tracer, o: Vec3, n: Vec3, s: LightSample) -> Rgb {
+    let cos = n.dot(s.direction);
+    if cos <= 0.0 {
+        return Rgb::BLACK;
+    }
+    let t = tracer.transmittance(o, s.direction, s.distance);
+    if t.is_black() {
+        return Rgb::BLACK;
+    }
+    s.irradiance * t * cos
 }
 
-/// The suns' irradiance at `p`: one shadow ray each, towards a direction
-/// in its disc from `rng`.
-pub(super) fn suns_at(
+/// The light sources' irradiance at `p` (unit normal `n`): one shadow ray
+/// to each ([`Lights::sample_all`], directions in a sun's disc from
+/// `rng`).
+pub(super) fn at_point(
     tracer: &Tracer,
     lights: &Lights,
     p: Vec3,
@@ -63,40 +69,49 @@ pub(super) fn suns_at(
     rng: &mut HashStream,
 ) -> Rgb {
     let o = p + n * tracer.eps;
-    let mut sun = Rgb::BLACK;
-    for s in &lights.suns {
-        let (u, v) = (rng.uniform(), rng.uniform());
-        let d = s.sample_direction(u, v);
-        let cos = n.dot(d);
-        if cos > 0.0 {
-            let t = tracer.transmittance(o, d, f32::INFINITY);
-            if !t.is_black() {
-                sun += s.irradiance * t * cos;
-            }
-        }
+    let mut h = Rgb::BLACK;
+    for s in lights.sample_all(o, &mut || (rng.uniform(), rng.uniform())) {
+        h += shadowed(tracer, o, n, s);
     }
-    sun
+    h
 }
 
-/// The point lights' irradiance at `p`, `I(d) cos / r^2` by one shadow
-/// ray each.
-pub(super) fn points_at(tracer: &Tracer, lights: &Lights, p: Vec3, n: Vec3) -> Rgb {
+/// The light sources' irradiance at `p` (unit normal `n`) where the value
+/// is final (a ray-cast receiver): the mean of [`EXTENDED_SOURCE_RAYS`]
+/// shadow rays to an extended source, one to a delta one
+/// ([`rays_per_receiver`]).
+pub(super) fn at_receiver(
+    tracer: &Tracer,
+    lights: &Lights,
+    p: Vec3,
+    n: Vec3,
+    rng: &mut HashStream,
+) -> Rgb {
     let o = p + n * tracer.eps;
-    let mut points = Rgb::BLACK;
-    for l in &lights.points {
-        if let Some((h, w)) = l.irradiance_at(p, n) {
-            let w = w - n * tracer.eps;
-            let dist = w.length();
-            let t = tracer.transmittance(o, w / dist, dist * (1.0 - 1e-4));
-            if !t.is_black() {
-                points += h * t;
+    let mut h = Rgb::BLACK;
+    for light in lights.sources() {
+        let k = rays_per_receiver(light.as_ref());
+        let mut sum = Rgb::BLACK;
+        for _ in 0..k {
+            if let Some(s) = light.sample(o, &mut || (rng.uniform(), rng.uniform())) {
+                sum += shadowed(tracer, o, n, s);
             }
         }
+        h += sum * (1.0 / k as f32);
     }
-    points
+    h
 }
 
-/// Mean sun and point-light irradiance over element `e`, by `k` points
+/// Shadow rays [`at_receiver`] casts towards `light`.
+pub(super) fn rays_per_receiver(light: &dyn Light) -> u32 {
+    if light.is_extended() {
+        EXTENDED_SOURCE_RAYS
+    } else {
+        1
+    }
+}
+
+/// Mean light-source irradiance over element `e`, by `k` points
 /// at the centres of a `sqrt(k) x sqrt(k)` grid over it (a midpoint rule:
 /// smooth light such as a point light's falloff is integrated to second
 /// order; a shadow edge across the element gives a partial value), each
@@ -108,11 +123,11 @@ pub(super) fn over_element(
     e: usize,
     k: u32,
     rng: &mut HashStream,
-) -> (Rgb, Rgb) {
+) -> Rgb {
     let n = tracer.mesh.surface_of(e).normal;
     let (c, corners) = tracer.mesh.element_corners(e);
     let side = ((k as f32).sqrt() as u32).max(1);
-    let (mut sun, mut points, mut weights) = (Rgb::BLACK, Rgb::BLACK, 0.0);
+    let (mut h, mut weights) = (Rgb::BLACK, 0.0);
     for i in 0..side * side {
         let a = ((i % side) as f32 + 0.5) / side as f32;
         let b = ((i / side) as f32 + 0.5) / side as f32;
@@ -130,24 +145,20 @@ pub(super) fn over_element(
             let dv = (c[3] - c[0]) * (1.0 - a) + (c[2] - c[1]) * a;
             (p, du.cross(dv).length())
         };
-        let (s, q) = at_point(tracer, lights, p, n, rng);
-        sun += s * w;
-        points += q * w;
+        h += at_point(tracer, lights, p, n, rng) * w;
         weights += w;
     }
-    let w = 1.0 / weights.max(f32::MIN_POSITIVE);
-    (sun * w, points * w)
+    h * (1.0 / weights.max(f32::MIN_POSITIVE))
 }
 
-/// The hemi-cube preprocess's direct light from the mesh's suns and point
-/// lights: per element, its mean irradiance ([`ELEMENT_SHADOW_POINTS`]
+/// The hemi-cube preprocess's direct light from the mesh's light sources: per element, its mean irradiance ([`ELEMENT_SHADOW_POINTS`]
 /// shadow points each, [`over_element`]), on all cores, deterministic. `sky` is each
 /// element's sky irradiance from its hemi-cube (empty: none). Empty when
-/// the mesh has no such lights and no sky.
+/// the mesh has no sources and no sky.
 pub fn element_direct_light(mesh: &Mesh, settings: &Settings, sky: &[Rgb]) -> Vec<DirectLight> {
     let lights = mesh.lights();
     let n = mesh.elements().len();
-    if lights.suns.is_empty() && lights.points.is_empty() {
+    if lights.sources().is_empty() {
         if sky.is_empty() {
             return Vec::new();
         }
@@ -166,11 +177,9 @@ pub fn element_direct_light(mesh: &Mesh, settings: &Settings, sky: &[Rgb]) -> Ve
         .with_min_len(64)
         .map(|e| {
             let mut rng = stream(seed, 0x5a7, e as u64);
-            let (sun, points) = over_element(&tracer, lights, e, ELEMENT_SHADOW_POINTS, &mut rng);
             DirectLight {
                 sky: sky.get(e).copied().unwrap_or(Rgb::BLACK),
-                sun,
-                points,
+                sources: over_element(&tracer, lights, e, ELEMENT_SHADOW_POINTS, &mut rng),
             }
         })
         .collect()

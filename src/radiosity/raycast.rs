@@ -42,6 +42,7 @@ use crate::base::color::Rgb;
 use crate::base::error::{Error, Result};
 use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
+use crate::radiosity::direct_light;
 use crate::radiosity::report::{
     FormFactorStats, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
 };
@@ -211,7 +212,7 @@ fn run(
         .solver
         .time_limit
         .map(|s| started + Duration::from_secs_f64(s * 0.5));
-    let sun_points = transport::cluster_sun_and_points(&tracer, &clusters, &buried, seed);
+    let sources = transport::cluster_sources(&tracer, &clusters, &buried, seed);
     let light = transport::solve(
         &columns,
         &clusters,
@@ -219,7 +220,7 @@ fn run(
         &buried,
         &tracer,
         &materials,
-        &sun_points,
+        &sources,
         &settings.solver,
         direct_only,
         deadline,
@@ -237,15 +238,15 @@ fn run(
         0
     };
     let direct = receivers::direct_light(&tracer, &receivers, &materials, ns, seed, progress);
-    // With the vertices' rays to the suns and point lights, and the
-    // clusters' (see `transport`).
-    let lights = mesh.lights();
-    let disc = lights.suns.iter().any(|s| s.angular_diameter > 0.0);
-    let k = if disc { receivers::SUN_DISC_RAYS } else { 1 } as u64;
-    let per_point = (lights.suns.len() + lights.points.len()) as u64;
-    let day = k * (lights.suns.len() as u64) + lights.points.len() as u64;
-    report.shadow_rays = n_v as u64 * (ns as u64 + day)
-        + (sun_points.len() as u64) * transport::CLUSTER_SHADOW_POINTS as u64 * per_point;
+    // With the vertices' rays to the light sources, and the clusters' (see
+    // `transport`).
+    let lights = mesh.lights().sources();
+    let per_vertex: u64 = lights
+        .iter()
+        .map(|l| direct_light::rays_per_receiver(l.as_ref()) as u64)
+        .sum();
+    report.shadow_rays = n_v as u64 * (ns as u64 + per_vertex)
+        + (sources.len() as u64) * transport::CLUSTER_SHADOW_POINTS as u64 * lights.len() as u64;
     report.seconds_direct = t.elapsed().as_secs_f64();
 
     let t = Instant::now();

@@ -64,24 +64,20 @@ pub struct SolveReport {
     pub patches_over_delivering: usize,
     /// The ambient radiosity added for display (zero unless asked for).
     pub ambient: [f64; 3],
-    /// Power the sky, the suns and the point lights deliver to the
-    /// surfaces straight (their first bounce), W (sum of bands); the
-    /// bookkeeping's input is `emitted + sky + sun + point`
-    /// ([`SolveReport::input_power`]). What windows pass on counts where
-    /// it lands, not at the window.
-    #[serde(default)]
+    /// Power the sky and the light sources (suns, point lights, any
+    /// [`crate::scene::light::Light`]) deliver to the surfaces straight
+    /// (their first bounce), W (sum of bands); the bookkeeping's input is
+    /// `emitted + sky + source` ([`SolveReport::input_power`]). What
+    /// windows pass on counts where it lands, not at the window.
     pub sky_power: f64,
-    #[serde(default)]
-    pub sun_power: f64,
-    #[serde(default)]
-    pub point_power: f64,
+    pub source_power: f64,
 }
 
 impl SolveReport {
     /// All the power that entered: emitted by polygons and delivered by
-    /// the sky, suns and point lights. input = absorbed + escaped + unshot.
+    /// the sky and the light sources. input = absorbed + escaped + unshot.
     pub fn input_power(&self) -> f64 {
-        self.emitted_power + self.sky_power + self.sun_power + self.point_power
+        self.emitted_power + self.sky_power + self.source_power
     }
 }
 

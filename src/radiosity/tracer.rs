@@ -185,12 +185,8 @@ impl<'a> Tracer<'a> {
     /// else the product of the filters' transmittance it passes (thin
     /// filter sheets the preprocess follows as windows, 3.12; a mirror
     /// blocks, as do backs of one-sided faces).
-    pub fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
-        let mut through = Rgb::WHITE;
-        for _ in 0..=self.mirror_depth.max(1) * 4 {
-            let Some(hit) = self.bvh.intersect(o, d, 0.0, t_max) else {
-                return through;
-            };
+    pub fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
+        self.bvh.transmittance(o, d, t_max, self.eps, |hit| {
             let (front, _) = self.triangles[hit.id as usize];
             let el = &self.mesh.elements()[front as usize];
             let normal = self.mesh.surface_of(front as usize).normal;
@@ -199,23 +195,13 @@ impl<'a> Tracer<'a> {
             } else if el.twin != NO_TWIN {
                 el.twin
             } else {
-                return Rgb::BLACK;
+                return None;
             };
-            let w = self.window_of[element as usize];
-            if w == u32::MAX {
-                return Rgb::BLACK;
+            match self.window_of[element as usize] {
+                u32::MAX => None,
+                w => Some(self.windows[w as usize].1),
             }
-            through = through * self.windows[w as usize].1;
-            if through.is_black() {
-                return Rgb::BLACK;
-            }
-            o += d * (hit.t + self.eps);
-            t_max -= hit.t + self.eps;
-            if t_max <= 0.0 {
-                return through;
-            }
-        }
-        Rgb::BLACK
+        })
     }
 
     /// A uniform point on element `e` from two uniform numbers.

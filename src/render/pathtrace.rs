@@ -226,7 +226,7 @@ impl<'a> Tracer<'a> {
         for depth in 0..s.max_depth {
             let Some(hit) = self.bvh.intersect(o, d, self.t_min(o), f32::INFINITY) else {
                 // Escaped: the sky, reached only by BSDF sampling (weight 1).
-                l += throughput * self.daylight.sky_radiance(d.normalize());
+                l += throughput * self.daylight.escaped_radiance(d.normalize());
                 break;
             };
             let t = &self.tris[hit.id as usize];

@@ -200,10 +200,11 @@ impl<'a> Postprocess<'a> {
         }
     }
 
-    /// The sky's radiance along unit `dir` (black without a sky): what a
-    /// ray that meets no surface brings back.
+    /// What a ray that meets no surface brings back along unit `dir`
+    /// ([`crate::scene::light::Lights::escaped_radiance`]: the sky's
+    /// radiance, black without one).
     fn sky(&self, dir: Vec3) -> Rgb {
-        self.solution.mesh().lights().sky_radiance(dir)
+        self.solution.mesh().lights().escaped_radiance(dir)
     }
 
     /// What a ray along unit `dir` brings back from front-surface element

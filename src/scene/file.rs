@@ -104,12 +104,7 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
             // The file's lights join those its glTF objects brought; its
             // sky replaces theirs.
             Ok(()) => {
-                let l = scene.lights_mut();
-                if lights.sky.is_some() {
-                    l.sky = lights.sky;
-                }
-                l.suns.extend(lights.suns);
-                l.points.extend(lights.points);
+                scene.lights_mut().extend(lights);
             }
             Err(e) => errors.push(e),
         },

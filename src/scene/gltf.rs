@@ -467,12 +467,12 @@ impl Loader {
         }
         let lights = self.scene.lights_mut();
         match light.kind() {
-            Kind::Directional => lights.suns.push(Sun {
+            Kind::Directional => lights.push(Sun {
                 direction: -along,
                 irradiance: value,
                 angular_diameter: 0.0,
             }),
-            Kind::Point => lights.points.push(PointLight {
+            Kind::Point => lights.push(PointLight {
                 name,
                 position,
                 intensity: value,
@@ -481,7 +481,7 @@ impl Loader {
             Kind::Spot {
                 inner_cone_angle,
                 outer_cone_angle,
-            } => lights.points.push(PointLight {
+            } => lights.push(PointLight {
                 name,
                 position,
                 intensity: value,

@@ -110,7 +110,7 @@ pub(super) fn lights_from_defs(
             (None, true) => SUN_ANGULAR_DIAMETER,
             (None, false) => 0.0,
         };
-        lights.suns.push(Sun {
+        lights.push(Sun {
             direction: unit(s.direction),
             irradiance: s.irradiance.rgb(),
             angular_diameter,
@@ -131,7 +131,7 @@ pub(super) fn lights_from_defs(
                 outer_cone: outer.unwrap_or(45.0).to_radians(),
             }),
         };
-        lights.points.push(PointLight {
+        lights.push(PointLight {
             name,
             position: Vec3::from(l.position),
             intensity: l.intensity.rgb(),

@@ -37,8 +37,7 @@ pub(super) fn receive_direct(
             // What a window passes on is counted where it lands.
             let kept = a * (1.0 - fwd[c] as f64);
             report.sky_power += d.sky[c] as f64 * kept;
-            report.sun_power += d.sun[c] as f64 * kept;
-            report.point_power += d.points[c] as f64 * kept;
+            report.source_power += d.sources[c] as f64 * kept;
             let h = h[c] as f64;
             let gain = rho[c] as f64 * h;
             b[e][c] += gain;

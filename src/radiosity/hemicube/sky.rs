@@ -9,13 +9,13 @@
 
 use super::RowSums;
 use crate::base::math::{Frame, Vec3};
-use crate::scene::light::{Sky, SkyModel};
+use crate::scene::light::Sky;
 use crate::visibility::raster::NO_ITEM;
 
 /// The sky if its radiance varies with direction (so that every empty
 /// pixel looks it up); `None` for no sky or a uniform one.
 pub(super) fn varying_sky(sky: Option<Sky>) -> Option<Sky> {
-    sky.filter(|s| !matches!(s.model, SkyModel::Uniform { .. }))
+    sky.filter(|s| s.uniform_radiance().is_none())
 }
 
 /// The top face's empty pixels (`r x r`, `delta` its table).
@@ -61,11 +61,7 @@ pub(super) fn add_sky_side(
 /// A uniform sky's irradiance from the factor to the empty pixels, once
 /// all faces are read.
 pub(super) fn add_uniform_sky(sky: Option<Sky>, sums: &mut RowSums) {
-    if let Some(Sky {
-        model: SkyModel::Uniform { radiance },
-        ..
-    }) = sky
-    {
+    if let Some(radiance) = sky.and_then(|s| s.uniform_radiance()) {
         for c in 0..3 {
             sums.sky[c] = std::f64::consts::PI * radiance[c] as f64 * sums.empty;
         }

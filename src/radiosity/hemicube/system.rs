@@ -125,11 +125,7 @@ fn sky_with_windows(
     chain_attenuation: &std::collections::HashMap<u32, Rgb>,
 ) -> Vec<Rgb> {
     let mut sky = ff.sky_irradiance().to_vec();
-    let Some(crate::scene::light::Sky {
-        model: crate::scene::light::SkyModel::Uniform { radiance },
-        ..
-    }) = mesh.lights().sky
-    else {
+    let Some(radiance) = mesh.lights().sky.and_then(|s| s.uniform_radiance()) else {
         return sky;
     };
     for (e, h) in sky.iter_mut().enumerate() {

@@ -15,7 +15,7 @@ use super::Materials;
 use crate::base::color::Rgb;
 use crate::base::math::{Frame, Vec3};
 use crate::base::progress::Progress;
-use crate::radiosity::direct_light::{points_at, suns_at};
+use crate::radiosity::direct_light::at_receiver;
 use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use crate::radiosity::vertex::fill_from_neighbours;
 
@@ -116,7 +116,7 @@ pub(super) fn direct_light(
             }
             let o = receivers.origin[v];
             let nv = mesh.normals()[v];
-            let daylight = sun_and_points(tracer, o, nv, seed, v);
+            let daylight = sources(tracer, o, nv, seed, v);
             if samples == 0 || lights.is_empty() {
                 return daylight;
             }
@@ -147,27 +147,16 @@ pub(super) fn direct_light(
     out
 }
 
-/// Shadow rays from a disc sun per receiver (a point sun needs one).
-pub const SUN_DISC_RAYS: u32 = 16;
-
-/// The suns' and point lights' irradiance at the receiver `o` of vertex
-/// `v` (normal `n`) by shadow rays: one per point light, one per point
-/// sun, [`SUN_DISC_RAYS`] over a sun's disc.
-fn sun_and_points(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: usize) -> Rgb {
+/// The light sources' irradiance at the receiver `o` of vertex `v`
+/// (normal `n`) by shadow rays ([`at_receiver`]).
+fn sources(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: usize) -> Rgb {
     let lights = tracer.mesh.lights();
-    if lights.suns.is_empty() && lights.points.is_empty() {
+    if lights.sources().is_empty() {
         return Rgb::BLACK;
     }
     let mut rng = stream(seed, 0xd5, v as u64);
-    let disc = lights.suns.iter().any(|s| s.angular_diameter > 0.0);
-    let k = if disc { SUN_DISC_RAYS } else { 1 };
     // The receiver already stands off the surface.
-    let o = o - n * tracer.eps;
-    let mut sun = Rgb::BLACK;
-    for _ in 0..k {
-        sun += suns_at(tracer, lights, o, n, &mut rng);
-    }
-    sun * (1.0 / k as f32) + points_at(tracer, lights, o, n)
+    at_receiver(tracer, lights, o - n * tracer.eps, n, &mut rng)
 }
 
 /// What the gather needs of the solution: direct irradiance at every

@@ -258,21 +258,20 @@ impl Shooter<'_> {
     }
 
     /// Every cluster's first bounce of the sky (`sky`, from its transport
-    /// rays that escape) and of the suns and points (`sun_points`, shadow
+    /// rays that escape) and of the light sources (`sources`, shadow
     /// rays), into the report's input powers.
     fn receive_daylight(
         &mut self,
         sky: &[Rgb],
-        sun_points: &[(Rgb, Rgb)],
+        sources: &[Rgb],
         bounce: bool,
         report: &mut SolveReport,
     ) {
         for (c, &h) in sky.iter().enumerate() {
             report.sky_power += self.receive(c, h, false, bounce);
         }
-        for (c, &(sun, points)) in sun_points.iter().enumerate() {
-            report.sun_power += self.receive(c, sun, true, bounce);
-            report.point_power += self.receive(c, points, true, bounce);
+        for (c, &h) in sources.iter().enumerate() {
+            report.source_power += self.receive(c, h, true, bounce);
         }
     }
 }
@@ -293,7 +292,7 @@ pub(super) fn solve(
     buried: &[bool],
     tracer: &Tracer,
     materials: &Materials,
-    sun_points: &[(Rgb, Rgb)],
+    sources: &[Rgb],
     settings: &SolverSettings,
     direct_only: bool,
     deadline: Option<Instant>,
@@ -369,7 +368,7 @@ pub(super) fn solve(
         report.max_delivery_ratio = report.max_delivery_ratio.max(delivered as f64);
         report.patches_over_delivering += (delivered > 1.01) as usize;
     }
-    sh.receive_daylight(&columns.sky, sun_points, !direct_only, &mut report);
+    sh.receive_daylight(&columns.sky, sources, !direct_only, &mut report);
     let input = report.input_power();
     for c in (0..n_c).filter(|&c| lights[c]) {
         sh.shoot(c, true, !direct_only);
@@ -443,22 +442,22 @@ pub(super) fn solve(
 }
 
 /// Points per cluster where the ray-cast preprocess shoots shadow rays to
-/// the sun and the point lights, stratified over its unburied area.
+/// the light sources, stratified over its unburied area.
 pub const CLUSTER_SHADOW_POINTS: u32 = 64;
 
-/// Each cluster's mean sun and point-light irradiance over its unburied
-/// elements ([`CLUSTER_SHADOW_POINTS`] points stratified by area): its
-/// first bounce, which the cluster solve then carries on. Empty without
-/// suns and point lights.
-pub(super) fn cluster_sun_and_points(
+/// Each cluster's mean light-source irradiance over its unburied elements
+/// ([`CLUSTER_SHADOW_POINTS`] points stratified by area): its first
+/// bounce, which the cluster solve then carries on. Empty without
+/// sources.
+pub(super) fn cluster_sources(
     tracer: &Tracer,
     clusters: &Clusters,
     buried: &[bool],
     seed: u64,
-) -> Vec<(Rgb, Rgb)> {
+) -> Vec<Rgb> {
     let mesh = tracer.mesh;
     let lights = mesh.lights();
-    if lights.suns.is_empty() && lights.points.is_empty() {
+    if lights.sources().is_empty() {
         return Vec::new();
     }
     let k = CLUSTER_SHADOW_POINTS;
@@ -467,20 +466,17 @@ pub(super) fn cluster_sun_and_points(
         .map(|c| {
             let picks = clusters.area_sampler(c, mesh, buried);
             if picks.total() <= 0.0 {
-                return (Rgb::BLACK, Rgb::BLACK);
+                return Rgb::BLACK;
             }
             let mut rng = stream(seed, 0x5c1, c as u64);
-            let (mut sun, mut points) = (Rgb::BLACK, Rgb::BLACK);
+            let mut h = Rgb::BLACK;
             for i in 0..k {
                 let e = picks.pick(i, k, rng.uniform());
                 let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
                 let n = mesh.surface_of(e).normal;
-                let (s, q) = at_point(tracer, lights, p, n, &mut rng);
-                sun += s;
-                points += q;
+                h += at_point(tracer, lights, p, n, &mut rng);
             }
-            let w = 1.0 / k as f32;
-            (sun * w, points * w)
+            h * (1.0 / k as f32)
         })
         .collect()
 }

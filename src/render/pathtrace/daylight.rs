@@ -8,9 +8,6 @@ use crate::base::color::Rgb;
 use crate::base::math::{HashStream, Vec3};
 use crate::scene::lobe::Lobe;
 
-/// Most thin sheets a shadow ray passes before it counts as blocked.
-const MAX_SHEETS: u32 = 16;
-
 impl Tracer<'_> {
     /// Next-event estimation of the suns and point lights at a diffuse
     /// bounce at `p` about the side normal `side`: the reflected radiance
@@ -24,7 +21,7 @@ impl Tracer<'_> {
         let o = p + side * self.eps;
         for l in self
             .daylight
-            .delta_lights(o, || (rng.uniform(), rng.uniform()))
+            .sample_all(o, &mut || (rng.uniform(), rng.uniform()))
         {
             let cos = l.direction.dot(side);
             if cos > 0.0 {
@@ -52,7 +49,7 @@ impl Tracer<'_> {
         let axis = axis.normalize();
         for l in self
             .daylight
-            .delta_lights(o, || (rng.uniform(), rng.uniform()))
+            .sample_all(o, &mut || (rng.uniform(), rng.uniform()))
         {
             let pdf = shape.pdf(l.direction.dot(axis) as f64) as f32;
             if pdf > 0.0 && l.direction.dot(side_n) > 0.0 {
@@ -62,36 +59,20 @@ impl Tracer<'_> {
         sum
     }
 
-    /// The share of a delta light's radiance that reaches `o` along unit
-    /// `d` from up to `t_max` away: white when nothing is in the way, black
-    /// behind an opaque surface, and through thin clear sheets (window
-    /// panes: `thin`, transmission of spread 0, no translucency map) the
-    /// product of their specular transmittance at that angle (Fresnel of a
-    /// thin slab for a dielectric), the direction kept. BSDF sampling can
-    /// reach an area emitter through a pane but never a delta light, so
-    /// only these shadow rays pass panes; the area emitters' keep the
-    /// any-hit test.
-    pub(super) fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
-        let mut through = Rgb::WHITE;
-        for _ in 0..MAX_SHEETS {
-            let Some(hit) = self.bvh.intersect(o, d, self.t_min(o), t_max) else {
-                return through;
-            };
+    /// The share of a light's radiance that reaches `o` along unit `d`
+    /// from up to `t_max` away
+    /// ([`crate::visibility::accel::Bvh::transmittance`]): white when
+    /// nothing is in the way, black behind an opaque surface, and through
+    /// thin clear sheets (window panes: `thin`, transmission of spread 0,
+    /// no translucency map) the product of their specular transmittance at
+    /// that angle (Fresnel of a thin slab for a dielectric), the direction
+    /// kept. BSDF sampling can reach an area emitter through a pane but
+    /// never a delta light, so only these shadow rays pass panes; the area
+    /// emitters' keep the any-hit test.
+    pub(super) fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
+        self.bvh.transmittance(o, d, t_max, self.eps, |hit| {
             let t = &self.tris[hit.id as usize];
-            let m = &self.materials[t.material as usize];
-            let Some(t_pane) = m.pane_transmittance(d, t.normal) else {
-                return Rgb::BLACK;
-            };
-            through = through * t_pane;
-            if through.is_black() {
-                return Rgb::BLACK;
-            }
-            o += d * hit.t;
-            t_max -= hit.t;
-            if t_max <= self.eps {
-                return through;
-            }
-        }
-        Rgb::BLACK
+            self.materials[t.material as usize].pane_transmittance(d, t.normal)
+        })
     }
 }

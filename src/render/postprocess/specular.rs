@@ -197,7 +197,7 @@ impl Postprocess<'_> {
         out
     }
 
-    /// The suns and point lights seen through the lobe of `spread` about
+    /// The light sources seen through the lobe of `spread` about
     /// `axis` at `p`, on `side` of `ng` (as [`Postprocess::gather`]): each
     /// light's irradiance times the lobe's density towards it, where a
     /// shadow ray reaches it ([`Postprocess::transmittance`]: through
@@ -207,7 +207,7 @@ impl Postprocess<'_> {
     /// point sun here.
     fn glint(&self, p: Vec3, ng: Vec3, axis: Vec3, side: f32, spread: f32) -> Rgb {
         let lights = self.solution.mesh().lights();
-        if lights.suns.is_empty() && lights.points.is_empty() {
+        if lights.sources().is_empty() {
             return Rgb::BLACK;
         }
         let Some(lobe) = Lobe::new(spread) else {
@@ -217,7 +217,7 @@ impl Postprocess<'_> {
         let axis = axis.normalize();
         let mut sum = Rgb::BLACK;
         // (0, 0) is the disc's centre: a disc sun counts as a point sun.
-        for l in lights.delta_lights(origin, || (0.0, 0.0)) {
+        for l in lights.sample_all(origin, &mut || (0.0, 0.0)) {
             let pdf = lobe.pdf(l.direction.dot(axis) as f64) as f32;
             if pdf > 0.0 && l.direction.dot(ng) * side > 0.0 {
                 sum += l.irradiance * self.transmittance(origin, l.direction, l.distance) * pdf;
@@ -226,34 +226,18 @@ impl Postprocess<'_> {
         sum
     }
 
-    /// The share of a delta light's radiance reaching `o` along unit `d`
-    /// from up to `t_max` away: black behind an opaque surface, through
-    /// thin clear sheets (`thin`, transmission spread 0, no translucency
-    /// map) their specular transmittance at that angle; the path tracer's
-    /// shadow rays do the same.
-    fn transmittance(&self, mut o: Vec3, d: Vec3, mut t_max: f32) -> Rgb {
+    /// The share of a light's radiance reaching `o` along unit `d` from up
+    /// to `t_max` away ([`crate::visibility::accel::Bvh::transmittance`]):
+    /// black behind an opaque surface, through thin clear sheets (`thin`,
+    /// transmission spread 0, no translucency map) their specular
+    /// transmittance at that angle ([`Material::pane_transmittance`]); the
+    /// path tracer's shadow rays do the same.
+    fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
         let materials = self.solution.mesh().materials();
-        let mut through = Rgb::WHITE;
-        for _ in 0..16 {
-            let Some(hit) = self.bvh().intersect(o, d, 0.0, t_max) else {
-                return through;
-            };
+        self.bvh().transmittance(o, d, t_max, self.eps, |hit| {
             let el = &self.elements[hit.id as usize];
-            let m = &materials[el.material as usize];
-            let Some(t_pane) = m.pane_transmittance(d, el.normal) else {
-                return Rgb::BLACK;
-            };
-            through = through * t_pane;
-            if through.is_black() {
-                return Rgb::BLACK;
-            }
-            o += d * (hit.t + self.eps);
-            t_max -= hit.t + self.eps;
-            if t_max <= 0.0 {
-                return through;
-            }
-        }
-        Rgb::BLACK
+            materials[el.material as usize].pane_transmittance(d, el.normal)
+        })
     }
 
     /// Radiance gathered at `p` by a frustum of `spread` about `axis` (one

@@ -433,5 +433,7 @@ fn intersect_triangle(t: &Tri, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Opti
 }
 
 mod build;
+mod shadow;
+pub use shadow::MAX_SHEETS;
 #[cfg(test)]
 mod tests;
