@@ -13,6 +13,7 @@ use std::sync::Mutex;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use twopass::progress::Progress;
+use twopass::settings::{HemicubeFlags, MeshFlags, RaycastFlags, RenderFlags, SolverFlags};
 
 /// A two-pass global-illumination renderer: hemi-cube radiosity preprocess and
 /// view-dependent postprocess (Wallace, Cohen & Greenberg 1987).
@@ -115,63 +116,18 @@ struct CompareArgs {
     json: bool,
 }
 
-/// Settings that override the scene file's (or the defaults).
+/// Settings that override the scene file's (or the defaults): the
+/// preprocess's groups, declared with their settings in `twopass::settings`.
 #[derive(Args, Clone)]
 struct PassArgs {
-    /// Largest patch edge in scene units [default: scene diagonal / 10].
-    #[arg(long)]
-    patch_size: Option<f32>,
-    /// Largest element edge in scene units [default: scene diagonal / 45].
-    #[arg(long)]
-    element_size: Option<f32>,
-    /// Hemi-cube resolution, even, 4..=4096 [default: 100].
-    #[arg(long)]
-    hemicube_resolution: Option<u32>,
-    /// Do not rotate each element's hemi-cube about its normal (rotation turns aliasing into noise).
-    #[arg(long)]
-    no_rotate: bool,
-    /// Seed of all pseudo-random choices (hemi-cube and frustum rotations, path-tracer samples) [default: 0].
-    #[arg(long)]
-    seed: Option<u64>,
-    /// Stop shooting when unshot power / emitted power falls below this [default: 1e-4].
-    #[arg(long)]
-    threshold: Option<f64>,
-    /// Stop after this many shots at most [default: 10000000].
-    #[arg(long)]
-    max_shots: Option<u64>,
-    /// Add the ambient term of Cohen et al. 1988 to a solution stopped early (previews).
-    #[arg(long)]
-    ambient: bool,
-    /// Transfers to include: direct (light straight from emitters), diffuse (radiosity without specular-to-diffuse), full [default: full].
-    #[arg(long, value_enum)]
-    mode: Option<ModeArg>,
-    /// Mirrors (and filters) followed by the preprocess, 0..=2 deep [default: 1].
-    #[arg(long)]
-    mirror_depth: Option<u32>,
-    /// Passes of adaptive subdivision where the radiosity varies across an element, 0..=8 [default: 0].
-    #[arg(long)]
-    adaptive: Option<u32>,
-    /// Relative difference between an element's radiosity and the value interpolated at its centre that splits it [default: 0.25].
-    #[arg(long)]
-    adaptive_threshold: Option<f32>,
-    /// Preprocess: hemicube (the paper's; memory grows as elements x patches), raycast (clustered shooters, vertex receivers; memory linear in the scene), or auto (hemicube while its factors fit in 0.4 GB) [default: auto].
-    #[arg(long, value_enum)]
-    preprocess: Option<PreprocessArg>,
-    /// Ray-cast preprocess: shooter clusters to aim for; 0 = one per 64 elements, 256..=4096 [default: 0].
-    #[arg(long)]
-    clusters: Option<u32>,
-    /// Ray-cast preprocess: rays each cluster shoots to find its transport [default: 1024].
-    #[arg(long)]
-    transport_rays: Option<u32>,
-    /// Ray-cast preprocess: shadow rays from each vertex to the emitters [default: 64].
-    #[arg(long)]
-    light_samples: Option<u32>,
-    /// Ray-cast preprocess: final-gather rays from each vertex; 0 = a quick preview from the cluster solution [default: 256].
-    #[arg(long)]
-    gather_rays: Option<u32>,
-    /// Seconds the preprocess may take: shooting stops (use --ambient to fill in) and the ray-cast final gather is thinned to fit. With --method pathtrace: stop after the pass that crosses this many seconds.
-    #[arg(long)]
-    time_limit: Option<f64>,
+    #[command(flatten)]
+    mesh: MeshFlags,
+    #[command(flatten)]
+    hemicube: HemicubeFlags,
+    #[command(flatten)]
+    solver: SolverFlags,
+    #[command(flatten)]
+    raycast: RaycastFlags,
     #[command(flatten)]
     lights: LightArgs,
 }
@@ -212,24 +168,10 @@ enum SkyModelArg {
     CieOvercast,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum PreprocessArg {
-    Auto,
-    Hemicube,
-    Raycast,
-}
-
 #[derive(Clone, Copy, PartialEq, ValueEnum)]
 enum MethodArg {
     Twopass,
     Pathtrace,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum ModeArg {
-    Direct,
-    Diffuse,
-    Full,
 }
 
 #[derive(Args)]
@@ -247,7 +189,7 @@ struct RenderArgs {
     #[arg(long, conflicts_with = "camera")]
     camera_path: Option<PathBuf>,
     /// The diffuse solution only, fast: one sample at each pixel centre, Gouraud-interpolated vertex radiosities, no outline refinement, no specular part (what the baked mesh shows in a rasteriser).
-    #[arg(long, conflicts_with_all = ["spp", "edge_spp", "specular_depth", "frustum", "frusta_per_pixel", "no_frustum_rotation", "frustum_visibility"])]
+    #[arg(long, conflicts_with_all = ["spp", "edge_spp", "specular_depth", "frustum", "frusta_per_pixel", "rotate_frusta", "frustum_visibility"])]
     diffuse_only: bool,
     /// Image width in pixels (overrides the camera's).
     #[arg(long)]
@@ -255,44 +197,17 @@ struct RenderArgs {
     /// Image height in pixels (overrides the camera's).
     #[arg(long)]
     height: Option<u32>,
-    /// Samples per pixel [default: 64]: a perfect square up to 1024 for the two-pass method; any count up to 1000000 for --method pathtrace (stratified).
-    #[arg(long)]
-    spp: Option<u32>,
-    /// Samples per pixel on pixels straddling an emitter's outline, a perfect square; 0 = off [default: 256].
-    #[arg(long)]
-    edge_spp: Option<u32>,
-    /// Exposure in stops for PNG output [default: 0].
-    #[arg(long)]
-    exposure: Option<f32>,
+    #[command(flatten)]
+    render: RenderFlags,
     /// Rendering method: the two-pass method, or the reference path tracer.
-    #[arg(long, value_enum, default_value_t = MethodArg::Twopass)]
+    // Its id is not `method`, the preprocess's (`--preprocess`).
+    #[arg(long, id = "renderer", value_name = "METHOD", value_enum, default_value_t = MethodArg::Twopass)]
     method: MethodArg,
-    /// Specular bounces the postprocess follows; beyond them specular surfaces count as diffuse; 0 = diffuse only. Ideal mirrors and clear glass cost one ray a bounce, but each glossy bounce multiplies the cost by up to its frustum's pixel count [default: 2].
-    #[arg(long)]
-    specular_depth: Option<u32>,
-    /// Frustum resolution on the first bounce and after it, e.g. `15,10` (one number: both) [default: 15,10].
-    #[arg(long, value_delimiter = ',', num_args = 1..=2)]
-    frustum: Option<Vec<u32>>,
-    /// Frusta per image pixel on glossy surfaces [default: 1].
-    #[arg(long)]
-    frusta_per_pixel: Option<u32>,
-    /// Do not rotate the frusta per pixel (shows the paper's Figure 6a plaid aliasing).
-    #[arg(long)]
-    no_frustum_rotation: bool,
-    /// How frusta see: one BVH ray per pixel centre, or the paper's z-buffer of the culled scene (the same point sampling) [default: raycast].
-    #[arg(long, value_enum)]
-    frustum_visibility: Option<VisibilityArg>,
     /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
     #[arg(long, value_delimiter = ',')]
     hide: Vec<String>,
     #[command(flatten)]
     pass: PassArgs,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum VisibilityArg {
-    Raycast,
-    Zbuffer,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -9,26 +9,37 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// Meshing: patches (shooters) and elements (receivers), Cohen et al. 1986.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct MeshSettings {
-    /// Largest patch edge, scene units. Default: diagonal / [`DEFAULT_PATCH_DIVISOR`].
-    pub max_patch_size: Option<f32>,
-    /// Largest element edge, scene units. Default: diagonal / [`DEFAULT_ELEMENT_DIVISOR`].
-    pub max_element_size: Option<f32>,
-    /// Passes of adaptive subdivision (0: off): after each solve, elements
-    /// whose vertex radiosities differ by more than `adaptive_threshold`
-    /// (relative) are split in four and the scene is solved again.
-    pub adaptive_passes: u32,
-    /// Relative radiosity difference across an element that splits it.
-    pub adaptive_threshold: f32,
-    /// Elements are not split below this edge length. Default: the element
-    /// size / 8.
-    pub adaptive_min_size: Option<f32>,
-    /// Subdivision stops before the mesh would exceed this many elements
-    /// (0: four times the initial count).
-    pub adaptive_max_elements: usize,
+mod declare;
+use declare::{settings_group, value_enum};
+
+settings_group! {
+    /// Meshing: patches (shooters) and elements (receivers), Cohen et al. 1986.
+    pub struct MeshSettings, flags MeshFlags {
+        /// Largest patch edge, scene units. Default: diagonal / [`DEFAULT_PATCH_DIVISOR`].
+        max_patch_size: Option<f32> = None,
+            flag f32 => Some, [long = "patch-size", value_name = "PATCH_SIZE",
+                help = "Largest patch edge in scene units [default: scene diagonal / 10]"];
+        /// Largest element edge, scene units. Default: diagonal / [`DEFAULT_ELEMENT_DIVISOR`].
+        max_element_size: Option<f32> = None,
+            flag f32 => Some, [long = "element-size", value_name = "ELEMENT_SIZE",
+                help = "Largest element edge in scene units [default: scene diagonal / 45]"];
+        /// Passes of adaptive subdivision (0: off): after each solve, elements
+        /// whose vertex radiosities differ by more than `adaptive_threshold`
+        /// (relative) are split in four and the scene is solved again.
+        adaptive_passes: u32 = 0,
+            flag u32, [long = "adaptive", value_name = "ADAPTIVE",
+                help = "Passes of adaptive subdivision where the radiosity varies across an element, 0..=8 [default: 0]"];
+        /// Relative radiosity difference across an element that splits it.
+        adaptive_threshold: f32 = 0.25,
+            flag f32, [long,
+                help = "Relative difference between an element's radiosity and the value interpolated at its centre that splits it [default: 0.25]"];
+        /// Elements are not split below this edge length. Default: the element
+        /// size / 8.
+        adaptive_min_size: Option<f32> = None, flag f32 => Some, [skip];
+        /// Subdivision stops before the mesh would exceed this many elements
+        /// (0: four times the initial count).
+        adaptive_max_elements: usize = 0, flag usize, [skip];
+    }
 }
 
 /// Default patch size: the scene diagonal over this.
@@ -37,19 +48,6 @@ pub const DEFAULT_PATCH_DIVISOR: f32 = 10.0;
 pub const DEFAULT_ELEMENT_DIVISOR: f32 = 45.0;
 /// Largest number of elements a scene may be meshed into.
 pub const MAX_ELEMENTS: usize = 4_000_000;
-
-impl Default for MeshSettings {
-    fn default() -> Self {
-        MeshSettings {
-            max_patch_size: None,
-            max_element_size: None,
-            adaptive_passes: 0,
-            adaptive_threshold: 0.25,
-            adaptive_min_size: None,
-            adaptive_max_elements: 0,
-        }
-    }
-}
 
 impl MeshSettings {
     pub fn validate(&self) -> Result<()> {
@@ -90,36 +88,33 @@ impl MeshSettings {
     }
 }
 
-/// The hemi-cube (Cohen & Greenberg 1985).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct HemicubeSettings {
-    /// Pixels along the top face's side (the side faces are `resolution` x
-    /// `resolution / 2`); even, 4..=4096. The paper uses 50, 150 and 200.
-    pub resolution: u32,
-    /// Turn each element's hemi-cube by a pseudo-random angle about its normal
-    /// (seeded, deterministic) so aliasing becomes unstructured noise.
-    pub rotate: bool,
-    /// Seed of the rotations.
-    pub seed: u64,
-    /// How many mirror or filter windows deep the preprocess follows light
-    /// (the paper's 3.12): 0 turns specular-to-diffuse transfer off, 1 sees
-    /// through one mirror, 2 through a mirror seen in a mirror.
-    pub mirror_depth: u32,
-    /// Planar specular surfaces with a spread up to this (radians) act as
-    /// mirrors in the preprocess; the default, 0, takes ideal mirrors only.
-    pub mirror_spread: f32,
-}
-
-impl Default for HemicubeSettings {
-    fn default() -> Self {
-        HemicubeSettings {
-            resolution: 100,
-            rotate: true,
-            seed: 0,
-            mirror_depth: 1,
-            mirror_spread: 0.0,
-        }
+settings_group! {
+    /// The hemi-cube (Cohen & Greenberg 1985).
+    pub struct HemicubeSettings, flags HemicubeFlags {
+        /// Pixels along the top face's side (the side faces are `resolution` x
+        /// `resolution / 2`); even, 4..=4096. The paper uses 50, 150 and 200.
+        resolution: u32 = 100,
+            flag u32, [long = "hemicube-resolution", value_name = "HEMICUBE_RESOLUTION",
+                help = "Hemi-cube resolution, even, 4..=4096 [default: 100]"];
+        /// Turn each element's hemi-cube by a pseudo-random angle about its normal
+        /// (seeded, deterministic) so aliasing becomes unstructured noise.
+        rotate: bool = true,
+            flag bool => std::ops::Not::not, [long = "no-rotate", num_args = 0,
+                default_missing_value = "true", hide_possible_values = true,
+                help = "Do not rotate each element's hemi-cube about its normal (rotation turns aliasing into noise)"];
+        /// Seed of the rotations.
+        seed: u64 = 0,
+            flag u64, [long,
+                help = "Seed of all pseudo-random choices (hemi-cube and frustum rotations, path-tracer samples) [default: 0]"];
+        /// How many mirror or filter windows deep the preprocess follows light
+        /// (the paper's 3.12): 0 turns specular-to-diffuse transfer off, 1 sees
+        /// through one mirror, 2 through a mirror seen in a mirror.
+        mirror_depth: u32 = 1,
+            flag u32, [long,
+                help = "Mirrors (and filters) followed by the preprocess, 0..=2 deep [default: 1]"];
+        /// Planar specular surfaces with a spread up to this (radians) act as
+        /// mirrors in the preprocess; the default, 0, takes ideal mirrors only.
+        mirror_spread: f32 = 0.0, flag f32, [skip];
     }
 }
 
@@ -165,6 +160,8 @@ pub enum Mode {
     Full,
 }
 
+value_enum!(Mode { Direct = "direct", Diffuse = "diffuse", Full = "full" });
+
 /// How a frustum finds what its pixels see (the same point sampling either
 /// way: the pixel centres).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -179,27 +176,41 @@ pub enum FrustumVisibility {
     Zbuffer,
 }
 
-/// The progressive-refinement solver (Cohen, Chen, Wallace, Greenberg 1988).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SolverSettings {
-    /// Stop when the unshot power over the total emitted power falls below
-    /// this (summed over the three bands). In (0, 1).
-    pub threshold: f64,
-    /// Stop after this many shots at most.
-    pub max_shots: u64,
-    /// Add the ambient term of Cohen et al. 1988 to the displayed radiosity
-    /// (for previews stopped early; it has no effect on a converged solution).
-    pub ambient: bool,
-    /// Which transfers to include.
-    pub mode: Mode,
-    /// Which preprocess computes the solution.
-    pub method: Method,
-    /// Wall-clock seconds the preprocess may take (None: no limit). The
-    /// hemi-cube solver stops shooting when it is spent; the ray-cast one
-    /// also thins its final gather to fit. `ambient` fills in what is left
-    /// unshot.
-    pub time_limit: Option<f64>,
+value_enum!(FrustumVisibility { Raycast = "raycast", Zbuffer = "zbuffer" });
+
+settings_group! {
+    /// The progressive-refinement solver (Cohen, Chen, Wallace, Greenberg 1988).
+    pub struct SolverSettings, flags SolverFlags {
+        /// Stop when the unshot power over the total emitted power falls below
+        /// this (summed over the three bands). In (0, 1).
+        threshold: f64 = 1e-4,
+            flag f64, [long,
+                help = "Stop shooting when unshot power / emitted power falls below this [default: 1e-4]"];
+        /// Stop after this many shots at most.
+        max_shots: u64 = 10_000_000,
+            flag u64, [long, help = "Stop after this many shots at most [default: 10000000]"];
+        /// Add the ambient term of Cohen et al. 1988 to the displayed radiosity
+        /// (for previews stopped early; it has no effect on a converged solution).
+        ambient: bool = false,
+            flag bool, [long, num_args = 0, default_missing_value = "true",
+                hide_possible_values = true,
+                help = "Add the ambient term of Cohen et al. 1988 to a solution stopped early (previews)"];
+        /// Which transfers to include.
+        mode: Mode = Mode::Full,
+            flag Mode, [long, value_enum,
+                help = "Transfers to include: direct (light straight from emitters), diffuse (radiosity without specular-to-diffuse), full [default: full]"];
+        /// Which preprocess computes the solution.
+        method: Method = Method::Auto,
+            flag Method, [long = "preprocess", value_name = "PREPROCESS", value_enum,
+                help = "Preprocess: hemicube (the paper's; memory grows as elements x patches), raycast (clustered shooters, vertex receivers; memory linear in the scene), or auto (hemicube while its factors fit in 0.4 GB) [default: auto]"];
+        /// Wall-clock seconds the preprocess may take (None: no limit). The
+        /// hemi-cube solver stops shooting when it is spent; the ray-cast one
+        /// also thins its final gather to fit. `ambient` fills in what is left
+        /// unshot.
+        time_limit: Option<f64> = None,
+            flag f64 => Some, [long,
+                help = "Seconds the preprocess may take: shooting stops (use --ambient to fill in) and the ray-cast final gather is thinned to fit. With --method pathtrace: stop after the pass that crosses this many seconds"];
+    }
 }
 
 /// Which preprocess computes the diffuse solution.
@@ -218,35 +229,34 @@ pub enum Method {
     Raycast,
 }
 
+value_enum!(Method { Auto = "auto", Hemicube = "hemicube", Raycast = "raycast" });
+
 /// `auto` takes the hemi-cube up to this many element-patch pairs (about
 /// 0.4 GB of factors in the worst case), the ray-cast preprocess above.
 pub const AUTO_HEMICUBE_PAIRS: f64 = 2.5e7;
 
-/// The ray-cast preprocess for large scenes: shooter clusters, Monte Carlo
-/// cluster-to-cluster transport, then every mesh vertex lit by shadow rays
-/// to the emitters and a final gather of the cluster solution.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RaycastSettings {
-    /// Shooter clusters to aim for (0: one per 64 elements, 256..=4096).
-    pub clusters: u32,
-    /// Rays each cluster shoots to find its transport, 16..=1048576.
-    pub transport_rays: u32,
-    /// Shadow rays from each vertex to the emitters, 0..=65536.
-    pub light_samples: u32,
-    /// Final-gather rays from each vertex, 0..=65536 (0: each vertex takes
-    /// its cluster's indirect light, a quick preview).
-    pub gather_rays: u32,
-}
-
-impl Default for RaycastSettings {
-    fn default() -> Self {
-        RaycastSettings {
-            clusters: 0,
-            transport_rays: 1024,
-            light_samples: 64,
-            gather_rays: 256,
-        }
+settings_group! {
+    /// The ray-cast preprocess for large scenes: shooter clusters, Monte Carlo
+    /// cluster-to-cluster transport, then every mesh vertex lit by shadow rays
+    /// to the emitters and a final gather of the cluster solution.
+    pub struct RaycastSettings, flags RaycastFlags {
+        /// Shooter clusters to aim for (0: one per 64 elements, 256..=4096).
+        clusters: u32 = 0,
+            flag u32, [long,
+                help = "Ray-cast preprocess: shooter clusters to aim for; 0 = one per 64 elements, 256..=4096 [default: 0]"];
+        /// Rays each cluster shoots to find its transport, 16..=1048576.
+        transport_rays: u32 = 1024,
+            flag u32, [long,
+                help = "Ray-cast preprocess: rays each cluster shoots to find its transport [default: 1024]"];
+        /// Shadow rays from each vertex to the emitters, 0..=65536.
+        light_samples: u32 = 64,
+            flag u32, [long,
+                help = "Ray-cast preprocess: shadow rays from each vertex to the emitters [default: 64]"];
+        /// Final-gather rays from each vertex, 0..=65536 (0: each vertex takes
+        /// its cluster's indirect light, a quick preview).
+        gather_rays: u32 = 256,
+            flag u32, [long,
+                help = "Ray-cast preprocess: final-gather rays from each vertex; 0 = a quick preview from the cluster solution [default: 256]"];
     }
 }
 
@@ -278,19 +288,6 @@ impl RaycastSettings {
     }
 }
 
-impl Default for SolverSettings {
-    fn default() -> Self {
-        SolverSettings {
-            threshold: 1e-4,
-            max_shots: 10_000_000,
-            ambient: false,
-            mode: Mode::Full,
-            method: Method::Auto,
-            time_limit: None,
-        }
-    }
-}
-
 impl SolverSettings {
     pub fn validate(&self) -> Result<()> {
         if !(self.threshold > 0.0 && self.threshold < 1.0) {
@@ -316,54 +313,59 @@ impl SolverSettings {
     }
 }
 
-/// Pass 2 display of the diffuse solution.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RenderSettings {
-    /// Samples per pixel on a regular n x n grid; a perfect square, 1..=1024.
-    pub spp: u32,
-    /// Samples per pixel where a pixel straddles an emitter's outline (a
-    /// perfect square, >= spp): clamped-error metrics are dominated by those
-    /// pixels, whose true value exceeds 1 as soon as ~6 % of them see the
-    /// light. 0 turns the refinement off.
-    pub edge_spp: u32,
-    /// Exposure in stops for display PNGs (the EXR stays linear radiance).
-    pub exposure: f32,
-    /// Specular bounces followed by the postprocess (the paper: 2); beyond
-    /// them specular surfaces count as diffuse. 0 shows the diffuse
-    /// solution only.
-    pub specular_depth: u32,
-    /// Frustum resolution (pixels per side) on the first bounce and on
-    /// every later one (the paper: 15 then 10).
-    pub frustum: [u32; 2],
-    /// Frusta per image pixel on glossy surfaces (each stands for an equal
-    /// share of the pixel's samples there); ideal mirrors are followed for
-    /// every sample.
-    pub frusta_per_pixel: u32,
-    /// Rotate each frustum about its axis by a random angle per image
-    /// pixel (the paper's antialiasing, Figure 6b); off shows the plaid
-    /// aliasing of Figure 6a.
-    pub rotate_frusta: bool,
-    /// Seed of the frustum rotations.
-    pub seed: u64,
-    /// Ray casting or z-buffering of the frusta.
-    pub frustum_visibility: FrustumVisibility,
+settings_group! {
+    /// Pass 2 display of the diffuse solution.
+    pub struct RenderSettings, flags RenderFlags {
+        /// Samples per pixel on a regular n x n grid; a perfect square, 1..=1024.
+        spp: u32 = 64,
+            flag u32, [long,
+                help = "Samples per pixel [default: 64]: a perfect square up to 1024 for the two-pass method; any count up to 1000000 for --method pathtrace (stratified)"];
+        /// Samples per pixel where a pixel straddles an emitter's outline (a
+        /// perfect square, >= spp): clamped-error metrics are dominated by those
+        /// pixels, whose true value exceeds 1 as soon as ~6 % of them see the
+        /// light. 0 turns the refinement off.
+        edge_spp: u32 = 256,
+            flag u32, [long,
+                help = "Samples per pixel on pixels straddling an emitter's outline, a perfect square; 0 = off [default: 256]"];
+        /// Exposure in stops for display PNGs (the EXR stays linear radiance).
+        exposure: f32 = 0.0,
+            flag f32, [long, help = "Exposure in stops for PNG output [default: 0]"];
+        /// Specular bounces followed by the postprocess (the paper: 2); beyond
+        /// them specular surfaces count as diffuse. 0 shows the diffuse
+        /// solution only.
+        specular_depth: u32 = 2,
+            flag u32, [long,
+                help = "Specular bounces the postprocess follows; beyond them specular surfaces count as diffuse; 0 = diffuse only. Ideal mirrors and clear glass cost one ray a bounce, but each glossy bounce multiplies the cost by up to its frustum's pixel count [default: 2]"];
+        /// Frustum resolution (pixels per side) on the first bounce and on
+        /// every later one (the paper: 15 then 10).
+        frustum: [u32; 2] = [15, 10],
+            flag Vec<u32> => frustum_pair, [long, value_delimiter = ',', num_args = 1..=2,
+                help = "Frustum resolution on the first bounce and after it, e.g. `15,10` (one number: both) [default: 15,10]"];
+        /// Frusta per image pixel on glossy surfaces (each stands for an equal
+        /// share of the pixel's samples there); ideal mirrors are followed for
+        /// every sample.
+        frusta_per_pixel: u32 = 1,
+            flag u32, [long, help = "Frusta per image pixel on glossy surfaces [default: 1]"];
+        /// Rotate each frustum about its axis by a random angle per image
+        /// pixel (the paper's antialiasing, Figure 6b); off shows the plaid
+        /// aliasing of Figure 6a.
+        rotate_frusta: bool = true,
+            flag bool => std::ops::Not::not, [long = "no-frustum-rotation", num_args = 0,
+                default_missing_value = "true", hide_possible_values = true,
+                help = "Do not rotate the frusta per pixel (shows the paper's Figure 6a plaid aliasing)"];
+        /// Seed of the frustum rotations. No flag of its own: the CLI's
+        /// `--seed` (the hemi-cube's) sets both.
+        seed: u64 = 0, flag u64, [skip];
+        /// Ray casting or z-buffering of the frusta.
+        frustum_visibility: FrustumVisibility = FrustumVisibility::Raycast,
+            flag FrustumVisibility, [long, value_enum,
+                help = "How frusta see: one BVH ray per pixel centre, or the paper's z-buffer of the culled scene (the same point sampling) [default: raycast]"];
+    }
 }
 
-impl Default for RenderSettings {
-    fn default() -> Self {
-        RenderSettings {
-            spp: 64,
-            edge_spp: 256,
-            exposure: 0.0,
-            specular_depth: 2,
-            frustum: [15, 10],
-            frusta_per_pixel: 1,
-            rotate_frusta: true,
-            seed: 0,
-            frustum_visibility: FrustumVisibility::Raycast,
-        }
-    }
+/// `--frustum 15,10` (or `15`, both bounces alike); clap gives one or two.
+fn frustum_pair(v: Vec<u32>) -> [u32; 2] {
+    [v[0], *v.get(1).unwrap_or(&v[0])]
 }
 
 /// The side of the sample grid for `spp` samples, if it is a perfect square.

@@ -15,10 +15,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use twopass::progress::Progress;
 use twopass::scene::file::SceneFile;
-use twopass::settings::{Method, Mode, Settings};
+use twopass::settings::{RenderFlags, RenderSettings, Settings};
 use twopass::{Camera, Scene};
 
-use crate::{LightArgs, ModeArg, PassArgs, PreprocessArg, SkyModelArg};
+use crate::{LightArgs, PassArgs, SkyModelArg};
 
 /// Progress on stderr through indicatif; nothing when quiet.
 pub struct Bar {
@@ -104,99 +104,22 @@ fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, S
     Ok((scene, None, Settings::default(), stem))
 }
 
-/// The postprocess flags `render` and `view` share, onto its settings
-/// (each only when given).
-pub struct PostprocessFlags {
-    pub spp: Option<u32>,
-    pub edge_spp: Option<u32>,
-    pub exposure: Option<f32>,
-    pub specular_depth: Option<u32>,
-    pub seed: Option<u64>,
-}
-
-impl PostprocessFlags {
-    pub fn apply(&self, r: &mut twopass::settings::RenderSettings) {
-        if let Some(v) = self.spp {
-            r.spp = v;
-        }
-        if let Some(v) = self.edge_spp {
-            r.edge_spp = v;
-        }
-        if let Some(v) = self.exposure {
-            r.exposure = v;
-        }
-        if let Some(v) = self.specular_depth {
-            r.specular_depth = v;
-        }
-        if let Some(v) = self.seed {
-            r.seed = v;
-        }
-    }
-}
-
+/// The preprocess's flags onto the settings (each only where given).
 pub fn apply(pass: &PassArgs, s: &mut Settings) {
-    if let Some(v) = pass.patch_size {
-        s.mesh.max_patch_size = Some(v);
-    }
-    if let Some(v) = pass.element_size {
-        s.mesh.max_element_size = Some(v);
-    }
-    if let Some(v) = pass.hemicube_resolution {
-        s.hemicube.resolution = v;
-    }
-    if pass.no_rotate {
-        s.hemicube.rotate = false;
-    }
-    if let Some(v) = pass.seed {
-        s.hemicube.seed = v;
-    }
-    if let Some(v) = pass.threshold {
-        s.solver.threshold = v;
-    }
-    if let Some(v) = pass.max_shots {
-        s.solver.max_shots = v;
-    }
-    if pass.ambient {
-        s.solver.ambient = true;
-    }
-    if let Some(m) = pass.mode {
-        s.solver.mode = match m {
-            ModeArg::Direct => Mode::Direct,
-            ModeArg::Diffuse => Mode::Diffuse,
-            ModeArg::Full => Mode::Full,
-        };
-    }
-    if let Some(d) = pass.mirror_depth {
-        s.hemicube.mirror_depth = d;
-    }
-    if let Some(n) = pass.adaptive {
-        s.mesh.adaptive_passes = n;
-    }
-    if let Some(t) = pass.adaptive_threshold {
-        s.mesh.adaptive_threshold = t;
-    }
-    if let Some(m) = pass.preprocess {
-        s.solver.method = match m {
-            PreprocessArg::Auto => Method::Auto,
-            PreprocessArg::Hemicube => Method::Hemicube,
-            PreprocessArg::Raycast => Method::Raycast,
-        };
-    }
-    if let Some(v) = pass.clusters {
-        s.raycast.clusters = v;
-    }
-    if let Some(v) = pass.transport_rays {
-        s.raycast.transport_rays = v;
-    }
-    if let Some(v) = pass.light_samples {
-        s.raycast.light_samples = v;
-    }
-    if let Some(v) = pass.gather_rays {
-        s.raycast.gather_rays = v;
-    }
-    if let Some(t) = pass.time_limit {
-        s.solver.time_limit = Some(t);
-    }
+    pass.mesh.apply(&mut s.mesh);
+    pass.hemicube.apply(&mut s.hemicube);
+    pass.solver.apply(&mut s.solver);
+    pass.raycast.apply(&mut s.raycast);
+}
+
+/// The postprocess's flags onto its settings: `--seed`, declared with the
+/// hemi-cube's seed, seeds the frustum rotations too.
+pub fn apply_render(flags: &RenderFlags, pass: &PassArgs, r: &mut RenderSettings) {
+    let flags = RenderFlags {
+        seed: pass.hemicube.seed,
+        ..flags.clone()
+    };
+    flags.apply(r);
 }
 
 /// The sky and sun flags onto the scene (also for OBJ and glTF input),

@@ -11,10 +11,10 @@ use twopass::settings::Settings;
 use twopass::{Camera, Scene, Solution};
 
 use super::{
-    apply, apply_lights, is_solution, load_inputs, peak_memory, preprocess_summary,
-    report_symptoms, warn_all, Bar, PostprocessFlags,
+    apply, apply_lights, apply_render, is_solution, load_inputs, peak_memory, preprocess_summary,
+    report_symptoms, warn_all, Bar,
 };
-use crate::{MethodArg, RenderArgs, SolveArgs, VisibilityArg};
+use crate::{MethodArg, RenderArgs, SolveArgs};
 
 pub fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
     let t0 = Instant::now();
@@ -192,32 +192,13 @@ fn render_view(
 
 /// The render flags onto the settings.
 fn apply_render_flags(a: &RenderArgs, settings: &mut Settings) {
+    let mut flags = a.render.clone();
     // The postprocess's spp (a perfect square); the path tracer takes any
     // count (below).
-    let spp = a.spp.filter(|_| a.method != MethodArg::Pathtrace);
-    let shared = PostprocessFlags {
-        spp,
-        edge_spp: a.edge_spp,
-        exposure: a.exposure,
-        specular_depth: a.specular_depth,
-        seed: a.pass.seed,
-    };
-    shared.apply(&mut settings.render);
-    if let Some(v) = &a.frustum {
-        settings.render.frustum = [v[0], *v.get(1).unwrap_or(&v[0])];
+    if a.method == MethodArg::Pathtrace {
+        flags.spp = None;
     }
-    if let Some(v) = a.frusta_per_pixel {
-        settings.render.frusta_per_pixel = v;
-    }
-    if a.no_frustum_rotation {
-        settings.render.rotate_frusta = false;
-    }
-    if let Some(v) = a.frustum_visibility {
-        settings.render.frustum_visibility = match v {
-            VisibilityArg::Raycast => twopass::settings::FrustumVisibility::Raycast,
-            VisibilityArg::Zbuffer => twopass::settings::FrustumVisibility::Zbuffer,
-        };
-    }
+    apply_render(&flags, &a.pass, &mut settings.render);
 }
 
 /// `--width` and `--height` within the image limits.
@@ -284,15 +265,15 @@ fn path_trace(
     quiet: bool,
     t0: Instant,
 ) -> Result<()> {
-    if let Some(t) = a.pass.time_limit {
+    if let Some(t) = a.pass.solver.time_limit {
         if !(t.is_finite() && t > 0.0) {
             bail!("--time-limit must be a positive number of seconds, got {t}");
         }
     }
     let ps = twopass::pathtrace::PathSettings {
-        spp: a.spp.unwrap_or(64),
-        seed: a.pass.seed.unwrap_or(0),
-        time_limit: a.pass.time_limit,
+        spp: a.render.spp.unwrap_or(64),
+        seed: a.pass.hemicube.seed.unwrap_or(0),
+        time_limit: a.pass.solver.time_limit,
         ..Default::default()
     };
     let (image, rep) = twopass::pathtrace::render(scene, camera, &ps, progress)?;

@@ -9,10 +9,10 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, bail, Context, Result};
 
-use twopass::settings::Settings;
+use twopass::settings::{RenderFlags, Settings};
 use twopass::{Camera, Solution};
 
-use super::{apply, apply_lights, is_solution, load_inputs, warn_all, Bar, PostprocessFlags};
+use super::{apply, apply_lights, apply_render, is_solution, load_inputs, warn_all, Bar};
 use crate::ViewArgs;
 
 pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
@@ -35,14 +35,15 @@ pub fn view(a: &ViewArgs, progress: &Bar, quiet: bool) -> Result<()> {
         s.set_camera(camera.clone());
         (s, camera, settings)
     };
-    PostprocessFlags {
+    // `view`'s own four postprocess flags (their help is the viewer's).
+    let flags = RenderFlags {
         spp: a.spp,
         edge_spp: a.edge_spp,
         exposure: a.exposure,
         specular_depth: a.specular_depth,
-        seed: a.pass.seed,
-    }
-    .apply(&mut settings.render);
+        ..RenderFlags::default()
+    };
+    apply_render(&flags, &a.pass, &mut settings.render);
     settings.validate()?;
     let camera = match file_camera.or_else(|| solution.camera().cloned()) {
         Some(c) => c,
