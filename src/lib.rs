@@ -15,10 +15,16 @@
 //! - [`base`]: the ground types: colour, geometry, the error type,
 //!   progress, images.
 //! - [`scene`]: OBJ/MTL, glTF and TOML scene files become one [`Scene`],
-//!   with its camera, materials, lights, textures and settings.
+//!   with its camera, materials, lights, textures and settings. Lights
+//!   that are not polygons go through one interface
+//!   ([`scene::light::Light`]: sample a direction from a point, power,
+//!   whether it is a delta light; the sky is what escaping rays see), the
+//!   only way both preprocesses and both renderers reach them.
 //! - [`mesh`]: polygons become patches (shooters) and elements (receivers).
 //! - [`visibility`]: what a point sees, by rays through the [`Bvh`]
-//!   ([`visibility::accel`]) or by the [`visibility::raster`] item buffer.
+//!   ([`visibility::accel`], with the one shadow-ray rule through thin
+//!   sheets, `Bvh::transmittance`) or by the [`visibility::raster`] item
+//!   buffer.
 //! - [`radiosity`]: pass 1, the preprocess, by the hemi-cube
 //!   ([`radiosity::hemicube`], form factors and progressive refinement;
 //!   [`radiosity::hemicube::exact`] has the closed form) or by ray casting

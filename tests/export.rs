@@ -501,7 +501,7 @@ fn the_export_command_writes_or_fails_cleanly() {
     assert!(q.status.success() && q.stderr.is_empty());
     std::fs::write(
         d.join("bad.tpsol"),
-        b"twopass-solution 2 8 fnv1a64=0000000000000000\nnot json",
+        b"twopass-solution 3 8 fnv1a64=0000000000000000\nnot json",
     )
     .unwrap();
     let before = listing(d);

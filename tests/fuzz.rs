@@ -382,7 +382,7 @@ fn resign(b: Vec<u8>) -> Vec<u8> {
     };
     let body = &b[nl + 1..];
     let mut out = format!(
-        "twopass-solution 2 {} fnv1a64={:016x}\n",
+        "twopass-solution 3 {} fnv1a64={:016x}\n",
         body.len(),
         twopass::solution::fnv1a64(body)
     )

@@ -43,15 +43,17 @@ impl DirectLight {
 /// a delta source needs one.
 pub const EXTENDED_SOURCE_RAYS: u32 = 16;
 
-/// What one light sample gives a surface at `o` (already off the surface)
-/// with unit normal `n`: `E cos` where a shadow ray reaches the light
-/// through the filters the preprocess follows ([`Tracer::transmittance`]).
-fn shadowed(tracer: &Tracer, o: Vec3, n: Vec3, s: LightSample) -> Rgb {
+/// What one light sample taken at `p` gives the surface there (unit
+/// normal `n`): `E cos` where a shadow ray from `eps` off the surface
+/// reaches the light through the filters the preprocess follows
+/// ([`Tracer::transmittance`]). The light is sampled at the surface point
+/// itself, so the inverse square law is the surface's.
+fn shadowed(tracer: &Tracer, p: Vec3, n: Vec3, s: LightSample) -> Rgb {
     let cos = n.dot(s.direction);
     if cos <= 0.0 {
         return Rgb::BLACK;
     }
-    let t = tracer.transmittance(o, s.direction, s.distance);
+    let t = tracer.transmittance(p + n * tracer.eps, s.direction, s.distance);
     if t.is_black() {
         return Rgb::BLACK;
     }
@@ -68,10 +70,9 @@ pub(super) fn at_point(
     n: Vec3,
     rng: &mut HashStream,
 ) -> Rgb {
-    let o = p + n * tracer.eps;
     let mut h = Rgb::BLACK;
-    for s in lights.sample_all(o, &mut || (rng.uniform(), rng.uniform())) {
-        h += shadowed(tracer, o, n, s);
+    for s in lights.sample_all(p, &mut || (rng.uniform(), rng.uniform())) {
+        h += shadowed(tracer, p, n, s);
     }
     h
 }
@@ -87,14 +88,13 @@ pub(super) fn at_receiver(
     n: Vec3,
     rng: &mut HashStream,
 ) -> Rgb {
-    let o = p + n * tracer.eps;
     let mut h = Rgb::BLACK;
     for light in lights.sources() {
         let k = rays_per_receiver(light.as_ref());
         let mut sum = Rgb::BLACK;
         for _ in 0..k {
-            if let Some(s) = light.sample(o, &mut || (rng.uniform(), rng.uniform())) {
-                sum += shadowed(tracer, o, n, s);
+            if let Some(s) = light.sample(p, &mut || (rng.uniform(), rng.uniform())) {
+                sum += shadowed(tracer, p, n, s);
             }
         }
         h += sum * (1.0 / k as f32);

@@ -7,7 +7,8 @@
 //! A solution carries its own mesh and is always rendered alone (`twopass
 //! render x.tpsol` takes no scene files), so "another scene" cannot be
 //! paired with it: the checksum covers the geometry the radiosities belong
-//! to. Files of format 1 (no checksum) are refused with a message to
+//! to. Files of formats 1 (no checksum) and 2 (lights before the light
+//! interface) are refused with a message to
 //! re-solve.
 //!
 //! Its own file because the file format is the seam between the two
@@ -21,7 +22,7 @@ use crate::solution::Solution;
 const SOLUTION_MAGIC: &str = "twopass-solution";
 
 /// The format version written and read.
-const SOLUTION_VERSION: u32 = 2;
+const SOLUTION_VERSION: u32 = 3;
 
 /// FNV-1a, 64 bits, of `bytes`.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -112,7 +113,7 @@ fn check_header<'a>(bytes: &'a [u8], path: &std::path::Path) -> Result<&'a [u8]>
         .and_then(|v| u64::from_str_radix(v, 16).ok());
     let (Some(len), Some(sum), 4) = (len, sum, words.len()) else {
         return bad(
-            "solution: malformed header line (expected `twopass-solution 2 LENGTH fnv1a64=HEX`)"
+            "solution: malformed header line (expected `twopass-solution 3 LENGTH fnv1a64=HEX`)"
                 .into(),
         );
     };
@@ -149,11 +150,12 @@ mod tests {
     fn headers_are_checked_before_the_body() {
         let p = std::path::Path::new("x.tpsol");
         let body = b"{}";
-        let good = format!("twopass-solution 2 2 fnv1a64={:016x}\n{{}}", fnv1a64(body));
+        let good = format!("twopass-solution 3 2 fnv1a64={:016x}\n{{}}", fnv1a64(body));
         assert!(check_header(good.as_bytes(), p).is_ok());
         let msg = |b: &[u8]| check_header(b, p).unwrap_err().to_string();
         assert!(msg(b"twopass-solution 1\n{}").contains("re-solve"));
-        assert!(msg(b"twopass-solution 3 2 fnv1a64=0\n{}").contains("format 3"));
+        assert!(msg(b"twopass-solution 2 2 fnv1a64=0\n{}").contains("re-solve"));
+        assert!(msg(b"twopass-solution 4 2 fnv1a64=0\n{}").contains("format 4"));
         assert!(msg(b"png\n{}").contains("not a twopass solution"));
         assert!(msg(&good.as_bytes()[..good.len() - 1]).contains("truncated"));
         let mut flipped = good.clone().into_bytes();
