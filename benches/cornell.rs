@@ -85,6 +85,7 @@ fn main() {
             let m = compare(&img, &reference, 0.00053).unwrap();
             let floor = masked_mean(&img, &mask);
             let r = sol.report();
+            let h = r.hemicube().expect("the hemi-cube preprocess");
             let line = format!(
                 "{:<8} {:>8} {:>8} {:>5} {:>7.3} {:>8.3} {:>7.3} {:>7.3} {:>7.3} {:>8.3} {:>9.2} {:>7.4}",
                 s.name,
@@ -92,8 +93,8 @@ fn main() {
                 r.n_patches,
                 s.resolution,
                 r.seconds_mesh,
-                r.seconds_form_factors,
-                r.seconds_solve,
+                h.seconds_form_factors,
+                h.seconds_solve,
                 rr.seconds,
                 write,
                 total,

@@ -37,21 +37,29 @@ fn main() {
             let sol = Solution::compute(&f.scene, &s, &Silent).unwrap();
             if best
                 .as_ref()
-                .is_none_or(|b| sol.report().seconds_form_factors < b.report().seconds_form_factors)
+                .is_none_or(|b| ff_seconds(&sol) < ff_seconds(b))
             {
                 best = Some(sol);
             }
         }
-        let r = best.unwrap().report().clone();
+        let best = best.unwrap();
+        let (r, h) = (best.report(), best.report().hemicube().unwrap());
         println!(
             "{:>6} {:>9} {:>8} {:>16.3} {:>8.3} {:>7} {:>22}",
             depth,
             r.n_elements,
             r.n_patches,
-            r.seconds_form_factors,
-            r.seconds_solve,
+            h.seconds_form_factors,
+            h.seconds_solve,
             r.solve.shots,
-            r.n_window_factors
+            h.n_window_factors
         );
     }
+}
+
+/// The hemi-cube preprocess's form-factor seconds of `sol`.
+fn ff_seconds(sol: &Solution) -> f64 {
+    sol.report()
+        .hemicube()
+        .map_or(f64::INFINITY, |h| h.seconds_form_factors)
 }

@@ -38,4 +38,4 @@ mod tracer;
 pub(crate) mod vertex;
 
 pub use direct_light::DirectLight;
-pub use report::{PreprocessReport, Preprocessed, SolveReport};
+pub use report::{HemicubeReport, MethodReport, PreprocessReport, Preprocessed, SolveReport};

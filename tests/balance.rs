@@ -240,7 +240,7 @@ fn adaptive_cornell_mesh_is_balanced() {
     s.mesh.adaptive_passes = 3;
     s.mesh.adaptive_threshold = 0.06;
     let sol = Solution::compute(&cornell_scene(), &s, &Silent).unwrap();
-    assert_eq!(sol.report().refinement_passes, 3);
+    assert_eq!(sol.report().hemicube().unwrap().refinement_passes, 3);
     let mesh = sol.mesh();
     assert!(mesh.hanging_vertices().len() > 100);
     // Millimetre scene: 1e-3 mm tolerance.

@@ -52,7 +52,7 @@ const MATERIALS: &str = "[materials]\nwhite = { kd = 0.5 }\nblack = { kd = 0.0 }
 /// point it belongs to: the preprocess's own receivers.
 fn receivers(sol: &Solution) -> Vec<(Vec3, f32)> {
     let mesh = sol.mesh();
-    if sol.report().method == "raycast" {
+    if sol.report().raycast().is_some() {
         mesh.positions()
             .iter()
             .zip(sol.vertex_radiosity())

@@ -117,7 +117,7 @@ fn furnace_of_fifty_thousand_triangles_holds_at_every_vertex() {
     assert!(scene.polygons().len() >= 50_000);
     scene.validate().unwrap();
     let solution = Solution::compute(&scene, &raycast(), &Silent).unwrap();
-    assert_eq!(solution.report().method, "raycast");
+    assert_eq!(solution.report().method_name(), "raycast");
     let expect = std::f32::consts::PI * 1.0 / (1.0 - 0.5);
     let worst = solution
         .vertex_radiosity()
@@ -160,8 +160,8 @@ fn fine_cut_cornell_box_agrees_with_the_hemicube_and_the_reference() {
     };
     let (sol_h, img_h) = render(&hc);
     let (sol_r, img_r) = render(&rc);
-    assert_eq!(sol_h.report().method, "hemicube");
-    assert_eq!(sol_r.report().method, "raycast");
+    assert_eq!(sol_h.report().method_name(), "hemicube");
+    assert_eq!(sol_r.report().method_name(), "raycast");
     assert_eq!(sol_h.mesh().elements().len(), sol_r.mesh().elements().len());
     let reference = downsample(&Image::read(&data("cornell").join("reference.exr")).unwrap());
     let between = compare(&img_r, &img_h, 0.0).unwrap().rel_rmse_clamped;
@@ -241,9 +241,9 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
     assert!(fine.polygons().len() > 100_000, "{}", fine.polygons().len());
     let settings = Settings::default();
     let solution = Solution::compute(&fine, &settings, &Silent).unwrap();
-    assert_eq!(solution.report().method, "raycast");
+    assert_eq!(solution.report().method_name(), "raycast");
     let reference = Solution::compute(&coarse, &settings, &Silent).unwrap();
-    assert_eq!(reference.report().method, "hemicube");
+    assert_eq!(reference.report().method_name(), "hemicube");
     let ours = solution.object_mean_radiosity("room").unwrap();
     let theirs = reference.object_mean_radiosity("room").unwrap();
     let d = (ours.r() / theirs.r() - 1.0).abs();

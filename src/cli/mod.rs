@@ -14,6 +14,7 @@ use anyhow::{bail, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use twopass::base::progress::Progress;
+use twopass::radiosity::{MethodReport, PreprocessReport};
 use twopass::scene::file::SceneFile;
 use twopass::scene::settings::{RenderFlags, RenderSettings, Settings};
 use twopass::{Camera, Scene};
@@ -204,13 +205,8 @@ pub fn warn_all(scene: &Scene, quiet: bool) {
 }
 
 /// What the preprocess did, in one clause of the summary line.
-fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
+fn preprocess_summary(r: &PreprocessReport) -> String {
     let s = &r.solve;
-    let refined = if r.refinement_passes > 0 {
-        format!(", {} refinement passes", r.refinement_passes)
-    } else {
-        String::new()
-    };
     let daylight = if s.sky_power + s.source_power > 0.0 {
         format!(
             "; input {:.4} W (emitted {:.4}, sky {:.4}, light sources {:.4})",
@@ -222,8 +218,8 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
     } else {
         String::new()
     };
-    let stages = match &r.raycast {
-        Some(rc) => format!(
+    let stages = match &r.method {
+        MethodReport::Raycast(rc) => format!(
             "{} elements, {} vertices ({} buried), ray-cast preprocess: {} clusters, {} shots, residual {:.1e}; mesh {:.2} s, clusters {:.2} s, transport {:.2} s ({:.1} M rays), solve {:.2} s, direct light {:.2} s ({:.1} M rays), gather {:.2} s ({} rays a vertex)",
             r.n_elements,
             r.n_vertices,
@@ -241,18 +237,22 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
             rc.seconds_gather,
             rc.gather_rays_per_vertex
         ),
-        None => format!(
+        MethodReport::Hemicube(h) => format!(
             "{} elements ({} buried{}), {} vertices, {} patches, {} shots, residual {:.1e}; mesh {:.2} s, form factors {:.2} s, solve {:.2} s",
             r.n_elements,
-            r.form_factors.buried,
-            refined,
+            h.form_factors.buried,
+            if h.refinement_passes > 0 {
+                format!(", {} refinement passes", h.refinement_passes)
+            } else {
+                String::new()
+            },
             r.n_vertices,
             r.n_patches,
             s.shots,
             s.residual,
             r.seconds_mesh,
-            r.seconds_form_factors,
-            r.seconds_solve
+            h.seconds_form_factors,
+            h.seconds_solve
         ),
     };
     stages + &daylight
@@ -272,9 +272,9 @@ fn peak_memory() -> String {
 
 /// Numerical symptoms of a preprocess, counted rather than corrected:
 /// warnings where the result may be off, log lines where it is expected.
-pub fn report_symptoms(r: &twopass::radiosity::PreprocessReport, settings: &Settings) {
+pub fn report_symptoms(r: &PreprocessReport, settings: &Settings) {
     let s = &r.solve;
-    let ff = &r.form_factors;
+    let ff = r.hemicube().map(|h| h.form_factors).unwrap_or_default();
     if ff.rows_seeing_backs > ff.buried {
         log::info!(
             "{} elements saw the back of one-sided surfaces (up to {:.0} % of their hemisphere); {} of them lie inside closed objects and are left out",
@@ -294,7 +294,7 @@ pub fn report_symptoms(r: &twopass::radiosity::PreprocessReport, settings: &Sett
             "{} patches deliver more power than they shoot (max ratio {:.3}): {}",
             s.patches_over_delivering,
             s.max_delivery_ratio,
-            if r.raycast.is_some() {
+            if r.raycast().is_some() {
                 "Monte Carlo noise of the transport; more --transport-rays reduce it"
             } else {
                 "hemi-cube aliasing; a finer mesh or resolution reduces it"

@@ -53,7 +53,7 @@ use crate::base::error::{Error, Result};
 use crate::base::math::{Frame, Vec3};
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
-use crate::radiosity::report::{PreprocessReport, Preprocessed};
+use crate::radiosity::report::{HemicubeReport, MethodReport, PreprocessReport, Preprocessed};
 use crate::radiosity::vertex::vertex_radiosity;
 use crate::scene::light::Sky;
 use crate::scene::settings::Settings;
@@ -502,19 +502,19 @@ pub fn solve(
         n_patches: mesh.patches().len(),
         n_elements: mesh.elements().len(),
         n_vertices: mesh.n_vertices(),
-        hemicube_resolution: settings.hemicube.resolution,
-        form_factors: *ff.stats(),
-        n_form_factors: ff.n_entries(),
-        n_window_factors: (0..mesh.elements().len())
-            .map(|e| ff.through_row(e).len())
-            .sum(),
         solve,
         seconds_mesh,
-        seconds_form_factors,
-        seconds_solve,
-        refinement_passes: refinements,
-        method: "hemicube".into(),
-        raycast: None,
+        method: MethodReport::Hemicube(HemicubeReport {
+            resolution: settings.hemicube.resolution,
+            form_factors: *ff.stats(),
+            n_form_factors: ff.n_entries(),
+            n_window_factors: (0..mesh.elements().len())
+                .map(|e| ff.through_row(e).len())
+                .sum(),
+            seconds_form_factors,
+            seconds_solve,
+            refinement_passes: refinements,
+        }),
     };
     let buried: Vec<bool> = (0..mesh.elements().len())
         .map(|e| ff.is_buried(e))

@@ -44,7 +44,7 @@ use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::radiosity::direct_light;
 use crate::radiosity::report::{
-    FormFactorStats, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
+    MethodReport, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
 };
 use crate::radiosity::tracer::{self, Tracer};
 use crate::scene::settings::{Mode, Settings};
@@ -133,20 +133,12 @@ pub fn solve(
     let r = run(&mesh, settings, t0, progress);
     let report = PreprocessReport {
         n_surfaces: mesh.surfaces().len(),
-        n_patches: r.report.clusters,
+        n_patches: mesh.patches().len(),
         n_elements: mesh.elements().len(),
         n_vertices: mesh.n_vertices(),
-        hemicube_resolution: 0,
-        form_factors: FormFactorStats::default(),
-        n_form_factors: 0,
-        n_window_factors: 0,
         solve: r.solve,
         seconds_mesh,
-        seconds_form_factors: r.report.seconds_clusters + r.report.seconds_transport,
-        seconds_solve: r.report.seconds_solve + r.report.seconds_direct + r.report.seconds_gather,
-        refinement_passes: 0,
-        method: "raycast".into(),
-        raycast: Some(r.report),
+        method: MethodReport::Raycast(r.report),
     };
     Ok(Preprocessed {
         mesh,

@@ -20,27 +20,85 @@ pub struct Preprocessed {
 /// How the preprocess went: sizes, timings and numerical symptoms.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct PreprocessReport {
+    /// The mesh's sizes (patches: the mesh's, whichever preprocess ran).
     pub n_surfaces: usize,
     pub n_patches: usize,
     pub n_elements: usize,
     pub n_vertices: usize,
-    pub hemicube_resolution: u32,
+    /// The energy bookkeeping, which both solvers fill.
+    pub solve: SolveReport,
+    pub seconds_mesh: f64,
+    /// Which preprocess ran, with what it alone did.
+    pub method: MethodReport,
+}
+
+/// The figures of the preprocess that ran, each in its own terms.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodReport {
+    Hemicube(HemicubeReport),
+    Raycast(RaycastReport),
+}
+
+impl Default for MethodReport {
+    fn default() -> MethodReport {
+        MethodReport::Hemicube(HemicubeReport::default())
+    }
+}
+
+impl PreprocessReport {
+    /// `hemicube` or `raycast`, as `--preprocess` names them.
+    pub fn method_name(&self) -> &'static str {
+        match self.method {
+            MethodReport::Hemicube(_) => "hemicube",
+            MethodReport::Raycast(_) => "raycast",
+        }
+    }
+
+    /// The hemi-cube preprocess's figures, if it ran.
+    pub fn hemicube(&self) -> Option<&HemicubeReport> {
+        match &self.method {
+            MethodReport::Hemicube(h) => Some(h),
+            MethodReport::Raycast(_) => None,
+        }
+    }
+
+    /// The ray-cast preprocess's figures, if it ran.
+    pub fn raycast(&self) -> Option<&RaycastReport> {
+        match &self.method {
+            MethodReport::Raycast(r) => Some(r),
+            MethodReport::Hemicube(_) => None,
+        }
+    }
+
+    /// Seconds after the mesh: the form factors and the solve, or the
+    /// ray-cast stages.
+    pub fn seconds_after_mesh(&self) -> f64 {
+        match &self.method {
+            MethodReport::Hemicube(h) => h.seconds_form_factors + h.seconds_solve,
+            MethodReport::Raycast(r) => {
+                r.seconds_clusters
+                    + r.seconds_transport
+                    + r.seconds_solve
+                    + r.seconds_direct
+                    + r.seconds_gather
+            }
+        }
+    }
+}
+
+/// What the hemi-cube preprocess did.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct HemicubeReport {
+    pub resolution: u32,
     pub form_factors: FormFactorStats,
     pub n_form_factors: usize,
     /// Factors stored for paths through mirror and filter windows.
     pub n_window_factors: usize,
-    pub solve: SolveReport,
-    pub seconds_mesh: f64,
     pub seconds_form_factors: f64,
     pub seconds_solve: f64,
     /// Adaptive subdivision passes that split elements.
     pub refinement_passes: u32,
-    /// Which preprocess ran: `hemicube` or `raycast`.
-    #[serde(default)]
-    pub method: String,
-    /// The ray-cast preprocess's figures (when it ran).
-    #[serde(default)]
-    pub raycast: Option<RaycastReport>,
 }
 
 /// What the solver did.
