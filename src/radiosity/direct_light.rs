@@ -61,8 +61,7 @@ fn shadowed(tracer: &Tracer, p: Vec3, n: Vec3, s: LightSample) -> Rgb {
 }
 
 /// The light sources' irradiance at `p` (unit normal `n`): one shadow ray
-/// to each ([`Lights::sample_all`], directions in a sun's disc from
-/// `rng`).
+/// to each (directions in a sun's disc from `rng`).
 pub(super) fn at_point(
     tracer: &Tracer,
     lights: &Lights,
@@ -70,11 +69,7 @@ pub(super) fn at_point(
     n: Vec3,
     rng: &mut HashStream,
 ) -> Rgb {
-    let mut h = Rgb::BLACK;
-    for s in lights.sample_all(p, &mut || (rng.uniform(), rng.uniform())) {
-        h += shadowed(tracer, p, n, s);
-    }
-    h
+    mean_irradiance(tracer, lights, p, n, rng, |_| 1)
 }
 
 /// The light sources' irradiance at `p` (unit normal `n`) where the value
@@ -88,9 +83,23 @@ pub(super) fn at_receiver(
     n: Vec3,
     rng: &mut HashStream,
 ) -> Rgb {
+    mean_irradiance(tracer, lights, p, n, rng, rays_per_receiver)
+}
+
+/// The sum over the sources of each one's mean of `rays(light)` shadowed
+/// samples at `p`, in the sources' order (so estimators stay seeded by
+/// point and light).
+fn mean_irradiance(
+    tracer: &Tracer,
+    lights: &Lights,
+    p: Vec3,
+    n: Vec3,
+    rng: &mut HashStream,
+    rays: fn(&dyn Light) -> u32,
+) -> Rgb {
     let mut h = Rgb::BLACK;
     for light in lights.sources() {
-        let k = rays_per_receiver(light.as_ref());
+        let k = rays(light.as_ref());
         let mut sum = Rgb::BLACK;
         for _ in 0..k {
             if let Some(s) = light.sample(p, &mut || (rng.uniform(), rng.uniform())) {
