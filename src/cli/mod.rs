@@ -254,6 +254,13 @@ fn preprocess_summary(r: &twopass::radiosity::PreprocessReport) -> String {
     stages + &daylight
 }
 
+/// When the command started and the seconds its input took to load: what
+/// the summary lines of a single render and of a camera path both start from.
+pub struct Clock {
+    pub t0: std::time::Instant,
+    pub load: f64,
+}
+
 /// The process's peak resident memory (Linux `VmHWM`), for the summary.
 fn peak_memory() -> String {
     std::fs::read_to_string("/proc/self/status")

@@ -15,7 +15,7 @@ use twopass::render::postprocess::Postprocess;
 use twopass::scene::camera::CameraPath;
 use twopass::scene::settings::RenderSettings;
 
-use super::render::Clock;
+use super::Clock;
 use crate::RenderArgs;
 
 /// An output name with at most one frame-number placeholder, `%d` or

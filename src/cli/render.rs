@@ -12,7 +12,7 @@ use twopass::{Camera, Scene, Solution};
 
 use super::{
     apply, apply_lights, apply_render, is_solution, load_inputs, peak_memory, preprocess_summary,
-    report_symptoms, warn_all, Bar,
+    report_symptoms, warn_all, Bar, Clock,
 };
 use crate::{MethodArg, RenderArgs, SolveArgs};
 
@@ -122,12 +122,6 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         }
         (None, None) => unreachable!("a camera path or one view"),
     }
-}
-
-/// When the command started and the seconds its input took to load.
-pub struct Clock {
-    pub t0: Instant,
-    pub load: f64,
 }
 
 /// One view, full or diffuse-only, written to `output` with the summary.

@@ -61,12 +61,6 @@ struct FileDef {
     light: Vec<PointDef>,
 }
 
-/// `p` made absolute where it exists, so a saved solution still finds the
-/// file from another working directory.
-pub(crate) fn absolute(p: &Path) -> PathBuf {
-    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
-}
-
 /// Reads and validates a TOML scene file.
 pub fn load(path: &Path) -> Result<SceneFile> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;

@@ -27,7 +27,6 @@ use std::f64::consts::PI;
 
 use crate::base::color::Rgb;
 use crate::base::math::Vec3;
-use crate::scene::material::Material;
 
 /// The lobe's value at the edge of its cone, relative to its peak.
 pub const EDGE_FRACTION: f64 = 1.0 / 16.0;
@@ -213,7 +212,9 @@ pub fn fresnel_thin(cos_i: f32, ior: f32) -> f32 {
 
 /// How a specular material divides light arriving along `d` between its
 /// reflection and transmission lobes, and their axes: the physics both
-/// renderers share.
+/// renderers share. Made by `SpecularSplit::new` in
+/// [`crate::scene::material`], from a material (this module's optics stand
+/// below materials).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpecularSplit {
     /// Weight of the reflection lobe (ks, times Fresnel for a dielectric).
@@ -228,53 +229,6 @@ pub struct SpecularSplit {
     /// The transmission lobe leaves on the far side of the surface (false
     /// on total internal reflection).
     pub transmits_through: bool,
-}
-
-impl SpecularSplit {
-    /// For unit `d` (towards the surface) meeting a surface of geometric
-    /// normal `ng` and shading normal `ns` (both facing the side `d` comes
-    /// from); `inside`: `d` travels inside a one-sided solid (index `ior`
-    /// behind it, 1 in front).
-    ///
-    /// A shading normal can tilt a lobe's axis past the geometric surface
-    /// (at a curved surface's silhouette); such an axis is mirrored back
-    /// about the geometric plane rather than lost.
-    pub fn new(m: &Material, d: Vec3, ng: Vec3, ns: Vec3, inside: bool) -> SpecularSplit {
-        let ns = if ns.dot(d) < 0.0 { ns } else { ng };
-        let cos_i = (-d.dot(ns)).clamp(0.0, 1.0);
-        let transmits = !m.tf.is_black();
-        let (fresnel, refracted) = if m.thin {
-            (m.dielectric.then(|| fresnel_thin(cos_i, m.ior)), Some(d))
-        } else {
-            let eta = if inside { m.ior } else { 1.0 / m.ior };
-            let t = if transmits { refract(d, ns, eta) } else { None };
-            (m.dielectric.then(|| fresnel_dielectric(cos_i, eta)), t)
-        };
-        let (reflect_w, transmit_w) = match fresnel {
-            Some(f) => (m.ks * f, m.tf * (1.0 - f)),
-            None => (m.ks, m.tf),
-        };
-        let keep_side = |v: Vec3, side: f32| {
-            let h = v.dot(ng) * side;
-            if h > 1e-4 {
-                v
-            } else {
-                (v - ng * (side * (2.0 * h - 1e-3))).normalize()
-            }
-        };
-        let reflected = keep_side(reflect(d, ns), 1.0);
-        let (transmitted, transmits_through) = match refracted {
-            Some(t) => (keep_side(t, -1.0), true),
-            None => (reflected, false),
-        };
-        SpecularSplit {
-            reflect: reflect_w,
-            transmit: transmit_w,
-            reflected,
-            transmitted,
-            transmits_through,
-        }
-    }
 }
 
 #[cfg(test)]

@@ -24,6 +24,8 @@ mod translucency;
 use serde::{Deserialize, Serialize};
 
 use crate::base::color::Rgb;
+use crate::base::math::Vec3;
+use crate::scene::lobe::{self, SpecularSplit};
 use crate::scene::texture::TextureMap;
 
 pub use translucency::{SpreadMap, MAP_LEVELS};
@@ -136,18 +138,18 @@ impl Default for Material {
 
 /// The documented mapping from a Phong exponent `Ns` to a spread: the spread
 /// whose lobe ([`crate::scene::lobe`]) is exactly cos^Ns, i.e. the full angle at
-/// which cos^Ns falls to [`crate::scene::lobe::EDGE_FRACTION`] (1/16) of its peak,
-/// 2 acos(EDGE_FRACTION^(1/Ns)), capped at 2 [`crate::scene::lobe::MAX_HALF_ANGLE`];
+/// which cos^Ns falls to [`lobe::EDGE_FRACTION`] (1/16) of its peak,
+/// 2 acos(EDGE_FRACTION^(1/Ns)), capped at 2 [`lobe::MAX_HALF_ANGLE`];
 /// `Ns >= 1000` is an ideal mirror (spread 0). For example Ns 10 -> 1.43,
 /// Ns 100 -> 0.47, Ns 500 -> 0.21 rad.
 pub fn spread_from_ns(ns: f32) -> f32 {
-    let max = 2.0 * crate::scene::lobe::MAX_HALF_ANGLE;
+    let max = 2.0 * lobe::MAX_HALF_ANGLE;
     if ns >= MIRROR_NS {
         0.0
     } else if ns <= 0.0 {
         max
     } else {
-        let c = crate::scene::lobe::EDGE_FRACTION.powf(1.0 / ns as f64);
+        let c = lobe::EDGE_FRACTION.powf(1.0 / ns as f64);
         ((2.0 * c.acos()) as f32).min(max)
     }
 }
@@ -159,7 +161,7 @@ impl Material {
     pub fn is_clear_pane(&self) -> bool {
         self.thin
             && !self.tf.is_black()
-            && crate::scene::lobe::Lobe::new(self.tspread).is_none()
+            && lobe::Lobe::new(self.tspread).is_none()
             && self.tspread_map.is_none()
     }
 
@@ -169,16 +171,12 @@ impl Material {
     /// dielectric), `None` when it is not a clear pane and stops the ray.
     /// The one rule the postprocess's and the path tracer's shadow rays to
     /// suns and point lights share.
-    pub fn pane_transmittance(
-        &self,
-        d: crate::base::math::Vec3,
-        ng: crate::base::math::Vec3,
-    ) -> Option<Rgb> {
+    pub fn pane_transmittance(&self, d: Vec3, ng: Vec3) -> Option<Rgb> {
         if !self.is_clear_pane() {
             return None;
         }
         let n = if ng.dot(d) < 0.0 { ng } else { -ng };
-        Some(crate::scene::lobe::SpecularSplit::new(self, d, n, n, false).transmit)
+        Some(SpecularSplit::new(self, d, n, n, false).transmit)
     }
 
     /// The diffuse reflectance at texture coordinate `uv`: `kd` times the
@@ -215,9 +213,9 @@ impl Material {
             return (self.ks, self.tf);
         }
         let r = if self.thin {
-            crate::scene::lobe::fresnel_thin(1.0, self.ior)
+            lobe::fresnel_thin(1.0, self.ior)
         } else {
-            crate::scene::lobe::fresnel_dielectric(1.0, 1.0 / self.ior)
+            lobe::fresnel_dielectric(1.0, 1.0 / self.ior)
         };
         (self.ks * r, self.tf * (1.0 - r))
     }
@@ -301,6 +299,65 @@ impl Material {
     }
 }
 
+/// The split is made here, where the material's coefficients are: the
+/// lobe module's optics (Fresnel, Snell) stand below materials.
+impl SpecularSplit {
+    /// For unit `d` (towards the surface) meeting a surface of geometric
+    /// normal `ng` and shading normal `ns` (both facing the side `d` comes
+    /// from); `inside`: `d` travels inside a one-sided solid (index `ior`
+    /// behind it, 1 in front).
+    ///
+    /// A shading normal can tilt a lobe's axis past the geometric surface
+    /// (at a curved surface's silhouette); such an axis is mirrored back
+    /// about the geometric plane rather than lost.
+    pub fn new(m: &Material, d: Vec3, ng: Vec3, ns: Vec3, inside: bool) -> SpecularSplit {
+        let ns = if ns.dot(d) < 0.0 { ns } else { ng };
+        let cos_i = (-d.dot(ns)).clamp(0.0, 1.0);
+        let transmits = !m.tf.is_black();
+        let (fresnel, refracted) = if m.thin {
+            (
+                m.dielectric.then(|| lobe::fresnel_thin(cos_i, m.ior)),
+                Some(d),
+            )
+        } else {
+            let eta = if inside { m.ior } else { 1.0 / m.ior };
+            let t = if transmits {
+                lobe::refract(d, ns, eta)
+            } else {
+                None
+            };
+            (
+                m.dielectric.then(|| lobe::fresnel_dielectric(cos_i, eta)),
+                t,
+            )
+        };
+        let (reflect_w, transmit_w) = match fresnel {
+            Some(f) => (m.ks * f, m.tf * (1.0 - f)),
+            None => (m.ks, m.tf),
+        };
+        let keep_side = |v: Vec3, side: f32| {
+            let h = v.dot(ng) * side;
+            if h > 1e-4 {
+                v
+            } else {
+                (v - ng * (side * (2.0 * h - 1e-3))).normalize()
+            }
+        };
+        let reflected = keep_side(lobe::reflect(d, ns), 1.0);
+        let (transmitted, transmits_through) = match refracted {
+            Some(t) => (keep_side(t, -1.0), true),
+            None => (reflected, false),
+        };
+        SpecularSplit {
+            reflect: reflect_w,
+            transmit: transmit_w,
+            reflected,
+            transmitted,
+            transmits_through,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -318,7 +375,7 @@ mod tests {
         // cos(s/2)^Ns = 1/16, and the lobe of that spread is cos^Ns.
         let s = spread_from_ns(50.0);
         assert!(((s / 2.0).cos().powf(50.0) - 1.0 / 16.0).abs() < 1e-4);
-        let lobe = crate::scene::lobe::Lobe::new(s).unwrap();
+        let lobe = lobe::Lobe::new(s).unwrap();
         assert!((lobe.exponent - 50.0).abs() < 0.05, "{}", lobe.exponent);
     }
 

@@ -25,7 +25,7 @@ use std::path::Path;
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
 use crate::scene::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
-use crate::scene::texture::{TextureMap, TextureSource, Wrap};
+use crate::scene::texture::{absolute, TextureMap, TextureSource, Wrap};
 
 /// Materials of one MTL file, in file order, and warnings.
 #[derive(Debug)]
@@ -213,7 +213,7 @@ fn kd_map(args: &[&str], at: &Location, path: &Path) -> Result<(TextureMap, Opti
         return Err(Error::parse(at.clone(), "`map_Kd` needs a file name"));
     }
     let file = args[i..].join(" ");
-    let full = super::file::absolute(&path.parent().unwrap_or(Path::new("")).join(&file));
+    let full = absolute(&path.parent().unwrap_or(Path::new("")).join(&file));
     let map = TextureMap::load(TextureSource::File(full.clone()), [wrap; 2]).map_err(|e| {
         let why = match e {
             Error::Io { source, .. } => source.to_string(),
@@ -253,7 +253,7 @@ fn translucency_map(args: &[&str], at: &Location, path: &Path) -> Result<Translu
                 format!("unknown pattern `{name}` (rings, checker)"),
             )
         })?),
-        None => MapSource::File(super::file::absolute(
+        None => MapSource::File(absolute(
             &path.parent().unwrap_or(Path::new("")).join(args[0]),
         )),
     };

@@ -11,7 +11,7 @@
 //! them: (0, 0) is the image's top-left texel, v grows downwards. The OBJ
 //! loader turns `vt` (v up) into this by v -> 1 - v.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, OnceLock};
 
 use serde::{Deserialize, Serialize};
@@ -51,6 +51,13 @@ impl Wrap {
             }
         }) as u32
     }
+}
+
+/// `p` made absolute where it exists, so a saved solution still finds the
+/// image (a texture's or a translucency map's) from another working
+/// directory.
+pub(crate) fn absolute(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
 }
 
 /// Where a texture's image comes from.

@@ -11,32 +11,7 @@ use crate::base::color::Rgb;
 use crate::base::image::Image;
 use crate::visibility::raster::ItemBuffer;
 
-use super::primary::Primary;
-
-/// How much of a pixel's samples saw an emitter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Coverage {
-    None,
-    Partial,
-    Full,
-    /// No emitter, but the samples see both the sky and a surface (a
-    /// window's or a silhouette's outline): refined itself, without the
-    /// emitters' dilation to its neighbours (the sky is no sliver).
-    SkyEdge,
-}
-
-impl Coverage {
-    /// A pixel's coverage from how many of its `n` samples saw an emitter
-    /// and how many the (non-black) sky.
-    pub(super) fn of(emitters: u32, sky: u32, n: u32) -> Coverage {
-        match emitters {
-            0 if sky > 0 && sky < n => Coverage::SkyEdge,
-            0 => Coverage::None,
-            e if e == n => Coverage::Full,
-            _ => Coverage::Partial,
-        }
-    }
-}
+use super::primary::{Coverage, Primary};
 
 /// The pixels of the `w x h` `coverage` (row-major) to render again.
 pub(super) fn outline_pixels(coverage: &[Coverage], w: u32, h: u32) -> Vec<(u32, u32)> {

@@ -17,8 +17,33 @@ use crate::mesh::NO_TWIN;
 use crate::scene::camera::View;
 use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 
-use super::edges::Coverage;
 use super::Postprocess;
+
+/// How much of a pixel's samples saw an emitter: the first pass's record,
+/// from which [`super::edges`] picks the outline pixels to refine.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Coverage {
+    None,
+    Partial,
+    Full,
+    /// No emitter, but the samples see both the sky and a surface (a
+    /// window's or a silhouette's outline): refined itself, without the
+    /// emitters' dilation to its neighbours (the sky is no sliver).
+    SkyEdge,
+}
+
+impl Coverage {
+    /// A pixel's coverage from how many of its `n` samples saw an emitter
+    /// and how many the (non-black) sky.
+    pub(super) fn of(emitters: u32, sky: u32, n: u32) -> Coverage {
+        match emitters {
+            0 if sky > 0 && sky < n => Coverage::SkyEdge,
+            0 => Coverage::None,
+            e if e == n => Coverage::Full,
+            _ => Coverage::Partial,
+        }
+    }
+}
 
 /// Item id for the back of a one-sided element (black).
 const BACK: u32 = u32::MAX - 1;

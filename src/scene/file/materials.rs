@@ -12,10 +12,8 @@ use serde::Deserialize;
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
 use crate::scene::material::{spread_from_ns, MapSource, Material, Pattern, TranslucencyMap};
-use crate::scene::texture::{TextureMap, TextureSource, Wrap};
+use crate::scene::texture::{absolute, TextureMap, TextureSource, Wrap};
 use crate::scene::{MaterialId, Scene};
-
-use super::absolute;
 
 #[derive(Deserialize)]
 #[serde(untagged)]
