@@ -157,6 +157,52 @@ pub struct Mesh {
     vertex_inv_reflectance: Vec<crate::base::color::Rgb>,
 }
 
+/// A polygon's surface, the pieces it is cut into and their sizes: what
+/// [`Mesh::build`] meshes.
+type Planned = (Surface, Vec<Piece>, Sizes);
+
+/// Every polygon of `scene` as its surface, its pieces and its sizes (the
+/// object's, else the defaults), with the number of elements they will
+/// make: planned first so an oversized mesh is refused before it is built.
+fn plan(scene: &Scene, default_patch: f32, default_element: f32) -> Result<(Vec<Planned>, f64)> {
+    let mut pieces: Vec<Planned> = Vec::new();
+    let mut planned: f64 = 0.0;
+    for (pi, poly) in scene.polygons().iter().enumerate() {
+        let object = scene.object(poly.object);
+        let patch = object.meshing.max_patch_size.unwrap_or(default_patch);
+        let element = object
+            .meshing
+            .max_element_size
+            .unwrap_or(default_element)
+            .min(patch);
+        let sizes = Sizes { patch, element };
+        let Some(normal) = math::polygon_normal(&poly.vertices) else {
+            return Err(Error::invalid(poly.source.clone(), "degenerate polygon"));
+        };
+        let material = scene.material(poly.material);
+        let ps = polygon_pieces(poly, material, normal);
+        let sides = if material.two_sided { 2.0 } else { 1.0 };
+        for p in &ps {
+            planned += sides * planned_elements(p, sizes);
+        }
+        pieces.push((
+            Surface {
+                polygon: pi,
+                material: poly.material,
+                object: poly.object,
+                normal,
+                two_sided: material.two_sided,
+                is_back: false,
+                point: poly.vertices[0],
+                patches: 0..0,
+            },
+            ps,
+            sizes,
+        ));
+    }
+    Ok((pieces, planned))
+}
+
 impl Mesh {
     /// Meshes a validated scene.
     pub fn build(scene: &Scene, settings: &MeshSettings) -> Result<Mesh> {
@@ -168,41 +214,7 @@ impl Mesh {
         let default_element = settings
             .max_element_size
             .unwrap_or(diagonal / DEFAULT_ELEMENT_DIVISOR);
-        let mut pieces: Vec<(Surface, Vec<Piece>, Sizes)> = Vec::new();
-        let mut planned: f64 = 0.0;
-        for (pi, poly) in scene.polygons().iter().enumerate() {
-            let object = scene.object(poly.object);
-            let patch = object.meshing.max_patch_size.unwrap_or(default_patch);
-            let element = object
-                .meshing
-                .max_element_size
-                .unwrap_or(default_element)
-                .min(patch);
-            let sizes = Sizes { patch, element };
-            let Some(normal) = math::polygon_normal(&poly.vertices) else {
-                return Err(Error::invalid(poly.source.clone(), "degenerate polygon"));
-            };
-            let material = scene.material(poly.material);
-            let ps = polygon_pieces(poly, material, normal);
-            let sides = if material.two_sided { 2.0 } else { 1.0 };
-            for p in &ps {
-                planned += sides * planned_elements(p, sizes);
-            }
-            pieces.push((
-                Surface {
-                    polygon: pi,
-                    material: poly.material,
-                    object: poly.object,
-                    normal,
-                    two_sided: material.two_sided,
-                    is_back: false,
-                    point: poly.vertices[0],
-                    patches: 0..0,
-                },
-                ps,
-                sizes,
-            ));
-        }
+        let (pieces, planned) = plan(scene, default_patch, default_element)?;
         if planned > MAX_ELEMENTS as f64 {
             return Err(Error::setting(
                 "max_element_size",
@@ -212,13 +224,25 @@ impl Mesh {
                 ),
             ));
         }
+        let mut mesh = Mesh::empty(scene, diagonal, planned as usize);
+        let mut welder = Welder::new(diagonal);
+        for (surface, ps, sizes) in pieces {
+            mesh.mesh_surface(surface, ps, sizes, &mut welder);
+        }
+        mesh.welder = welder;
+        mesh.update_reflectances(None);
+        Ok(mesh)
+    }
 
-        let mut mesh = Mesh {
+    /// A mesh of `scene`'s materials, lights and objects with no surface
+    /// yet, room made for about `elements` elements.
+    fn empty(scene: &Scene, diagonal: f32, elements: usize) -> Mesh {
+        Mesh {
             positions: Vec::new(),
             normals: Vec::new(),
             surfaces: Vec::new(),
             patches: Vec::new(),
-            elements: Vec::with_capacity(planned as usize),
+            elements: Vec::with_capacity(elements),
             materials: scene.materials().to_vec(),
             lights: scene.lights().clone(),
             object_names: scene.objects().iter().map(|o| o.name.clone()).collect(),
@@ -229,28 +253,33 @@ impl Mesh {
             element_reflectance: Vec::new(),
             vertex_reflectance: Vec::new(),
             vertex_inv_reflectance: Vec::new(),
-        };
-        let mut welder = Welder::new(diagonal);
-        for (surface, ps, sizes) in pieces {
-            let sid = mesh.surfaces.len() as u32;
-            let material = surface.material;
-            let two_sided = surface.two_sided;
-            mesh.surfaces.push(surface);
-            let (p0, e0) = (mesh.patches.len(), mesh.elements.len());
-            for p in ps {
-                match p {
-                    Piece::Quad(q) => mesh.mesh_quad(q, sid, sizes, material, &mut welder),
-                    Piece::Tri(t) => mesh.mesh_triangle(t, sid, sizes, material, &mut welder),
-                }
-            }
-            mesh.surfaces[sid as usize].patches = p0 as u32..mesh.patches.len() as u32;
-            if two_sided {
-                mesh.add_back_twin(sid, p0, e0, &mut welder);
+        }
+    }
+
+    /// Adds one surface: its pieces' patches and elements, then its back
+    /// twin when two-sided.
+    fn mesh_surface(
+        &mut self,
+        surface: Surface,
+        ps: Vec<Piece>,
+        sizes: Sizes,
+        welder: &mut Welder,
+    ) {
+        let sid = self.surfaces.len() as u32;
+        let material = surface.material;
+        let two_sided = surface.two_sided;
+        self.surfaces.push(surface);
+        let (p0, e0) = (self.patches.len(), self.elements.len());
+        for p in ps {
+            match p {
+                Piece::Quad(q) => self.mesh_quad(q, sid, sizes, material, welder),
+                Piece::Tri(t) => self.mesh_triangle(t, sid, sizes, material, welder),
             }
         }
-        mesh.welder = welder;
-        mesh.update_reflectances(None);
-        Ok(mesh)
+        self.surfaces[sid as usize].patches = p0 as u32..self.patches.len() as u32;
+        if two_sided {
+            self.add_back_twin(sid, p0, e0, welder);
+        }
     }
 
     pub fn positions(&self) -> &[Vec3] {

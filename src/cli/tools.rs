@@ -64,43 +64,68 @@ pub fn info(a: &InfoArgs) -> Result<()> {
     }
     println!("materials  {}", scene.materials().len());
     for m in scene.materials() {
-        let mut extra = String::new();
-        if !m.td.is_black() {
-            extra += &format!(" td {:?}", m.td.0);
+        print_material(m);
+    }
+    print_textures(&scene, &mesh);
+    print_lights(scene.lights());
+    println!("surfaces   {}", mesh.surfaces().len());
+    println!("patches    {}", mesh.patches().len());
+    println!("elements   {}", mesh.elements().len());
+    println!("vertices   {}", mesh.n_vertices());
+    match camera {
+        Some(c) => println!(
+            "camera     eye {:?} target {:?} {}x{}",
+            c.eye, c.target, c.width, c.height
+        ),
+        None => println!(
+            "camera     none (render frames the whole scene; give --camera to choose the view)"
+        ),
+    }
+    Ok(())
+}
+
+/// One material's line of `info`: kd and emission, then only what it has.
+fn print_material(m: &twopass::Material) {
+    let mut extra = String::new();
+    if !m.td.is_black() {
+        extra += &format!(" td {:?}", m.td.0);
+    }
+    if !m.ks.is_black() {
+        extra += &format!(" ks {:?} spread {}", m.ks.0, m.spread);
+    }
+    if !m.tf.is_black() {
+        extra += &format!(" tf {:?} ior {} tspread {}", m.tf.0, m.ior, m.tspread);
+        if m.tspread_map.is_some() {
+            extra += " (translucency map)";
         }
-        if !m.ks.is_black() {
-            extra += &format!(" ks {:?} spread {}", m.ks.0, m.spread);
-        }
-        if !m.tf.is_black() {
-            extra += &format!(" tf {:?} ior {} tspread {}", m.tf.0, m.ior, m.tspread);
-            if m.tspread_map.is_some() {
-                extra += " (translucency map)";
-            }
-        }
-        if m.dielectric {
-            extra += " dielectric";
-        }
-        if m.thin {
-            extra += " thin";
-        }
-        if let Some(map) = &m.kd_map {
-            let t = &map.texture;
-            extra += &format!(
-                " kd_map {} ({}x{}, {:?})",
-                t.source().name(),
-                t.width(),
-                t.height(),
-                map.wrap[0]
-            );
-        }
-        println!(
-            "  {:<24} kd {:?} emission {:?}{extra}{}",
-            m.name,
-            m.kd.0,
-            m.emission.0,
-            if m.two_sided { " two-sided" } else { "" }
+    }
+    if m.dielectric {
+        extra += " dielectric";
+    }
+    if m.thin {
+        extra += " thin";
+    }
+    if let Some(map) = &m.kd_map {
+        let t = &map.texture;
+        extra += &format!(
+            " kd_map {} ({}x{}, {:?})",
+            t.source().name(),
+            t.width(),
+            t.height(),
+            map.wrap[0]
         );
     }
+    println!(
+        "  {:<24} kd {:?} emission {:?}{extra}{}",
+        m.name,
+        m.kd.0,
+        m.emission.0,
+        if m.two_sided { " two-sided" } else { "" }
+    );
+}
+
+/// The `textures` line of `info` (none without textures).
+fn print_textures(scene: &Scene, mesh: &twopass::Mesh) {
     // One line per texture file (each OBJ loading one MTL repeats its maps).
     let mut maps: Vec<_> = scene
         .materials()
@@ -123,21 +148,6 @@ pub fn info(a: &InfoArgs) -> Result<()> {
             texels
         );
     }
-    print_lights(scene.lights());
-    println!("surfaces   {}", mesh.surfaces().len());
-    println!("patches    {}", mesh.patches().len());
-    println!("elements   {}", mesh.elements().len());
-    println!("vertices   {}", mesh.n_vertices());
-    match camera {
-        Some(c) => println!(
-            "camera     eye {:?} target {:?} {}x{}",
-            c.eye, c.target, c.width, c.height
-        ),
-        None => println!(
-            "camera     none (render frames the whole scene; give --camera to choose the view)"
-        ),
-    }
-    Ok(())
 }
 
 /// The lights that are not polygons, for `info`.

@@ -233,26 +233,13 @@ impl Hemicube {
         out: &mut Vec<(u32, f32)>,
         out_windows: &mut Vec<(u32, u32, f32)>,
     ) -> RowSums {
-        let Viewpoint { frame, near, .. } = *at;
         let r = self.resolution();
         self.top.reset(r, r);
         self.side.reset(r, r / 2);
         self.sky_through.clear();
         self.project(at, scene, skip);
-        let top_window = Window {
-            left: -1.0,
-            right: 1.0,
-            bottom: -1.0,
-            top: 1.0,
-            near,
-            width: r,
-            height: r,
-        };
-        let side_window = Window {
-            bottom: 0.0,
-            height: r / 2,
-            ..top_window
-        };
+        let (top_window, side_window) = face_windows(r, at.near);
+        let look = Looking { at, scene, windows };
         for l in self.local.iter().filter(|l| l.faces & 1 != 0) {
             raster::draw_polygon(&top_window, &mut self.top, l.corners(), l.item);
         }
@@ -264,24 +251,7 @@ impl Hemicube {
         if self.accum.len() < n_items {
             self.accum.resize(n_items, 0.0);
         }
-        accumulate(
-            self.top.items(),
-            self.delta.top_prefix(),
-            r as usize,
-            &mut self.accum,
-            &mut self.touched,
-            &mut sums,
-        );
-        if let Some(sky) = varying_sky(self.sky) {
-            add_sky_top(
-                self.top.items(),
-                self.delta.top(),
-                r,
-                &sky,
-                &frame,
-                &mut sums,
-            );
-        }
+        self.add_top(&at.frame, &mut sums);
         // The four side faces: (horizontal, up, depth) in local coordinates.
         let maps: [fn(Vec3) -> Vec3; 4] = [
             |p| Vec3::new(p.y, p.z, p.x),
@@ -290,36 +260,68 @@ impl Hemicube {
             |p| Vec3::new(p.x, p.z, -p.y),
         ];
         for (f, map) in maps.iter().enumerate() {
-            self.draw_side(f, *map, &side_window);
-            if windows.depth > 0 && !windows.list.is_empty() {
-                let seen = self.side.items().to_vec();
-                self.through_windows(
-                    at,
-                    Some(*map),
-                    &side_window,
-                    scene,
-                    windows,
-                    &seen,
-                    FaceTable::Side,
-                );
-            }
-            accumulate(
-                self.side.items(),
-                self.delta.side_prefix(),
-                r as usize,
-                &mut self.accum,
-                &mut self.touched,
-                &mut sums,
-            );
-            if let Some(sky) = varying_sky(self.sky) {
-                let delta = self.delta.side();
-                add_sky_side(f, self.side.items(), delta, r, &sky, &frame, &mut sums);
-            }
+            self.side_face(&look, f, *map, &side_window, &mut sums);
         }
         add_uniform_sky(self.sky, &mut sums);
         self.drain_factors(&mut sums, out);
         self.drain_window_factors(out_windows);
         sums
+    }
+
+    /// Adds the drawn top face's delta form factors to the items and, under
+    /// a varying sky, its sky pixels.
+    fn add_top(&mut self, frame: &Frame, sums: &mut RowSums) {
+        let r = self.resolution();
+        accumulate(
+            self.top.items(),
+            self.delta.top_prefix(),
+            r as usize,
+            &mut self.accum,
+            &mut self.touched,
+            sums,
+        );
+        if let Some(sky) = varying_sky(self.sky) {
+            add_sky_top(self.top.items(), self.delta.top(), r, &sky, frame, sums);
+        }
+    }
+
+    /// Side face `f` (view coordinates by `map`): drawn, looked through its
+    /// windows, and its delta form factors and sky added, as the top's.
+    fn side_face(
+        &mut self,
+        look: &Looking,
+        f: usize,
+        map: fn(Vec3) -> Vec3,
+        side_window: &Window,
+        sums: &mut RowSums,
+    ) {
+        let r = self.resolution();
+        self.draw_side(f, map, side_window);
+        let windows = look.windows;
+        if windows.depth > 0 && !windows.list.is_empty() {
+            let seen = self.side.items().to_vec();
+            self.through_windows(
+                look.at,
+                Some(map),
+                side_window,
+                look.scene,
+                windows,
+                &seen,
+                FaceTable::Side,
+            );
+        }
+        accumulate(
+            self.side.items(),
+            self.delta.side_prefix(),
+            r as usize,
+            &mut self.accum,
+            &mut self.touched,
+            sums,
+        );
+        if let Some(sky) = varying_sky(self.sky) {
+            let delta = self.delta.side();
+            add_sky_side(f, self.side.items(), delta, r, &sky, &look.at.frame, sums);
+        }
     }
 
     /// Draws side face `f` (the polygons with bit `2 << f`), its view
@@ -394,6 +396,35 @@ impl Hemicube {
         }
         self.touched.clear();
     }
+}
+
+/// What one hemi-cube's side faces are drawn from: the viewpoint, the
+/// scene and the windows to look through (one argument, not three).
+#[derive(Clone, Copy)]
+struct Looking<'a> {
+    at: &'a Viewpoint,
+    scene: &'a [Occluder],
+    windows: &'a Windows<'a>,
+}
+
+/// The `r x r` top face's view window and the `r x r/2` side faces' (the
+/// upper half), clipped at `near`.
+fn face_windows(r: u32, near: f32) -> (Window, Window) {
+    let top = Window {
+        left: -1.0,
+        right: 1.0,
+        bottom: -1.0,
+        top: 1.0,
+        near,
+        width: r,
+        height: r,
+    };
+    let side = Window {
+        bottom: 0.0,
+        height: r / 2,
+        ..top
+    };
+    (top, side)
 }
 
 /// Adds each pixel's delta form factor to the item it sees, a run of equal

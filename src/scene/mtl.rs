@@ -39,6 +39,8 @@ pub fn load(path: &Path) -> Result<MtlFile> {
     parse(&text, path)
 }
 
+/// A material being read: what its statements gave so far (spread,
+/// dielectric and sidedness are resolved at its end, from several of them).
 struct Pending {
     m: Material,
     at: Location,
@@ -49,6 +51,65 @@ struct Pending {
 }
 
 impl Pending {
+    /// A new material `name` (diffuse 0.8 until its statements say more).
+    fn new(name: String, at: Location) -> Pending {
+        Pending {
+            m: Material {
+                name,
+                kd: Rgb::splat(0.8),
+                ..Material::default()
+            },
+            at,
+            ns: None,
+            spread: None,
+            illum: None,
+            has_ni: false,
+        }
+    }
+
+    /// One statement of this material (`path`: the MTL file, which map files
+    /// are relative to); what is ignored is said in `warnings`.
+    fn statement(
+        &mut self,
+        key: &str,
+        args: &[&str],
+        at: &Location,
+        path: &Path,
+        warnings: &mut Vec<String>,
+    ) -> Result<()> {
+        match key {
+            "Kd" => self.m.kd = rgb(args, at, key)?,
+            "Ks" => self.m.ks = rgb(args, at, key)?,
+            "Ke" => self.m.emission = rgb(args, at, key)?,
+            "Td" => self.m.td = rgb(args, at, key)?,
+            "Tf" => self.m.tf = rgb(args, at, key)?,
+            "Ns" => self.ns = Some(scalar(args, at, key)?),
+            "spread" => self.spread = Some(scalar(args, at, key)?),
+            "tspread" => self.m.tspread = scalar(args, at, key)?,
+            "Ni" => {
+                self.m.ior = scalar(args, at, key)?;
+                self.has_ni = true;
+            }
+            "thin" => self.m.thin = scalar(args, at, key)? != 0.0,
+            "tspread_map" => self.m.tspread_map = Some(translucency_map(args, at, path)?),
+            "illum" => self.illum = Some(scalar(args, at, key)? as u32),
+            "map_Kd" => {
+                let (map, warning) = kd_map(args, at, path)?;
+                self.m.kd_map = Some(map);
+                warnings.extend(warning);
+            }
+            "Ka" | "d" | "Tr" | "Pr" | "Pm" | "Ps" | "Pc" | "Pcr" | "aniso" | "anisor" => {}
+            k if k.starts_with("map_") || k == "bump" || k == "disp" || k == "refl" => {
+                warnings.push(format!(
+                    "{at}: `{k}` (texture maps) is not supported; ignored"
+                ));
+            }
+            k => warnings.push(format!("{at}: unknown MTL statement `{k}`; ignored")),
+        }
+        Ok(())
+    }
+
+    /// The material, once its last statement is read.
     fn finish(self) -> (Material, Location) {
         let mut m = self.m;
         m.spread = self.spread.or(self.ns.map(spread_from_ns)).unwrap_or(0.0);
@@ -84,59 +145,14 @@ pub fn parse(text: &str, path: &Path) -> Result<MtlFile> {
                 errors.push(Error::parse(at, "`newmtl` needs a name"));
                 continue;
             }
-            cur = Some(Pending {
-                m: Material {
-                    name,
-                    kd: Rgb::splat(0.8),
-                    ..Material::default()
-                },
-                at,
-                ns: None,
-                spread: None,
-                illum: None,
-                has_ni: false,
-            });
+            cur = Some(Pending::new(name, at));
             continue;
         }
         let Some(p) = cur.as_mut() else {
             errors.push(Error::parse(at, format!("`{key}` before any `newmtl`")));
             continue;
         };
-        let r = (|| -> Result<()> {
-            match key {
-                "Kd" => p.m.kd = rgb(&args, &at, key)?,
-                "Ks" => p.m.ks = rgb(&args, &at, key)?,
-                "Ke" => p.m.emission = rgb(&args, &at, key)?,
-                "Td" => p.m.td = rgb(&args, &at, key)?,
-                "Tf" => p.m.tf = rgb(&args, &at, key)?,
-                "Ns" => p.ns = Some(scalar(&args, &at, key)?),
-                "spread" => p.spread = Some(scalar(&args, &at, key)?),
-                "tspread" => p.m.tspread = scalar(&args, &at, key)?,
-                "Ni" => {
-                    p.m.ior = scalar(&args, &at, key)?;
-                    p.has_ni = true;
-                }
-                "thin" => p.m.thin = scalar(&args, &at, key)? != 0.0,
-                "tspread_map" => p.m.tspread_map = Some(translucency_map(&args, &at, path)?),
-                "illum" => p.illum = Some(scalar(&args, &at, key)? as u32),
-                "map_Kd" => {
-                    let (map, warning) = kd_map(&args, &at, path)?;
-                    p.m.kd_map = Some(map);
-                    out.warnings.extend(warning);
-                }
-                "Ka" | "d" | "Tr" | "Pr" | "Pm" | "Ps" | "Pc" | "Pcr" | "aniso" | "anisor" => {}
-                k if k.starts_with("map_") || k == "bump" || k == "disp" || k == "refl" => {
-                    out.warnings.push(format!(
-                        "{at}: `{k}` (texture maps) is not supported; ignored"
-                    ));
-                }
-                k => out
-                    .warnings
-                    .push(format!("{at}: unknown MTL statement `{k}`; ignored")),
-            }
-            Ok(())
-        })();
-        if let Err(e) = r {
+        if let Err(e) = p.statement(key, &args, &at, path, &mut out.warnings) {
             errors.push(e);
         }
     }

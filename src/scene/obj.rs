@@ -50,33 +50,7 @@ pub fn parse(
     path: &Path,
     load_mtl: impl Fn(&str) -> Result<mtl::MtlFile>,
 ) -> Result<Scene> {
-    let mut scene = Scene::new();
-    let mut positions: Vec<Vec3> = Vec::new();
-    let mut normals: Vec<Vec3> = Vec::new();
-    let mut texcoords: Vec<Vec2> = Vec::new();
-    let mut materials: HashMap<String, MaterialId> = HashMap::new();
-    let mut current_material: Option<MaterialId> = None;
-    let mut default_material: Option<MaterialId> = None;
-    let mut objects: HashMap<String, ObjectId> = HashMap::new();
-    let mut current_object: Option<ObjectId> = None;
-    let mut errors: Vec<Error> = Vec::new();
-    let mut tally = Tally::default();
-    let mut uses: HashMap<MaterialId, MaterialUse> = HashMap::new();
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "object".into());
-
-    let mut object_named = |scene: &mut Scene, name: &str, at: &Location| -> ObjectId {
-        *objects.entry(name.to_string()).or_insert_with(|| {
-            scene.add_object(Object {
-                name: name.to_string(),
-                meshing: ObjectMeshing::default(),
-                source: at.clone(),
-            })
-        })
-    };
-
+    let mut reader = Reader::new(path, load_mtl);
     for (i, raw) in text.lines().enumerate() {
         let at = Location::line(path, i + 1);
         let line = raw.split('#').next().unwrap_or("").trim();
@@ -86,158 +60,256 @@ pub fn parse(
         let mut words = line.split_whitespace();
         let key = words.next().unwrap_or("");
         let args: Vec<&str> = words.collect();
+        reader.statement(key, &args, &at);
+        if reader.errors.len() >= 20 {
+            break;
+        }
+    }
+    reader.finish()
+}
+
+/// What the statements read so far have defined, and the scene they build:
+/// one struct so each statement is a method rather than a branch of one
+/// long loop.
+struct Reader<'a, F> {
+    scene: Scene,
+    path: &'a Path,
+    /// The file's name, for faces before any `o`/`g` and the default material.
+    stem: String,
+    load_mtl: F,
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    texcoords: Vec<Vec2>,
+    materials: HashMap<String, MaterialId>,
+    current_material: Option<MaterialId>,
+    default_material: Option<MaterialId>,
+    objects: HashMap<String, ObjectId>,
+    current_object: Option<ObjectId>,
+    errors: Vec<Error>,
+    tally: Tally,
+    uses: HashMap<MaterialId, MaterialUse>,
+}
+
+impl<'a, F: Fn(&str) -> Result<mtl::MtlFile>> Reader<'a, F> {
+    /// An empty scene for the file at `path`.
+    fn new(path: &'a Path, load_mtl: F) -> Self {
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "object".into());
+        Reader {
+            scene: Scene::new(),
+            path,
+            stem,
+            load_mtl,
+            positions: Vec::new(),
+            normals: Vec::new(),
+            texcoords: Vec::new(),
+            materials: HashMap::new(),
+            current_material: None,
+            default_material: None,
+            objects: HashMap::new(),
+            current_object: None,
+            errors: Vec::new(),
+            tally: Tally::default(),
+            uses: HashMap::new(),
+        }
+    }
+
+    /// One statement (`key args`, at `at`); errors are collected, not returned,
+    /// so a file reports its first few problems at once.
+    fn statement(&mut self, key: &str, args: &[&str], at: &Location) {
         match key {
-            "v" => match floats(&args, 3, 4, &at, "v") {
-                Ok(v) => positions.push(Vec3::new(v[0], v[1], v[2])),
-                Err(e) => errors.push(e),
+            "v" => match floats(args, 3, 4, at, "v") {
+                Ok(v) => self.positions.push(Vec3::new(v[0], v[1], v[2])),
+                Err(e) => self.errors.push(e),
             },
-            "vn" => match floats(&args, 3, 3, &at, "vn") {
-                Ok(v) => normals.push(Vec3::new(v[0], v[1], v[2])),
-                Err(e) => errors.push(e),
+            "vn" => match floats(args, 3, 3, at, "vn") {
+                Ok(v) => self.normals.push(Vec3::new(v[0], v[1], v[2])),
+                Err(e) => self.errors.push(e),
             },
             // v up in OBJ, down in texture space (crate::scene::texture).
-            "vt" => match floats(&args, 1, 3, &at, "vt") {
-                Ok(t) => texcoords.push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0))),
-                Err(e) => errors.push(e),
+            "vt" => match floats(args, 1, 3, at, "vt") {
+                Ok(t) => self
+                    .texcoords
+                    .push(Vec2::new(t[0], 1.0 - t.get(1).copied().unwrap_or(0.0))),
+                Err(e) => self.errors.push(e),
             },
             "o" | "g" => {
                 let name = if args.is_empty() {
-                    stem.clone()
+                    self.stem.clone()
                 } else {
                     args.join(" ")
                 };
-                current_object = Some(object_named(&mut scene, &name, &at));
+                self.current_object = Some(self.object_named(&name, at));
             }
-            "mtllib" => {
-                for name in &args {
-                    match load_mtl(name) {
-                        Ok(f) => {
-                            for w in f.warnings {
-                                scene.warn(w);
-                            }
-                            for (m, _) in f.materials {
-                                let name = m.name.clone();
-                                let id = scene.add_material(m);
-                                materials.insert(name, id);
-                            }
-                        }
-                        Err(e) => errors.push(match e {
-                            Error::Io { path: p, source } => Error::invalid(
-                                at.clone(),
-                                format!("cannot read material library {}: {source}", p.display()),
-                            ),
-                            other => other,
-                        }),
-                    }
-                }
-            }
+            "mtllib" => self.mtllib(args, at),
             "usemtl" => {
                 let name = args.join(" ");
-                match materials.get(&name) {
-                    Some(&id) => current_material = Some(id),
-                    None => errors.push(Error::invalid(
+                match self.materials.get(&name) {
+                    Some(&id) => self.current_material = Some(id),
+                    None => self.errors.push(Error::invalid(
                         at.clone(),
                         format!("material `{name}` is not defined in any `mtllib` loaded so far"),
                     )),
                 }
             }
-            "f" => match corners(&args, &positions, &normals, &texcoords, &at) {
-                Err(e) => errors.push(e),
-                Ok(corners) => {
-                    let object = match current_object {
-                        Some(o) => o,
-                        None => {
-                            let o = object_named(&mut scene, &stem, &at);
-                            current_object = Some(o);
-                            o
-                        }
-                    };
-                    let material = match current_material {
-                        Some(m) => m,
-                        None => *default_material.get_or_insert_with(|| {
-                            scene.warn(format!(
-                                "{at}: faces without `usemtl` get a grey diffuse material (Kd 0.5)"
-                            ));
-                            scene.add_material(Material::diffuse(
-                                &format!("{stem}-default"),
-                                Rgb::splat(0.5),
-                            ))
-                        }),
-                    };
-                    let use_of = uses.entry(material).or_default();
-                    match repair_face(corners) {
-                        Repaired::Kept(polygons, repairs) => {
-                            for r in repairs {
-                                tally.count(r, &at);
-                            }
-                            use_of.kept += 1;
-                            for (vertices, normals, uvs) in polygons {
-                                scene.add_polygon(Polygon {
-                                    vertices,
-                                    normals,
-                                    uvs,
-                                    material,
-                                    object,
-                                    source: at.clone(),
-                                });
-                            }
-                        }
-                        Repaired::Skipped => {
-                            tally.count(Repair::ZeroArea, &at);
-                            use_of.first_skipped.get_or_insert_with(|| at.clone());
-                            use_of.skipped += 1;
-                        }
-                    }
-                }
+            "f" => match corners(args, &self.positions, &self.normals, &self.texcoords, at) {
+                Err(e) => self.errors.push(e),
+                Ok(corners) => self.face(corners, at),
             },
             "s" => {}
-            "l" | "p" | "curv" | "curv2" | "surf" | "cstype" | "deg" | "vp" => {
-                scene.warn(format!("{at}: `{key}` is not a polygon; ignored"))
+            "l" | "p" | "curv" | "curv2" | "surf" | "cstype" | "deg" | "vp" => self
+                .scene
+                .warn(format!("{at}: `{key}` is not a polygon; ignored")),
+            other => self
+                .scene
+                .warn(format!("{at}: unknown OBJ statement `{other}`; ignored")),
+        }
+    }
+
+    /// The object called `name`, made at its first mention.
+    fn object_named(&mut self, name: &str, at: &Location) -> ObjectId {
+        let scene = &mut self.scene;
+        *self.objects.entry(name.to_string()).or_insert_with(|| {
+            scene.add_object(Object {
+                name: name.to_string(),
+                meshing: ObjectMeshing::default(),
+                source: at.clone(),
+            })
+        })
+    }
+
+    /// `mtllib a.mtl b.mtl`: every material of each library, by name; an
+    /// unreadable library is an error at this line.
+    fn mtllib(&mut self, args: &[&str], at: &Location) {
+        for name in args {
+            match (self.load_mtl)(name) {
+                Ok(f) => {
+                    for w in f.warnings {
+                        self.scene.warn(w);
+                    }
+                    for (m, _) in f.materials {
+                        let name = m.name.clone();
+                        let id = self.scene.add_material(m);
+                        self.materials.insert(name, id);
+                    }
+                }
+                Err(e) => self.errors.push(match e {
+                    Error::Io { path: p, source } => Error::invalid(
+                        at.clone(),
+                        format!("cannot read material library {}: {source}", p.display()),
+                    ),
+                    other => other,
+                }),
             }
-            other => scene.warn(format!("{at}: unknown OBJ statement `{other}`; ignored")),
-        }
-        if errors.len() >= 20 {
-            break;
         }
     }
-    if let Some(e) = Error::collect(errors) {
-        return Err(e);
-    }
-    if scene.polygons().is_empty() {
-        return Err(match tally.first_skip() {
-            Some((at, n)) => Error::invalid(
-                at.clone(),
-                format!("no valid face in the OBJ file: {}", all_degenerate("", n)),
-            ),
-            None => Error::invalid(Location::file(path), "no faces in the OBJ file"),
-        });
-    }
-    let mut dark: Vec<(MaterialId, &MaterialUse)> = uses
-        .iter()
-        .filter(|(&m, u)| u.kept == 0 && scene.material(m).is_emitter())
-        .map(|(&m, u)| (m, u))
-        .collect();
-    dark.sort_by_key(|&(m, _)| m);
-    let errors: Vec<Error> = dark
-        .into_iter()
-        .filter_map(|(m, u)| {
-            Some(Error::invalid(
-                u.first_skipped.clone()?,
-                format!(
-                    "emitter material `{}` has no valid face: {}",
-                    scene.material(m).name,
-                    all_degenerate("its ", u.skipped)
-                ),
+
+    /// The material of the next face: the current `usemtl`, or the grey
+    /// default made (with its warning) at the first face without one.
+    fn face_material(&mut self, at: &Location) -> MaterialId {
+        if let Some(m) = self.current_material {
+            return m;
+        }
+        let (scene, stem) = (&mut self.scene, &self.stem);
+        *self.default_material.get_or_insert_with(|| {
+            scene.warn(format!(
+                "{at}: faces without `usemtl` get a grey diffuse material (Kd 0.5)"
+            ));
+            scene.add_material(Material::diffuse(
+                &format!("{stem}-default"),
+                Rgb::splat(0.5),
             ))
         })
-        .collect();
-    if let Some(e) = Error::collect(errors) {
-        return Err(e);
     }
-    for w in tally.warnings() {
-        scene.warn(w);
+
+    /// One face's corners, repaired into polygons (or skipped and counted).
+    fn face(&mut self, corners: Vec<Corner>, at: &Location) {
+        let object = match self.current_object {
+            Some(o) => o,
+            None => {
+                let stem = self.stem.clone();
+                let o = self.object_named(&stem, at);
+                self.current_object = Some(o);
+                o
+            }
+        };
+        let material = self.face_material(at);
+        let use_of = self.uses.entry(material).or_default();
+        match repair_face(corners) {
+            Repaired::Kept(polygons, repairs) => {
+                for r in repairs {
+                    self.tally.count(r, at);
+                }
+                use_of.kept += 1;
+                for (vertices, normals, uvs) in polygons {
+                    self.scene.add_polygon(Polygon {
+                        vertices,
+                        normals,
+                        uvs,
+                        material,
+                        object,
+                        source: at.clone(),
+                    });
+                }
+            }
+            Repaired::Skipped => {
+                self.tally.count(Repair::ZeroArea, at);
+                use_of.first_skipped.get_or_insert_with(|| at.clone());
+                use_of.skipped += 1;
+            }
+        }
     }
-    Ok(scene)
+
+    /// The scene, or the errors collected, a file without a valid face, or
+    /// an emitter without one; the repairs' warnings last.
+    fn finish(mut self) -> Result<Scene> {
+        if let Some(e) = Error::collect(std::mem::take(&mut self.errors)) {
+            return Err(e);
+        }
+        if self.scene.polygons().is_empty() {
+            return Err(match self.tally.first_skip() {
+                Some((at, n)) => Error::invalid(
+                    at.clone(),
+                    format!("no valid face in the OBJ file: {}", all_degenerate("", n)),
+                ),
+                None => Error::invalid(Location::file(self.path), "no faces in the OBJ file"),
+            });
+        }
+        if let Some(e) = Error::collect(self.dark_emitters()) {
+            return Err(e);
+        }
+        for w in self.tally.warnings() {
+            self.scene.warn(w);
+        }
+        Ok(self.scene)
+    }
+
+    /// An error for each emitting material none of whose faces is valid
+    /// (it would light nothing), in material order.
+    fn dark_emitters(&self) -> Vec<Error> {
+        let scene = &self.scene;
+        let mut dark: Vec<(MaterialId, &MaterialUse)> = self
+            .uses
+            .iter()
+            .filter(|(&m, u)| u.kept == 0 && scene.material(m).is_emitter())
+            .map(|(&m, u)| (m, u))
+            .collect();
+        dark.sort_by_key(|&(m, _)| m);
+        dark.into_iter()
+            .filter_map(|(m, u)| {
+                Some(Error::invalid(
+                    u.first_skipped.clone()?,
+                    format!(
+                        "emitter material `{}` has no valid face: {}",
+                        scene.material(m).name,
+                        all_degenerate("its ", u.skipped)
+                    ),
+                ))
+            })
+            .collect()
+    }
 }
 
 /// "its only face is degenerate ..." or "all N of its faces are ...".

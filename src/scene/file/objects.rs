@@ -69,19 +69,7 @@ fn add_object(
         max_patch_size: o.max_patch_size,
         max_element_size: o.max_element_size,
     };
-    for (n, v) in [
-        ("max_patch_size", o.max_patch_size),
-        ("max_element_size", o.max_element_size),
-    ] {
-        if let Some(v) = v {
-            if !(v.is_finite() && v > 0.0) {
-                errors.push(Error::invalid(
-                    at.clone(),
-                    format!("object `{label}`: {n} = {v} must be positive"),
-                ));
-            }
-        }
-    }
+    size_problems(o, &label, at, errors);
     let material = match &o.material {
         Some(name) => match material_ids.get(name) {
             Some(&id) => Some(id),
@@ -95,18 +83,7 @@ fn add_object(
         },
         None => None,
     };
-    let kinds = [
-        o.obj.is_some(),
-        o.polygon.is_some(),
-        o.quad.is_some(),
-        o.cuboid.is_some(),
-        o.sphere.is_some(),
-        o.cylinder.is_some(),
-    ]
-    .iter()
-    .filter(|&&b| b)
-    .count();
-    if kinds != 1 {
+    if shape_count(o) != 1 {
         errors.push(Error::invalid(
             at.clone(),
             format!(
@@ -126,6 +103,54 @@ fn add_object(
         ));
         return;
     };
+    add_primitive(scene, o, label, meshing, mid, at, errors);
+}
+
+/// A bad `max_patch_size` or `max_element_size` of object `label`, pushed
+/// to `errors` (the object is still added, so its other problems show too).
+fn size_problems(o: &ObjectDef, label: &str, at: &Location, errors: &mut Vec<Error>) {
+    for (n, v) in [
+        ("max_patch_size", o.max_patch_size),
+        ("max_element_size", o.max_element_size),
+    ] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                errors.push(Error::invalid(
+                    at.clone(),
+                    format!("object `{label}`: {n} = {v} must be positive"),
+                ));
+            }
+        }
+    }
+}
+
+/// How many of the shapes (a file or a primitive) `o` gives: exactly one is
+/// valid.
+fn shape_count(o: &ObjectDef) -> usize {
+    [
+        o.obj.is_some(),
+        o.polygon.is_some(),
+        o.quad.is_some(),
+        o.cuboid.is_some(),
+        o.sphere.is_some(),
+        o.cylinder.is_some(),
+    ]
+    .iter()
+    .filter(|&&b| b)
+    .count()
+}
+
+/// Adds the primitive object `o` named `label`, its faces in material `mid`;
+/// a primitive that cannot be made is an error, its object left empty.
+fn add_primitive(
+    scene: &mut Scene,
+    o: &ObjectDef,
+    label: String,
+    meshing: ObjectMeshing,
+    mid: MaterialId,
+    at: &Location,
+    errors: &mut Vec<Error>,
+) {
     let oid = scene.add_object(Object {
         name: label.clone(),
         meshing,
