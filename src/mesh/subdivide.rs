@@ -117,57 +117,15 @@ impl Mesh {
                 let child_uvs = self
                     .element_uvs(e as usize)
                     .map(|uv| child_uvs(uv, el.n_vertices()));
-                let n = el.n_vertices();
                 let v: Vec<u32> = el.vertex_ids().to_vec();
-                let mid = |a: u32, b: u32, out: &mut Mesh| {
-                    let pos = (out.positions[a as usize] + out.positions[b as usize]) * 0.5;
-                    let nrm = (out.normals[a as usize] + out.normals[b as usize])
-                        .normalize_or(out.normals[a as usize]);
-                    out.vertex_at(pos, nrm, material)
-                };
-                let children: Vec<[u32; 4]> = if n == 4 {
-                    let (ab, bc, cd, da) = (
-                        mid(v[0], v[1], &mut out),
-                        mid(v[1], v[2], &mut out),
-                        mid(v[2], v[3], &mut out),
-                        mid(v[3], v[0], &mut out),
-                    );
-                    let o = mid(ab, cd, &mut out);
-                    vec![
-                        [v[0], ab, o, da],
-                        [ab, v[1], bc, o],
-                        [o, bc, v[2], cd],
-                        [da, o, cd, v[3]],
-                    ]
-                } else {
-                    let (ab, bc, ca) = (
-                        mid(v[0], v[1], &mut out),
-                        mid(v[1], v[2], &mut out),
-                        mid(v[2], v[0], &mut out),
-                    );
-                    vec![
-                        [v[0], ab, ca, NO_VERTEX],
-                        [ab, v[1], bc, NO_VERTEX],
-                        [ca, bc, v[2], NO_VERTEX],
-                        [ab, bc, ca, NO_VERTEX],
-                    ]
-                };
+                let children = out.children(&v, material);
                 for (ci, c) in children.into_iter().enumerate() {
                     if textured {
                         out.element_uvs.push(child_uvs.as_ref().map(|u| u[ci]));
                         out.element_reflectance.push(crate::base::color::Rgb::BLACK);
                         fresh.push(true);
                     }
-                    let k = if c[3] == NO_VERTEX { 3 } else { 4 };
-                    let corners: Vec<Vec3> =
-                        c[..k].iter().map(|&i| out.positions[i as usize]).collect();
-                    out.elements.push(Element {
-                        vertices: c,
-                        patch: el.patch,
-                        area: math::polygon_area(&corners),
-                        centre: corners.iter().copied().sum::<Vec3>() / k as f32,
-                        twin: NO_TWIN,
-                    });
+                    out.push_child(c, el.patch);
                     origin.push(None);
                 }
             }
@@ -179,6 +137,55 @@ impl Mesh {
             out.update_reflectances(Some(&fresh));
         }
         (out, origin)
+    }
+
+    /// The four children of the element with corners `v` (a quad or a
+    /// triangle, `NO_VERTEX` past a triangle's third corner), its edge
+    /// midpoints (and a quad's centre) made or shared.
+    fn children(&mut self, v: &[u32], material: crate::scene::MaterialId) -> Vec<[u32; 4]> {
+        let mut mid = |a: u32, b: u32| {
+            let pos = (self.positions[a as usize] + self.positions[b as usize]) * 0.5;
+            let nrm = (self.normals[a as usize] + self.normals[b as usize])
+                .normalize_or(self.normals[a as usize]);
+            self.vertex_at(pos, nrm, material)
+        };
+        if v.len() == 4 {
+            let (ab, bc, cd, da) = (
+                mid(v[0], v[1]),
+                mid(v[1], v[2]),
+                mid(v[2], v[3]),
+                mid(v[3], v[0]),
+            );
+            let o = mid(ab, cd);
+            vec![
+                [v[0], ab, o, da],
+                [ab, v[1], bc, o],
+                [o, bc, v[2], cd],
+                [da, o, cd, v[3]],
+            ]
+        } else {
+            let (ab, bc, ca) = (mid(v[0], v[1]), mid(v[1], v[2]), mid(v[2], v[0]));
+            vec![
+                [v[0], ab, ca, NO_VERTEX],
+                [ab, v[1], bc, NO_VERTEX],
+                [ca, bc, v[2], NO_VERTEX],
+                [ab, bc, ca, NO_VERTEX],
+            ]
+        }
+    }
+
+    /// Adds the child element with corners `c` to patch `patch`, its area and
+    /// centre from its corners.
+    fn push_child(&mut self, c: [u32; 4], patch: u32) {
+        let k = if c[3] == NO_VERTEX { 3 } else { 4 };
+        let corners: Vec<Vec3> = c[..k].iter().map(|&i| self.positions[i as usize]).collect();
+        self.elements.push(Element {
+            vertices: c,
+            patch,
+            area: math::polygon_area(&corners),
+            centre: corners.iter().copied().sum::<Vec3>() / k as f32,
+            twin: NO_TWIN,
+        });
     }
 
     /// The vertex at `p` (shared if one of the same class is there).

@@ -280,67 +280,18 @@ impl Bvh {
                 let t_far = ((n.b[fx] - ox) * ix)
                     .min((n.b[fy] - oy) * iy)
                     .min(((n.b[fz] - oz) * iz).min(Vec4::splat(far)));
-                let mut mask = t_near.cmple(t_far).bitmask();
+                let mask = t_near.cmple(t_far).bitmask();
                 if mask != 0 {
-                    let tn = t_near.to_array();
-                    let first = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    if mask == 0 {
-                        cur = n.child[first];
-                        continue;
-                    }
-                    let second = mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let (a, b) = ((n.child[first], tn[first]), (n.child[second], tn[second]));
-                    if mask == 0 {
-                        // Two (the commonest): visit the nearer.
-                        let (near, other) = if ANY || a.1 <= b.1 { (a, b) } else { (b, a) };
-                        stack[sp] = other;
-                        sp += 1;
-                        cur = near.0;
-                        continue;
-                    }
-                    // Three or four: sort far to near (insertion), push all
-                    // but the nearest and visit it.
-                    let mut e = [a, b, (0, 0.0), (0, 0.0)];
-                    if e[0].1 < e[1].1 {
-                        e.swap(0, 1);
-                    }
-                    let mut k = 2;
-                    while mask != 0 {
-                        let l = mask.trailing_zeros() as usize;
-                        mask &= mask - 1;
-                        let x = (n.child[l], tn[l]);
-                        let mut j = k;
-                        while j > 0 && e[j - 1].1 < x.1 {
-                            e[j] = e[j - 1];
-                            j -= 1;
-                        }
-                        e[j] = x;
-                        k += 1;
-                    }
-                    // (A fixed-size copy: the third entry may be junk
-                    // above the new top; `stack_need` leaves room.)
-                    stack[sp..sp + 3].copy_from_slice(&e[..3]);
-                    sp += k - 1;
-                    cur = e[k - 1].0;
+                    cur = descend::<ANY>(n, mask, t_near.to_array(), stack, &mut sp);
                     continue;
                 }
             } else {
                 let p = &self.leaves[(cur & INDEX_MASK) as usize];
                 let (mask, t, u, v) = intersect4(p, ray, far);
-                let mut m = mask.bitmask();
+                let m = mask.bitmask();
                 if m != 0 {
                     let (t, u, v) = (t.to_array(), u.to_array(), v.to_array());
-                    let mut l = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    while m != 0 {
-                        let k = m.trailing_zeros() as usize;
-                        m &= m - 1;
-                        if t[k] < t[l] {
-                            l = k;
-                        }
-                    }
+                    let l = nearest_lane(m, &t);
                     far = t[l];
                     best = Some(Hit {
                         t: t[l],
@@ -353,17 +304,95 @@ impl Bvh {
                     }
                 }
             }
-            loop {
-                if sp == 0 {
-                    return best;
-                }
-                sp -= 1;
-                let (c, t) = stack[sp];
-                if ANY || t <= far {
-                    cur = c;
-                    break;
-                }
+            match pop::<ANY>(stack, &mut sp, far) {
+                Some(c) => cur = c,
+                None => return best,
             }
+        }
+    }
+}
+
+/// The child of `n` to visit next, of those whose boxes the ray meets
+/// (`mask`, at `tn`, not empty), the others pushed onto `stack` far to near
+/// (unsorted for an any-hit query): the walk's ordering, apart so the walk
+/// reads as a loop.
+#[inline(always)]
+fn descend<const ANY: bool>(
+    n: &Node4,
+    mut mask: u32,
+    tn: [f32; 4],
+    stack: &mut [(u32, f32)],
+    sp: &mut usize,
+) -> u32 {
+    let first = mask.trailing_zeros() as usize;
+    mask &= mask - 1;
+    if mask == 0 {
+        return n.child[first];
+    }
+    let second = mask.trailing_zeros() as usize;
+    mask &= mask - 1;
+    let (a, b) = ((n.child[first], tn[first]), (n.child[second], tn[second]));
+    if mask == 0 {
+        // Two (the commonest): visit the nearer.
+        let (near, other) = if ANY || a.1 <= b.1 { (a, b) } else { (b, a) };
+        stack[*sp] = other;
+        *sp += 1;
+        return near.0;
+    }
+    // Three or four: sort far to near (insertion), push all
+    // but the nearest and visit it.
+    let mut e = [a, b, (0, 0.0), (0, 0.0)];
+    if e[0].1 < e[1].1 {
+        e.swap(0, 1);
+    }
+    let mut k = 2;
+    while mask != 0 {
+        let l = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let x = (n.child[l], tn[l]);
+        let mut j = k;
+        while j > 0 && e[j - 1].1 < x.1 {
+            e[j] = e[j - 1];
+            j -= 1;
+        }
+        e[j] = x;
+        k += 1;
+    }
+    // (A fixed-size copy: the third entry may be junk
+    // above the new top; `stack_need` leaves room.)
+    stack[*sp..*sp + 3].copy_from_slice(&e[..3]);
+    *sp += k - 1;
+    e[k - 1].0
+}
+
+/// The lane of the nearest hit among the lanes `m` (not empty) of a leaf.
+#[inline(always)]
+fn nearest_lane(mut m: u32, t: &[f32; 4]) -> usize {
+    let mut l = m.trailing_zeros() as usize;
+    m &= m - 1;
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        if t[k] < t[l] {
+            l = k;
+        }
+    }
+    l
+}
+
+/// The next node to visit from `stack`, skipping those entered beyond the
+/// nearest hit so far (`far`; an any-hit query skips none); `None` when the
+/// walk is done.
+#[inline(always)]
+fn pop<const ANY: bool>(stack: &[(u32, f32)], sp: &mut usize, far: f32) -> Option<u32> {
+    loop {
+        if *sp == 0 {
+            return None;
+        }
+        *sp -= 1;
+        let (c, t) = stack[*sp];
+        if ANY || t <= far {
+            return Some(c);
         }
     }
 }
