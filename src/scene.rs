@@ -1,8 +1,9 @@
 //! The scene: polygons with materials, grouped into named objects, plus the
 //! optional camera and settings that came with it.
 //!
-//! Loaders (`obj`, `mtl`, `file`, `gltf`) each build one [`Scene`]; the scene is
-//! validated as a whole ([`Scene::validate`]) and every problem is reported
+//! Loaders (`obj`, `mtl`, `file`, `gltf`) each build one [`Scene`] (the
+//! `Scene::load_*` constructors live with their format, so this module uses
+//! none of its loaders); the scene is validated as a whole ([`Scene::validate`]) and every problem is reported
 //! with its file and line. The scene knows nothing of meshing or radiosity.
 
 pub mod camera;
@@ -17,8 +18,6 @@ pub mod obj;
 pub mod repair;
 pub mod settings;
 pub mod texture;
-
-use std::path::Path;
 
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::{self, Vec3};
@@ -168,45 +167,6 @@ impl Scene {
             p.object = ObjectId(p.object.0 + o0);
             self.polygons.push(p);
         }
-    }
-
-    /// Loads OBJ files (each with its MTL) into one scene.
-    pub fn load_obj_files<P: AsRef<Path>>(paths: &[P]) -> Result<Scene> {
-        let mut scene = Scene::new();
-        for p in paths {
-            scene.merge(obj::load(p.as_ref())?);
-        }
-        scene.validate()?;
-        Ok(scene)
-    }
-
-    /// Loads a glTF 2.0 file (`.gltf` or `.glb`, see [`gltf`]): its default
-    /// scene, with its first perspective camera when it has one.
-    pub fn load_gltf(path: &Path) -> Result<(Scene, Option<crate::scene::camera::Camera>)> {
-        let (scene, camera) = gltf::load(path)?;
-        scene.validate()?;
-        Ok((scene, camera))
-    }
-
-    /// Loads every `.obj` file of a folder, in name order (a scene split
-    /// into one OBJ per object, as `shared/scenes/cornell`).
-    pub fn load_obj_dir(dir: &Path) -> Result<Scene> {
-        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
-        let mut objs = Vec::new();
-        for e in entries {
-            let p = e.map_err(|e| Error::io(dir, e))?.path();
-            if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")) {
-                objs.push(p);
-            }
-        }
-        if objs.is_empty() {
-            return Err(Error::invalid(
-                Location::file(dir),
-                "no .obj files in this folder",
-            ));
-        }
-        objs.sort();
-        Scene::load_obj_files(&objs)
     }
 
     /// Axis-aligned bounds of all polygons.

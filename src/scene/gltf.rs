@@ -72,6 +72,18 @@ pub const SUPPORTED_EXTENSIONS: [&str; 4] = [
 /// Deepest node hierarchy followed (deeper is taken as a cycle).
 const MAX_DEPTH: usize = 1024;
 
+/// The glTF loader of [`Scene`], here with the format it reads (so the
+/// scene module does not reach back into its loaders).
+impl Scene {
+    /// Loads a glTF 2.0 file (`.gltf` or `.glb`, see [`crate::scene::gltf`]):
+    /// its default scene, with its first perspective camera when it has one.
+    pub fn load_gltf(path: &Path) -> Result<(Scene, Option<Camera>)> {
+        let (scene, camera) = load(path)?;
+        scene.validate()?;
+        Ok((scene, camera))
+    }
+}
+
 /// Loads a `.gltf` or `.glb` file: its default scene, and its first
 /// perspective camera when it has one.
 pub fn load(path: &Path) -> Result<(Scene, Option<Camera>)> {

@@ -44,6 +44,41 @@ pub fn load(path: &Path) -> Result<Scene> {
     parse(&text, path, |name| mtl::load(&dir.join(name)))
 }
 
+/// The OBJ loaders of [`Scene`], here with the format they read (so the
+/// scene module does not reach back into its loaders).
+impl Scene {
+    /// Loads OBJ files (each with its MTL) into one scene.
+    pub fn load_obj_files<P: AsRef<Path>>(paths: &[P]) -> Result<Scene> {
+        let mut scene = Scene::new();
+        for p in paths {
+            scene.merge(load(p.as_ref())?);
+        }
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// Loads every `.obj` file of a folder, in name order (a scene split
+    /// into one OBJ per object, as `shared/scenes/cornell`).
+    pub fn load_obj_dir(dir: &Path) -> Result<Scene> {
+        let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+        let mut objs = Vec::new();
+        for e in entries {
+            let p = e.map_err(|e| Error::io(dir, e))?.path();
+            if p.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")) {
+                objs.push(p);
+            }
+        }
+        if objs.is_empty() {
+            return Err(Error::invalid(
+                Location::file(dir),
+                "no .obj files in this folder",
+            ));
+        }
+        objs.sort();
+        Scene::load_obj_files(&objs)
+    }
+}
+
 /// Parses OBJ text; `load_mtl` resolves `mtllib` names.
 pub fn parse(
     text: &str,
