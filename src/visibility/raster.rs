@@ -264,9 +264,11 @@ fn ceil_div(a: i64, b: i64) -> i64 {
 /// non-negative (with the top-left bias) is found exactly in integers, then
 /// depth-tested pixel by pixel.
 fn convex(target: &mut ItemBuffer, xs: &[i64], ys: &[i64], iw: &[f32], item: u32) {
-    let Some(edges) = Edges::new(xs, ys) else {
+    let area = twice_area(xs, ys);
+    if area == 0 {
         return;
-    };
+    }
+    let edges = Edges::new(xs, ys, area);
     let width = target.width as i64;
     let height = target.height as i64;
     let (min_y, max_y) = ys
@@ -306,19 +308,11 @@ struct Edges {
 }
 
 impl Edges {
-    /// The edges of the polygon `xs, ys`; `None` when its area is zero.
+    /// The edges of the polygon `xs, ys` of twice signed area `area` (not
+    /// zero), made positive in winding.
     #[inline]
-    fn new(xs: &[i64], ys: &[i64]) -> Option<Edges> {
+    fn new(xs: &[i64], ys: &[i64], area: i64) -> Edges {
         let n = xs.len();
-        // Twice the signed area; make the winding positive.
-        let mut area = 0i64;
-        for k in 0..n {
-            let l = (k + 1) % n;
-            area += xs[k] * ys[l] - xs[l] * ys[k];
-        }
-        if area == 0 {
-            return None;
-        }
         let mut e = Edges {
             ex: [0i64; MAX_CLIPPED],
             ey: [0i64; MAX_CLIPPED],
@@ -353,8 +347,20 @@ impl Edges {
             m += 1;
         }
         e.n = m;
-        Some(e)
+        e
     }
+}
+
+/// Twice the signed (shoelace) area of the polygon `xs, ys`.
+#[inline]
+fn twice_area(xs: &[i64], ys: &[i64]) -> i64 {
+    let n = xs.len();
+    let mut area = 0i64;
+    for k in 0..n {
+        let l = (k + 1) % n;
+        area += xs[k] * ys[l] - xs[l] * ys[k];
+    }
+    area
 }
 
 /// 1/w as an affine function of the screen position (fixed-point units).
