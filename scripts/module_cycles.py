@@ -9,7 +9,12 @@ using what its module's users use is no circle. A module names another
 through `use crate::...`, `crate::...` paths in code, `super::...`,
 `self::...` and paths starting with one of its child modules; a path names
 the longest existing module prefix. Declarations are not uses: `mod x;`,
-and `pub use` lines re-exporting the module's own descendants.
+and `pub use` lines re-exporting the module's own descendants. Nor is a
+module's use of its own ancestors: a child sees its parent's private
+items and shares its concept (`postprocess::edges` using the
+`Postprocess` its parent defines is nesting, not a circle); what counts
+is a loop that passes through modules neither of which contains the
+other (siblings, cousins).
 
 Prints every strongly connected component (Tarjan) of more than one module,
 with the lines that make its edges, and exits 1 if there is any.
@@ -211,6 +216,8 @@ class Crate:
                     continue
                 if reexport and target[: len(here)] == here:
                     continue  # `pub use child::X`: a declaration
+                if len(target) < len(here) and here[: len(target)] == target:
+                    continue  # a child using its ancestor's items: nesting
                 out[here].setdefault(target, []).append(f"{file.relative_to(self.src.parent)}:{line_of(at)}")
         return out
 

@@ -6,9 +6,6 @@ use std::path::Path;
 use std::process::Command;
 
 #[test]
-#[ignore = "six parent <-> child circles remain (mesh, output::export, \
-            render::postprocess, radiosity::hemicube, radiosity::raycast, the \
-            binary's cli): run with --ignored once they are broken"]
 fn no_module_imports_itself_through_others() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = match Command::new("python3")
