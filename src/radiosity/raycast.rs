@@ -205,13 +205,16 @@ fn run(
         .time_limit
         .map(|s| started + Duration::from_secs_f64(s * 0.5));
     let sources = transport::cluster_sources(&tracer, &clusters, &buried, seed);
+    let system = transport::ClusterSystem {
+        columns: &columns,
+        clusters: &clusters,
+        open_area: &open_area,
+        buried: &buried,
+        tracer: &tracer,
+        materials: &materials,
+    };
     let light = transport::solve(
-        &columns,
-        &clusters,
-        &open_area,
-        &buried,
-        &tracer,
-        &materials,
+        &system,
         &sources,
         &settings.solver,
         direct_only,

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::cluster::Clusters;
+use super::cluster::{AreaSampler, Clusters};
 use super::Materials;
 use crate::base::color::Rgb;
 use crate::base::math::Frame;
@@ -38,6 +38,9 @@ impl Columns {
     }
 }
 
+/// One cluster's transport rays: what it sees, `(cluster, F_ji per band)`.
+type Row = Vec<(u32, [f32; 3])>;
+
 /// Traces `rays` cosine-distributed rays from the unburied elements of
 /// every cluster (stratified by area) and returns the transport by
 /// reciprocity (see the module doc).
@@ -50,59 +53,19 @@ pub(super) fn transport(
     seed: u64,
     progress: &dyn Progress,
 ) -> Columns {
-    let mesh = tracer.mesh;
     let n_c = clusters.len();
     progress.start("transport", n_c as u64);
     // Rows: what each cluster sees, in fractions of its rays.
-    let sky = mesh.lights().sky;
-    type Row = Vec<(u32, [f32; 3])>;
+    let sky = tracer.mesh.lights().sky;
     let rows: Vec<(Row, Rgb)> = (0..n_c)
         .into_par_iter()
         .map(|c| {
-            let picks = clusters.area_sampler(c, mesh, buried);
+            let picks = clusters.area_sampler(c, tracer.mesh, buried);
             progress.advance(1);
             if picks.total() <= 0.0 {
                 return (Vec::new(), Rgb::BLACK);
             }
-            let mut sky_sum = Rgb::BLACK;
-            let mut hits: Vec<(u32, [f32; 3])> = Vec::with_capacity(rays as usize);
-            let mut rng = stream(seed, 0x7a5, c as u64);
-            let mut valid = 0u32;
-            for k in 0..rays {
-                let e = picks.pick(k, rays, rng.uniform());
-                let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
-                let n = mesh.surface_of(e).normal;
-                let d = cosine_direction(&Frame::from_normal(n), rng.uniform(), rng.uniform());
-                let near = near_distance(mesh.elements()[e].area);
-                let before = hits.len();
-                let mut rejected = false;
-                let escape = tracer.follow(p + n * tracer.eps, d, rng.uniform(), |l| {
-                    if l.back && hits.len() == before && l.t < near {
-                        // The start lies under geometry standing on it.
-                        rejected = true;
-                    } else if !l.back {
-                        let w = l.throughput;
-                        hits.push((clusters.of(l.element as usize), [w.r(), w.g(), w.b()]));
-                    }
-                });
-                valid += !rejected as u32;
-                if let (Some((d, w)), Some(sky), false) = (escape, sky, rejected) {
-                    sky_sum += sky.radiance(d) * w;
-                }
-            }
-            let share = 1.0 / valid.max(1) as f32;
-            // Cosine-distributed rays: H = pi mean(L).
-            let sky_h = sky_sum * (std::f32::consts::PI * share);
-            hits.sort_unstable_by_key(|h| h.0);
-            let mut row: Vec<(u32, [f32; 3])> = Vec::new();
-            for (to, w) in hits {
-                let w = w.map(|x| x * share);
-                match row.last_mut() {
-                    Some(last) if last.0 == to => (0..3).for_each(|b| last.1[b] += w[b]),
-                    _ => row.push((to, w)),
-                }
-            }
-            (row, sky_h)
+            trace_row(tracer, clusters, &picks, c, rays, seed)
         })
         .collect();
     let sky_irradiance = match sky {
@@ -111,9 +74,73 @@ pub(super) fn transport(
     };
     let rows: Vec<Row> = rows.into_iter().map(|r| r.0).collect();
     progress.finish();
-    // Columns by reciprocity: shooter i delivers A_j F_ji / A_i to j.
+    let (start, entries) = by_reciprocity(&rows, open_area);
+    Columns {
+        start,
+        entries,
+        sky: sky_irradiance,
+    }
+}
+
+/// Cluster `c`'s row and the sky irradiance its escaping rays see: the
+/// per-cluster work of [`transport`], run in parallel over the clusters.
+fn trace_row(
+    tracer: &Tracer,
+    clusters: &Clusters,
+    picks: &AreaSampler,
+    c: usize,
+    rays: u32,
+    seed: u64,
+) -> (Row, Rgb) {
+    let mesh = tracer.mesh;
+    let sky = mesh.lights().sky;
+    let mut sky_sum = Rgb::BLACK;
+    let mut hits: Vec<(u32, [f32; 3])> = Vec::with_capacity(rays as usize);
+    let mut rng = stream(seed, 0x7a5, c as u64);
+    let mut valid = 0u32;
+    for k in 0..rays {
+        let e = picks.pick(k, rays, rng.uniform());
+        let p = tracer.sample_element(e, rng.uniform(), rng.uniform());
+        let n = mesh.surface_of(e).normal;
+        let d = cosine_direction(&Frame::from_normal(n), rng.uniform(), rng.uniform());
+        let near = near_distance(mesh.elements()[e].area);
+        let before = hits.len();
+        let mut rejected = false;
+        let escape = tracer.follow(p + n * tracer.eps, d, rng.uniform(), |l| {
+            if l.back && hits.len() == before && l.t < near {
+                // The start lies under geometry standing on it.
+                rejected = true;
+            } else if !l.back {
+                let w = l.throughput;
+                hits.push((clusters.of(l.element as usize), [w.r(), w.g(), w.b()]));
+            }
+        });
+        valid += !rejected as u32;
+        if let (Some((d, w)), Some(sky), false) = (escape, sky, rejected) {
+            sky_sum += sky.radiance(d) * w;
+        }
+    }
+    let share = 1.0 / valid.max(1) as f32;
+    // Cosine-distributed rays: H = pi mean(L).
+    let sky_h = sky_sum * (std::f32::consts::PI * share);
+    hits.sort_unstable_by_key(|h| h.0);
+    let mut row: Vec<(u32, [f32; 3])> = Vec::new();
+    for (to, w) in hits {
+        let w = w.map(|x| x * share);
+        match row.last_mut() {
+            Some(last) if last.0 == to => (0..3).for_each(|b| last.1[b] += w[b]),
+            _ => row.push((to, w)),
+        }
+    }
+    (row, sky_h)
+}
+
+/// The rows turned into columns (`start`, `entries`) by reciprocity:
+/// shooter i delivers A_j F_ji / A_i to j, which is what [`Shooter`] reads.
+fn by_reciprocity(rows: &[Row], open_area: &[f64]) -> (Vec<usize>, Vec<(u32, [f32; 3])>) {
+    let n_c = rows.len();
     let mut start = vec![0usize; n_c + 1];
-    for row in &rows {
+    for row in rows {
         for &(i, _) in row {
             start[i as usize + 1] += 1;
         }
@@ -130,11 +157,7 @@ pub(super) fn transport(
             fill[i as usize] += 1;
         }
     }
-    Columns {
-        start,
-        entries,
-        sky: sky_irradiance,
-    }
+    (start, entries)
 }
 
 /// The converged cluster light: irradiance per cluster (W m^-2), all of
@@ -280,164 +303,253 @@ fn rgb64(c: Rgb) -> [f64; 3] {
     [c.r() as f64, c.g() as f64, c.b() as f64]
 }
 
+/// The cluster system the solve runs on: the transport between the
+/// clusters, their unburied areas, which elements are buried, the tracer
+/// (the mesh, its windows) and the elements' materials.
+pub(super) struct ClusterSystem<'a> {
+    pub columns: &'a Columns,
+    pub clusters: &'a Clusters,
+    pub open_area: &'a [f64],
+    pub buried: &'a [bool],
+    pub tracer: &'a Tracer<'a>,
+    pub materials: &'a Materials,
+}
+
 /// Progressive refinement on the clusters: the sampled emitters' own light
 /// first (the direct light), then sweeps over every cluster with unshot
 /// power until the residual falls below the threshold, the shot cap or
 /// `deadline`; the ambient term fills in what is left if asked.
-#[allow(clippy::too_many_arguments)]
 pub(super) fn solve(
-    columns: &Columns,
-    clusters: &Clusters,
-    open_area: &[f64],
-    buried: &[bool],
-    tracer: &Tracer,
-    materials: &Materials,
+    system: &ClusterSystem,
     sources: &[Rgb],
     settings: &SolverSettings,
     direct_only: bool,
     deadline: Option<Instant>,
     progress: &dyn Progress,
 ) -> ClusterLight {
-    let mesh = tracer.mesh;
-    let n_c = clusters.len();
-    let first = |c: usize| clusters.members(c)[0] as usize;
-    let twin_share = (0..n_c)
-        .map(|c| {
-            let mut v: Vec<(u32, f64)> = Vec::new();
-            if materials.td[first(c)].max_component() <= 0.0 {
-                return v;
-            }
-            for &e in clusters.members(c) {
-                if buried[e as usize] {
-                    continue;
-                }
-                let el = &mesh.elements()[e as usize];
-                let (tc, share) = (clusters.of(el.twin as usize), el.area / open_area[c]);
-                match v.iter_mut().find(|x| x.0 == tc) {
-                    Some(x) => x.1 += share,
-                    None => v.push((tc, share)),
-                }
-            }
-            v
-        })
-        .collect();
-    let mut unshot = vec![[0f64; 3]; n_c];
-    let mut lights = vec![false; n_c];
-    let mut emitted = 0.0;
-    for c in 0..n_c {
-        for &e in clusters.members(c) {
-            let e = e as usize;
-            if buried[e] {
-                continue;
-            }
-            let em = rgb64(materials.emission[e]);
-            for b in 0..3 {
-                unshot[c][b] += em[b] * mesh.elements()[e].area;
-                emitted += em[b] * mesh.elements()[e].area;
-            }
-            lights[c] |= materials.light[e];
-        }
-    }
-    let mut sh = Shooter {
-        columns,
-        open_area,
-        kd: (0..n_c)
-            .map(|c| cluster_reflectance(mesh, clusters, materials, c))
-            .collect(),
-        td: (0..n_c).map(|c| rgb64(materials.td[first(c)])).collect(),
-        forward: (0..n_c).map(|c| rgb64(tracer.forward(first(c)))).collect(),
-        twin_share,
-        unshot,
-        total: vec![[0f64; 3]; n_c],
-        direct: vec![[0f64; 3]; n_c],
-        absorbed: 0.0,
-        escaped: 0.0,
-        shots: 0,
-    };
+    let (mut sh, lights, emitted) = system.shooter();
     let mut report = SolveReport {
         emitted_power: emitted,
         ..Default::default()
     };
-    for c in 0..n_c {
-        let delivered = columns
-            .of(c)
-            .iter()
-            .map(|(_, w)| w.iter().sum::<f32>())
-            .sum::<f32>()
-            / 3.0;
-        report.max_delivery_ratio = report.max_delivery_ratio.max(delivered as f64);
-        report.patches_over_delivering += (delivered > 1.01) as usize;
+    system.check_delivery(&mut report);
+    let input = sh.first_bounce(sources, &lights, direct_only, &mut report);
+    sh.sweeps(settings, input, deadline, progress, &mut report);
+    sh.into_light(settings, report)
+}
+
+impl<'a> ClusterSystem<'a> {
+    /// The element that stands for cluster `c`'s material (its first).
+    fn first(&self, c: usize) -> usize {
+        self.clusters.members(c)[0] as usize
     }
-    sh.receive_daylight(&columns.sky, sources, !direct_only, &mut report);
-    let input = report.input_power();
-    for c in (0..n_c).filter(|&c| lights[c]) {
-        sh.shoot(c, true, !direct_only);
+
+    /// Where each cluster's transmitted light leaves: (twin cluster, share
+    /// of its unburied area), empty where its material transmits nothing.
+    fn twin_shares(&self) -> Vec<Vec<(u32, f64)>> {
+        let (clusters, mesh) = (self.clusters, self.tracer.mesh);
+        (0..clusters.len())
+            .map(|c| {
+                let mut v: Vec<(u32, f64)> = Vec::new();
+                if self.materials.td[self.first(c)].max_component() <= 0.0 {
+                    return v;
+                }
+                for &e in clusters.members(c) {
+                    if self.buried[e as usize] {
+                        continue;
+                    }
+                    let el = &mesh.elements()[e as usize];
+                    let (tc, share) = (clusters.of(el.twin as usize), el.area / self.open_area[c]);
+                    match v.iter_mut().find(|x| x.0 == tc) {
+                        Some(x) => x.1 += share,
+                        None => v.push((tc, share)),
+                    }
+                }
+                v
+            })
+            .collect()
     }
-    if direct_only {
-        // Emitters the gather finds shoot once; nothing bounces.
+
+    /// The emitters' power per cluster (the first unshot power), which
+    /// clusters hold emitters that shadow rays sample, and the total
+    /// emitted power: what the solve starts from.
+    fn emission(&self) -> (Vec<[f64; 3]>, Vec<bool>, f64) {
+        let (materials, mesh) = (self.materials, self.tracer.mesh);
+        let n_c = self.clusters.len();
+        let mut unshot = vec![[0f64; 3]; n_c];
+        let mut lights = vec![false; n_c];
+        let mut emitted = 0.0;
         for c in 0..n_c {
-            if sh.unshot[c].iter().any(|&v| v > 0.0) {
-                sh.shoot(c, false, false);
+            for &e in self.clusters.members(c) {
+                let e = e as usize;
+                if self.buried[e] {
+                    continue;
+                }
+                let em = rgb64(materials.emission[e]);
+                for b in 0..3 {
+                    unshot[c][b] += em[b] * mesh.elements()[e].area;
+                    emitted += em[b] * mesh.elements()[e].area;
+                }
+                lights[c] |= materials.light[e];
             }
         }
+        (unshot, lights, emitted)
     }
-    progress.start("solve", 100);
-    let mut last_pct = 0;
-    let threshold = settings.threshold;
-    loop {
-        let total: f64 = sh.unshot.iter().map(|u| u.iter().sum::<f64>()).sum();
-        report.residual = if input > 0.0 { total / input } else { 0.0 };
-        report.unshot_power = total;
-        if input > 0.0 {
-            let done = ((report.residual.max(threshold).ln() / threshold.ln()) * 100.0)
-                .clamp(0.0, 100.0) as u64;
-            if done > last_pct {
-                progress.advance(done - last_pct);
-                last_pct = done;
+
+    /// The system in shooting terms, with [`ClusterSystem::emission`]'s
+    /// light clusters and emitted power for the report.
+    fn shooter(&self) -> (Shooter<'a>, Vec<bool>, f64) {
+        let (mesh, materials, tracer) = (self.tracer.mesh, self.materials, self.tracer);
+        let n_c = self.clusters.len();
+        let twin_share = self.twin_shares();
+        let (unshot, lights, emitted) = self.emission();
+        let sh = Shooter {
+            columns: self.columns,
+            open_area: self.open_area,
+            kd: (0..n_c)
+                .map(|c| cluster_reflectance(mesh, self.clusters, materials, c))
+                .collect(),
+            td: (0..n_c)
+                .map(|c| rgb64(materials.td[self.first(c)]))
+                .collect(),
+            forward: (0..n_c)
+                .map(|c| rgb64(tracer.forward(self.first(c))))
+                .collect(),
+            twin_share,
+            unshot,
+            total: vec![[0f64; 3]; n_c],
+            direct: vec![[0f64; 3]; n_c],
+            absorbed: 0.0,
+            escaped: 0.0,
+            shots: 0,
+        };
+        (sh, lights, emitted)
+    }
+
+    /// Into the report, how far the transport's columns deliver more than
+    /// they were shot (a sign of too few rays or broken geometry).
+    fn check_delivery(&self, report: &mut SolveReport) {
+        for c in 0..self.clusters.len() {
+            let delivered = self
+                .columns
+                .of(c)
+                .iter()
+                .map(|(_, w)| w.iter().sum::<f32>())
+                .sum::<f32>()
+                / 3.0;
+            report.max_delivery_ratio = report.max_delivery_ratio.max(delivered as f64);
+            report.patches_over_delivering += (delivered > 1.01) as usize;
+        }
+    }
+}
+
+impl Shooter<'_> {
+    /// The first bounce: the sky and the light sources received, then the
+    /// clusters of sampled emitters shot as direct light (in direct-only
+    /// mode, the other emitters once, unbounced). Returns the input power
+    /// that the residual is measured against.
+    fn first_bounce(
+        &mut self,
+        sources: &[Rgb],
+        lights: &[bool],
+        direct_only: bool,
+        report: &mut SolveReport,
+    ) -> f64 {
+        let (n_c, columns) = (self.unshot.len(), self.columns);
+        self.receive_daylight(&columns.sky, sources, !direct_only, report);
+        let input = report.input_power();
+        for c in (0..n_c).filter(|&c| lights[c]) {
+            self.shoot(c, true, !direct_only);
+        }
+        if direct_only {
+            // Emitters the gather finds shoot once; nothing bounces.
+            for c in 0..n_c {
+                if self.unshot[c].iter().any(|&v| v > 0.0) {
+                    self.shoot(c, false, false);
+                }
             }
         }
-        if total <= 0.0 || report.residual <= threshold {
-            report.converged = true;
-            break;
-        }
-        if sh.shots >= settings.max_shots || deadline.is_some_and(|d| Instant::now() > d) {
-            break;
-        }
-        // A sweep: every cluster with unshot power above a share of the
-        // threshold, in order (deterministic).
-        let floor = threshold * input / n_c as f64 * 0.1;
-        for c in 0..n_c {
-            if sh.unshot[c].iter().sum::<f64>() > floor && sh.shots < settings.max_shots {
-                sh.shoot(c, false, true);
+        input
+    }
+
+    /// Sweeps of progressive refinement until the residual (against
+    /// `input`) falls below the threshold, the shot cap or `deadline`;
+    /// the residual, unshot power and convergence go to the report.
+    fn sweeps(
+        &mut self,
+        settings: &SolverSettings,
+        input: f64,
+        deadline: Option<Instant>,
+        progress: &dyn Progress,
+        report: &mut SolveReport,
+    ) {
+        let n_c = self.unshot.len();
+        progress.start("solve", 100);
+        let mut last_pct = 0;
+        let threshold = settings.threshold;
+        loop {
+            let total: f64 = self.unshot.iter().map(|u| u.iter().sum::<f64>()).sum();
+            report.residual = if input > 0.0 { total / input } else { 0.0 };
+            report.unshot_power = total;
+            if input > 0.0 {
+                let done = ((report.residual.max(threshold).ln() / threshold.ln()) * 100.0)
+                    .clamp(0.0, 100.0) as u64;
+                if done > last_pct {
+                    progress.advance(done - last_pct);
+                    last_pct = done;
+                }
+            }
+            if total <= 0.0 || report.residual <= threshold {
+                report.converged = true;
+                break;
+            }
+            if self.shots >= settings.max_shots || deadline.is_some_and(|d| Instant::now() > d) {
+                break;
+            }
+            // A sweep: every cluster with unshot power above a share of the
+            // threshold, in order (deterministic).
+            let floor = threshold * input / n_c as f64 * 0.1;
+            for c in 0..n_c {
+                if self.unshot[c].iter().sum::<f64>() > floor && self.shots < settings.max_shots {
+                    self.shoot(c, false, true);
+                }
             }
         }
+        progress.finish();
     }
-    progress.finish();
-    report.shots = sh.shots;
-    report.absorbed_power = sh.absorbed;
-    report.escaped_power = sh.escaped;
-    // Ambient: what is still unshot, spread as Cohen et al. 1988 do.
-    let mut ambient = [0f64; 3];
-    if settings.ambient && !report.converged {
-        let area: f64 = open_area.iter().sum();
-        for b in 0..3 {
-            let rho: f64 = (0..n_c).map(|c| sh.kd[c][b] * open_area[c]).sum::<f64>() / area;
-            let u: f64 = sh.unshot.iter().map(|u| u[b]).sum::<f64>() / area;
-            ambient[b] = u / (1.0 - rho).max(1e-3);
+
+    /// The solution as cluster irradiances, with the ambient term (if
+    /// asked and not converged) added, and the bookkeeping completed in
+    /// the report.
+    fn into_light(self, settings: &SolverSettings, mut report: SolveReport) -> ClusterLight {
+        let (sh, open_area) = (&self, self.open_area);
+        let n_c = sh.unshot.len();
+        report.shots = sh.shots;
+        report.absorbed_power = sh.absorbed;
+        report.escaped_power = sh.escaped;
+        // Ambient: what is still unshot, spread as Cohen et al. 1988 do.
+        let mut ambient = [0f64; 3];
+        if settings.ambient && !report.converged {
+            let area: f64 = open_area.iter().sum();
+            for b in 0..3 {
+                let rho: f64 = (0..n_c).map(|c| sh.kd[c][b] * open_area[c]).sum::<f64>() / area;
+                let u: f64 = sh.unshot.iter().map(|u| u[b]).sum::<f64>() / area;
+                ambient[b] = u / (1.0 - rho).max(1e-3);
+            }
+            report.ambient = ambient;
         }
-        report.ambient = ambient;
-    }
-    let rgb = |v: [f64; 3], minus: [f64; 3]| {
-        Rgb::new(
-            (v[0] - minus[0] + ambient[0]) as f32,
-            (v[1] - minus[1] + ambient[1]) as f32,
-            (v[2] - minus[2] + ambient[2]) as f32,
-        )
-    };
-    ClusterLight {
-        total: (0..n_c).map(|c| rgb(sh.total[c], [0.0; 3])).collect(),
-        indirect: (0..n_c).map(|c| rgb(sh.total[c], sh.direct[c])).collect(),
-        report,
+        let rgb = |v: [f64; 3], minus: [f64; 3]| {
+            Rgb::new(
+                (v[0] - minus[0] + ambient[0]) as f32,
+                (v[1] - minus[1] + ambient[1]) as f32,
+                (v[2] - minus[2] + ambient[2]) as f32,
+            )
+        };
+        ClusterLight {
+            total: (0..n_c).map(|c| rgb(sh.total[c], [0.0; 3])).collect(),
+            indirect: (0..n_c).map(|c| rgb(sh.total[c], sh.direct[c])).collect(),
+            report,
+        }
     }
 }
 
