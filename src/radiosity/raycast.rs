@@ -156,135 +156,256 @@ fn run(
     started: Instant,
     progress: &dyn Progress,
 ) -> RaycastSolution {
-    let rs = &settings.raycast;
-    let seed = settings.hemicube.seed;
-    let direct_only = settings.solver.mode == Mode::Direct;
-    let mut report = RaycastReport::default();
-    let n_e = mesh.elements().len();
-    let materials = Materials::new(mesh, rs.light_samples);
-    report.lights_sampled = materials.light.iter().any(|&l| l);
-
-    // Clusters, and the elements that neither shoot nor receive: those
-    // inside closed objects (or interpenetrating geometry).
-    let t = Instant::now();
-    let target = match rs.clusters {
-        0 => (n_e / ELEMENTS_PER_CLUSTER).clamp(AUTO_CLUSTERS_MIN, AUTO_CLUSTERS_MAX),
-        n => n as usize,
-    };
-    let clusters = Clusters::build(mesh, target);
-    let n_c = clusters.len();
-    report.clusters = n_c;
-    let tracer = Tracer::new(mesh, settings);
-    let buried = tracer::buried_elements(&tracer, seed);
-    let open_area: Vec<f64> = (0..n_c)
-        .map(|c| {
-            let members = clusters.members(c).iter().map(|&e| e as usize);
-            let a: f64 = members
-                .filter(|&e| !buried[e])
-                .map(|e| mesh.elements()[e].area)
-                .sum();
-            if a > 0.0 {
-                a
-            } else {
-                clusters.area(c)
-            }
-        })
-        .collect();
-    report.seconds_clusters = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let m = rs.transport_rays;
-    let columns = transport::transport(&tracer, &clusters, &buried, &open_area, m, seed, progress);
-    report.transport_rays = n_c as u64 * m as u64;
-    report.seconds_transport = t.elapsed().as_secs_f64();
-
-    // The cluster solve is cheap; leave most of a time limit to the gather.
-    let t = Instant::now();
-    let deadline = settings
-        .solver
-        .time_limit
-        .map(|s| started + Duration::from_secs_f64(s * 0.5));
-    let sources = transport::cluster_sources(&tracer, &clusters, &buried, seed);
-    let system = transport::ClusterSystem {
-        columns: &columns,
-        clusters: &clusters,
-        open_area: &open_area,
-        buried: &buried,
-        tracer: &tracer,
-        materials: &materials,
-    };
-    let light = transport::solve(
-        &system,
-        &sources,
-        &settings.solver,
-        direct_only,
-        deadline,
+    let stages = Stages {
+        mesh,
+        settings,
+        started,
         progress,
-    );
-    drop(columns);
-    report.seconds_solve = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let receivers = Receivers::new(&tracer);
-    let n_v = receivers.len();
-    let ns = if report.lights_sampled {
-        rs.light_samples
-    } else {
-        0
+        seed: settings.hemicube.seed,
+        direct_only: settings.solver.mode == Mode::Direct,
+        materials: Materials::new(mesh, settings.raycast.light_samples),
     };
-    let direct = receivers::direct_light(&tracer, &receivers, &materials, ns, seed, progress);
-    // With the vertices' rays to the light sources, and the clusters' (see
-    // `transport`).
-    let lights = mesh.lights().sources();
-    let per_vertex: u64 = lights
-        .iter()
-        .map(|l| direct_light::rays_per_receiver(l.as_ref()) as u64)
-        .sum();
-    report.shadow_rays = n_v as u64 * (ns as u64 + per_vertex)
-        + (sources.len() as u64) * transport::CLUSTER_SHADOW_POINTS as u64 * lights.len() as u64;
-    report.seconds_direct = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let mut ng = rs.gather_rays;
-    if let Some(limit) = settings.solver.time_limit {
-        // Thin the gather to what the time left allows, at the rate the
-        // transport ran.
-        let left = limit - started.elapsed().as_secs_f64();
-        let rate = report.transport_rays as f64 / report.seconds_transport.max(1e-3);
-        ng = ng.min((left.max(0.0) * rate * 0.8 / n_v.max(1) as f64) as u32);
-    }
-    report.gather_rays_per_vertex = ng;
-    let field = Field {
-        direct: &direct,
-        clusters: &clusters,
-        cluster_total: &light.total,
-        cluster_indirect: &light.indirect,
-        direct_only,
+    let mut report = RaycastReport {
+        lights_sampled: stages.materials.light.iter().any(|&l| l),
+        ..Default::default()
     };
-    let gathered = receivers::gather(&tracer, &receivers, &materials, &field, ng, seed, progress);
-    report.gather_rays = n_v as u64 * ng as u64;
-    report.seconds_gather = t.elapsed().as_secs_f64();
-
-    let irradiance: Vec<Option<Rgb>> = (0..n_v)
-        .map(|v| (!gathered[v].1).then(|| direct[v] + gathered[v].0))
-        .collect();
-    report.buried_vertices = gathered.iter().filter(|g| g.1).count();
-    let vertex_radiosity = receivers::radiosity(&tracer, &receivers, &materials, &irradiance);
-    let element_radiosity = mesh
-        .elements()
-        .iter()
-        .map(|el| {
-            let ids = el.vertex_ids();
-            let sum = ids
-                .iter()
-                .fold(Rgb::BLACK, |s, &v| s + vertex_radiosity[v as usize]);
-            sum * (1.0 / ids.len() as f32)
-        })
-        .collect();
+    let level = stages.clusters(&mut report);
+    let columns = stages.transport(&level, &mut report);
+    let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
+    let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
+    let gathered = stages.gather(&level, &receivers, &direct, &light, &mut report);
+    let (vertex_radiosity, element_radiosity) =
+        stages.radiosity(&level.tracer, &receivers, &direct, &gathered, &mut report);
     RaycastSolution {
         vertex_radiosity,
         element_radiosity,
         solve: light.report,
         report,
+    }
+}
+
+/// What every stage of [`run`] reads, so each takes only what the stages
+/// before it made.
+struct Stages<'a> {
+    mesh: &'a Mesh,
+    settings: &'a Settings,
+    /// When the whole preprocess began (for the time limit).
+    started: Instant,
+    progress: &'a dyn Progress,
+    seed: u64,
+    direct_only: bool,
+    materials: Materials,
+}
+
+/// The shooters' level as the clusters stage leaves it: the clusters, the
+/// tracer, the elements that neither shoot nor receive and each cluster's
+/// unburied area.
+struct ClusterLevel<'a> {
+    clusters: Clusters,
+    tracer: Tracer<'a>,
+    buried: Vec<bool>,
+    open_area: Vec<f64>,
+}
+
+impl<'a> Stages<'a> {
+    /// Clusters, and the elements that neither shoot nor receive: those
+    /// inside closed objects (or interpenetrating geometry).
+    fn clusters(&self, report: &mut RaycastReport) -> ClusterLevel<'a> {
+        let (mesh, rs) = (self.mesh, &self.settings.raycast);
+        let n_e = mesh.elements().len();
+        let t = Instant::now();
+        let target = match rs.clusters {
+            0 => (n_e / ELEMENTS_PER_CLUSTER).clamp(AUTO_CLUSTERS_MIN, AUTO_CLUSTERS_MAX),
+            n => n as usize,
+        };
+        let clusters = Clusters::build(mesh, target);
+        let n_c = clusters.len();
+        report.clusters = n_c;
+        let tracer = Tracer::new(mesh, self.settings);
+        let buried = tracer::buried_elements(&tracer, self.seed);
+        let open_area: Vec<f64> = (0..n_c)
+            .map(|c| {
+                let members = clusters.members(c).iter().map(|&e| e as usize);
+                let a: f64 = members
+                    .filter(|&e| !buried[e])
+                    .map(|e| mesh.elements()[e].area)
+                    .sum();
+                if a > 0.0 {
+                    a
+                } else {
+                    clusters.area(c)
+                }
+            })
+            .collect();
+        report.seconds_clusters = t.elapsed().as_secs_f64();
+        ClusterLevel {
+            clusters,
+            tracer,
+            buried,
+            open_area,
+        }
+    }
+
+    /// The transport between the clusters ([`transport::transport`]).
+    fn transport(&self, level: &ClusterLevel, report: &mut RaycastReport) -> transport::Columns {
+        let t = Instant::now();
+        let m = self.settings.raycast.transport_rays;
+        let columns = transport::transport(
+            &level.tracer,
+            &level.clusters,
+            &level.buried,
+            &level.open_area,
+            m,
+            self.seed,
+            self.progress,
+        );
+        report.transport_rays = level.clusters.len() as u64 * m as u64;
+        report.seconds_transport = t.elapsed().as_secs_f64();
+        columns
+    }
+
+    /// The clusters' light-source irradiance and the cluster solve
+    /// ([`transport::solve`]); the columns are freed within its time.
+    fn cluster_solve(
+        &self,
+        level: &ClusterLevel,
+        columns: transport::Columns,
+        report: &mut RaycastReport,
+    ) -> (Vec<Rgb>, transport::ClusterLight) {
+        // The cluster solve is cheap; leave most of a time limit to the gather.
+        let t = Instant::now();
+        let deadline = self
+            .settings
+            .solver
+            .time_limit
+            .map(|s| self.started + Duration::from_secs_f64(s * 0.5));
+        let (tracer, clusters, buried) = (&level.tracer, &level.clusters, &level.buried);
+        let sources = transport::cluster_sources(tracer, clusters, buried, self.seed);
+        let system = transport::ClusterSystem {
+            columns: &columns,
+            clusters,
+            open_area: &level.open_area,
+            buried,
+            tracer,
+            materials: &self.materials,
+        };
+        let light = transport::solve(
+            &system,
+            &sources,
+            &self.settings.solver,
+            self.direct_only,
+            deadline,
+            self.progress,
+        );
+        drop(columns);
+        report.seconds_solve = t.elapsed().as_secs_f64();
+        (sources, light)
+    }
+
+    /// The receivers (the vertices) and their direct light by shadow rays;
+    /// `n_sources` is how many clusters shot their own (for the ray count).
+    fn direct_light(
+        &self,
+        tracer: &Tracer,
+        n_sources: usize,
+        report: &mut RaycastReport,
+    ) -> (Receivers, Vec<Rgb>) {
+        let rs = &self.settings.raycast;
+        let t = Instant::now();
+        let receivers = Receivers::new(tracer);
+        let n_v = receivers.len();
+        let ns = if report.lights_sampled {
+            rs.light_samples
+        } else {
+            0
+        };
+        let (materials, seed) = (&self.materials, self.seed);
+        let direct =
+            receivers::direct_light(tracer, &receivers, materials, ns, seed, self.progress);
+        // With the vertices' rays to the light sources, and the clusters' (see
+        // `transport`).
+        let lights = self.mesh.lights().sources();
+        let per_vertex: u64 = lights
+            .iter()
+            .map(|l| direct_light::rays_per_receiver(l.as_ref()) as u64)
+            .sum();
+        report.shadow_rays = n_v as u64 * (ns as u64 + per_vertex)
+            + (n_sources as u64) * transport::CLUSTER_SHADOW_POINTS as u64 * lights.len() as u64;
+        report.seconds_direct = t.elapsed().as_secs_f64();
+        (receivers, direct)
+    }
+
+    /// The final gather of indirect light at every receiver, thinned to
+    /// what a time limit leaves; per vertex, (irradiance, buried).
+    fn gather(
+        &self,
+        level: &ClusterLevel,
+        receivers: &Receivers,
+        direct: &[Rgb],
+        light: &transport::ClusterLight,
+        report: &mut RaycastReport,
+    ) -> Vec<(Rgb, bool)> {
+        let t = Instant::now();
+        let n_v = receivers.len();
+        let mut ng = self.settings.raycast.gather_rays;
+        if let Some(limit) = self.settings.solver.time_limit {
+            // Thin the gather to what the time left allows, at the rate the
+            // transport ran.
+            let left = limit - self.started.elapsed().as_secs_f64();
+            let rate = report.transport_rays as f64 / report.seconds_transport.max(1e-3);
+            ng = ng.min((left.max(0.0) * rate * 0.8 / n_v.max(1) as f64) as u32);
+        }
+        report.gather_rays_per_vertex = ng;
+        let field = Field {
+            direct,
+            clusters: &level.clusters,
+            cluster_total: &light.total,
+            cluster_indirect: &light.indirect,
+            direct_only: self.direct_only,
+        };
+        let (tracer, materials) = (&level.tracer, &self.materials);
+        let gathered = receivers::gather(
+            tracer,
+            receivers,
+            materials,
+            &field,
+            ng,
+            self.seed,
+            self.progress,
+        );
+        report.gather_rays = n_v as u64 * ng as u64;
+        report.seconds_gather = t.elapsed().as_secs_f64();
+        gathered
+    }
+
+    /// Radiosity at every vertex (a buried one takes its neighbours') and
+    /// every element (the mean of its vertices').
+    fn radiosity(
+        &self,
+        tracer: &Tracer,
+        receivers: &Receivers,
+        direct: &[Rgb],
+        gathered: &[(Rgb, bool)],
+        report: &mut RaycastReport,
+    ) -> (Vec<Rgb>, Vec<Rgb>) {
+        let irradiance: Vec<Option<Rgb>> = (0..receivers.len())
+            .map(|v| (!gathered[v].1).then(|| direct[v] + gathered[v].0))
+            .collect();
+        report.buried_vertices = gathered.iter().filter(|g| g.1).count();
+        let vertex_radiosity =
+            receivers::radiosity(tracer, receivers, &self.materials, &irradiance);
+        let element_radiosity = self
+            .mesh
+            .elements()
+            .iter()
+            .map(|el| {
+                let ids = el.vertex_ids();
+                let sum = ids
+                    .iter()
+                    .fold(Rgb::BLACK, |s, &v| s + vertex_radiosity[v as usize]);
+                sum * (1.0 / ids.len() as f32)
+            })
+            .collect();
+        (vertex_radiosity, element_radiosity)
     }
 }
