@@ -9,6 +9,8 @@
 //! Scenes are TOML text through the library (`scene::file::parse`), so the
 //! `[sky]`, `[sun]` and `[[light]]` tables are tested on the way.
 
+mod common;
+
 use std::f64::consts::PI;
 
 use twopass::base::math::Vec3;
@@ -238,22 +240,12 @@ fn a_box_casts_its_shadow_where_geometry_says() {
 }
 
 /// The mean of rho I cos^3 / h^2 over element `e` (a light at height `h`
-/// over the origin), by a 24 x 24 midpoint rule over its corners.
+/// over the origin).
 fn point_light_mean(sol: &Solution, e: usize, rho: f64, i: f64, h: f64) -> f64 {
-    let (c, n) = sol.mesh().element_corners(e);
-    assert_eq!(n, 4);
-    let k = 24;
-    let mut sum = 0.0;
-    for a in 0..k {
-        for b in 0..k {
-            let (u, v) = ((a as f32 + 0.5) / k as f32, (b as f32 + 0.5) / k as f32);
-            let p = (c[0] * (1.0 - u) + c[1] * u) * (1.0 - v) + (c[3] * (1.0 - u) + c[2] * u) * v;
-            let r2 = (p.x * p.x + p.z * p.z) as f64;
-            let cos = h / (h * h + r2).sqrt();
-            sum += rho * i * cos.powi(3) / (h * h);
-        }
-    }
-    sum / (k * k) as f64
+    common::element_mean(sol, e, |p| {
+        let r2 = (p.x * p.x + p.z * p.z) as f64;
+        rho * i * (h / (h * h + r2).sqrt()).powi(3) / (h * h)
+    })
 }
 
 /// A point light of I = 10 W/sr at height 1 over a plane: rho I cos^3 /

@@ -14,6 +14,8 @@
 //! for a built-in type anywhere would break that. A saved solution keeps
 //! the type (typetag) and renders the same image.
 
+mod common;
+
 use std::f64::consts::PI;
 use std::path::Path;
 
@@ -122,23 +124,6 @@ fn closed_form(p: Vec3) -> f64 {
     RHO * i * (h / (h * h + r2).sqrt()).powi(3) / (h * h)
 }
 
-/// The mean of [`closed_form`] over element `e` by a 24 x 24 midpoint rule.
-fn element_mean(sol: &Solution, e: usize) -> f64 {
-    let (c, n) = sol.mesh().element_corners(e);
-    assert_eq!(n, 4);
-    let k = 24;
-    let mut sum = 0.0;
-    for a in 0..k {
-        for b in 0..k {
-            let (u, v) = ((a as f32 + 0.5) / k as f32, (b as f32 + 0.5) / k as f32);
-            sum += closed_form(
-                (c[0] * (1.0 - u) + c[1] * u) * (1.0 - v) + (c[3] * (1.0 - u) + c[2] * u) * v,
-            );
-        }
-    }
-    sum / (k * k) as f64
-}
-
 #[test]
 fn a_light_known_only_by_its_interface_lights_both_preprocesses() {
     let (mut scene, settings) = floor("kd = 0.5");
@@ -162,7 +147,7 @@ fn a_light_known_only_by_its_interface_lights_both_preprocesses() {
             }
         } else {
             for (e, b) in sol.element_radiosity().iter().enumerate() {
-                let (want, got) = (element_mean(&sol, e), b.r() as f64);
+                let (want, got) = (common::element_mean(&sol, e, closed_form), b.r() as f64);
                 assert!(
                     (got - want).abs() < 0.01 * want,
                     "element {e}: {got} vs {want}"

@@ -132,11 +132,6 @@ impl Lights {
         self.sources.push(Arc::new(light));
     }
 
-    /// Adds a shared source after the others.
-    pub fn push_shared(&mut self, light: Arc<dyn Light>) {
-        self.sources.push(light);
-    }
-
     /// Keeps the sources `keep` accepts (the CLI's `--sun-direction`
     /// replaces the scene's suns).
     pub fn retain(&mut self, keep: impl FnMut(&Arc<dyn Light>) -> bool) {
@@ -165,11 +160,6 @@ impl Lights {
             self.sky = other.sky;
         }
         self.sources.extend(other.sources);
-    }
-
-    /// Whether any source's samples differ from one point (a disc sun).
-    pub fn any_extended(&self) -> bool {
-        self.sources.iter().any(|s| s.is_extended())
     }
 
     /// The radiance a ray leaving the scene along unit `d` sees: the sky's
@@ -210,20 +200,6 @@ impl Lights {
             }
         }
         Ok(())
-    }
-}
-
-/// Equal when the skies are and the sources serialise the same (types
-/// and values), in the same order.
-impl PartialEq for Lights {
-    fn eq(&self, other: &Lights) -> bool {
-        self.sky == other.sky
-            && self.sources.len() == other.sources.len()
-            && self
-                .sources
-                .iter()
-                .zip(&other.sources)
-                .all(|(a, b)| serde_json::to_value(a).ok() == serde_json::to_value(b).ok())
     }
 }
 
@@ -271,9 +247,9 @@ mod tests {
         });
         let json = serde_json::to_string(&l).unwrap();
         let back: Lights = serde_json::from_str(&json).unwrap();
-        assert_eq!(back, l);
+        assert_eq!(serde_json::to_string(&back).unwrap(), json);
         assert_eq!(back.of_type::<Sun>().count(), 1);
         assert_eq!(back.of_type::<PointLight>().next().unwrap().name, "p");
-        assert!(back.any_extended());
+        assert!(back.sources()[1].is_extended() && !back.sources()[0].is_extended());
     }
 }

@@ -118,3 +118,24 @@ pub fn cornell_scene() -> Scene {
     assert_eq!(s.objects().len(), 6);
     s
 }
+
+/// The mean of `f` over quad element `e` of `sol`'s mesh by a 24 x 24
+/// midpoint rule in its bilinear parameters: the reference an element's
+/// radiosity (its mean irradiance times rho) is checked against.
+pub fn element_mean(
+    sol: &twopass::Solution,
+    e: usize,
+    f: impl Fn(twopass::base::math::Vec3) -> f64,
+) -> f64 {
+    let (c, n) = sol.mesh().element_corners(e);
+    assert_eq!(n, 4, "element {e} is not a quad");
+    let k = 24;
+    let mut sum = 0.0;
+    for a in 0..k {
+        for b in 0..k {
+            let (u, v) = ((a as f32 + 0.5) / k as f32, (b as f32 + 0.5) / k as f32);
+            sum += f((c[0] * (1.0 - u) + c[1] * u) * (1.0 - v) + (c[3] * (1.0 - u) + c[2] * u) * v);
+        }
+    }
+    sum / (k * k) as f64
+}
