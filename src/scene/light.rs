@@ -72,7 +72,9 @@ pub trait Light: Debug + Send + Sync + Any {
     fn sample(&self, p: Vec3, uv: &mut dyn FnMut() -> (f32, f32)) -> Option<LightSample>;
 
     /// Whether the light can only be reached by [`Light::sample`]: rays
-    /// never hit it (every built-in light; an area light would say no).
+    /// never hit it (every built-in light; an area light would say no,
+    /// and the preprocesses, whose escaping rays see only the sky, would
+    /// then have to ask [`Lights::escaped_radiance`] too).
     fn is_delta(&self) -> bool {
         true
     }
