@@ -51,9 +51,9 @@ use crate::base::error::{Error, Location, Result};
 use crate::base::math::Vec3;
 use crate::scene::camera::Camera;
 use crate::scene::light::{PointLight, Spot, Sun};
-use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
+use crate::scene::repair::{Corner, Tally};
 use crate::scene::texture::{TextureMap, Vec2};
-use crate::scene::{MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
+use crate::scene::{MaterialId, Object, ObjectId, ObjectMeshing, Scene};
 
 /// Lumens per watt: photometric glTF light values over this are radiometric.
 pub const LUMENS_PER_WATT: f32 = 683.0;
@@ -323,24 +323,8 @@ impl Loader {
                     uv: uvs.as_ref().map(|uv| uv[i]),
                 })
                 .collect();
-            match repair_face(corners) {
-                Repaired::Kept(polygons, repairs) => {
-                    for r in repairs {
-                        self.tally.count(r, &at);
-                    }
-                    for (vertices, normals, uvs) in polygons {
-                        self.scene.add_polygon(Polygon {
-                            vertices,
-                            normals,
-                            uvs,
-                            material,
-                            object,
-                            source: at.clone(),
-                        });
-                    }
-                }
-                Repaired::Skipped => self.tally.count(Repair::ZeroArea, &at),
-            }
+            self.tally
+                .add_face(&mut self.scene, corners, material, object, &at);
         }
         Ok(())
     }

@@ -33,9 +33,9 @@ use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::Vec3;
 use crate::scene::material::Material;
-use crate::scene::repair::{repair_face, Corner, Repair, Repaired, Tally};
+use crate::scene::repair::{Corner, Tally};
 use crate::scene::texture::Vec2;
-use crate::scene::{mtl, MaterialId, Object, ObjectId, ObjectMeshing, Polygon, Scene};
+use crate::scene::{mtl, MaterialId, Object, ObjectId, ObjectMeshing, Scene};
 
 /// Loads one OBJ file and the MTL files it names.
 pub fn load(path: &Path) -> Result<Scene> {
@@ -272,28 +272,14 @@ impl<'a, F: Fn(&str) -> Result<mtl::MtlFile>> Reader<'a, F> {
         };
         let material = self.face_material(at);
         let use_of = self.uses.entry(material).or_default();
-        match repair_face(corners) {
-            Repaired::Kept(polygons, repairs) => {
-                for r in repairs {
-                    self.tally.count(r, at);
-                }
-                use_of.kept += 1;
-                for (vertices, normals, uvs) in polygons {
-                    self.scene.add_polygon(Polygon {
-                        vertices,
-                        normals,
-                        uvs,
-                        material,
-                        object,
-                        source: at.clone(),
-                    });
-                }
-            }
-            Repaired::Skipped => {
-                self.tally.count(Repair::ZeroArea, at);
-                use_of.first_skipped.get_or_insert_with(|| at.clone());
-                use_of.skipped += 1;
-            }
+        if self
+            .tally
+            .add_face(&mut self.scene, corners, material, object, at)
+        {
+            use_of.kept += 1;
+        } else {
+            use_of.first_skipped.get_or_insert_with(|| at.clone());
+            use_of.skipped += 1;
         }
     }
 

@@ -87,6 +87,42 @@ pub(super) struct Tally {
 }
 
 impl Tally {
+    /// Repairs one face of a loader and adds what it becomes to `scene`
+    /// (several polygons when it was triangulated), counting each repair;
+    /// false when it was skipped (zero area). The one path OBJ and glTF
+    /// faces take into a scene.
+    pub fn add_face(
+        &mut self,
+        scene: &mut crate::scene::Scene,
+        corners: Vec<Corner>,
+        material: crate::scene::MaterialId,
+        object: crate::scene::ObjectId,
+        at: &Location,
+    ) -> bool {
+        match repair_face(corners) {
+            Repaired::Kept(polygons, repairs) => {
+                for r in repairs {
+                    self.count(r, at);
+                }
+                for (vertices, normals, uvs) in polygons {
+                    scene.add_polygon(crate::scene::Polygon {
+                        vertices,
+                        normals,
+                        uvs,
+                        material,
+                        object,
+                        source: at.clone(),
+                    });
+                }
+                true
+            }
+            Repaired::Skipped => {
+                self.count(Repair::ZeroArea, at);
+                false
+            }
+        }
+    }
+
     pub fn count(&mut self, r: Repair, at: &Location) {
         let (n, first) = &mut self.counts[r as usize];
         *n += 1;
