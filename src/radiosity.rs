@@ -24,13 +24,15 @@
 //!
 //! Shared by both: `tracer` (rays over the mesh, with its windows and
 //! sides), [`direct_light`] (the first bounce of the lights that are not
-//! polygons, by shadow rays), `vertex` (vertex radiosities from element
+//! polygons, by shadow rays), [`direct_split`] (the vertex values without
+//! the direct light, which a renderer adds back per pixel), `vertex` (vertex radiosities from element
 //! ones) and [`report`] (what a preprocess returns, [`Preprocessed`], and
 //! how it went, [`PreprocessReport`], with the energy bookkeeping both
 //! solvers fill, [`SolveReport`]). [`crate::solution`] picks a preprocess
 //! and wraps its result.
 
 pub mod direct_light;
+pub mod direct_split;
 pub mod hemicube;
 pub mod raycast;
 pub mod report;
@@ -38,4 +40,5 @@ mod tracer;
 pub(crate) mod vertex;
 
 pub use direct_light::DirectLight;
+pub use direct_split::DirectSplit;
 pub use report::{HemicubeReport, MethodReport, PreprocessReport, Preprocessed, SolveReport};

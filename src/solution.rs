@@ -16,7 +16,7 @@ use crate::base::error::Result;
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::radiosity::vertex::vertex_radiosity;
-use crate::radiosity::{self, PreprocessReport};
+use crate::radiosity::{self, DirectSplit, PreprocessReport};
 use crate::scene::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
 use crate::scene::Scene;
 
@@ -27,6 +27,12 @@ pub struct Solution {
     mesh: Mesh,
     element_radiosity: Vec<Rgb>,
     vertex_radiosity: Vec<Rgb>,
+    /// The vertex radiosities without the direct light, which the
+    /// renderer adds back per pixel ([`DirectSplit`]); absent in a solution
+    /// made elsewhere ([`Solution::new`]) or saved before it, which renders
+    /// with its direct light interpolated.
+    #[serde(default)]
+    direct_split: Option<DirectSplit>,
     report: PreprocessReport,
     /// The scene's camera, if it had one: the default view of `render
     /// x.tpsol`, `export` and `view` (absent in files saved before it).
@@ -67,6 +73,7 @@ impl Solution {
             mesh: p.mesh,
             element_radiosity: p.element_radiosity,
             vertex_radiosity: p.vertex_radiosity,
+            direct_split: Some(p.direct_split),
             report: p.report,
             camera: None,
         })
@@ -85,6 +92,7 @@ impl Solution {
             mesh,
             element_radiosity,
             vertex_radiosity,
+            direct_split: None,
             report,
             camera: None,
         }
@@ -113,6 +121,12 @@ impl Solution {
     /// unburied elements around it, extrapolated at surface boundaries.
     pub fn vertex_radiosity(&self) -> &[Rgb] {
         &self.vertex_radiosity
+    }
+    /// The vertex radiosities without the direct light of the light
+    /// sources and of the emitting patches it names, if the preprocess
+    /// kept it apart.
+    pub fn direct_split(&self) -> Option<&DirectSplit> {
+        self.direct_split.as_ref()
     }
     pub fn report(&self) -> &PreprocessReport {
         &self.report

@@ -213,6 +213,47 @@ pub fn hash_unit(seed: u64, index: u64) -> f32 {
     (hash_u64(seed ^ hash_u64(index)) >> 40) as f32 / (1u64 << 24) as f32
 }
 
+/// A pseudo-random permutation of `0..n` indexed by `seed` (Kensler 2013,
+/// "Correlated Multi-Jittered Sampling": a hash that is a bijection on the
+/// next power of two, walked until it lands below `n`): where `i` goes.
+pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
+    debug_assert!(i < n);
+    if n <= 1 {
+        return 0;
+    }
+    let mut w = n - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    let p = seed;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170_893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929_eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | p >> 27);
+        i = i.wrapping_mul(0x6935_fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dc_b303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e50_1cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860_a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < n {
+            break;
+        }
+    }
+    (i.wrapping_add(p)) % n
+}
+
 /// A deterministic stream of uniform numbers in [0, 1): SplitMix64 steps
 /// from a seed, one stream per sample or item so that results do not depend
 /// on thread scheduling.
@@ -237,6 +278,27 @@ pub fn cosine_hemisphere(u: f32, v: f32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every seed's permutation of 0..n hits each index once, and two seeds
+    /// give different orders.
+    #[test]
+    fn permute_is_a_bijection_of_0_to_n() {
+        for n in [1u32, 2, 3, 7, 16, 64, 100, 256, 1000] {
+            for seed in [0u32, 1, 0xdead_beef, 12345] {
+                let mut seen = vec![false; n as usize];
+                for i in 0..n {
+                    let j = permute(i, n, seed);
+                    assert!(j < n && !seen[j as usize], "n {n} seed {seed}: {i} -> {j}");
+                    seen[j as usize] = true;
+                }
+            }
+            if n >= 16 {
+                let a: Vec<u32> = (0..n).map(|i| permute(i, n, 1)).collect();
+                let b: Vec<u32> = (0..n).map(|i| permute(i, n, 2)).collect();
+                assert_ne!(a, b);
+            }
+        }
+    }
 
     #[test]
     fn frame_is_orthonormal_for_many_normals() {

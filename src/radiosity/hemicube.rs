@@ -496,7 +496,8 @@ pub fn solve(
     let mut ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, progress);
     let mut seconds_form_factors = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
-    let (mut element_radiosity, mut solve) = solve_mesh(&mesh, &ff, settings, progress);
+    let (mut element_radiosity, mut solve, mut sources) =
+        solve_mesh(&mesh, &ff, settings, progress);
     let mut seconds_solve = t2.elapsed().as_secs_f64();
     // Adaptive subdivision: split where the radiosity varies too much,
     // compute hemi-cubes for the new elements only, solve again.
@@ -522,7 +523,7 @@ pub fn solve(
         );
         seconds_form_factors += t.elapsed().as_secs_f64();
         let t = Instant::now();
-        (element_radiosity, solve) = solve_mesh(&fine, &ff, settings, progress);
+        (element_radiosity, solve, sources) = solve_mesh(&fine, &ff, settings, progress);
         seconds_solve += t.elapsed().as_secs_f64();
         mesh = fine;
         refinements += 1;
@@ -551,10 +552,12 @@ pub fn solve(
         .map(|e| ff.is_buried(e))
         .collect();
     let vertex_radiosity = vertex_radiosity(&mesh, &element_radiosity, &buried);
+    let direct_split = system::direct_split(&mesh, &ff, &element_radiosity, &sources, &buried);
     Ok(Preprocessed {
         mesh,
         element_radiosity,
         vertex_radiosity,
+        direct_split,
         report,
     })
 }

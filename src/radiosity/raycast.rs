@@ -43,6 +43,7 @@ use crate::base::error::{Error, Result};
 use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::radiosity::direct_light;
+use crate::radiosity::direct_split::{emitting_patches, DirectSplit};
 use crate::radiosity::report::{
     MethodReport, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
 };
@@ -73,6 +74,7 @@ pub const AUTO_CLUSTERS_MAX: usize = 4096;
 struct RaycastSolution {
     pub vertex_radiosity: Vec<Rgb>,
     pub element_radiosity: Vec<Rgb>,
+    pub direct_split: DirectSplit,
     pub solve: SolveReport,
     pub report: RaycastReport,
 }
@@ -144,6 +146,7 @@ pub fn solve(
         mesh,
         element_radiosity: r.element_radiosity,
         vertex_radiosity: r.vertex_radiosity,
+        direct_split: r.direct_split,
         report,
     })
 }
@@ -174,11 +177,12 @@ fn run(
     let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
     let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
     let gathered = stages.gather(&level, &receivers, &direct, &light, &mut report);
-    let (vertex_radiosity, element_radiosity) =
+    let (vertex_radiosity, element_radiosity, direct_split) =
         stages.radiosity(&level.tracer, &receivers, &direct, &gathered, &mut report);
     RaycastSolution {
         vertex_radiosity,
         element_radiosity,
+        direct_split,
         solve: light.report,
         report,
     }
@@ -379,7 +383,10 @@ impl<'a> Stages<'a> {
     }
 
     /// Radiosity at every vertex (a buried one takes its neighbours') and
-    /// every element (the mean of its vertices').
+    /// every element (the mean of its vertices'), and the vertex
+    /// radiosities without the direct light of the sampled emitters and
+    /// the light sources (the shadow-ray stage's `direct`: a renderer adds
+    /// it back per pixel, [`DirectSplit`]).
     fn radiosity(
         &self,
         tracer: &Tracer,
@@ -387,13 +394,20 @@ impl<'a> Stages<'a> {
         direct: &[Rgb],
         gathered: &[(Rgb, bool)],
         report: &mut RaycastReport,
-    ) -> (Vec<Rgb>, Vec<Rgb>) {
+    ) -> (Vec<Rgb>, Vec<Rgb>, DirectSplit) {
         let irradiance: Vec<Option<Rgb>> = (0..receivers.len())
             .map(|v| (!gathered[v].1).then(|| direct[v] + gathered[v].0))
             .collect();
+        let indirect: Vec<Option<Rgb>> = (0..receivers.len())
+            .map(|v| (!gathered[v].1).then_some(gathered[v].0))
+            .collect();
         report.buried_vertices = gathered.iter().filter(|g| g.1).count();
-        let vertex_radiosity =
-            receivers::radiosity(tracer, receivers, &self.materials, &irradiance);
+        let m = &self.materials;
+        let vertex_radiosity = receivers::radiosity(tracer, receivers, m, &irradiance, &irradiance);
+        let split = DirectSplit {
+            emitters: emitting_patches(self.mesh, |e| m.light[e]),
+            vertex_radiosity: receivers::radiosity(tracer, receivers, m, &indirect, &irradiance),
+        };
         let element_radiosity = self
             .mesh
             .elements()
@@ -406,6 +420,6 @@ impl<'a> Stages<'a> {
                 sum * (1.0 / ids.len() as f32)
             })
             .collect();
-        (vertex_radiosity, element_radiosity)
+        (vertex_radiosity, element_radiosity, split)
     }
 }

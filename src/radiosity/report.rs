@@ -14,6 +14,9 @@ pub struct Preprocessed {
     pub mesh: Mesh,
     pub element_radiosity: Vec<Rgb>,
     pub vertex_radiosity: Vec<Rgb>,
+    /// The vertex radiosities without the direct light a renderer adds
+    /// back per pixel.
+    pub direct_split: crate::radiosity::direct_split::DirectSplit,
     pub report: PreprocessReport,
 }
 

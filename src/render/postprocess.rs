@@ -44,6 +44,7 @@
 //! interpolation), `edges` (outline refinement) and `specular` (the
 //! frusta).
 
+mod direct;
 mod display;
 mod edges;
 mod primary;
@@ -60,10 +61,11 @@ use crate::base::math::Vec3;
 use crate::base::progress::Progress;
 use crate::mesh::NO_TWIN;
 use crate::scene::camera::Camera;
-use crate::scene::settings::{grid_side, RenderSettings};
+use crate::scene::settings::{grid_side, DirectLighting, RenderSettings};
 use crate::solution::Solution;
 use crate::visibility::accel::Bvh;
 
+use direct::PixelLights;
 use display::DisplayElement;
 use primary::Primary;
 use specular::Specular;
@@ -112,6 +114,11 @@ pub struct Postprocess<'a> {
     specular: Specular,
     /// Elements left out of primary visibility.
     hidden: Vec<bool>,
+    /// With `direct = "pixel"` and a solution that kept its direct light
+    /// apart: the emitting polygons each sample's shadow rays aim at, and
+    /// the vertex radiosities without their and the light sources' direct
+    /// light (`direct`).
+    pixel_direct: Option<(PixelLights, &'a [Rgb])>,
     eps: f32,
     frusta: AtomicU64,
     frustum_rays: AtomicU64,
@@ -138,9 +145,17 @@ impl<'a> Postprocess<'a> {
             .map(|e| DisplayElement::new(mesh, e))
             .collect();
         let specular = Specular::new(mesh, settings)?;
+        let pixel_direct = match (settings.direct, solution.direct_split()) {
+            (DirectLighting::Pixel, Some(split)) => Some((
+                PixelLights::new(mesh, split),
+                split.vertex_radiosity.as_slice(),
+            )),
+            _ => None,
+        };
         Ok(Postprocess {
             solution,
             settings: *settings,
+            pixel_direct,
             hidden: vec![false; elements.len()],
             elements,
             bvh: OnceLock::new(),

@@ -178,6 +178,22 @@ pub enum FrustumVisibility {
 
 value_enum!(FrustumVisibility { Raycast = "raycast", Zbuffer = "zbuffer" });
 
+/// Where a rendered image's direct light comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DirectLighting {
+    /// Shadow rays at every pixel sample to the emitting polygons and the
+    /// light sources, the solution supplying the rest (Chen, Rushmeier,
+    /// Miller & Turner 1991): sharp shadows and sun patches.
+    #[default]
+    Pixel,
+    /// Interpolated between the solution's vertices with the rest (the
+    /// paper's method, kept for its figures).
+    Interpolated,
+}
+
+value_enum!(DirectLighting { Pixel = "pixel", Interpolated = "interpolated" });
+
 settings_group! {
     /// The progressive-refinement solver (Cohen, Chen, Wallace, Greenberg 1988).
     pub struct SolverSettings, flags SolverFlags {
@@ -356,6 +372,18 @@ settings_group! {
         /// Seed of the frustum rotations. No flag of its own: the CLI's
         /// `--seed` (the hemi-cube's) sets both.
         seed: u64 = 0, flag u64, [skip];
+        /// Direct light by shadow rays at every pixel sample, or
+        /// interpolated from the solution (the paper's).
+        direct: DirectLighting = DirectLighting::Pixel,
+            flag DirectLighting, [long, value_enum,
+                help = "Direct light of emitters, suns and point lights: shadow rays at every pixel sample (sharp shadows), or interpolated between the solution's vertices as the paper does [default: pixel]"];
+        /// Direct-light estimates per pixel (`direct = "pixel"`): spread
+        /// over a stratified subset of the pixel's samples when fewer than
+        /// `spp`, several per sample when more; each casts one shadow ray to
+        /// the emitting polygons and one to each light source.
+        direct_samples: u32 = 16,
+            flag u32, [long,
+                help = "Direct-light shadow-ray estimates per pixel with --direct pixel, over a stratified subset of the pixel's samples [default: 16]"];
         /// Ray casting or z-buffering of the frusta.
         frustum_visibility: FrustumVisibility = FrustumVisibility::Raycast,
             flag FrustumVisibility, [long, value_enum,
@@ -381,6 +409,13 @@ impl RenderSettings {
                 "spp",
                 self.spp,
                 "must be a perfect square in 1..=1024 (1, 4, 9, 16, ...)",
+            ));
+        }
+        if !(1..=65536).contains(&self.direct_samples) {
+            return Err(Error::setting(
+                "direct_samples",
+                self.direct_samples,
+                "must be 1..=65536",
             ));
         }
         if self.edge_spp != 0

@@ -70,7 +70,8 @@ impl Solution {
         let n = sol.mesh.elements().len();
         let consistent = sol.element_radiosity.len() == n
             && sol.vertex_radiosity.len() == sol.mesh.n_vertices()
-            && sol.mesh.is_consistent();
+            && sol.mesh.is_consistent()
+            && sol.direct_split.as_ref().is_none_or(|d| d.fits(&sol.mesh));
         if !consistent {
             return Err(Error::invalid(
                 Location::file(path),

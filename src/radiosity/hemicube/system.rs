@@ -16,7 +16,9 @@ use crate::base::color::Rgb;
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::radiosity::direct_light::element_direct_light;
+use crate::radiosity::direct_split::{emitting_patches, DirectSplit};
 use crate::radiosity::report::SolveReport;
+use crate::radiosity::vertex::vertex_radiosity;
 use crate::scene::settings::Settings;
 
 /// The area each patch shoots from: the part of it that is not buried (a
@@ -36,13 +38,16 @@ fn shooting_areas(mesh: &Mesh, ff: &FormFactors) -> Vec<f64> {
     area
 }
 
-/// Solves the mesh's system with the given factors.
+/// Solves the mesh's system with the given factors: each element's
+/// radiosity, the report, and each element's irradiance from the light
+/// sources (suns, point lights; empty without any), which
+/// [`direct_split`] leaves out with the emitters' direct light.
 pub fn solve_mesh(
     mesh: &Mesh,
     ff: &FormFactors,
     settings: &Settings,
     progress: &dyn Progress,
-) -> (Vec<Rgb>, SolveReport) {
+) -> (Vec<Rgb>, SolveReport, Vec<Rgb>) {
     let n = mesh.elements().len();
     let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
     let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
@@ -112,7 +117,46 @@ pub fn solve_mesh(
         forward: &forward,
         direct: &direct,
     };
-    solve_progressive(&sys, &settings.solver, progress)
+    let (b, report) = solve_progressive(&sys, &settings.solver, progress);
+    (b, report, direct.iter().map(|d| d.sources).collect())
+}
+
+/// The solution `b` without the direct light (a renderer adds it back
+/// per pixel): each element's direct irradiance is what its hemi-cube saw
+/// of the emitting patches straight on (`F_ej E_j` over its stored row,
+/// not through windows: the first term of its gather, exactly what the
+/// solver delivered) plus `sources[e]`, and `rho_e` times it leaves the
+/// element's radiosity; vertex values are then made as the solution's
+/// are ([`vertex_radiosity`], `buried` left out). Clamped at zero, which
+/// only an unconverged solve (an emitter never shot) reaches.
+pub(super) fn direct_split(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    b: &[Rgb],
+    sources: &[Rgb],
+    buried: &[bool],
+) -> DirectSplit {
+    let emitters = emitting_patches(mesh, |_| true);
+    let patch_emission: Vec<Rgb> = mesh
+        .patches()
+        .iter()
+        .map(|p| mesh.emitted_radiosity(p.elements.start as usize))
+        .collect();
+    let rest: Vec<Rgb> = (0..mesh.elements().len())
+        .map(|e| {
+            let mut h = sources.get(e).copied().unwrap_or(Rgb::BLACK);
+            if !emitters.is_empty() {
+                for &(j, f) in ff.row(e) {
+                    h += patch_emission[j as usize] * f;
+                }
+            }
+            (b[e] - mesh.reflectance(e) * h).map(|x| x.max(0.0))
+        })
+        .collect();
+    DirectSplit {
+        emitters,
+        vertex_radiosity: vertex_radiosity(mesh, &rest, buried),
+    }
 }
 
 /// Each element's sky irradiance: what its hemi-cube saw in its empty
@@ -169,7 +213,7 @@ material = "sheet"
         settings.mesh.max_element_size = Some(0.15);
         let mesh = Mesh::build(&f.scene, &settings.mesh).unwrap();
         let ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, &Silent);
-        let (with_path, _) = solve_mesh(&mesh, &ff, &settings, &Silent);
+        let (with_path, _, _) = solve_mesh(&mesh, &ff, &settings, &Silent);
         // The same system without any transmission data.
         let n = mesh.elements().len();
         let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();

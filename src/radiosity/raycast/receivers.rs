@@ -270,14 +270,18 @@ pub(super) fn gather(
     out
 }
 
-/// Vertex radiosity B = E + kd H + td H(twin) from the irradiance `h` at
-/// every receiver; buried receivers (`None` in `h`) take their
-/// neighbours' value, or their own emission where no neighbour has one.
+/// Vertex radiosity B = E + kd H + td H(twin) from the irradiance `h` on
+/// the front of every receiver and `twin` (what its twin's side passes
+/// on: the whole irradiance there, also where `h` leaves the direct light
+/// out, [`crate::radiosity::direct_split`]); buried receivers (`None` in
+/// `h`) take their neighbours' value, or their own emission where no
+/// neighbour has one.
 pub(super) fn radiosity(
     tracer: &Tracer,
     receivers: &Receivers,
     materials: &Materials,
     h: &[Option<Rgb>],
+    twin: &[Option<Rgb>],
 ) -> Vec<Rgb> {
     let n_v = receivers.len();
     let mut value: Vec<Option<[f64; 3]>> = (0..n_v)
@@ -296,7 +300,7 @@ pub(super) fn radiosity(
             let mut b = materials.emission[e] + kd * hv;
             let tw = tracer.twin_vertex[v];
             if materials.td[e].max_component() > 0.0 && tw != u32::MAX {
-                b += materials.td[e] * h[tw as usize].unwrap_or(hv);
+                b += materials.td[e] * twin[tw as usize].or(twin[v]).unwrap_or(hv);
             }
             Some([b.r() as f64, b.g() as f64, b.b() as f64])
         })

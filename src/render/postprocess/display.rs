@@ -25,7 +25,7 @@ pub(super) struct DisplayElement {
     pub(super) surface: u32,
     pub(super) twin: u32,
     /// Shown as its irradiance times a texture ([`Postprocess::diffuse_with`]).
-    textured: bool,
+    pub(super) textured: bool,
     /// A parallelogram quad's bilinear map is affine: (u, v) = M (q - c0),
     /// M = [e f]^-1 as `[m00, m01, m10, m11]`, precomputed (the primary
     /// samples spent two fifths of a render inverting it afresh).
@@ -90,7 +90,23 @@ impl Postprocess<'_> {
     /// `w`; on a textured element, its irradiance times the texel's
     /// reflectance there ([`crate::mesh::Mesh::textured_radiosity`]).
     pub(super) fn diffuse_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
-        let b = self.solution.vertex_radiosity();
+        self.diffuse_from(self.solution.vertex_radiosity(), e, el, w)
+    }
+
+    /// [`Postprocess::diffuse_with`] without the direct light the render
+    /// adds per pixel ([`Postprocess::direct_radiance`]): the solution's
+    /// rest where it computes direct light per pixel, all of it otherwise.
+    pub(super) fn diffuse_rest_with(&self, e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
+        match &self.pixel_direct {
+            Some((_, rest)) => self.diffuse_from(rest, e, el, w),
+            None => self.diffuse_with(e, el, w),
+        }
+    }
+
+    /// The Gouraud-interpolated `b / pi` (vertex values `b`) of element
+    /// `e` at corner weights `w`, textured elements as their irradiance
+    /// times the texel.
+    fn diffuse_from(&self, b: &[Rgb], e: u32, el: &DisplayElement, w: &[f32; 4]) -> Rgb {
         if el.textured {
             if let Some(t) = self.solution.mesh().textured_radiosity(e as usize, b, w) {
                 return t * std::f32::consts::FRAC_1_PI;

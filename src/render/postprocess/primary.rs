@@ -17,6 +17,7 @@ use crate::mesh::NO_TWIN;
 use crate::scene::camera::View;
 use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 
+use super::direct::{DirectPlan, Tally};
 use super::Postprocess;
 
 /// How much of a pixel's samples saw an emitter: the first pass's record,
@@ -47,6 +48,8 @@ impl Coverage {
 
 /// Item id for the back of a one-sided element (black).
 const BACK: u32 = u32::MAX - 1;
+/// Times the direct-light estimates a penumbra pixel gets a second time.
+const PENUMBRA_FACTOR: u32 = 4;
 /// Pixel rows per parallel band.
 const BAND_ROWS: u32 = 8;
 /// Pixel rows per parallel band of the diffuse-only pass (one sample a
@@ -316,6 +319,31 @@ impl<'p, 'a> Primary<'p, 'a> {
         }
     }
 
+    /// The direct light of a pixel's samples, summed (each carrier of
+    /// `plan` standing for `n / m` samples): where the shadow rays to
+    /// extended lights were both seen and blocked (a penumbra), estimated
+    /// again with [`PENUMBRA_FACTOR`] times the rays and the two passes
+    /// pooled by their counts. Clamped at zero (an umbra's control-variate
+    /// estimates scatter about it).
+    fn direct_part(&self, plan: &DirectPlan, carriers: &[(SampleHit, u32)]) -> Rgb {
+        let post = self.post;
+        let pass = |plan: &DirectPlan, tally: &mut Tally| {
+            carriers.iter().fold(Rgb::BLACK, |acc, (h, k)| {
+                let el = &post.elements[h.element as usize];
+                acc + post.direct_radiance(h.element, el, h.point, &h.weights, plan, *k, tally)
+            })
+        };
+        let mut tally = Tally::default();
+        let mut direct = pass(plan, &mut tally);
+        if tally.mixed() && PENUMBRA_FACTOR > 1 {
+            let again = pass(&plan.refined(PENUMBRA_FACTOR), &mut tally);
+            direct =
+                (direct + again * PENUMBRA_FACTOR as f32) * (1.0 / (1 + PENUMBRA_FACTOR) as f32);
+        }
+        let n = plan.samples() as f32;
+        direct.map(|c| c.max(0.0)) * (n / plan.m as f32)
+    }
+
     /// Mean radiance of the `s x s` samples at `(x0, y0)` in `buf` (image
     /// pixel `pixel`), the numbers of those that see an emitter and that
     /// see the (non-black) sky, and the sample count; `glossy` is scratch
@@ -338,6 +366,13 @@ impl<'p, 'a> Primary<'p, 'a> {
         glossy.clear();
         let specular = post.settings.specular_depth > 0;
         let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
+        // Direct light at the pixel: estimates on a subset of the samples,
+        // each standing for n / m of them.
+        let plan = post
+            .pixel_direct
+            .as_ref()
+            .map(|_| DirectPlan::new(s, post.settings.direct_samples, hash_u64(key ^ 0xd1)));
+        let mut carriers: Vec<(SampleHit, u32)> = Vec::new();
         for y in y0..y0 + s {
             for x in x0..x0 + s {
                 let item = buf.item(x, y);
@@ -367,7 +402,18 @@ impl<'p, 'a> Primary<'p, 'a> {
                 };
                 let point = self.view.eye + dir * t;
                 let weights = Postprocess::weights(el, point);
-                sum += post.diffuse_with(item, el, &weights);
+                sum += post.diffuse_rest_with(item, el, &weights);
+                if let Some(k) = plan.and_then(|p| p.carrier(x - x0, y - y0)) {
+                    carriers.push((
+                        SampleHit {
+                            element: item,
+                            point,
+                            dir,
+                            weights,
+                        },
+                        k,
+                    ));
+                }
                 if specular && post.specular.is_specular(el.material) {
                     if post.specular.is_glossy(el.material) {
                         glossy.push(SampleHit {
@@ -383,6 +429,9 @@ impl<'p, 'a> Primary<'p, 'a> {
                     }
                 }
             }
+        }
+        if let Some(plan) = &plan {
+            sum += self.direct_part(plan, &carriers);
         }
         // Glossy samples: `frusta_per_pixel` frusta, evenly spread over
         // them, each standing for its share.

@@ -232,7 +232,7 @@ impl Postprocess<'_> {
     /// transmission spread 0, no translucency map) their specular
     /// transmittance at that angle ([`Material::pane_transmittance`]); the
     /// path tracer's shadow rays do the same.
-    fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
+    pub(super) fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
         let materials = self.solution.mesh().materials();
         self.bvh().transmittance(o, d, t_max, self.eps, |hit| {
             let el = &self.elements[hit.id as usize];

@@ -1,0 +1,599 @@
+//! Direct light at the pixel (issue 19): the irradiance at an image
+//! sample's surface point from the emitting polygons and the light
+//! sources, by shadow rays, added to the solution's interpolated rest
+//! ([`crate::radiosity::DirectSplit`]). This is what the two-pass method's
+//! successors did with its diffuse solution (Chen, Rushmeier, Miller &
+//! Turner 1991; Shirley 1990; Radiance's direct calculation, Ward 1994):
+//! direct light carries the sharp detail (shadow edges, sun patches,
+//! penumbrae) that interpolation between receivers blurs.
+//!
+//! Emitting polygons (at most [`ANALYTIC_EMITTERS`]) are estimated with
+//! their exact unoccluded irradiance as a control variate: Lambert's
+//! contour formula gives each polygon's unshadowed irradiance `E_l`, a
+//! polygon is picked in proportion to it, a point `y` on it uniformly by
+//! area, and
+//!
+//!     E = sum_l E_l - (L_l cos cos' / r^2) A_l (1 - V(y)) / P_l,
+//!
+//! unbiased for any visibility `V`, and exact (no noise at all) where the
+//! polygon is wholly seen or its cosine-weighted light is all blocked
+//! evenly: noise is left only in penumbrae. Beyond that many polygons they
+//! are picked by power and the plain area estimator is used. Light
+//! sources (suns with their disc, point and spot lights, any
+//! [`crate::scene::light::Light`]) get one shadow ray each, through clear
+//! panes as the postprocess's other shadow rays go.
+//!
+//! The visibility rules are the preprocesses': rays to emitting polygons
+//! are blocked by any surface (light through windows stays in the
+//! solution's rest), rays to light sources pass thin clear panes.
+
+use crate::base::color::Rgb;
+use crate::base::math::Vec3;
+use crate::mesh::Mesh;
+use crate::radiosity::DirectSplit;
+
+use super::display::DisplayElement;
+use super::Postprocess;
+
+/// Emitting polygons up to which each sample computes every polygon's
+/// exact unoccluded irradiance (the control variate); beyond, polygons
+/// are picked by power.
+pub const ANALYTIC_EMITTERS: usize = 64;
+
+/// Corners an emitting polygon may have (a surface's convex outline).
+const MAX_CORNERS: usize = 8;
+
+/// One emitting polygon the split left to the renderer: a surface's
+/// convex outline where all its patches are named (a lattice of patches
+/// is one polygon to the contour formula), else a patch.
+struct Emitter {
+    corners: [Vec3; MAX_CORNERS],
+    n_corners: usize,
+    normal: Vec3,
+    /// Emitted radiance L = E / pi.
+    radiance: Rgb,
+    area: f32,
+    /// Cumulative areas of the fan triangles (0, k, k + 1), for sampling.
+    fan: [f32; MAX_CORNERS - 2],
+}
+
+impl Emitter {
+    fn new(corners: &[Vec3], normal: Vec3, radiance: Rgb) -> Emitter {
+        let mut c = [Vec3::ZERO; MAX_CORNERS];
+        c[..corners.len()].copy_from_slice(corners);
+        let mut fan = [0f32; MAX_CORNERS - 2];
+        let mut area = 0.0;
+        for k in 1..corners.len() - 1 {
+            area += 0.5 * (c[k] - c[0]).cross(c[k + 1] - c[0]).length();
+            fan[k - 1] = area;
+        }
+        Emitter {
+            corners: c,
+            n_corners: corners.len(),
+            normal,
+            radiance,
+            area,
+            fan,
+        }
+    }
+
+    /// The point of the polygon at `(a, b)` of the unit square, uniform by
+    /// area (a fan triangle picked by area with `b`, then reused).
+    fn point(&self, a: f32, b: f32) -> Vec3 {
+        let c = &self.corners;
+        let x = b * self.area;
+        let n_tri = self.n_corners - 2;
+        let k = self.fan[..n_tri]
+            .partition_point(|&f| f <= x)
+            .min(n_tri - 1);
+        let lo = if k == 0 { 0.0 } else { self.fan[k - 1] };
+        let b = ((x - lo) / (self.fan[k] - lo).max(f32::MIN_POSITIVE)).clamp(0.0, 1.0);
+        let s = a.sqrt();
+        c[0] * (1.0 - s) + c[k + 1] * (s * (1.0 - b)) + c[k + 2] * (s * b)
+    }
+
+    /// The unoccluded form factor from the point `p` (unit normal `n`) to
+    /// the polygon by Lambert's contour formula, the polygon clipped to
+    /// the half-space above the tangent plane (the f32 form of
+    /// [`crate::radiosity::hemicube::exact`], which the tests check it
+    /// against).
+    fn point_factor(&self, p: Vec3, n: Vec3) -> f32 {
+        let mut pts = [Vec3::ZERO; MAX_CORNERS + 2];
+        let mut k = 0;
+        let m = self.n_corners;
+        for i in 0..m {
+            let a = self.corners[i] - p;
+            let b = self.corners[(i + 1) % m] - p;
+            let (da, db) = (a.dot(n), b.dot(n));
+            if da >= 0.0 {
+                pts[k] = a;
+                k += 1;
+            }
+            if (da >= 0.0) != (db >= 0.0) {
+                pts[k] = a + (b - a) * (da / (da - db));
+                k += 1;
+            }
+        }
+        if k < 3 {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for i in 0..k {
+            let (a, b) = (pts[i], pts[(i + 1) % k]);
+            let c = a.cross(b);
+            let len = c.length();
+            if len <= 1e-30 {
+                continue;
+            }
+            let gamma = len.atan2(a.dot(b));
+            sum += gamma * n.dot(c) / len;
+        }
+        (sum * (0.5 * std::f32::consts::FRAC_1_PI)).abs()
+    }
+}
+
+/// The emitting polygons of `split`: each surface whose patches are all
+/// named becomes its convex outline (the hull of its patches' corners: a
+/// surface is a convex planar piece), at most [`MAX_CORNERS`] corners;
+/// other patches stay patches.
+fn emitters(mesh: &Mesh, split: &DirectSplit) -> Vec<Emitter> {
+    use std::collections::BTreeMap;
+    let mut by_surface: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
+    for &p in &split.emitters {
+        by_surface
+            .entry(mesh.patches()[p as usize].surface)
+            .or_default()
+            .push(p);
+    }
+    let mut out = Vec::new();
+    for (surface, patches) in by_surface {
+        let sf = &mesh.surfaces()[surface as usize];
+        let first = &mesh.patches()[patches[0] as usize];
+        let radiance =
+            mesh.emitted_radiosity(first.elements.start as usize) * std::f32::consts::FRAC_1_PI;
+        let whole = patches.len() == sf.patches.len();
+        if whole && patches.len() > 1 {
+            let points: Vec<Vec3> = patches
+                .iter()
+                .flat_map(|&p| {
+                    let pt = &mesh.patches()[p as usize];
+                    pt.corners[..pt.n_corners as usize].to_vec()
+                })
+                .collect();
+            let hull = convex_outline(&points, sf.normal);
+            if (3..=MAX_CORNERS).contains(&hull.len()) {
+                out.push(Emitter::new(&hull, sf.normal, radiance));
+                continue;
+            }
+        }
+        for p in patches {
+            let pt = &mesh.patches()[p as usize];
+            out.push(Emitter::new(
+                &pt.corners[..pt.n_corners as usize],
+                pt.normal,
+                radiance,
+            ));
+        }
+    }
+    out
+}
+
+/// The convex hull of coplanar `points` (plane normal `n`),
+/// counter-clockwise about `n`, collinear points dropped (Andrew's
+/// monotone chain in the plane's frame).
+fn convex_outline(points: &[Vec3], n: Vec3) -> Vec<Vec3> {
+    let f = crate::base::math::Frame::from_normal(n);
+    let o = points[0];
+    let mut q: Vec<(f32, f32, Vec3)> = points
+        .iter()
+        .map(|&p| ((p - o).dot(f.t), (p - o).dot(f.b), p))
+        .collect();
+    q.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    let scale = q
+        .iter()
+        .fold(0f32, |m, p| m.max(p.0.abs()).max(p.1.abs()))
+        .max(f32::MIN_POSITIVE);
+    let cross = |o: &(f32, f32, Vec3), a: &(f32, f32, Vec3), b: &(f32, f32, Vec3)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let tol = 1e-6 * scale * scale;
+    let mut hull: Vec<(f32, f32, Vec3)> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f32, f32, Vec3)>> = if pass == 0 {
+            Box::new(q.iter())
+        } else {
+            Box::new(q.iter().rev())
+        };
+        for p in iter {
+            while hull.len() >= start + 2
+                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= tol
+            {
+                hull.pop();
+            }
+            hull.push(*p);
+        }
+        hull.pop();
+    }
+    hull.into_iter().map(|p| p.2).collect()
+}
+
+/// The lights a render samples at its pixels.
+pub(super) struct PixelLights {
+    emitters: Vec<Emitter>,
+    /// Cumulative power of `emitters` (for more than [`ANALYTIC_EMITTERS`]).
+    power_cdf: Vec<f32>,
+}
+
+/// What a shadow ray from a sample point needs of the scene: whether
+/// anything blocks `o + t w`, `t` in (0, 1), and what reaches `o` along
+/// unit `d` from a light source `t_max` away.
+pub(super) trait Shadows {
+    fn blocked(&self, o: Vec3, w: Vec3) -> bool;
+    fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb;
+}
+
+/// How the shadow rays to extended lights (polygons, disc suns) went: a
+/// pixel whose rays were both seen and blocked is in a penumbra, where
+/// more estimates pay.
+#[derive(Clone, Copy, Default)]
+pub(super) struct Tally {
+    pub seen: u32,
+    pub blocked: u32,
+}
+
+impl Tally {
+    pub(super) fn mixed(&self) -> bool {
+        self.seen > 0 && self.blocked > 0
+    }
+}
+
+/// The random numbers one estimate draws: a point of the unit square for
+/// the position on the light (stratified by the caller), and a number
+/// for the polygon's pick.
+#[derive(Clone, Copy)]
+pub(super) struct LightNumbers {
+    pub square: (f32, f32),
+    pub pick: f32,
+}
+
+impl PixelLights {
+    /// The emitting polygons of `split` ([`emitters`]).
+    pub(super) fn new(mesh: &Mesh, split: &DirectSplit) -> PixelLights {
+        let emitters = emitters(mesh, split);
+        let mut total = 0.0;
+        let power_cdf = emitters
+            .iter()
+            .map(|e| {
+                total += e.radiance.sum() * e.area;
+                total
+            })
+            .collect();
+        PixelLights {
+            emitters,
+            power_cdf,
+        }
+    }
+
+    /// Irradiance from the emitting polygons at `p` (geometric normal
+    /// `ng`, shading normal `ns`, both on the side being lit); shadow rays
+    /// start at `origin` (`p` just off the surface).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn emitters_at(
+        &self,
+        shadows: &dyn Shadows,
+        p: Vec3,
+        origin: Vec3,
+        ng: Vec3,
+        ns: Vec3,
+        u: LightNumbers,
+        tally: &mut Tally,
+    ) -> Rgb {
+        if self.emitters.is_empty() {
+            return Rgb::BLACK;
+        }
+        if self.emitters.len() > ANALYTIC_EMITTERS {
+            return self.by_power(shadows, p, origin, ng, ns, u, tally);
+        }
+        // Each polygon's exact unoccluded irradiance, from its front only.
+        let mut unoccluded = [Rgb::BLACK; ANALYTIC_EMITTERS];
+        let mut weight = [0f32; ANALYTIC_EMITTERS];
+        let (mut total, mut sum) = (Rgb::BLACK, 0f32);
+        for (l, em) in self.emitters.iter().enumerate() {
+            if (p - em.corners[0]).dot(em.normal) <= 0.0 {
+                continue;
+            }
+            let f = em.point_factor(p, ns);
+            let e = em.radiance * (std::f32::consts::PI * f);
+            unoccluded[l] = e;
+            weight[l] = e.sum();
+            total += e;
+            sum += weight[l];
+        }
+        if sum <= 0.0 {
+            return Rgb::BLACK;
+        }
+        // Pick a polygon by its share, a point on it by area.
+        let mut x = u.pick * sum;
+        let mut l = 0;
+        while l + 1 < self.emitters.len() && (weight[l] <= 0.0 || x >= weight[l]) {
+            x -= weight[l];
+            l += 1;
+        }
+        if weight[l] <= 0.0 {
+            return total;
+        }
+        let em = &self.emitters[l];
+        let y = em.point(u.square.0, u.square.1);
+        let w = y - origin;
+        let d2 = w.length_squared();
+        let to = y - p;
+        let r2 = to.length_squared();
+        if d2 <= 0.0 || r2 <= 0.0 {
+            return total;
+        }
+        let r = r2.sqrt();
+        let cos = ns.dot(to) / r;
+        let cos_l = -em.normal.dot(to) / r;
+        if cos <= 0.0 || cos_l <= 0.0 {
+            // Below the tangent plane: the clipped part, no term.
+            return total;
+        }
+        if w.dot(ng) > 0.0 && !shadows.blocked(origin, w) {
+            // Seen: the control variate's term vanishes.
+            tally.seen += 1;
+            return total;
+        }
+        tally.blocked += 1;
+        // Not clamped: in an umbra the estimates scatter about zero, and
+        // clamping each would brighten it (the pixel's sum is clamped).
+        let p_l = weight[l] / sum;
+        total - em.radiance * (cos * cos_l * em.area / (r2 * p_l))
+    }
+
+    /// The plain estimator for many polygons: one picked by power, a point
+    /// on it by area.
+    #[allow(clippy::too_many_arguments)]
+    fn by_power(
+        &self,
+        shadows: &dyn Shadows,
+        p: Vec3,
+        origin: Vec3,
+        ng: Vec3,
+        ns: Vec3,
+        u: LightNumbers,
+        tally: &mut Tally,
+    ) -> Rgb {
+        let total = *self.power_cdf.last().unwrap_or(&0.0);
+        if total <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let x = u.pick * total;
+        let l = self
+            .power_cdf
+            .partition_point(|&c| c <= x)
+            .min(self.emitters.len() - 1);
+        let em = &self.emitters[l];
+        let y = em.point(u.square.0, u.square.1);
+        let to = y - p;
+        let r2 = to.length_squared();
+        let w = y - origin;
+        if r2 <= 0.0 || w.dot(ng) <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let r = r2.sqrt();
+        let cos = ns.dot(to) / r;
+        let cos_l = -em.normal.dot(to) / r;
+        if cos <= 0.0 || cos_l <= 0.0 {
+            return Rgb::BLACK;
+        }
+        if shadows.blocked(origin, w) {
+            tally.blocked += 1;
+            return Rgb::BLACK;
+        }
+        tally.seen += 1;
+        let p_l = em.radiance.sum() * em.area / total;
+        em.radiance * (cos * cos_l * em.area / (r2 * p_l))
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+/// Irradiance at `p` from the light sources of `mesh` (one shadow ray
+/// each from `origin`, `square` placing it in a sun's disc), through clear
+/// panes. The light is sampled at `p` itself, so the inverse square law is
+/// the surface's, as the preprocesses sample it.
+pub(super) fn sources_at(
+    mesh: &Mesh,
+    shadows: &dyn Shadows,
+    p: Vec3,
+    origin: Vec3,
+    ng: Vec3,
+    ns: Vec3,
+    square: (f32, f32),
+    tally: &mut Tally,
+) -> Rgb {
+    let mut h = Rgb::BLACK;
+    for light in mesh.lights().sources() {
+        let Some(s) = light.sample(p, &mut || square) else {
+            continue;
+        };
+        let cos = ns.dot(s.direction);
+        if cos <= 0.0 || ng.dot(s.direction) <= 0.0 {
+            continue;
+        }
+        let t = shadows.transmittance(origin, s.direction, s.distance);
+        if light.is_extended() {
+            match t.is_black() {
+                true => tally.blocked += 1,
+                false => tally.seen += 1,
+            }
+        }
+        if !t.is_black() {
+            h += s.irradiance * t * cos;
+        }
+    }
+    h
+}
+
+/// Which of a pixel's `s x s` samples carry its direct-light estimates,
+/// and how many each: `direct_samples` estimates a pixel, on a sub-grid
+/// of the samples (every `s / t`-th in each direction, at an offset drawn
+/// per pixel) when that count is a square `t^2` whose side divides `s`, on
+/// a pseudo-random subset otherwise, several a sample when it exceeds the
+/// samples. Each carrying sample stands for `n / m` samples.
+#[derive(Clone, Copy)]
+pub(super) struct DirectPlan {
+    s: u32,
+    /// Samples carrying estimates.
+    pub m: u32,
+    /// Estimates per carrying sample.
+    pub r: u32,
+    grid: Option<(u32, u32, u32)>,
+    /// Picks the carriers.
+    key: u64,
+    /// Draws the estimates' numbers.
+    numbers_key: u64,
+}
+
+impl DirectPlan {
+    pub(super) fn new(s: u32, direct_samples: u32, key: u64) -> DirectPlan {
+        let n = s * s;
+        if direct_samples >= n {
+            return DirectPlan {
+                s,
+                m: n,
+                r: direct_samples / n,
+                grid: None,
+                key,
+                numbers_key: key,
+            };
+        }
+        let t = (direct_samples as f64).sqrt().round() as u32;
+        let grid = (t * t == direct_samples && s % t == 0).then(|| {
+            let stride = s / t;
+            let h = crate::base::math::hash_u64(key ^ 0x00ff_5e70);
+            (
+                stride,
+                (h % stride as u64) as u32,
+                ((h >> 32) % stride as u64) as u32,
+            )
+        });
+        DirectPlan {
+            s,
+            m: direct_samples,
+            r: 1,
+            grid,
+            key,
+            numbers_key: key,
+        }
+    }
+
+    /// The same carriers with `factor` times the estimates each, drawn
+    /// afresh (a penumbra's second pass).
+    pub(super) fn refined(&self, factor: u32) -> DirectPlan {
+        DirectPlan {
+            r: self.r * factor,
+            numbers_key: crate::base::math::hash_u64(self.numbers_key ^ 0x2e7a),
+            ..*self
+        }
+    }
+
+    /// Samples of the pixel.
+    pub(super) fn samples(&self) -> u32 {
+        self.s * self.s
+    }
+
+    /// The index (`0..m`) of the estimates sample `(x, y)` of the block
+    /// carries, if it carries any.
+    pub(super) fn carrier(&self, x: u32, y: u32) -> Option<u32> {
+        let n = self.s * self.s;
+        if self.m == n {
+            return Some(y * self.s + x);
+        }
+        if let Some((stride, ox, oy)) = self.grid {
+            let t = self.s / stride;
+            return (x % stride == ox && y % stride == oy).then(|| (y / stride) * t + x / stride);
+        }
+        let k = crate::base::math::permute(y * self.s + x, n, self.key as u32);
+        (k < self.m).then_some(k)
+    }
+
+    /// The numbers of estimate `i` (`0..r`) of carrier `k`: stratified
+    /// over the pixel's `m r` estimates (a jittered grid in a permuted
+    /// order) for the position on a polygon, another such for a sun's
+    /// disc, and a plain one for the polygon's pick.
+    pub(super) fn numbers(&self, k: u32, i: u32) -> (LightNumbers, (f32, f32)) {
+        use crate::base::math::{hash_unit, permute};
+        let total = self.m * self.r;
+        let q = k * self.r + i;
+        let g = (total as f64).sqrt().ceil() as u32;
+        let cells = g * g;
+        let key = self.numbers_key;
+        let jitter = |cell: u32, salt: u64| {
+            (
+                ((cell % g) as f32 + hash_unit(key ^ salt, 2 * q as u64)) / g as f32,
+                ((cell / g) as f32 + hash_unit(key ^ salt, 2 * q as u64 + 1)) / g as f32,
+            )
+        };
+        let polygon = jitter(permute(q, cells, key as u32), 0x5a3);
+        let disc = jitter(permute(q, cells, (key >> 32) as u32), 0xd15c);
+        let pick = hash_unit(key ^ 0x91c, q as u64);
+        (
+            LightNumbers {
+                square: polygon,
+                pick,
+            },
+            disc,
+        )
+    }
+}
+
+impl Shadows for Postprocess<'_> {
+    fn blocked(&self, o: Vec3, w: Vec3) -> bool {
+        self.bvh().occluded(o, w, 0.0, 1.0 - 1e-4)
+    }
+    fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
+        Postprocess::transmittance(self, o, d, t_max)
+    }
+}
+
+impl Postprocess<'_> {
+    /// The direct radiance `kd E / pi` leaving element `e` (`el`) at `p`
+    /// (corner weights `w`) towards the camera: the mean of `plan.r`
+    /// estimates of carrier `k` ([`DirectPlan`]), `kd` the texel's where
+    /// the element is textured; `tally` counts its shadow rays to extended
+    /// lights. Black unless the render computes direct light per pixel.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn direct_radiance(
+        &self,
+        e: u32,
+        el: &DisplayElement,
+        p: Vec3,
+        w: &[f32; 4],
+        plan: &DirectPlan,
+        k: u32,
+        tally: &mut Tally,
+    ) -> Rgb {
+        let Some((lights, _)) = &self.pixel_direct else {
+            return Rgb::BLACK;
+        };
+        let mesh = self.solution.mesh();
+        let ng = el.normal;
+        let ns = self.shading_normal(el, w);
+        let origin = p + ng * self.eps;
+        let mut h = Rgb::BLACK;
+        for i in 0..plan.r {
+            let (u, disc) = plan.numbers(k, i);
+            h += lights.emitters_at(self, p, origin, ng, ns, u, tally);
+            h += sources_at(mesh, self, p, origin, ng, ns, disc, tally);
+        }
+        let kd = match el.textured {
+            true => mesh
+                .uv_at(e as usize, w)
+                .map(|uv| mesh.material_of(e as usize).kd_at(uv))
+                .unwrap_or_else(|| mesh.reflectance(e as usize)),
+            false => mesh.reflectance(e as usize),
+        };
+        kd * h * (std::f32::consts::FRAC_1_PI / plan.r as f32)
+    }
+}
