@@ -26,7 +26,7 @@ use twopass::base::image::compare;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
 use twopass::scene::file;
-use twopass::scene::settings::Settings;
+use twopass::scene::settings::{DirectLighting, Settings};
 use twopass::{Camera, Image, Solution};
 
 fn cornell_error(settings: &Settings) -> (f64, usize) {
@@ -34,8 +34,11 @@ fn cornell_error(settings: &Settings) -> (f64, usize) {
     let scene = cornell_scene();
     let camera = Camera::load(&dir.join("camera.json")).unwrap();
     let sol = Solution::compute(&scene, settings, &Silent).unwrap();
-    let (img, _) =
-        twopass::render::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();
+    // The solution's own interpolation is what adaptive subdivision
+    // improves: direct light interpolated as the rest.
+    let mut render = settings.render;
+    render.direct = DirectLighting::Interpolated;
+    let (img, _) = twopass::render::postprocess::render(&sol, &camera, &render, &Silent).unwrap();
     let reference = Image::read(&dir.join("reference.exr")).unwrap();
     (
         compare(&img, &reference, 0.00053)
@@ -294,6 +297,8 @@ fn shading_does_not_jump_across_t_junctions() {
         height: 480,
     };
     s.render.spp = 4;
+    // The seams are the interpolation's: direct light interpolated too.
+    s.render.direct = DirectLighting::Interpolated;
     let (img, _) = twopass::render::postprocess::render(&sol, &camera, &s.render, &Silent).unwrap();
     let view = camera.view();
     let mesh = sol.mesh();

@@ -599,7 +599,17 @@ fn diffuse_only_agrees_with_the_full_render_on_most_pixels() {
     let mut args = vec!["render", "-q", s(&sol), "--diffuse-only", "-o", s(&a)];
     args.extend(size);
     ok(&args);
-    let mut args = vec!["render", "-q", s(&sol), "-o", s(&b)];
+    // The full render with the solution's own (interpolated) direct
+    // light, which is what the diffuse-only pass shows.
+    let mut args = vec![
+        "render",
+        "-q",
+        s(&sol),
+        "-o",
+        s(&b),
+        "--direct",
+        "interpolated",
+    ];
     args.extend(size);
     ok(&args);
     let (di, fi) = (Image::read(&a).unwrap(), Image::read(&b).unwrap());
@@ -640,7 +650,8 @@ fn diffuse_only_is_the_one_sample_render_without_specular() {
     let sol = solve(d, &examples("glossy-cornell/scene.toml"));
     let (a, b, c) = (d.join("a.exr"), d.join("b.exr"), d.join("c.exr"));
     let size = ["--width", "96", "--height", "80"];
-    let one = ["--spp", "1", "--edge-spp", "0"];
+    // With the solution's own direct light, as the diffuse-only pass.
+    let one = ["--spp", "1", "--edge-spp", "0", "--direct", "interpolated"];
     let run = |extra: &[&str], out: &Path| {
         let mut args = vec!["render", "-q", s(&sol), "-o", s(out)];
         args.extend(size);

@@ -145,6 +145,10 @@ fn largest_jump(smooth: bool) -> f32 {
         width: 128,
         height: 128,
     };
+    // The display's interpolation is what is judged: direct light
+    // interpolated too (the row through the centre faces away from the
+    // lamp, which only the vertices above it see).
+    settings.render.direct = twopass::scene::settings::DirectLighting::Interpolated;
     let (img, _) =
         twopass::render::postprocess::render(&sol, &camera, &settings.render, &Silent).unwrap();
     // The row through the sphere centre; the sphere spans about the middle

@@ -209,8 +209,14 @@ impl<'a> Postprocess<'a> {
 
     /// [`Postprocess::incoming`] for a unit `dir`.
     fn trace(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
+        self.trace_with(origin, dir, bounces, key, false)
+    }
+
+    /// [`Postprocess::trace`]; `sharp`: the hit's direct light by a shadow
+    /// ray there ([`Postprocess::shade`]).
+    fn trace_with(&self, origin: Vec3, dir: Vec3, bounces: u32, key: u64, sharp: bool) -> Rgb {
         match self.bvh().intersect(origin, dir, 0.0, f32::INFINITY) {
-            Some(hit) => self.shade_hit(hit.id, origin + dir * hit.t, dir, bounces, key),
+            Some(hit) => self.shade_hit(hit.id, origin + dir * hit.t, dir, bounces, key, sharp),
             None => self.sky(dir),
         }
     }
@@ -224,25 +230,44 @@ impl<'a> Postprocess<'a> {
 
     /// What a ray along unit `dir` brings back from front-surface element
     /// `e`, met at `p` on either side.
-    fn shade_hit(&self, e: u32, p: Vec3, dir: Vec3, bounces: u32, key: u64) -> Rgb {
+    fn shade_hit(&self, e: u32, p: Vec3, dir: Vec3, bounces: u32, key: u64, sharp: bool) -> Rgb {
         let el = &self.elements[e as usize];
         if el.normal.dot(dir) < 0.0 {
-            self.shade(e, p, dir, bounces, key, false)
+            self.shade(e, p, dir, bounces, key, false, sharp)
         } else if el.twin != NO_TWIN {
-            self.shade(el.twin, p, dir, bounces, key, false)
+            self.shade(el.twin, p, dir, bounces, key, false, sharp)
         } else {
             // Inside a one-sided solid: no diffuse unknown on this side.
-            self.shade(e, p, dir, bounces, key, true)
+            self.shade(e, p, dir, bounces, key, true, sharp)
         }
     }
 
     /// Diffuse (with emission) plus specular radiance leaving element `e` at
-    /// `p` towards `-dir`.
-    fn shade(&self, e: u32, p: Vec3, dir: Vec3, bounces: u32, key: u64, inside: bool) -> Rgb {
+    /// `p` towards `-dir`. `sharp` (an ideal mirror's or clear pane's ray,
+    /// one per image sample): with direct light at the pixel, the rest of
+    /// the solution plus one direct-light estimate at `p`, so a mirror
+    /// shows the room as the camera sees it; a glossy frustum's pixels,
+    /// averaged by the lobe, take the whole interpolated solution.
+    #[allow(clippy::too_many_arguments)]
+    fn shade(
+        &self,
+        e: u32,
+        p: Vec3,
+        dir: Vec3,
+        bounces: u32,
+        key: u64,
+        inside: bool,
+        sharp: bool,
+    ) -> Rgb {
         let el = &self.elements[e as usize];
         let w = Self::weights(el, p);
         let mut l = if inside {
             Rgb::BLACK
+        } else if sharp && self.pixel_direct.is_some() {
+            let plan = direct::DirectPlan::new(1, 1, key);
+            let mut tally = direct::Tally::default();
+            let d = self.direct_radiance(e, el, p, &w, &plan, 0, &mut tally);
+            self.diffuse_rest_with(e, el, &w) + d.map(|c| c.max(0.0))
         } else {
             self.diffuse_with(e, el, &w)
         };

@@ -27,10 +27,14 @@
 //! are blocked by any surface (light through windows stays in the
 //! solution's rest), rays to light sources pass thin clear panes.
 
+mod emitter;
+
 use crate::base::color::Rgb;
 use crate::base::math::Vec3;
 use crate::mesh::Mesh;
 use crate::radiosity::DirectSplit;
+
+use emitter::{emitters, Emitter};
 
 use super::display::DisplayElement;
 use super::Postprocess;
@@ -39,184 +43,6 @@ use super::Postprocess;
 /// exact unoccluded irradiance (the control variate); beyond, polygons
 /// are picked by power.
 pub const ANALYTIC_EMITTERS: usize = 64;
-
-/// Corners an emitting polygon may have (a surface's convex outline).
-const MAX_CORNERS: usize = 8;
-
-/// One emitting polygon the split left to the renderer: a surface's
-/// convex outline where all its patches are named (a lattice of patches
-/// is one polygon to the contour formula), else a patch.
-struct Emitter {
-    corners: [Vec3; MAX_CORNERS],
-    n_corners: usize,
-    normal: Vec3,
-    /// Emitted radiance L = E / pi.
-    radiance: Rgb,
-    area: f32,
-    /// Cumulative areas of the fan triangles (0, k, k + 1), for sampling.
-    fan: [f32; MAX_CORNERS - 2],
-}
-
-impl Emitter {
-    fn new(corners: &[Vec3], normal: Vec3, radiance: Rgb) -> Emitter {
-        let mut c = [Vec3::ZERO; MAX_CORNERS];
-        c[..corners.len()].copy_from_slice(corners);
-        let mut fan = [0f32; MAX_CORNERS - 2];
-        let mut area = 0.0;
-        for k in 1..corners.len() - 1 {
-            area += 0.5 * (c[k] - c[0]).cross(c[k + 1] - c[0]).length();
-            fan[k - 1] = area;
-        }
-        Emitter {
-            corners: c,
-            n_corners: corners.len(),
-            normal,
-            radiance,
-            area,
-            fan,
-        }
-    }
-
-    /// The point of the polygon at `(a, b)` of the unit square, uniform by
-    /// area (a fan triangle picked by area with `b`, then reused).
-    fn point(&self, a: f32, b: f32) -> Vec3 {
-        let c = &self.corners;
-        let x = b * self.area;
-        let n_tri = self.n_corners - 2;
-        let k = self.fan[..n_tri]
-            .partition_point(|&f| f <= x)
-            .min(n_tri - 1);
-        let lo = if k == 0 { 0.0 } else { self.fan[k - 1] };
-        let b = ((x - lo) / (self.fan[k] - lo).max(f32::MIN_POSITIVE)).clamp(0.0, 1.0);
-        let s = a.sqrt();
-        c[0] * (1.0 - s) + c[k + 1] * (s * (1.0 - b)) + c[k + 2] * (s * b)
-    }
-
-    /// The unoccluded form factor from the point `p` (unit normal `n`) to
-    /// the polygon by Lambert's contour formula, the polygon clipped to
-    /// the half-space above the tangent plane (the f32 form of
-    /// [`crate::radiosity::hemicube::exact`], which the tests check it
-    /// against).
-    fn point_factor(&self, p: Vec3, n: Vec3) -> f32 {
-        let mut pts = [Vec3::ZERO; MAX_CORNERS + 2];
-        let mut k = 0;
-        let m = self.n_corners;
-        for i in 0..m {
-            let a = self.corners[i] - p;
-            let b = self.corners[(i + 1) % m] - p;
-            let (da, db) = (a.dot(n), b.dot(n));
-            if da >= 0.0 {
-                pts[k] = a;
-                k += 1;
-            }
-            if (da >= 0.0) != (db >= 0.0) {
-                pts[k] = a + (b - a) * (da / (da - db));
-                k += 1;
-            }
-        }
-        if k < 3 {
-            return 0.0;
-        }
-        let mut sum = 0.0;
-        for i in 0..k {
-            let (a, b) = (pts[i], pts[(i + 1) % k]);
-            let c = a.cross(b);
-            let len = c.length();
-            if len <= 1e-30 {
-                continue;
-            }
-            let gamma = len.atan2(a.dot(b));
-            sum += gamma * n.dot(c) / len;
-        }
-        (sum * (0.5 * std::f32::consts::FRAC_1_PI)).abs()
-    }
-}
-
-/// The emitting polygons of `split`: each surface whose patches are all
-/// named becomes its convex outline (the hull of its patches' corners: a
-/// surface is a convex planar piece), at most [`MAX_CORNERS`] corners;
-/// other patches stay patches.
-fn emitters(mesh: &Mesh, split: &DirectSplit) -> Vec<Emitter> {
-    use std::collections::BTreeMap;
-    let mut by_surface: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
-    for &p in &split.emitters {
-        by_surface
-            .entry(mesh.patches()[p as usize].surface)
-            .or_default()
-            .push(p);
-    }
-    let mut out = Vec::new();
-    for (surface, patches) in by_surface {
-        let sf = &mesh.surfaces()[surface as usize];
-        let first = &mesh.patches()[patches[0] as usize];
-        let radiance =
-            mesh.emitted_radiosity(first.elements.start as usize) * std::f32::consts::FRAC_1_PI;
-        let whole = patches.len() == sf.patches.len();
-        if whole && patches.len() > 1 {
-            let points: Vec<Vec3> = patches
-                .iter()
-                .flat_map(|&p| {
-                    let pt = &mesh.patches()[p as usize];
-                    pt.corners[..pt.n_corners as usize].to_vec()
-                })
-                .collect();
-            let hull = convex_outline(&points, sf.normal);
-            if (3..=MAX_CORNERS).contains(&hull.len()) {
-                out.push(Emitter::new(&hull, sf.normal, radiance));
-                continue;
-            }
-        }
-        for p in patches {
-            let pt = &mesh.patches()[p as usize];
-            out.push(Emitter::new(
-                &pt.corners[..pt.n_corners as usize],
-                pt.normal,
-                radiance,
-            ));
-        }
-    }
-    out
-}
-
-/// The convex hull of coplanar `points` (plane normal `n`),
-/// counter-clockwise about `n`, collinear points dropped (Andrew's
-/// monotone chain in the plane's frame).
-fn convex_outline(points: &[Vec3], n: Vec3) -> Vec<Vec3> {
-    let f = crate::base::math::Frame::from_normal(n);
-    let o = points[0];
-    let mut q: Vec<(f32, f32, Vec3)> = points
-        .iter()
-        .map(|&p| ((p - o).dot(f.t), (p - o).dot(f.b), p))
-        .collect();
-    q.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    let scale = q
-        .iter()
-        .fold(0f32, |m, p| m.max(p.0.abs()).max(p.1.abs()))
-        .max(f32::MIN_POSITIVE);
-    let cross = |o: &(f32, f32, Vec3), a: &(f32, f32, Vec3), b: &(f32, f32, Vec3)| {
-        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
-    };
-    let tol = 1e-6 * scale * scale;
-    let mut hull: Vec<(f32, f32, Vec3)> = Vec::new();
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f32, f32, Vec3)>> = if pass == 0 {
-            Box::new(q.iter())
-        } else {
-            Box::new(q.iter().rev())
-        };
-        for p in iter {
-            while hull.len() >= start + 2
-                && cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p) <= tol
-            {
-                hull.pop();
-            }
-            hull.push(*p);
-        }
-        hull.pop();
-    }
-    hull.into_iter().map(|p| p.2).collect()
-}
 
 /// The lights a render samples at its pixels.
 pub(super) struct PixelLights {
@@ -296,7 +122,6 @@ impl PixelLights {
             return self.by_power(shadows, p, origin, ng, ns, u, tally);
         }
         // Each polygon's exact unoccluded irradiance, from its front only.
-        let mut unoccluded = [Rgb::BLACK; ANALYTIC_EMITTERS];
         let mut weight = [0f32; ANALYTIC_EMITTERS];
         let (mut total, mut sum) = (Rgb::BLACK, 0f32);
         for (l, em) in self.emitters.iter().enumerate() {
@@ -305,7 +130,6 @@ impl PixelLights {
             }
             let f = em.point_factor(p, ns);
             let e = em.radiance * (std::f32::consts::PI * f);
-            unoccluded[l] = e;
             weight[l] = e.sum();
             total += e;
             sum += weight[l];
@@ -313,7 +137,7 @@ impl PixelLights {
         if sum <= 0.0 {
             return Rgb::BLACK;
         }
-        // Pick a polygon by its share, a point on it by area.
+        // Pick a polygon by its share.
         let mut x = u.pick * sum;
         let mut l = 0;
         while l + 1 < self.emitters.len() && (weight[l] <= 0.0 || x >= weight[l]) {
@@ -323,22 +147,23 @@ impl PixelLights {
         if weight[l] <= 0.0 {
             return total;
         }
+        // A direction uniform in its solid angle: the term left to
+        // estimate is then L Omega cos (1 - V), free of the 1 / r^2 that
+        // makes area sampling of a large, near light noisy.
         let em = &self.emitters[l];
-        let y = em.point(u.square.0, u.square.1);
-        let w = y - origin;
-        let d2 = w.length_squared();
-        let to = y - p;
-        let r2 = to.length_squared();
-        if d2 <= 0.0 || r2 <= 0.0 {
+        let p_l = weight[l] / sum;
+        let pick = (x / weight[l]).clamp(0.0, 1.0 - f32::EPSILON);
+        let Some((dir, omega)) = em.sample_direction(p, pick, u.square) else {
             return total;
-        }
-        let r = r2.sqrt();
-        let cos = ns.dot(to) / r;
-        let cos_l = -em.normal.dot(to) / r;
-        if cos <= 0.0 || cos_l <= 0.0 {
+        };
+        let cos = ns.dot(dir);
+        let denom = em.normal.dot(dir);
+        if cos <= 0.0 || denom >= 0.0 {
             // Below the tangent plane: the clipped part, no term.
             return total;
         }
+        let y = p + dir * ((em.corners[0] - p).dot(em.normal) / denom);
+        let w = y - origin;
         if w.dot(ng) > 0.0 && !shadows.blocked(origin, w) {
             // Seen: the control variate's term vanishes.
             tally.seen += 1;
@@ -347,8 +172,7 @@ impl PixelLights {
         tally.blocked += 1;
         // Not clamped: in an umbra the estimates scatter about zero, and
         // clamping each would brighten it (the pixel's sum is clamped).
-        let p_l = weight[l] / sum;
-        total - em.radiance * (cos * cos_l * em.area / (r2 * p_l))
+        total - em.radiance * (cos * omega / p_l)
     }
 
     /// The plain estimator for many polygons: one picked by power, a point

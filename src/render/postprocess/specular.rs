@@ -262,7 +262,7 @@ impl Postprocess<'_> {
             if axis.dot(ng) * side <= 0.0 {
                 return Rgb::BLACK;
             }
-            return self.trace(origin, axis.normalize(), next, hash_u64(key));
+            return self.trace_with(origin, axis.normalize(), next, hash_u64(key), true);
         };
         let angle = if self.specular.rotate {
             std::f32::consts::TAU * hash_unit(key, 0x6a09_e667)
@@ -366,7 +366,7 @@ impl Postprocess<'_> {
             }
             let t = el.normal.dot(el.origin - origin) / denom;
             let key = hash_u64(key ^ (pixel as u64 + 1));
-            sum += self.shade_hit(item, origin + d * t.max(0.0), d, next, key) * w;
+            sum += self.shade_hit(item, origin + d * t.max(0.0), d, next, key, false) * w;
         }
         self.frustum_rays.fetch_add(rays, Ordering::Relaxed);
         sum
