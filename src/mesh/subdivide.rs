@@ -26,15 +26,26 @@ impl Mesh {
     /// (balance). Returns the refined mesh and, for each of its elements,
     /// the element of `self` it is (unchanged), or `None` for a new child.
     pub fn refine(&self, split: &[bool]) -> (Mesh, Vec<Option<u32>>) {
-        let (mut mesh, mut origin) = self.refine_once(split);
+        let (mesh, origin, _) = self.refine_traced(split);
+        (mesh, origin)
+    }
+
+    /// [`Mesh::refine`], also returning the two vertices each new vertex
+    /// was made between, in the order the vertices were made (the new
+    /// vertex `self.n_vertices() + i` lies midway between `parents[i]`,
+    /// which are older): a field linear over the old elements is carried
+    /// to the new vertices by averaging, and exactly so on triangles.
+    pub fn refine_traced(&self, split: &[bool]) -> (Mesh, Vec<Option<u32>>, Vec<[u32; 2]>) {
+        let mut parents = Vec::new();
+        let (mut mesh, mut origin) = self.refine_once(split, &mut parents);
         // Each round splits coarse elements only towards the finest level
         // there is, which it never deepens: the loop ends.
         loop {
             let unbalanced = mesh.unbalanced();
             if !unbalanced.iter().any(|&b| b) {
-                return (mesh, origin);
+                return (mesh, origin, parents);
             }
-            let (next, o) = mesh.refine_once(&unbalanced);
+            let (next, o) = mesh.refine_once(&unbalanced, &mut parents);
             origin = o
                 .into_iter()
                 .map(|x| x.and_then(|i| origin[i as usize]))
@@ -80,7 +91,7 @@ impl Mesh {
 
     /// One round of [`Mesh::refine`]: the marked elements and their twins,
     /// without the balance.
-    fn refine_once(&self, split: &[bool]) -> (Mesh, Vec<Option<u32>>) {
+    fn refine_once(&self, split: &[bool], parents: &mut Vec<[u32; 2]>) -> (Mesh, Vec<Option<u32>>) {
         let mut split = split.to_vec();
         for (e, el) in self.elements.iter().enumerate() {
             if split[e] && el.twin != NO_TWIN {
@@ -118,7 +129,7 @@ impl Mesh {
                     .element_uvs(e as usize)
                     .map(|uv| child_uvs(uv, el.n_vertices()));
                 let v: Vec<u32> = el.vertex_ids().to_vec();
-                let children = out.children(&v, material);
+                let children = out.children(&v, material, parents);
                 for (ci, c) in children.into_iter().enumerate() {
                     if textured {
                         out.element_uvs.push(child_uvs.as_ref().map(|u| u[ci]));
@@ -141,13 +152,24 @@ impl Mesh {
 
     /// The four children of the element with corners `v` (a quad or a
     /// triangle, `NO_VERTEX` past a triangle's third corner), its edge
-    /// midpoints (and a quad's centre) made or shared.
-    fn children(&mut self, v: &[u32], material: crate::scene::MaterialId) -> Vec<[u32; 4]> {
+    /// midpoints (and a quad's centre) made or shared; each vertex made is
+    /// recorded in `parents` with the two it lies between.
+    fn children(
+        &mut self,
+        v: &[u32],
+        material: crate::scene::MaterialId,
+        parents: &mut Vec<[u32; 2]>,
+    ) -> Vec<[u32; 4]> {
         let mut mid = |a: u32, b: u32| {
             let pos = (self.positions[a as usize] + self.positions[b as usize]) * 0.5;
             let nrm = (self.normals[a as usize] + self.normals[b as usize])
                 .normalize_or(self.normals[a as usize]);
-            self.vertex_at(pos, nrm, material)
+            let before = self.positions.len();
+            let id = self.vertex_at(pos, nrm, material);
+            if self.positions.len() > before {
+                parents.push([a, b]);
+            }
+            id
         };
         if v.len() == 4 {
             let (ab, bc, cd, da) = (
