@@ -247,3 +247,93 @@ fn adaptive_cornell_mesh_is_balanced() {
     assert_eq!(violations(&polys(mesh), 1e-3), (0, 0));
     assert_eq!(t_vertices_not_on_element_edges(mesh), 0);
 }
+
+/// The ray-cast preprocess's receiver refinement (issue 19) on the
+/// daylight room (its point sun; the direct light only, which is what
+/// refinement follows): the textured floor, refined along the sun patch's
+/// and the block's shadow edges, is balanced with T-vertices only at
+/// midpoints; every T-vertex's radiosity is pinned to the mean of its
+/// coarse edge's ends; the floor's corner UVs follow the positions (its
+/// OBJ maps u = x, v = z up to the loader's flip: an affine map, checked
+/// on every corner).
+#[test]
+fn raycast_refined_daylight_floor_is_balanced_pinned_and_textured() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/daylight-room/scene.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("disc = true", "disc = false");
+    let mut f = twopass::scene::file::parse(&text, &path).unwrap();
+    f.settings.solver.method = twopass::scene::settings::Method::Raycast;
+    f.settings.solver.mode = twopass::scene::settings::Mode::Direct;
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let refine = sol.report().raycast().unwrap().refine;
+    assert!(
+        refine.passes >= 3 && refine.added_elements > 1000,
+        "{refine:?}"
+    );
+    let mesh = sol.mesh();
+    let floor = |e: usize| mesh.element_uvs(e).is_some();
+    let all = polys(mesh);
+    let floor_polys: Vec<Poly> = (0..all.len())
+        .filter(|&e| floor(e))
+        .map(|e| Poly {
+            corners: all[e].corners.clone(),
+            ..all[e]
+        })
+        .collect();
+    assert!(floor_polys.len() > 2000, "{}", floor_polys.len());
+    // Metre scene: 10 micrometres.
+    assert_eq!(violations(&floor_polys, 1e-5), (0, 0));
+    assert_eq!(t_vertices_not_on_element_edges(mesh), 0);
+    // What the display interpolates: on the textured floor the irradiance,
+    // the radiosity over the vertex's mean reflectance.
+    let b: Vec<f32> = (0..mesh.n_vertices())
+        .map(|v| {
+            let kd = mesh
+                .vertex_reflectance(v)
+                .map_or(1.0, |r| if r.g() > 0.0 { r.g() } else { 1.0 });
+            sol.vertex_radiosity()[v].g() / kd
+        })
+        .collect();
+    let mut pinned = 0;
+    // The floor under the block is buried (unseen; its vertices take their
+    // neighbours' values after the pinning): left out.
+    let under_block = |v: u32| {
+        let p = mesh.positions()[v as usize];
+        (1.79..=2.61).contains(&p.x) && (2.29..=3.31).contains(&p.z)
+    };
+    for &(m, a, c) in mesh.hanging_vertices() {
+        if [m, a, c].into_iter().any(under_block) {
+            continue;
+        }
+        let mean = (b[a as usize] + b[c as usize]) * 0.5;
+        let d = (b[m as usize] - mean).abs();
+        assert!(
+            d <= 1e-4 * mean.max(1.0),
+            "{m} at {:?}: {:?} against {mean:?}",
+            mesh.positions()[m as usize],
+            b[m as usize]
+        );
+        pinned += 1;
+    }
+    assert!(pinned > 100, "{pinned}");
+    // u = x and v = +-z (the loader's flip): with one sign for v over the
+    // floor, fixed by the first corner that moves in z.
+    let mut v_sign = 0.0;
+    for e in (0..mesh.elements().len()).filter(|&e| floor(e)) {
+        let (c, n) = mesh.element_corners(e);
+        let uv = mesh.element_uvs(e).unwrap();
+        for k in 1..n {
+            let (d, duv) = (c[k] - c[0], uv[k] - uv[0]);
+            if v_sign == 0.0 && d.z.abs() > 1e-3 {
+                v_sign = (duv.y / d.z).signum();
+            }
+            assert!((duv.x - d.x).abs() < 1e-4, "element {e} corner {k}: u");
+            assert!(
+                (duv.y - v_sign * d.z).abs() < 1e-4,
+                "element {e} corner {k}: v"
+            );
+        }
+    }
+}

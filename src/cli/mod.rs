@@ -220,7 +220,7 @@ fn preprocess_summary(r: &PreprocessReport) -> String {
     };
     let stages = match &r.method {
         MethodReport::Raycast(rc) => format!(
-            "{} elements, {} vertices ({} buried), ray-cast preprocess: {} clusters, {} shots, residual {:.1e}; mesh {:.2} s, clusters {:.2} s, transport {:.2} s ({:.1} M rays), solve {:.2} s, direct light {:.2} s ({:.1} M rays), gather {:.2} s ({} rays a vertex)",
+            "{} elements, {} vertices ({} buried), ray-cast preprocess: {} clusters, {} shots, residual {:.1e}; mesh {:.2} s, clusters {:.2} s, transport {:.2} s ({:.1} M rays), solve {:.2} s, direct light {:.2} s ({:.1} M rays), refine {:.2} s ({} passes, +{} elements, +{} vertices, budget {} elements{}, {:.1} M rays), gather {:.2} s ({} rays a vertex)",
             r.n_elements,
             r.n_vertices,
             rc.buried_vertices,
@@ -234,6 +234,13 @@ fn preprocess_summary(r: &PreprocessReport) -> String {
             rc.seconds_solve,
             rc.seconds_direct,
             rc.shadow_rays as f64 * 1e-6,
+            rc.refine.seconds,
+            rc.refine.passes,
+            rc.refine.added_elements,
+            rc.refine.added_vertices,
+            rc.refine.max_elements,
+            if rc.refine.budget_reached { " reached" } else { "" },
+            rc.refine.shadow_rays as f64 * 1e-6,
             rc.seconds_gather,
             rc.gather_rays_per_vertex
         ),

@@ -51,11 +51,12 @@ use crate::scene::settings::{Mode, Settings};
 
 pub mod cluster;
 mod receivers;
+mod refine;
 mod transport;
 
 use cluster::Clusters;
 pub use receivers::RECEIVER_INSET;
-use receivers::{Field, Receivers};
+use receivers::{DirectLight, Field, Receivers};
 
 /// Emitters are sampled by shadow rays unless they cover more than this
 /// share of the scene's area (a furnace), where the gather finds them well.
@@ -71,6 +72,8 @@ pub const AUTO_CLUSTERS_MAX: usize = 4096;
 /// reports.
 #[derive(Debug)]
 struct RaycastSolution {
+    /// The mesh receiver refinement made (`None`: the input mesh).
+    pub mesh: Option<Mesh>,
     pub vertex_radiosity: Vec<Rgb>,
     pub element_radiosity: Vec<Rgb>,
     pub solve: SolveReport,
@@ -131,6 +134,7 @@ pub fn solve(
         ));
     }
     let r = run(&mesh, settings, t0, progress);
+    let mesh = r.mesh.unwrap_or(mesh);
     let report = PreprocessReport {
         n_surfaces: mesh.surfaces().len(),
         n_patches: mesh.patches().len(),
@@ -173,10 +177,35 @@ fn run(
     let columns = stages.transport(&level, &mut report);
     let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
     let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
+    let refined = stages.refine(&level.tracer, &direct, &mut report);
     let gathered = stages.gather(&level, &receivers, &direct, &light, &mut report);
+    let Some(refined) = refined else {
+        let (vertex_radiosity, element_radiosity) =
+            stages.radiosity(&level.tracer, &receivers, &direct, &gathered, &mut report);
+        return RaycastSolution {
+            mesh: None,
+            vertex_radiosity,
+            element_radiosity,
+            solve: light.report,
+            report,
+        };
+    };
+    // The refined receivers: direct light their own, indirect carried from
+    // the gather at the input vertices.
+    drop(level);
+    let gathered = refined.carry(&gathered);
+    let fine = Stages {
+        mesh: &refined.mesh,
+        materials: Materials::new(&refined.mesh, settings.raycast.light_samples),
+        ..stages
+    };
+    let tracer = Tracer::new(&refined.mesh, settings);
+    let receivers = Receivers::new(&tracer);
     let (vertex_radiosity, element_radiosity) =
-        stages.radiosity(&level.tracer, &receivers, &direct, &gathered, &mut report);
+        fine.radiosity(&tracer, &receivers, &refined.direct, &gathered, &mut report);
+    drop((fine, receivers, tracer));
     RaycastSolution {
+        mesh: Some(refined.mesh),
         vertex_radiosity,
         element_radiosity,
         solve: light.report,
@@ -319,9 +348,8 @@ impl<'a> Stages<'a> {
         } else {
             0
         };
-        let (materials, seed) = (&self.materials, self.seed);
-        let direct =
-            receivers::direct_light(tracer, &receivers, materials, ns, seed, self.progress);
+        let light = DirectLight::new(tracer, &self.materials, ns, self.seed);
+        let direct = receivers::direct_light(&light, self.mesh, &receivers, self.progress);
         // With the vertices' rays to the light sources, and the clusters' (see
         // `transport`).
         let lights = self.mesh.lights().sources();
@@ -333,6 +361,32 @@ impl<'a> Stages<'a> {
             + (n_sources as u64) * transport::CLUSTER_SHADOW_POINTS as u64 * lights.len() as u64;
         report.seconds_direct = t.elapsed().as_secs_f64();
         (receivers, direct)
+    }
+
+    /// Receivers that follow the light ([`refine`]): the mesh refined where
+    /// the direct light changes across elements, with the direct light at
+    /// its receivers.
+    fn refine(
+        &self,
+        tracer: &Tracer,
+        direct: &[Rgb],
+        report: &mut RaycastReport,
+    ) -> Option<refine::Refined> {
+        let ns = if report.lights_sampled {
+            self.settings.raycast.light_samples
+        } else {
+            0
+        };
+        refine::refine(
+            tracer,
+            &self.materials,
+            ns,
+            direct,
+            self.settings,
+            self.seed,
+            self.progress,
+            &mut report.refine,
+        )
     }
 
     /// The final gather of indirect light at every receiver, thinned to

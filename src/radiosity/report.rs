@@ -81,6 +81,7 @@ impl PreprocessReport {
                     + r.seconds_transport
                     + r.seconds_solve
                     + r.seconds_direct
+                    + r.refine.seconds
                     + r.seconds_gather
             }
         }
@@ -181,4 +182,22 @@ pub struct RaycastReport {
     pub seconds_solve: f64,
     pub seconds_direct: f64,
     pub seconds_gather: f64,
+    /// Receiver refinement (`raycast::refine`): passes that split, the
+    /// elements and vertices it added, the cap on added elements (the
+    /// memory budget) and whether it stopped there, its shadow rays (probes
+    /// and new vertices) and time.
+    #[serde(default)]
+    pub refine: RefineReport,
+}
+
+/// What the ray-cast preprocess's receiver refinement did.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RefineReport {
+    pub passes: u32,
+    pub added_elements: usize,
+    pub added_vertices: usize,
+    pub max_elements: usize,
+    pub budget_reached: bool,
+    pub shadow_rays: u64,
+    pub seconds: f64,
 }

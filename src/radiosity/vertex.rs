@@ -12,7 +12,7 @@ use crate::base::color::Rgb;
 use crate::mesh::Mesh;
 
 /// Sets each T-vertex to the mean of its coarse edge's ends, coarse to fine.
-fn pin_hanging(mesh: &Mesh, values: &mut [Option<[f64; 3]>]) {
+pub(crate) fn pin_hanging(mesh: &Mesh, values: &mut [Option<[f64; 3]>]) {
     for &(m, a, b) in mesh.hanging_vertices() {
         if let (Some(va), Some(vb)) = (values[a as usize], values[b as usize]) {
             values[m as usize] = Some([

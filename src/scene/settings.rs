@@ -257,6 +257,23 @@ settings_group! {
         gather_rays: u32 = 256,
             flag u32, [long,
                 help = "Ray-cast preprocess: final-gather rays from each vertex; 0 = a quick preview from the cluster solution [default: 256]"];
+        /// Passes of receiver refinement, 0..=8 (0: off): elements across
+        /// which the direct light changes by more than `refine_threshold`
+        /// are split in four, 2:1 balanced (`radiosity::raycast::refine`).
+        refine_passes: u32 = 4,
+            flag u32, [long,
+                help = "Ray-cast preprocess: passes splitting elements where the direct light changes across them (shadow and sun-patch edges), 0..=8; 0 = receive at the input vertices only [default: 4]"];
+        /// Relative change of the direct light across an element (a probe
+        /// against the value interpolated there) that splits it, (0, 1].
+        refine_threshold: f32 = 0.25,
+            flag f32, [long,
+                help = "Ray-cast preprocess: relative difference between the direct light probed on an element and the value interpolated there that splits it [default: 0.25]"];
+        /// The most elements the refinement may add (its memory budget:
+        /// about 1.3 kB an element through solve and render, measured on
+        /// Sibenik).
+        refine_max_elements: u32 = 100_000,
+            flag u32, [long,
+                help = "Ray-cast preprocess: the most elements receiver refinement may add (its memory budget, about 1.3 kB each through solve and render) [default: 100000]"];
     }
 }
 
@@ -274,6 +291,20 @@ impl RaycastSettings {
                 "transport_rays",
                 self.transport_rays,
                 "must lie in 16..=1048576",
+            ));
+        }
+        if self.refine_passes > 8 {
+            return Err(Error::setting(
+                "refine_passes",
+                self.refine_passes,
+                "must lie in 0..=8",
+            ));
+        }
+        if !(self.refine_threshold > 0.0 && self.refine_threshold <= 1.0) {
+            return Err(Error::setting(
+                "refine_threshold",
+                self.refine_threshold,
+                "must lie in (0, 1]",
             ));
         }
         for (name, v) in [

@@ -15,6 +15,7 @@ use super::Materials;
 use crate::base::color::Rgb;
 use crate::base::math::{Frame, Vec3};
 use crate::base::progress::Progress;
+use crate::mesh::Mesh;
 use crate::radiosity::direct_light::at_receiver;
 use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use crate::radiosity::vertex::fill_from_neighbours;
@@ -25,6 +26,16 @@ pub const RECEIVER_INSET: f32 = 1.0 / 3.0;
 
 /// Vertices per unit of parallel work and of progress.
 const CHUNK: usize = 256;
+
+/// How far a receiver at `p`, among elements of about `size` across,
+/// stands off its surface: a thousandth of the elements, at most the
+/// tracer's `eps` and at least a few float steps of `p`'s coordinates. Not
+/// `eps` itself: beside a far-away part (a 4 km ground outside a 5 m room:
+/// eps 5.6 cm) that lifted the floor's receivers over the window sill's
+/// shadow and moved every shadow edge by centimetres.
+pub(super) fn lift(p: Vec3, size: f32, eps: f32) -> f32 {
+    (1e-3 * size).min(eps).max(p.abs().max_element() * 4e-6)
+}
 
 /// Where each vertex receives.
 pub(super) struct Receivers {
@@ -38,7 +49,12 @@ pub(super) struct Receivers {
 
 impl Receivers {
     pub fn new(tracer: &Tracer) -> Receivers {
-        let mesh = tracer.mesh;
+        Receivers::on(tracer.mesh, tracer.eps)
+    }
+
+    /// The receivers of `mesh` (a refinement of the tracer's, or the
+    /// tracer's own), standing `eps` off the surface.
+    pub fn on(mesh: &Mesh, eps: f32) -> Receivers {
         let n_v = mesh.n_vertices();
         let mut element = vec![u32::MAX; n_v];
         let mut towards = vec![Vec3::ZERO; n_v];
@@ -54,16 +70,14 @@ impl Receivers {
                 area[v].1 += 1;
             }
         }
-        let eps = tracer.eps;
         let origin = (0..n_v)
             .map(|v| {
-                let n = mesh.normals()[v];
+                let (n, p) = (mesh.normals()[v], mesh.positions()[v]);
                 let mean = towards[v] / area[v].1.max(1) as f32;
                 let inward = mean - n * mean.dot(n);
-                mesh.positions()[v]
-                    + n * eps
-                    + inward.normalize_or_zero() * (2.0 * eps)
-                    + inward * RECEIVER_INSET
+                let size = (area[v].0 / area[v].1.max(1) as f64).sqrt() as f32;
+                let lift = lift(p, size, eps);
+                p + n * lift + inward.normalize_or_zero() * (2.0 * lift) + inward * RECEIVER_INSET
             })
             .collect();
         let near = area
@@ -80,28 +94,118 @@ impl Receivers {
     pub fn len(&self) -> usize {
         self.element.len()
     }
+
+    /// Where vertex `v` receives; `None` for a vertex no element uses.
+    pub fn origin(&self, v: usize) -> Option<Vec3> {
+        (self.element[v] != u32::MAX).then(|| self.origin[v])
+    }
 }
 
-/// Irradiance at every receiver from the emitters `materials.light` marks,
-/// by `samples` shadow rays each, stratified over the emitters' power.
-pub(super) fn direct_light(
-    tracer: &Tracer,
-    receivers: &Receivers,
-    materials: &Materials,
+/// The direct light's estimator at any point: `samples` shadow rays
+/// stratified over the power of the emitters `materials.light` marks, plus
+/// the light sources ([`at_receiver`]). One estimator for the vertices and
+/// for refinement's probes, so the two agree where they meet.
+pub(super) struct DirectLight<'a> {
+    tracer: &'a Tracer<'a>,
+    materials: &'a Materials,
+    /// The sampled emitters and the running sum of their power.
+    lights: Vec<usize>,
+    cdf: Vec<f64>,
+    total: f64,
     samples: u32,
     seed: u64,
+}
+
+impl<'a> DirectLight<'a> {
+    pub fn new(
+        tracer: &'a Tracer<'a>,
+        materials: &'a Materials,
+        samples: u32,
+        seed: u64,
+    ) -> DirectLight<'a> {
+        let mesh = tracer.mesh;
+        let lights: Vec<usize> = (0..mesh.elements().len())
+            .filter(|&e| materials.light[e])
+            .collect();
+        let mut cdf = Vec::with_capacity(lights.len());
+        let mut total = 0.0;
+        for &e in &lights {
+            total += materials.emission[e].sum() as f64 * mesh.elements()[e].area;
+            cdf.push(total);
+        }
+        DirectLight {
+            tracer,
+            materials,
+            lights,
+            cdf,
+            total,
+            samples,
+            seed,
+        }
+    }
+
+    /// Whether any light reaches receivers directly (else every estimate
+    /// is black).
+    pub fn any(&self) -> bool {
+        !self.tracer.mesh.lights().sources().is_empty()
+            || (self.samples > 0 && !self.lights.is_empty())
+    }
+
+    /// Shadow rays per estimate.
+    pub fn rays_per_point(&self) -> u64 {
+        let sources: u64 = (self.tracer.mesh.lights().sources().iter())
+            .map(|l| crate::radiosity::direct_light::rays_per_receiver(l.as_ref()) as u64)
+            .sum();
+        sources
+            + if self.lights.is_empty() {
+                0
+            } else {
+                self.samples as u64
+            }
+    }
+
+    /// Irradiance at `o` (already off the surface) facing unit `nv`, its
+    /// random streams those of item `key`.
+    pub fn at(&self, o: Vec3, nv: Vec3, key: u64) -> Rgb {
+        let (tracer, materials, seed) = (self.tracer, self.materials, self.seed);
+        let (lights, samples, total) = (&self.lights, self.samples, self.total);
+        let mesh = tracer.mesh;
+        let daylight = sources(tracer, o, nv, seed, key);
+        if samples == 0 || lights.is_empty() {
+            return daylight;
+        }
+        let mut h = Rgb::BLACK;
+        let mut rng = stream(seed, 0xd1, key);
+        for k in 0..samples {
+            let x = (k as f64 + rng.uniform() as f64) / samples as f64 * total;
+            let l = lights[self.cdf.partition_point(|&c| c < x).min(lights.len() - 1)];
+            let w = tracer.sample_element(l, rng.uniform(), rng.uniform()) - o;
+            let d2 = w.length_squared();
+            if d2 <= 0.0 {
+                continue;
+            }
+            let d = d2.sqrt();
+            let cos_l = -mesh.surface_of(l).normal.dot(w) / d;
+            let cos_v = nv.dot(w) / d;
+            if cos_l <= 0.0 || cos_v <= 0.0 || tracer.bvh.occluded(o, w, 0.0, 1.0 - 1e-4) {
+                continue;
+            }
+            // E cos cos / (pi d^2) over the density of picking the point.
+            let e = materials.emission[l];
+            h += e * (cos_v * cos_l * total as f32 / (std::f32::consts::PI * d2 * e.sum()));
+        }
+        h * (1.0 / samples as f32) + daylight
+    }
+}
+
+/// Irradiance at every receiver of `mesh` by `light` ([`DirectLight`]),
+/// each vertex's streams its own.
+pub(super) fn direct_light(
+    light: &DirectLight,
+    mesh: &Mesh,
+    receivers: &Receivers,
     progress: &dyn Progress,
 ) -> Vec<Rgb> {
-    let mesh = tracer.mesh;
-    let lights: Vec<usize> = (0..mesh.elements().len())
-        .filter(|&e| materials.light[e])
-        .collect();
-    let mut cdf = Vec::with_capacity(lights.len());
-    let mut total = 0.0;
-    for &e in &lights {
-        total += materials.emission[e].sum() as f64 * mesh.elements()[e].area;
-        cdf.push(total);
-    }
     let n_v = receivers.len();
     progress.start("direct light", n_v as u64);
     let out = (0..n_v)
@@ -111,36 +215,10 @@ pub(super) fn direct_light(
             if v % CHUNK == 0 {
                 progress.advance(CHUNK.min(n_v - v) as u64);
             }
-            if receivers.element[v] == u32::MAX {
-                return Rgb::BLACK;
+            match receivers.origin(v) {
+                None => Rgb::BLACK,
+                Some(o) => light.at(o, mesh.normals()[v], v as u64),
             }
-            let o = receivers.origin[v];
-            let nv = mesh.normals()[v];
-            let daylight = sources(tracer, o, nv, seed, v);
-            if samples == 0 || lights.is_empty() {
-                return daylight;
-            }
-            let mut h = Rgb::BLACK;
-            let mut rng = stream(seed, 0xd1, v as u64);
-            for k in 0..samples {
-                let x = (k as f64 + rng.uniform() as f64) / samples as f64 * total;
-                let l = lights[cdf.partition_point(|&c| c < x).min(lights.len() - 1)];
-                let w = tracer.sample_element(l, rng.uniform(), rng.uniform()) - o;
-                let d2 = w.length_squared();
-                if d2 <= 0.0 {
-                    continue;
-                }
-                let d = d2.sqrt();
-                let cos_l = -mesh.surface_of(l).normal.dot(w) / d;
-                let cos_v = nv.dot(w) / d;
-                if cos_l <= 0.0 || cos_v <= 0.0 || tracer.bvh.occluded(o, w, 0.0, 1.0 - 1e-4) {
-                    continue;
-                }
-                // E cos cos / (pi d^2) over the density of picking the point.
-                let e = materials.emission[l];
-                h += e * (cos_v * cos_l * total as f32 / (std::f32::consts::PI * d2 * e.sum()));
-            }
-            h * (1.0 / samples as f32) + daylight
         })
         .collect();
     progress.finish();
@@ -149,12 +227,12 @@ pub(super) fn direct_light(
 
 /// The light sources' irradiance at the receiver `o` of vertex `v`
 /// (normal `n`) by shadow rays ([`at_receiver`]).
-fn sources(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: usize) -> Rgb {
+fn sources(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: u64) -> Rgb {
     let lights = tracer.mesh.lights();
     if lights.sources().is_empty() {
         return Rgb::BLACK;
     }
-    let mut rng = stream(seed, 0xd5, v as u64);
+    let mut rng = stream(seed, 0xd5, v);
     // The receiver already stands off the surface.
     at_receiver(tracer, lights, o - n * tracer.eps, n, &mut rng)
 }
