@@ -152,6 +152,9 @@ fn fine_cut_cornell_box_agrees_with_the_hemicube_and_the_reference() {
     hc.mesh.max_element_size = Some(30.0);
     let mut rc = hc;
     rc.solver.method = Method::Raycast;
+    // The same mesh for both: receiver refinement off (it splits the
+    // area light's penumbrae, 13 800 -> 32 592 elements).
+    rc.raycast.refine_passes = 0;
     let render = |s: &Settings| {
         let sol = Solution::compute(&scene, s, &Silent).unwrap();
         let (img, _) =

@@ -269,11 +269,10 @@ settings_group! {
             flag f32, [long,
                 help = "Ray-cast preprocess: relative difference between the direct light probed on an element and the value interpolated there that splits it [default: 0.25]"];
         /// The most elements the refinement may add (its memory budget:
-        /// about 1.3 kB an element through solve and render, measured on
-        /// Sibenik).
+        /// about 2 kB an element at peak, measured: Sibenik +211 MB for +96k).
         refine_max_elements: u32 = 100_000,
             flag u32, [long,
-                help = "Ray-cast preprocess: the most elements receiver refinement may add (its memory budget, about 1.3 kB each through solve and render) [default: 100000]"];
+                help = "Ray-cast preprocess: the most elements receiver refinement may add (its memory budget, about 2 kB each at peak, measured on Sibenik) [default: 100000]"];
     }
 }
 
