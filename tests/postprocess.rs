@@ -111,7 +111,10 @@ mode = "diffuse"
 
 #[test]
 fn an_ideal_mirror_returns_exactly_its_mirror_ray() {
-    let (sol, settings) = solve_toml(&mirror_room(0.8), |_| {});
+    let (sol, mut settings) = solve_toml(&mirror_room(0.8), |_| {});
+    // Both rays see the interpolated solution (with direct light at the
+    // pixel the mirror's ray would draw its own shadow-ray estimate).
+    settings.render.direct = twopass::scene::settings::DirectLighting::Interpolated;
     let post = Postprocess::new(&sol, &settings.render).unwrap();
     for (o, target) in [
         (Vec3::new(0.0, 1.5, -3.0), Vec3::new(0.3, 1.2, 3.999)),

@@ -10,10 +10,13 @@
 //! Emitting polygons (at most [`ANALYTIC_EMITTERS`]) are estimated with
 //! their exact unoccluded irradiance as a control variate: Lambert's
 //! contour formula gives each polygon's unshadowed irradiance `E_l`, a
-//! polygon is picked in proportion to it, a point `y` on it uniformly by
-//! area, and
+//! polygon is picked in proportion to it, a point `y` on it (uniformly by
+//! area for a small or far polygon, by solid angle for a large, near one,
+//! where the term becomes `L_l Omega_l cos (1 - V) / P_l`), and
 //!
-//!     E = sum_l E_l - (L_l cos cos' / r^2) A_l (1 - V(y)) / P_l,
+//! ```text
+//! E = sum_l E_l - (L_l cos cos' / r^2) A_l (1 - V(y)) / P_l,
+//! ```
 //!
 //! unbiased for any visibility `V`, and exact (no noise at all) where the
 //! polygon is wholly seen or its cosine-weighted light is all blocked
@@ -43,6 +46,12 @@ use super::Postprocess;
 /// exact unoccluded irradiance (the control variate); beyond, polygons
 /// are picked by power.
 pub const ANALYTIC_EMITTERS: usize = 64;
+
+/// Above this ratio of a polygon's area to its squared distance (about
+/// its solid angle, sr) directions are sampled in its solid angle; below,
+/// points by area, which is cheaper and as good where 1 / r^2 hardly
+/// varies over it (the Cornell box's light from the floor: 0.05).
+const NEAR_SOLID_ANGLE: f32 = 0.1;
 
 /// The lights a render samples at its pixels.
 pub(super) struct PixelLights {
@@ -147,22 +156,41 @@ impl PixelLights {
         if weight[l] <= 0.0 {
             return total;
         }
-        // A direction uniform in its solid angle: the term left to
-        // estimate is then L Omega cos (1 - V), free of the 1 / r^2 that
-        // makes area sampling of a large, near light noisy.
         let em = &self.emitters[l];
         let p_l = weight[l] / sum;
-        let pick = (x / weight[l]).clamp(0.0, 1.0 - f32::EPSILON);
-        let Some((dir, omega)) = em.sample_direction(p, pick, u.square) else {
-            return total;
+        // The point y and the term's unoccluded integrand over its density.
+        let (y, term) = if em.area > NEAR_SOLID_ANGLE * (em.corners[0] - p).length_squared() {
+            // Large and near: a direction uniform in its solid angle, so
+            // the term is L Omega cos, free of the 1 / r^2 that makes area
+            // sampling of such a light noisy.
+            let pick = (x / weight[l]).clamp(0.0, 1.0 - f32::EPSILON);
+            let Some((dir, omega)) = em.sample_direction(p, pick, u.square) else {
+                return total;
+            };
+            let cos = ns.dot(dir);
+            let denom = em.normal.dot(dir);
+            if cos <= 0.0 || denom >= 0.0 {
+                // Below the tangent plane: the clipped part, no term.
+                return total;
+            }
+            let y = p + dir * ((em.corners[0] - p).dot(em.normal) / denom);
+            (y, cos * omega)
+        } else {
+            // Small or far: a point uniform by area (cheaper; the 1 / r^2
+            // hardly varies over it).
+            let y = em.point(u.square.0, u.square.1);
+            let to = y - p;
+            let r2 = to.length_squared();
+            if r2 <= 0.0 {
+                return total;
+            }
+            let r = r2.sqrt();
+            let (cos, cos_l) = (ns.dot(to) / r, -em.normal.dot(to) / r);
+            if cos <= 0.0 || cos_l <= 0.0 {
+                return total;
+            }
+            (y, cos * cos_l * em.area / r2)
         };
-        let cos = ns.dot(dir);
-        let denom = em.normal.dot(dir);
-        if cos <= 0.0 || denom >= 0.0 {
-            // Below the tangent plane: the clipped part, no term.
-            return total;
-        }
-        let y = p + dir * ((em.corners[0] - p).dot(em.normal) / denom);
         let w = y - origin;
         if w.dot(ng) > 0.0 && !shadows.blocked(origin, w) {
             // Seen: the control variate's term vanishes.
@@ -172,7 +200,7 @@ impl PixelLights {
         tally.blocked += 1;
         // Not clamped: in an umbra the estimates scatter about zero, and
         // clamping each would brighten it (the pixel's sum is clamped).
-        total - em.radiance * (cos * omega / p_l)
+        total - em.radiance * (term / p_l)
     }
 
     /// The plain estimator for many polygons: one picked by power, a point
