@@ -8,21 +8,33 @@
 //!
 //!     cargo bench --bench gather            # best of 2
 //!     cargo bench --bench gather -- 5       # best of 5
+//!
+//! `-- rays [N]` measures the gather's ray casting alone, on one thread:
+//! 256 stratified cosine rays from every 8th vertex of Sibenik's mesh,
+//! traced one by one (`Bvh::intersect`) and as common-origin bundles
+//! (`Bvh::intersect_bundle`), interleaved, best of N rounds (default 5);
+//! it checks that both give the same hits.
 
 use std::path::Path;
 
+use std::time::Instant;
+
+use twopass::base::math::{cosine_hemisphere, hash_unit, Frame, Vec3};
 use twopass::base::progress::Silent;
 use twopass::scene::file;
 use twopass::scene::settings::Method;
+use twopass::visibility::accel::Bvh;
+use twopass::Mesh;
 use twopass::Solution;
 
 fn main() {
-    let runs: usize = std::env::args()
-        .skip(1)
-        .find_map(|a| a.parse().ok())
-        .unwrap_or(2);
+    let runs: Option<usize> = std::env::args().skip(1).find_map(|a| a.parse().ok());
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/sibenik/scene.toml");
     let mut f = file::load(&path).expect("examples/sibenik/scene.toml loads");
+    if std::env::args().any(|a| a == "rays") {
+        return rays(&f, runs.unwrap_or(5));
+    }
+    let runs = runs.unwrap_or(2);
     f.settings.solver.method = Method::Raycast;
     let threads = rayon::current_num_threads();
     let mut best: Option<twopass::radiosity::report::RaycastReport> = None;
@@ -56,5 +68,68 @@ fn main() {
             "{stage:<10} {rays:>12} {s:>9.2} {rate:>12.3} {:>16.3}",
             rate / threads as f64
         );
+    }
+}
+
+/// Rays per receiver, as the gather's default (16 x 16 strata).
+const GATHER_RAYS: u64 = 256;
+
+/// The gather's ray casting alone: single rays against bundles.
+fn rays(f: &file::SceneFile, rounds: usize) {
+    let mesh = Mesh::build(&f.scene, &f.settings.mesh).expect("meshes");
+    let (tris, _) = mesh.front_triangles();
+    let ids: Vec<u32> = (0..tris.len() as u32).collect();
+    let bvh = Bvh::build(&tris, &ids);
+    let eps = mesh.diagonal() * 1e-5;
+    let receivers: Vec<(Vec3, Vec<Vec3>)> = (0..mesh.n_vertices())
+        .step_by(8)
+        .map(|v| {
+            let n = mesh.normals()[v];
+            let frame = Frame::from_normal(n);
+            let dirs = (0..GATHER_RAYS)
+                .map(|k| {
+                    let a = ((k % 16) as f32 + hash_unit(v as u64, 2 * k)) / 16.0;
+                    let b = ((k / 16) as f32 + hash_unit(v as u64, 2 * k + 1)) / 16.0;
+                    frame.to_world(cosine_hemisphere(a, b))
+                })
+                .collect();
+            (mesh.positions()[v] + n * (2.0 * eps), dirs)
+        })
+        .collect();
+    let n_rays = receivers.len() as u64 * GATHER_RAYS;
+    let mut single = vec![None; n_rays as usize];
+    let mut bundle = vec![None; n_rays as usize];
+    let (mut best_single, mut best_bundle) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..rounds {
+        let t = Instant::now();
+        for ((o, dirs), out) in receivers
+            .iter()
+            .zip(single.chunks_mut(GATHER_RAYS as usize))
+        {
+            for (d, h) in dirs.iter().zip(out) {
+                *h = bvh.intersect(*o, *d, 0.0, f32::INFINITY);
+            }
+        }
+        best_single = best_single.min(t.elapsed().as_secs_f64());
+        let t = Instant::now();
+        for ((o, dirs), out) in receivers
+            .iter()
+            .zip(bundle.chunks_mut(GATHER_RAYS as usize))
+        {
+            bvh.intersect_bundle(*o, dirs, 0.0, f32::INFINITY, out);
+        }
+        best_bundle = best_bundle.min(t.elapsed().as_secs_f64());
+    }
+    let differ = single.iter().zip(&bundle).filter(|(a, b)| a != b).count();
+    assert_eq!(differ, 0, "bundles hit what single rays hit");
+    let hits = single.iter().filter(|h| h.is_some()).count();
+    println!(
+        "Sibenik, {} triangles, {} receivers x {GATHER_RAYS} rays ({hits} hit), one thread, best of {rounds}",
+        tris.len(),
+        receivers.len()
+    );
+    println!("{:<8} {:>9} {:>10}", "rays", "seconds", "M rays/s");
+    for (name, s) in [("single", best_single), ("bundle", best_bundle)] {
+        println!("{name:<8} {s:>9.3} {:>10.3}", n_rays as f64 / s * 1e-6);
     }
 }

@@ -18,6 +18,7 @@ use crate::base::progress::Progress;
 use crate::radiosity::direct_light::at_receiver;
 use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use crate::radiosity::vertex::fill_from_neighbours;
+use crate::visibility::accel::Hit;
 
 /// Receivers stand this share of the way from their vertex to the mean
 /// centre of its elements.
@@ -216,7 +217,7 @@ pub(super) fn gather(
     let out = (0..n_v)
         .into_par_iter()
         .with_min_len(CHUNK)
-        .map(|v| {
+        .map_init(GatherRays::default, |buf, v| {
             if v % CHUNK == 0 {
                 progress.advance(CHUNK.min(n_v - v) as u64);
             }
@@ -232,6 +233,7 @@ pub(super) fn gather(
             let mut rng = stream(seed, 0x9a7, v as u64);
             let (mut sum, mut valid, mut backs) = (Rgb::BLACK, 0u32, 0u32);
             let sky = mesh.lights().sky;
+            buf.clear();
             for k in 0..rays {
                 let (a, b) = if k < side * side {
                     (
@@ -241,10 +243,17 @@ pub(super) fn gather(
                 } else {
                     (rng.uniform(), rng.uniform())
                 };
-                let d = cosine_direction(&frame, a, b);
+                buf.dirs.push(cosine_direction(&frame, a, b));
+                buf.pick.push(rng.uniform());
+            }
+            let o = receivers.origin[v];
+            buf.hits.resize(buf.dirs.len(), None);
+            tracer.first_hits(o, &buf.dirs, &mut buf.hits);
+            for k in 0..rays as usize {
+                let (d, hit) = (buf.dirs[k], buf.hits[k]);
                 let mut near_back = false;
                 let mut first = true;
-                let escape = tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
+                let escape = tracer.follow_from(o, d, buf.pick[k], hit, |l| {
                     if first && l.back {
                         backs += 1;
                         near_back = l.t < receivers.near[v];
@@ -268,6 +277,23 @@ pub(super) fn gather(
         .collect();
     progress.finish();
     out
+}
+
+/// One receiver's gather rays (reused from receiver to receiver): their
+/// directions, the numbers that pick a window's side, their first hits.
+#[derive(Default)]
+struct GatherRays {
+    dirs: Vec<Vec3>,
+    pick: Vec<f32>,
+    hits: Vec<Option<Hit>>,
+}
+
+impl GatherRays {
+    fn clear(&mut self) {
+        self.dirs.clear();
+        self.pick.clear();
+        self.hits.clear();
+    }
 }
 
 /// Vertex radiosity B = E + kd H + td H(twin) from the irradiance `h` at

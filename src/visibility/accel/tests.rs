@@ -157,3 +157,122 @@ fn empty_and_single_triangle_hierarchies_work() {
     assert!(bvh.intersect(Vec3::ZERO, Vec3::Z, 0.0, 1.5).is_none());
     assert!(bvh.intersect(Vec3::ZERO, -Vec3::Z, 0.0, 1e9).is_none());
 }
+
+/// Every ray of `dirs` from `o` traced as a bundle gets exactly the
+/// single-ray answer (`t`, `id`, `u`, `v` bit for bit); returns how many hit.
+fn bundle_matches_single_rays(bvh: &Bvh, o: Vec3, dirs: &[Vec3], t_min: f32, t_max: f32) -> usize {
+    let mut got = vec![None; dirs.len()];
+    bvh.intersect_bundle(o, dirs, t_min, t_max, &mut got);
+    for (k, (&d, g)) in dirs.iter().zip(&got).enumerate() {
+        assert_eq!(
+            *g,
+            bvh.intersect(o, d, t_min, t_max),
+            "ray {k} from {o} along {d}"
+        );
+    }
+    got.iter().filter(|h| h.is_some()).count()
+}
+
+/// Bundles of rays from common origins (more rays than a packet, and a
+/// packet's remainder), in every direction and in cut `t` ranges, hit
+/// what single rays hit, which is the brute-force nearest hit.
+#[test]
+fn bundles_equal_single_rays_hit_for_hit() {
+    let tris = random_soup(3000);
+    let ids: Vec<u32> = (0..tris.len() as u32).collect();
+    let bvh = Bvh::build(&tris, &ids);
+    let flat = flatten(&tris, &ids);
+    let mut hits = 0;
+    for k in 0..40u64 {
+        let h = |s: u64, i: u64| hash_unit(s, 1000 * k + i);
+        let o = Vec3::new(h(21, 0), h(21, 1), h(21, 2)) * 10.0 - 5.0;
+        let n = 1 + (h(22, 0) * 3.0 * PACKET as f32) as usize;
+        let mut dirs: Vec<Vec3> = (0..n as u64)
+            .map(|i| {
+                Vec3::new(
+                    h(23, 3 * i) - 0.5,
+                    h(23, 3 * i + 1) - 0.5,
+                    h(23, 3 * i + 2) - 0.5,
+                )
+            })
+            .collect();
+        // Axis-aligned rays too (zero direction components).
+        dirs.extend([Vec3::X, -Vec3::Y, Vec3::Z, Vec3::new(0.0, 0.6, -0.8)]);
+        let (t_min, t_max) = if k % 2 == 0 {
+            (0.0, f32::INFINITY)
+        } else {
+            (h(24, 0), 1.0 + h(24, 1) * 6.0)
+        };
+        hits += bundle_matches_single_rays(&bvh, o, &dirs, t_min, t_max);
+        for &d in dirs.iter().take(20) {
+            assert_eq!(
+                bvh.intersect(o, d, t_min, t_max),
+                brute(&flat, o, d, t_min, t_max)
+            );
+        }
+    }
+    assert!(hits > 1000, "the rays hit something: {hits}");
+    // An empty hierarchy and an empty bundle.
+    let mut none = [Some(Hit {
+        t: 1.0,
+        id: 0,
+        u: 0.0,
+        v: 0.0,
+    })];
+    Bvh::build(&[], &[]).intersect_bundle(Vec3::ZERO, &[Vec3::Z], 0.0, 1.0, &mut none);
+    assert_eq!(none, [None]);
+    bvh.intersect_bundle(Vec3::ZERO, &[], 0.0, 1.0, &mut []);
+}
+
+/// Ties: a grid of unit quads in z = 1 whose every triangle is there four
+/// times (different ids, so copies land in different leaves), seen from
+/// common origins by rays aimed at the grid's vertices and edges and along
+/// its lines (grazing edges, lying in boxes' planes). Many rays meet several
+/// triangles at exactly their nearest distance; the bundle keeps the one
+/// the single-ray walk keeps, every time.
+#[test]
+fn bundle_ties_resolve_as_single_rays_do() {
+    let mut tris = Vec::new();
+    for i in -4..4 {
+        for j in -4..4 {
+            let (x, y) = (i as f32, j as f32);
+            let p = |a: f32, b: f32| Vec3::new(x + a, y + b, 1.0);
+            for _ in 0..4 {
+                tris.push([p(0.0, 0.0), p(1.0, 0.0), p(1.0, 1.0)]);
+                tris.push([p(0.0, 0.0), p(1.0, 1.0), p(0.0, 1.0)]);
+            }
+        }
+    }
+    let ids: Vec<u32> = (0..tris.len() as u32).collect();
+    let bvh = Bvh::build(&tris, &ids);
+    let flat = flatten(&tris, &ids);
+    let mut tied = 0;
+    for o in [
+        Vec3::ZERO,
+        Vec3::new(0.5, -0.25, 0.0),
+        Vec3::new(-3.0, 2.0, -1.0),
+    ] {
+        let mut dirs = Vec::new();
+        for i in -8..=8 {
+            for j in -8..=8 {
+                dirs.push(Vec3::new(i as f32 * 0.5, j as f32 * 0.5, 1.0) - o);
+            }
+        }
+        dirs.extend([Vec3::new(0.6, 0.0, 0.8), Vec3::new(0.0, 0.6, 0.8), Vec3::Z]);
+        let hits = bundle_matches_single_rays(&bvh, o, &dirs, 0.0, f32::INFINITY);
+        assert!(hits * 2 > dirs.len(), "{hits} of {}", dirs.len());
+        for &d in &dirs {
+            let Some(best) = brute(&flat, o, d, 0.0, f32::INFINITY) else {
+                continue;
+            };
+            let at_best = flat
+                .iter()
+                .filter(|t| {
+                    intersect_triangle(t, o, d, 0.0, f32::INFINITY).is_some_and(|h| h.t == best.t)
+                })
+                .count();
+            tied += (at_best > 1) as usize;
+        }
+    }
+    assert!(tied > 200, "rays meeting ties: {tied}");
+}
