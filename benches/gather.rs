@@ -9,11 +9,10 @@
 //!     cargo bench --bench gather            # best of 2
 //!     cargo bench --bench gather -- 5       # best of 5
 //!
-//! `-- rays [N]` measures the gather's ray casting alone, on one thread:
-//! 256 stratified cosine rays from every 8th vertex of Sibenik's mesh,
-//! traced one by one (`Bvh::intersect`) and as common-origin bundles
-//! (`Bvh::intersect_bundle`), interleaved, best of N rounds (default 5);
-//! it checks that both give the same hits.
+//! `-- rays [N]` measures the gather's ray casting alone (no shading), on
+//! one thread: 256 stratified cosine rays from every 8th vertex of
+//! Sibenik's mesh, closest hits by `Bvh::intersect`, best of N rounds
+//! (default 5): the traversal's share of the gather figure.
 
 use std::path::Path;
 
@@ -98,8 +97,7 @@ fn rays(f: &file::SceneFile, rounds: usize) {
         .collect();
     let n_rays = receivers.len() as u64 * GATHER_RAYS;
     let mut single = vec![None; n_rays as usize];
-    let mut bundle = vec![None; n_rays as usize];
-    let (mut best_single, mut best_bundle) = (f64::INFINITY, f64::INFINITY);
+    let mut best_single = f64::INFINITY;
     for _ in 0..rounds {
         let t = Instant::now();
         for ((o, dirs), out) in receivers
@@ -111,25 +109,15 @@ fn rays(f: &file::SceneFile, rounds: usize) {
             }
         }
         best_single = best_single.min(t.elapsed().as_secs_f64());
-        let t = Instant::now();
-        for ((o, dirs), out) in receivers
-            .iter()
-            .zip(bundle.chunks_mut(GATHER_RAYS as usize))
-        {
-            bvh.intersect_bundle(*o, dirs, 0.0, f32::INFINITY, out);
-        }
-        best_bundle = best_bundle.min(t.elapsed().as_secs_f64());
     }
-    let differ = single.iter().zip(&bundle).filter(|(a, b)| a != b).count();
-    assert_eq!(differ, 0, "bundles hit what single rays hit");
     let hits = single.iter().filter(|h| h.is_some()).count();
     println!(
         "Sibenik, {} triangles, {} receivers x {GATHER_RAYS} rays ({hits} hit), one thread, best of {rounds}",
         tris.len(),
         receivers.len()
     );
-    println!("{:<8} {:>9} {:>10}", "rays", "seconds", "M rays/s");
-    for (name, s) in [("single", best_single), ("bundle", best_bundle)] {
-        println!("{name:<8} {s:>9.3} {:>10.3}", n_rays as f64 / s * 1e-6);
-    }
+    println!(
+        "closest hits {best_single:.3} s, {:.3} M rays/s",
+        n_rays as f64 / best_single * 1e-6
+    );
 }

@@ -9,7 +9,7 @@ use crate::base::color::Rgb;
 use crate::base::math::{cosine_hemisphere, hash_u64, Frame, HashStream, Vec3};
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::scene::settings::{Mode, Settings};
-use crate::visibility::accel::{Bvh, Hit};
+use crate::visibility::accel::Bvh;
 
 /// Where a ray lands: the element (on the side it was met), the vertices
 /// of the triangle it met with their interpolation weights, and the
@@ -122,41 +122,15 @@ impl<'a> Tracer<'a> {
     /// throughput) when it meets nothing more: there it sees the sky.
     pub fn follow(
         &self,
-        o: Vec3,
-        d: Vec3,
-        u: f32,
-        land: impl FnMut(Landing),
-    ) -> Option<(Vec3, Rgb)> {
-        let first = self.bvh.intersect(o, d, 0.0, f32::INFINITY);
-        self.follow_from(o, d, u, first, land)
-    }
-
-    /// The first surface each ray from `o` along `dirs[i]` meets, into
-    /// `out[i]` (`Bvh::intersect_bundle`: the rays of one receiver traced
-    /// as common-origin packets), for [`Tracer::follow_from`].
-    pub fn first_hits(&self, o: Vec3, dirs: &[Vec3], out: &mut [Option<Hit>]) {
-        self.bvh.intersect_bundle(o, dirs, 0.0, f32::INFINITY, out);
-    }
-
-    /// [`Tracer::follow`] given the ray's first hit (`first`, as
-    /// [`Tracer::first_hits`] finds it).
-    pub fn follow_from(
-        &self,
         mut o: Vec3,
         mut d: Vec3,
         mut u: f32,
-        first: Option<Hit>,
         mut land: impl FnMut(Landing),
     ) -> Option<(Vec3, Rgb)> {
         let mut throughput = Rgb::WHITE;
         let mut through_window = false;
         for depth in 0..=self.mirror_depth {
-            let hit = if depth == 0 {
-                first
-            } else {
-                self.bvh.intersect(o, d, 0.0, f32::INFINITY)
-            };
-            let Some(hit) = hit else {
+            let Some(hit) = self.bvh.intersect(o, d, 0.0, f32::INFINITY) else {
                 return Some((d, throughput));
             };
             let (front, k) = self.triangles[hit.id as usize];

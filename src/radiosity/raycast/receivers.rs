@@ -18,7 +18,6 @@ use crate::base::progress::Progress;
 use crate::radiosity::direct_light::at_receiver;
 use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Landing, Tracer};
 use crate::radiosity::vertex::fill_from_neighbours;
-use crate::visibility::accel::Hit;
 
 /// Receivers stand this share of the way from their vertex to the mean
 /// centre of its elements.
@@ -217,7 +216,7 @@ pub(super) fn gather(
     let out = (0..n_v)
         .into_par_iter()
         .with_min_len(CHUNK)
-        .map_init(GatherRays::default, |buf, v| {
+        .map(|v| {
             if v % CHUNK == 0 {
                 progress.advance(CHUNK.min(n_v - v) as u64);
             }
@@ -233,7 +232,6 @@ pub(super) fn gather(
             let mut rng = stream(seed, 0x9a7, v as u64);
             let (mut sum, mut valid, mut backs) = (Rgb::BLACK, 0u32, 0u32);
             let sky = mesh.lights().sky;
-            buf.clear();
             for k in 0..rays {
                 let (a, b) = if k < side * side {
                     (
@@ -243,17 +241,10 @@ pub(super) fn gather(
                 } else {
                     (rng.uniform(), rng.uniform())
                 };
-                buf.dirs.push(cosine_direction(&frame, a, b));
-                buf.pick.push(rng.uniform());
-            }
-            let o = receivers.origin[v];
-            buf.hits.resize(buf.dirs.len(), None);
-            tracer.first_hits(o, &buf.dirs, &mut buf.hits);
-            for k in 0..rays as usize {
-                let (d, hit) = (buf.dirs[k], buf.hits[k]);
+                let d = cosine_direction(&frame, a, b);
                 let mut near_back = false;
                 let mut first = true;
-                let escape = tracer.follow_from(o, d, buf.pick[k], hit, |l| {
+                let escape = tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
                     if first && l.back {
                         backs += 1;
                         near_back = l.t < receivers.near[v];
@@ -277,23 +268,6 @@ pub(super) fn gather(
         .collect();
     progress.finish();
     out
-}
-
-/// One receiver's gather rays (reused from receiver to receiver): their
-/// directions, the numbers that pick a window's side, their first hits.
-#[derive(Default)]
-struct GatherRays {
-    dirs: Vec<Vec3>,
-    pick: Vec<f32>,
-    hits: Vec<Option<Hit>>,
-}
-
-impl GatherRays {
-    fn clear(&mut self) {
-        self.dirs.clear();
-        self.pick.clear();
-        self.hits.clear();
-    }
 }
 
 /// Vertex radiosity B = E + kd H + td H(twin) from the irradiance `h` at

@@ -78,11 +78,10 @@ const COUNT_SHIFT: u32 = 29;
 const INDEX_MASK: u32 = (1 << COUNT_SHIFT) - 1;
 /// An empty child lane.
 const EMPTY: u32 = u32::MAX;
-/// Traversal stack entries kept on the machine stack, in three sizes (each
-/// query zeroes its stack: 2 KiB for the largest, which was 3 % of
-/// Sibenik's gather); deeper trees still use a heap stack.
+/// Traversal stack entries kept on the machine stack, for shallow trees and
+/// for deeper ones (which need more zeroing per query); deeper still use a
+/// heap stack.
 const SHORT_STACK: usize = 32;
-const MID_STACK: usize = 64;
 const STACK: usize = 256;
 
 /// A ray hit: distance along the (unnormalised) direction, the triangle's
@@ -226,7 +225,14 @@ impl Bvh {
         // A zero direction component would give 0 * inf = NaN in the slab
         // test for a ray lying in a node's boundary plane (and miss it);
         // a tiny finite component keeps that plane inside.
-        let inv = bundle::safe_inverse(d);
+        let inv = Vec3::ONE
+            / d.map(|c| {
+                if c.abs() < 1e-30 {
+                    1e-30f32.copysign(c)
+                } else {
+                    c
+                }
+            });
         let ray = Ray4 {
             o: [Vec4::splat(o.x), Vec4::splat(o.y), Vec4::splat(o.z)],
             d: [Vec4::splat(d.x), Vec4::splat(d.y), Vec4::splat(d.z)],
@@ -240,9 +246,6 @@ impl Bvh {
         };
         if self.stack_need <= SHORT_STACK {
             let mut stack = [(0u32, 0f32); SHORT_STACK];
-            self.walk::<ANY>(&ray, t_max, &mut stack)
-        } else if self.stack_need <= MID_STACK {
-            let mut stack = [(0u32, 0f32); MID_STACK];
             self.walk::<ANY>(&ray, t_max, &mut stack)
         } else if self.stack_need <= STACK {
             let mut stack = [(0u32, 0f32); STACK];
@@ -459,9 +462,7 @@ fn intersect_triangle(t: &Tri, o: Vec3, d: Vec3, t_min: f32, t_max: f32) -> Opti
 }
 
 mod build;
-mod bundle;
 mod shadow;
-pub use bundle::PACKET;
 pub use shadow::MAX_SHEETS;
 #[cfg(test)]
 mod tests;
