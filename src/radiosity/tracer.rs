@@ -26,12 +26,27 @@ pub(super) struct Landing {
     pub through_window: bool,
 }
 
+/// What a hit on a BVH triangle needs of the mesh, in one 32-byte line:
+/// the front element, its surface normal, its twin and the triangle's
+/// three vertex ids. Reading these from the mesh (the triangle's element
+/// and corner, the element, its patch, its surface) was four dependent
+/// cache misses after every hit, about a fifth of the gather's time on
+/// Sibenik (BENCHMARKS.md, issue 19).
+#[derive(Debug, Clone, Copy)]
+#[repr(align(32))]
+struct Front {
+    normal: Vec3,
+    element: u32,
+    twin: u32,
+    vertices: [u32; 3],
+}
+
 /// The mesh as rays see it.
 pub(super) struct Tracer<'a> {
     pub mesh: &'a Mesh,
     pub bvh: Bvh,
-    /// BVH id -> (element, first corner of the sub-triangle).
-    triangles: Vec<(u32, u8)>,
+    /// Per BVH id, its triangle's [`Front`].
+    fronts: Vec<Front>,
     /// Per element, its window (index into `windows`) or `u32::MAX`.
     window_of: Vec<u32>,
     /// (reflect, filter, plane normal) of each window.
@@ -48,6 +63,19 @@ impl<'a> Tracer<'a> {
         let (tris, triangles) = mesh.front_triangles();
         let ids: Vec<u32> = (0..tris.len() as u32).collect();
         let bvh = Bvh::build(&tris, &ids);
+        let fronts = triangles
+            .iter()
+            .map(|&(e, k)| {
+                let el = &mesh.elements()[e as usize];
+                let k = k as usize;
+                Front {
+                    normal: mesh.surface_of(e as usize).normal,
+                    element: e,
+                    twin: el.twin,
+                    vertices: [el.vertices[0], el.vertices[k], el.vertices[k + 1]],
+                }
+            })
+            .collect();
         let depth = if settings.solver.mode == Mode::Full {
             settings.hemicube.mirror_depth
         } else {
@@ -95,7 +123,7 @@ impl<'a> Tracer<'a> {
         Tracer {
             mesh,
             bvh,
-            triangles,
+            fronts,
             window_of,
             windows,
             mirror_depth: depth,
@@ -133,16 +161,13 @@ impl<'a> Tracer<'a> {
             let Some(hit) = self.bvh.intersect(o, d, 0.0, f32::INFINITY) else {
                 return Some((d, throughput));
             };
-            let (front, k) = self.triangles[hit.id as usize];
-            let el = &self.mesh.elements()[front as usize];
-            let normal = self.mesh.surface_of(front as usize).normal;
-            let k = k as usize;
-            let vs = [el.vertices[0], el.vertices[k], el.vertices[k + 1]];
+            let f = &self.fronts[hit.id as usize];
+            let (front, vs) = (f.element, f.vertices);
             let weights = [1.0 - hit.u - hit.v, hit.u, hit.v];
-            let (element, vertices, back) = if normal.dot(d) < 0.0 {
+            let (element, vertices, back) = if f.normal.dot(d) < 0.0 {
                 (front, vs, false)
-            } else if el.twin != NO_TWIN {
-                (el.twin, vs.map(|v| self.twin_vertex[v as usize]), false)
+            } else if f.twin != NO_TWIN {
+                (f.twin, vs.map(|v| self.twin_vertex[v as usize]), false)
             } else {
                 (front, vs, true)
             };
@@ -187,13 +212,11 @@ impl<'a> Tracer<'a> {
     /// blocks, as do backs of one-sided faces).
     pub fn transmittance(&self, o: Vec3, d: Vec3, t_max: f32) -> Rgb {
         self.bvh.transmittance(o, d, t_max, self.eps, |hit| {
-            let (front, _) = self.triangles[hit.id as usize];
-            let el = &self.mesh.elements()[front as usize];
-            let normal = self.mesh.surface_of(front as usize).normal;
-            let element = if normal.dot(d) < 0.0 {
-                front
-            } else if el.twin != NO_TWIN {
-                el.twin
+            let f = &self.fronts[hit.id as usize];
+            let element = if f.normal.dot(d) < 0.0 {
+                f.element
+            } else if f.twin != NO_TWIN {
+                f.twin
             } else {
                 return None;
             };
@@ -270,9 +293,8 @@ pub(super) fn buried_elements(tracer: &Tracer, seed: u64) -> Vec<bool> {
                 let b = ((k / 4) as f32 + rng.uniform()) / 4.0;
                 let d = cosine_direction(&frame, a, b);
                 if let Some(hit) = tracer.bvh.intersect(o, d, 0.0, f32::INFINITY) {
-                    let (front, _) = tracer.triangles[hit.id as usize];
-                    let el = &mesh.elements()[front as usize];
-                    if el.twin == NO_TWIN && mesh.surface_of(front as usize).normal.dot(d) >= 0.0 {
+                    let f = &tracer.fronts[hit.id as usize];
+                    if f.twin == NO_TWIN && f.normal.dot(d) >= 0.0 {
                         backs += 1;
                     }
                 }
