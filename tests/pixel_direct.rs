@@ -248,3 +248,25 @@ fn a_furnace_shows_le_over_one_minus_rho_with_direct_light_at_the_pixel() {
         }
     }
 }
+
+/// An emitter wider than `PIXEL_EMITTER_SPACINGS` receiver spacings (a
+/// 30 m ceiling over 1 m elements) stays in the solution: the per-pixel
+/// render is the interpolated one, bit for bit, and lit (the direct light
+/// is neither added twice nor lost).
+#[test]
+fn a_wide_emitter_stays_in_the_solution() {
+    let text = format!(
+        "{}[materials]\nwhite = {{ kd = 0.5 }}\nlamp = {{ kd = 0, emission = 1 }}\n{}[[objects]]\nmaterial = \"lamp\"\npolygon = [[-15, 3, -15], [15, 3, -15], [15, 3, 15], [-15, 3, 15]]\n[mesh]\nmax_patch_size = 4\nmax_element_size = 1\n",
+        camera_down(2.5, 4.0, 24),
+        plane("white", 20.0)
+    );
+    for method in METHODS {
+        let pixel = render(&text, method, DirectLighting::Pixel);
+        let interpolated = render(&text, method, DirectLighting::Interpolated);
+        assert_eq!(pixel.pixels(), interpolated.pixels(), "{method:?}");
+        let mean = pixel.pixels().iter().map(|p| p.r() as f64).sum::<f64>() / 576.0;
+        // Under a 30 m square 3 m up, the floor's middle sees most of it:
+        // L = rho L_e F with F near 0.9.
+        assert!(mean > 0.35 && mean < 0.5, "{method:?}: mean {mean}");
+    }
+}

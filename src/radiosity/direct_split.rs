@@ -64,6 +64,21 @@ pub const PIXEL_EMITTER_SPACINGS: f64 = 16.0;
 /// says yes and whose surface is small enough to be sampled per pixel
 /// ([`PIXEL_EMITTER_SPACINGS`]), ascending.
 pub(crate) fn emitting_patches(mesh: &Mesh, sampled: impl Fn(usize) -> bool) -> Vec<u32> {
+    emitting_patches_within(mesh, sampled, PIXEL_EMITTER_SPACINGS)
+}
+
+/// Whether every emitting patch `sampled` names is small enough to be
+/// sampled per pixel ([`emitting_patches`] leaves none out).
+pub(crate) fn all_small(mesh: &Mesh, sampled: impl Fn(usize) -> bool + Copy) -> bool {
+    emitting_patches(mesh, sampled) == emitting_patches_within(mesh, sampled, f64::INFINITY)
+}
+
+/// [`emitting_patches`] with surfaces up to `spacings` receiver spacings.
+fn emitting_patches_within(
+    mesh: &Mesh,
+    sampled: impl Fn(usize) -> bool,
+    spacings: f64,
+) -> Vec<u32> {
     let n = mesh.elements().len().max(1);
     let total: f64 = mesh.elements().iter().map(|e| e.area).sum();
     let spacing = (total / n as f64).sqrt();
@@ -73,7 +88,7 @@ pub(crate) fn emitting_patches(mesh: &Mesh, sampled: impl Fn(usize) -> bool) -> 
     }
     let small = |e: usize| {
         let s = mesh.patch_of(e).surface as usize;
-        surface_area[s].sqrt() <= PIXEL_EMITTER_SPACINGS * spacing
+        surface_area[s].sqrt() <= spacings * spacing
     };
     let mut out: Vec<u32> = (0..mesh.elements().len())
         .filter(|&e| sampled(e) && mesh.emitted_radiosity(e).max_component() > 0.0 && small(e))

@@ -43,7 +43,7 @@ use crate::base::error::{Error, Result};
 use crate::base::progress::Progress;
 use crate::mesh::{Mesh, NO_TWIN};
 use crate::radiosity::direct_light;
-use crate::radiosity::direct_split::{emitting_patches, DirectSplit};
+use crate::radiosity::direct_split::{all_small, emitting_patches, DirectSplit};
 use crate::radiosity::report::{
     MethodReport, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
 };
@@ -453,14 +453,34 @@ impl<'a> Stages<'a> {
         let irradiance: Vec<Option<Rgb>> = (0..receivers.len())
             .map(|v| (!gathered[v].1).then(|| direct[v] + gathered[v].0))
             .collect();
+        // The renderer adds back the light sources' direct light and, when
+        // every sampled emitter is small enough for it, the emitters'
+        // (`emitting_patches`); otherwise the emitters' direct light stays
+        // here with the rest, as the vertices' estimate does not keep it
+        // per emitter.
+        let m = &self.materials;
+        let all_small = all_small(self.mesh, |e| m.light[e]);
+        let kept = if all_small || self.mesh.lights().sources().is_empty() {
+            None
+        } else {
+            Some(receivers::source_light(tracer, receivers, self.seed))
+        };
         let indirect: Vec<Option<Rgb>> = (0..receivers.len())
-            .map(|v| (!gathered[v].1).then_some(gathered[v].0))
+            .map(|v| {
+                (!gathered[v].1).then(|| match (&kept, all_small) {
+                    (_, true) => gathered[v].0,
+                    (Some(src), false) => gathered[v].0 + direct[v] - src[v],
+                    (None, false) => gathered[v].0 + direct[v],
+                })
+            })
             .collect();
         report.buried_vertices = gathered.iter().filter(|g| g.1).count();
-        let m = &self.materials;
         let vertex_radiosity = receivers::radiosity(tracer, receivers, m, &irradiance, &irradiance);
         let split = DirectSplit {
-            emitters: emitting_patches(self.mesh, |e| m.light[e]),
+            emitters: match all_small {
+                true => emitting_patches(self.mesh, |e| m.light[e]),
+                false => Vec::new(),
+            },
             vertex_radiosity: receivers::radiosity(tracer, receivers, m, &indirect, &irradiance),
         };
         let element_radiosity = self

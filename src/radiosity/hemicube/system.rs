@@ -137,11 +137,12 @@ pub(super) fn direct_split(
     buried: &[bool],
 ) -> DirectSplit {
     let emitters = emitting_patches(mesh, |_| true);
-    let patch_emission: Vec<Rgb> = mesh
-        .patches()
-        .iter()
-        .map(|p| mesh.emitted_radiosity(p.elements.start as usize))
-        .collect();
+    // Only the emitters the renderer samples leave the rest.
+    let mut patch_emission = vec![Rgb::BLACK; mesh.patches().len()];
+    for &p in &emitters {
+        let start = mesh.patches()[p as usize].elements.start as usize;
+        patch_emission[p as usize] = mesh.emitted_radiosity(start);
+    }
     let rest: Vec<Rgb> = (0..mesh.elements().len())
         .map(|e| {
             let mut h = sources.get(e).copied().unwrap_or(Rgb::BLACK);

@@ -225,6 +225,20 @@ pub(super) fn direct_light(
     out
 }
 
+/// The light sources' part of [`direct_light`] at every receiver, the
+/// same shadow rays (each vertex's streams its own).
+pub(super) fn source_light(tracer: &Tracer, receivers: &Receivers, seed: u64) -> Vec<Rgb> {
+    let mesh = tracer.mesh;
+    (0..receivers.len())
+        .into_par_iter()
+        .with_min_len(CHUNK)
+        .map(|v| match receivers.origin(v) {
+            None => Rgb::BLACK,
+            Some(o) => sources(tracer, o, mesh.normals()[v], seed, v as u64),
+        })
+        .collect()
+}
+
 /// The light sources' irradiance at the receiver `o` of vertex `v`
 /// (normal `n`) by shadow rays ([`at_receiver`]).
 fn sources(tracer: &Tracer, o: Vec3, n: Vec3, seed: u64, v: u64) -> Rgb {
