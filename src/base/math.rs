@@ -214,8 +214,9 @@ pub fn hash_unit(seed: u64, index: u64) -> f32 {
 }
 
 /// A pseudo-random permutation of `0..n` indexed by `seed` (Kensler 2013,
-/// "Correlated Multi-Jittered Sampling": a hash that is a bijection on the
-/// next power of two, walked until it lands below `n`): where `i` goes.
+/// "Correlated Multi-Jittered Sampling", Pixar: a hash that is a bijection
+/// on the next power of two, walked until it lands below `n`): where `i`
+/// goes. Shared by the path tracer's and the postprocess's stratification.
 pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
     debug_assert!(i < n);
     if n <= 1 {
@@ -251,7 +252,9 @@ pub fn permute(mut i: u32, n: u32, seed: u32) -> u32 {
             break;
         }
     }
-    (i.wrapping_add(p)) % n
+    // In 64 bits: Kensler's 32-bit `(i + p) % n` wraps for large `p`, and
+    // is then no bijection.
+    ((u64::from(i) + u64::from(p)) % u64::from(n)) as u32
 }
 
 /// A deterministic stream of uniform numbers in [0, 1): SplitMix64 steps
@@ -284,7 +287,7 @@ mod tests {
     #[test]
     fn permute_is_a_bijection_of_0_to_n() {
         for n in [1u32, 2, 3, 7, 16, 64, 100, 256, 1000] {
-            for seed in [0u32, 1, 0xdead_beef, 12345] {
+            for seed in [0u32, 1, 0xdead_beef, 12345, u32::MAX] {
                 let mut seen = vec![false; n as usize];
                 for i in 0..n {
                     let j = permute(i, n, seed);

@@ -41,7 +41,7 @@ use rayon::prelude::*;
 use crate::base::color::Rgb;
 use crate::base::error::{Error, Result};
 use crate::base::image::Image;
-use crate::base::math::{self, hash_u64, HashStream, Vec3};
+use crate::base::math::{self, hash_u64, permute, HashStream, Vec3};
 use crate::base::progress::Progress;
 use crate::scene::camera::Camera;
 use crate::scene::light::Lights;
@@ -299,43 +299,6 @@ pub fn pixel_offset(k: u32, n: u32, key: u64, u: f32, v: f32) -> (f32, f32) {
     // Below 1 even where the jitter rounds up.
     let at = |c: u32, t: f32| ((c as f32 + t) / side).min(1.0 - f32::EPSILON);
     (at(cx, u), at(cy, v))
-}
-
-/// A pseudo-random permutation of `0..len` keyed by `key`: Kensler's
-/// hash-based permutation ("Correlated Multi-Jittered Sampling", Pixar
-/// 2013), cycle-walking to stay below `len`.
-pub fn permute(mut i: u32, len: u32, key: u32) -> u32 {
-    let mut w = len - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
-    let p = key;
-    loop {
-        i ^= p;
-        i = i.wrapping_mul(0xe170893d);
-        i ^= p >> 16;
-        i ^= (i & w) >> 4;
-        i ^= p >> 8;
-        i = i.wrapping_mul(0x0929eb3f);
-        i ^= p >> 23;
-        i ^= (i & w) >> 1;
-        i = i.wrapping_mul(1 | p >> 27);
-        i = i.wrapping_mul(0x6935fa69);
-        i ^= (i & w) >> 11;
-        i = i.wrapping_mul(0x74dcb303);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0x9e501cc3);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0xc860a3df);
-        i &= w;
-        i ^= i >> 5;
-        if i < len {
-            // In 64 bits: Kensler's 32-bit `(i + p) % l` wraps for large p.
-            return ((u64::from(i) + u64::from(p)) % u64::from(len)) as u32;
-        }
-    }
 }
 
 /// Path-traces `scene` as seen by `camera`: box-filtered pixels, linear
