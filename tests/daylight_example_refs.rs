@@ -40,10 +40,12 @@ fn point_sun(text: String) -> String {
 ///   1e-5 of the scene's diagonal, 11 cm with the 4 km ground) light
 ///   leaked through the room's corners: the wall was +11 % here, +28 %
 ///   under the sky alone.
-/// - Two-pass (the file's settings): binned L1 below 6 % (measured 4.4 %:
-///   the sun patch's edges on the mesh), every region within 3 % (measured
-///   -1.0 to -1.5 % on the wall and the floor in the shade, -0.6 % on the
-///   sun patch, +0.2 % on the window).
+/// - Two-pass (the file's settings): binned L1 below 4 % (measured 3.0 %
+///   with the sun's direct light at the pixel; 4.4 % with it interpolated,
+///   the sun patch's edges on the mesh, when the bound was 6 %), every
+///   region within 3 % (measured -1.0 to -1.5 % on the wall and the floor
+///   in the shade, -0.2 % on the sun patch (-0.6 % interpolated), +0.2 %
+///   on the window).
 #[test]
 fn daylight_room_example_matches_mitsuba() {
     let dir = common::data("daylight_room");
@@ -71,7 +73,7 @@ fn daylight_room_example_matches_mitsuba() {
             &tp,
             Bounds {
                 rmse: f64::INFINITY,
-                l1: 0.06,
+                l1: 0.04,
                 regions: vec![(-0.03, 0.03); 4],
             },
         ),

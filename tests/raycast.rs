@@ -135,9 +135,11 @@ fn furnace_of_fifty_thousand_triangles_holds_at_every_vertex() {
 /// triangles (3 800 triangles), solved by the hemi-cube
 /// (one patch per triangle) and by the ray-cast preprocess, 128 x 128.
 /// Elements of at most 30 mm: 14 000 of them, each hemi-cube seeing 3 800
-/// patches. Measured: the two images differ by 2.3 % clamped relative RMSE;
-/// against the Mitsuba reference (box-filtered to 128 x 128) hemi-cube
-/// 2.5 %, ray cast 2.6 %. Bounds: 3.5 % between them, 4 % each against the
+/// patches. Measured, with direct light at the pixel: the two images differ
+/// by 1.8 % clamped relative RMSE; against the Mitsuba reference
+/// (box-filtered to 128 x 128) hemi-cube 2.7 %, ray cast 3.2 % (2.3, 2.5
+/// and 2.6 % interpolated: at 128 x 128 the 16 estimates a pixel leave
+/// penumbra noise the vertices' 64 rays did not). Bounds: 3.5 % between them, 4 % each against the
 /// reference; the energy bookkeeping of the ray-cast solve closes to 1e-6.
 #[test]
 fn fine_cut_cornell_box_agrees_with_the_hemicube_and_the_reference() {
