@@ -83,6 +83,14 @@ impl Tally {
     }
 }
 
+/// The emitting polygons' exact unoccluded irradiance at one point
+/// ([`PixelLights::unoccluded`]; empty past [`ANALYTIC_EMITTERS`]).
+pub(super) struct Unoccluded {
+    weight: [f32; ANALYTIC_EMITTERS],
+    total: Rgb,
+    sum: f32,
+}
+
 /// The random numbers one estimate draws: a point of the unit square for
 /// the position on the light (stratified by the caller), and a number
 /// for the polygon's pick.
@@ -110,9 +118,33 @@ impl PixelLights {
         }
     }
 
+    /// Each polygon's exact unoccluded irradiance at `p` (shading normal
+    /// `ns`), from its front only: what every estimate at the point shares.
+    pub(super) fn unoccluded(&self, p: Vec3, ns: Vec3) -> Unoccluded {
+        let mut un = Unoccluded {
+            weight: [0f32; ANALYTIC_EMITTERS],
+            total: Rgb::BLACK,
+            sum: 0.0,
+        };
+        if self.emitters.len() > ANALYTIC_EMITTERS {
+            return un;
+        }
+        for (l, em) in self.emitters.iter().enumerate() {
+            if (p - em.corners[0]).dot(em.normal) <= 0.0 {
+                continue;
+            }
+            let e = em.radiance * (std::f32::consts::PI * em.point_factor(p, ns));
+            un.weight[l] = e.sum();
+            un.total += e;
+            un.sum += un.weight[l];
+        }
+        un
+    }
+
     /// Irradiance from the emitting polygons at `p` (geometric normal
-    /// `ng`, shading normal `ns`, both on the side being lit); shadow rays
-    /// start at `origin` (`p` just off the surface).
+    /// `ng`, shading normal `ns`, both on the side being lit, `un` its
+    /// [`PixelLights::unoccluded`]); shadow rays start at `origin` (`p`
+    /// just off the surface).
     #[allow(clippy::too_many_arguments)]
     pub(super) fn emitters_at(
         &self,
@@ -121,6 +153,7 @@ impl PixelLights {
         origin: Vec3,
         ng: Vec3,
         ns: Vec3,
+        un: &Unoccluded,
         u: LightNumbers,
         tally: &mut Tally,
     ) -> Rgb {
@@ -130,19 +163,7 @@ impl PixelLights {
         if self.emitters.len() > ANALYTIC_EMITTERS {
             return self.by_power(shadows, p, origin, ng, ns, u, tally);
         }
-        // Each polygon's exact unoccluded irradiance, from its front only.
-        let mut weight = [0f32; ANALYTIC_EMITTERS];
-        let (mut total, mut sum) = (Rgb::BLACK, 0f32);
-        for (l, em) in self.emitters.iter().enumerate() {
-            if (p - em.corners[0]).dot(em.normal) <= 0.0 {
-                continue;
-            }
-            let f = em.point_factor(p, ns);
-            let e = em.radiance * (std::f32::consts::PI * f);
-            weight[l] = e.sum();
-            total += e;
-            sum += weight[l];
-        }
+        let (weight, total, sum) = (&un.weight, un.total, un.sum);
         if sum <= 0.0 {
             return Rgb::BLACK;
         }
@@ -253,7 +274,9 @@ impl PixelLights {
 /// Irradiance at `p` from the light sources of `mesh` (one shadow ray
 /// each from `origin`, `square` placing it in a sun's disc), through clear
 /// panes. The light is sampled at `p` itself, so the inverse square law is
-/// the surface's, as the preprocesses sample it.
+/// the surface's, as the preprocesses sample it. Only the extended sources
+/// (a disc sun) or only the others (one ray gives them exactly), as
+/// `extended` says.
 pub(super) fn sources_at(
     mesh: &Mesh,
     shadows: &dyn Shadows,
@@ -263,9 +286,13 @@ pub(super) fn sources_at(
     ns: Vec3,
     square: (f32, f32),
     tally: &mut Tally,
+    extended: bool,
 ) -> Rgb {
     let mut h = Rgb::BLACK;
     for light in mesh.lights().sources() {
+        if light.is_extended() != extended {
+            continue;
+        }
         let Some(s) = light.sample(p, &mut || square) else {
             continue;
         };
@@ -433,11 +460,15 @@ impl Postprocess<'_> {
         let ng = el.normal;
         let ns = self.shading_normal(el, w);
         let origin = p + ng * self.eps;
-        let mut h = Rgb::BLACK;
+        // What every estimate at the point shares is computed once: the
+        // polygons' unoccluded irradiance and the point-like sources.
+        let un = lights.unoccluded(p, ns);
+        let exact = (0.5, 0.5);
+        let mut h = sources_at(mesh, self, p, origin, ng, ns, exact, tally, false) * plan.r as f32;
         for i in 0..plan.r {
             let (u, disc) = plan.numbers(k, i);
-            h += lights.emitters_at(self, p, origin, ng, ns, u, tally);
-            h += sources_at(mesh, self, p, origin, ng, ns, disc, tally);
+            h += lights.emitters_at(self, p, origin, ng, ns, &un, u, tally);
+            h += sources_at(mesh, self, p, origin, ng, ns, disc, tally, true);
         }
         let kd = match el.textured {
             true => mesh
