@@ -270,3 +270,54 @@ fn a_wide_emitter_stays_in_the_solution() {
         assert!(mean > 0.35 && mean < 0.5, "{method:?}: mean {mean}");
     }
 }
+
+/// The same estimator at any point, for callers that want irradiance
+/// rather than an image (sensors, light-map texels): at points of the
+/// plane under an emitting square and a point light, the direct
+/// irradiance is `pi L_e F + I cos / d^2`, exactly, where both are
+/// wholly seen; without a split (interpolated direct light) there is none.
+#[test]
+fn the_direct_irradiance_at_a_point_is_the_closed_form() {
+    let (h, le, intensity) = (1.0f64, 3.0f64, 5.0f64);
+    let rect = (-0.5, 0.5, -0.3, 0.3);
+    let lamp_at = (2.0f64, 1.5f64, 0.5f64);
+    let text = format!(
+        "{}[materials]\nwhite = {{ kd = 0.6 }}\nlamp = {{ kd = 0, emission = {le} }}\n{}{COARSE}[[objects]]\nmaterial = \"lamp\"\npolygon = [[{x0}, {h}, {z0}], [{x1}, {h}, {z0}], [{x1}, {h}, {z1}], [{x0}, {h}, {z1}]]\n[[light]]\nposition = [{lx}, {ly}, {lz}]\nintensity = {intensity}\n",
+        camera_down(0.9, 2.0, 8),
+        plane("white", 20.0),
+        x0 = rect.0,
+        x1 = rect.1,
+        z0 = rect.2,
+        z1 = rect.3,
+        lx = lamp_at.0,
+        ly = lamp_at.1,
+        lz = lamp_at.2,
+    );
+    let f = file::parse(&text, std::path::Path::new("probe.toml")).expect("valid scene");
+    let up = glam::Vec3::Y;
+    for method in METHODS {
+        let mut settings = f.settings.clone();
+        settings.solver.method = method;
+        let sol = Solution::compute(&f.scene, &settings, &Silent).expect("solves");
+        let post = postprocess::Postprocess::new(&sol, &settings.render).expect("prepares");
+        for (u, v) in [(0.0, 0.0), (0.7, -0.2), (-1.3, 0.9), (2.5, 0.4)] {
+            let p = glam::Vec3::new(u as f32, 0.0, v as f32);
+            let got = post
+                .direct_irradiance(p, up, up, 16, 7)
+                .expect("the render computes direct light per pixel")
+                .r() as f64;
+            let (dx, dy, dz) = (lamp_at.0 - u, lamp_at.1, lamp_at.2 - v);
+            let d2 = dx * dx + dy * dy + dz * dz;
+            let want =
+                PI * le * rectangle_factor(u, v, rect, h) + intensity * (dy / d2.sqrt()) / d2;
+            let err = (got - want).abs() / want;
+            assert!(err < 2e-3, "{method:?} at ({u}, {v}): {got} against {want}");
+        }
+        let mut interpolated = settings.render;
+        interpolated.direct = DirectLighting::Interpolated;
+        let post = postprocess::Postprocess::new(&sol, &interpolated).expect("prepares");
+        assert!(post
+            .direct_irradiance(glam::Vec3::ZERO, up, up, 16, 7)
+            .is_none());
+    }
+}

@@ -65,7 +65,7 @@ use crate::scene::settings::{grid_side, DirectLighting, RenderSettings};
 use crate::solution::Solution;
 use crate::visibility::accel::Bvh;
 
-use direct::PixelLights;
+use crate::render::direct::DirectLights;
 use display::DisplayElement;
 use primary::Primary;
 use specular::Specular;
@@ -118,7 +118,7 @@ pub struct Postprocess<'a> {
     /// apart: the emitting polygons each sample's shadow rays aim at, and
     /// the vertex radiosities without their and the light sources' direct
     /// light (`direct`).
-    pixel_direct: Option<(PixelLights, &'a [Rgb])>,
+    pixel_direct: Option<(DirectLights, &'a [Rgb])>,
     eps: f32,
     frusta: AtomicU64,
     frustum_rays: AtomicU64,
@@ -147,7 +147,7 @@ impl<'a> Postprocess<'a> {
         let specular = Specular::new(mesh, settings)?;
         let pixel_direct = match (settings.direct, solution.direct_split()) {
             (DirectLighting::Pixel, Some(split)) => Some((
-                PixelLights::new(mesh, split),
+                DirectLights::new(mesh, split),
                 split.vertex_radiosity.as_slice(),
             )),
             _ => None,
@@ -265,7 +265,7 @@ impl<'a> Postprocess<'a> {
             Rgb::BLACK
         } else if sharp && self.pixel_direct.is_some() {
             let plan = direct::DirectPlan::new(1, 1, key);
-            let mut tally = direct::Tally::default();
+            let mut tally = crate::render::direct::Tally::default();
             let d = self.direct_radiance(e, el, p, &w, &plan, 0, &mut tally);
             self.diffuse_rest_with(e, el, &w) + d.map(|c| c.max(0.0))
         } else {

@@ -17,8 +17,9 @@ use crate::mesh::NO_TWIN;
 use crate::scene::camera::View;
 use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
 
-use super::direct::{DirectPlan, Tally};
+use super::direct::DirectPlan;
 use super::Postprocess;
+use crate::render::direct::Tally;
 
 /// How much of a pixel's samples saw an emitter: the first pass's record,
 /// from which [`super::edges`] picks the outline pixels to refine.

@@ -16,6 +16,7 @@ pub(super) const MAX_CORNERS: usize = 8;
 /// One emitting polygon the split left to the renderer: a surface's
 /// convex outline where all its patches are named (a lattice of patches
 /// is one polygon to the contour formula), else a patch.
+#[derive(Debug)]
 pub(super) struct Emitter {
     pub(super) corners: [Vec3; MAX_CORNERS],
     n_corners: usize,
