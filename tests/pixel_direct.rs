@@ -296,7 +296,7 @@ fn the_direct_irradiance_at_a_point_is_the_closed_form() {
     let f = file::parse(&text, std::path::Path::new("probe.toml")).expect("valid scene");
     let up = glam::Vec3::Y;
     for method in METHODS {
-        let mut settings = f.settings.clone();
+        let mut settings = f.settings;
         settings.solver.method = method;
         let sol = Solution::compute(&f.scene, &settings, &Silent).expect("solves");
         let post = postprocess::Postprocess::new(&sol, &settings.render).expect("prepares");
