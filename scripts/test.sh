@@ -6,7 +6,9 @@
 #   - the npm packages of tests/npm (the Khronos glTF validator), from its
 #     package-lock.json.
 # It then requires those tests to run (TWOPASS_REQUIRE_TOOLS=1): without this
-# script, `cargo test --release` skips them with a message instead.
+# script, `cargo test --release` skips them with a message instead. Last,
+# scripts/test-python.sh installs the Python module into a fresh virtual
+# environment and runs its pytest suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
@@ -19,4 +21,9 @@ fi
 echo "scripts/test.sh: installing tests/npm (npm ci)" >&2
 (cd tests/npm && npm ci --no-audit --no-fund --loglevel=error)
 export TWOPASS_REQUIRE_TOOLS=1
-exec cargo test --release "$@"
+cargo test --release "$@"
+# The Python module (python/): its own suite, in a fresh virtual
+# environment. Only for the whole run: arguments select Rust tests.
+if [ $# -eq 0 ]; then
+    scripts/test-python.sh
+fi

@@ -9,6 +9,7 @@
 pub mod camera;
 pub mod file;
 pub mod gltf;
+pub mod input;
 pub mod light;
 mod lights_file;
 pub mod lobe;

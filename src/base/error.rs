@@ -117,4 +117,27 @@ impl Error {
             _ => Some(Error::Many(errors)),
         }
     }
+
+    /// The file the error is about, where it names one (the first of
+    /// several): what a caller other than the CLI shows apart from the
+    /// message (the Python module's exception attributes).
+    pub fn path(&self) -> Option<&std::path::Path> {
+        match self {
+            Error::Io { path, .. } | Error::Image { path, .. } => Some(path),
+            Error::Parse { at, .. } | Error::Invalid { at, .. } => Some(&at.path)
+                .filter(|p| !p.as_os_str().is_empty())
+                .map(|p| p.as_path()),
+            Error::Many(errors) => errors.first().and_then(Error::path),
+            Error::Setting { .. } => None,
+        }
+    }
+
+    /// The line of [`Error::path`] the error is about, where it names one.
+    pub fn line(&self) -> Option<usize> {
+        match self {
+            Error::Parse { at, .. } | Error::Invalid { at, .. } => at.line,
+            Error::Many(errors) => errors.first().and_then(Error::line),
+            _ => None,
+        }
+    }
 }

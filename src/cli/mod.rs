@@ -7,102 +7,23 @@ pub mod render;
 pub mod tools;
 pub mod view;
 
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use twopass::base::progress::Progress;
 use twopass::radiosity::{MethodReport, PreprocessReport};
-use twopass::scene::file::SceneFile;
 use twopass::scene::settings::{RenderFlags, RenderSettings, Settings};
 use twopass::{Camera, Scene};
 
 use crate::{LightArgs, PassArgs, SkyModelArg};
 
-/// Progress on stderr through indicatif; nothing when quiet.
-pub struct Bar {
-    pub quiet: bool,
-    pub bar: Mutex<Option<ProgressBar>>,
-}
+pub use twopass::base::progress::Bar;
+pub use twopass::scene::input::{is_gltf, is_solution};
 
-impl Progress for Bar {
-    fn start(&self, stage: &str, total: u64) {
-        if self.quiet {
-            return;
-        }
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{msg:>14} [{bar:40}] {percent:>3}% {elapsed_precise} eta {eta}",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_message(stage.to_string());
-        *self.bar.lock().expect("progress lock") = Some(bar);
-    }
-    fn advance(&self, n: u64) {
-        if let Some(b) = self.bar.lock().expect("progress lock").as_ref() {
-            b.inc(n);
-        }
-    }
-    fn finish(&self) {
-        if let Some(b) = self.bar.lock().expect("progress lock").take() {
-            b.finish_and_clear();
-        }
-    }
-}
-
-pub fn is_solution(p: &Path) -> bool {
-    p.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("tpsol"))
-}
-
-/// A `.gltf` or `.glb` file.
-pub fn is_gltf(p: &Path) -> bool {
-    p.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
-}
-
-/// A scene from the inputs: one TOML file, one glTF file (with its camera),
-/// or OBJ files.
+/// A scene from the inputs ([`twopass::scene::input::load`]).
 fn load_inputs(inputs: &[PathBuf]) -> Result<(Scene, Option<Camera>, Settings, String)> {
-    let is_toml = |p: &Path| {
-        p.extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-    };
-    let is_obj = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("obj"));
-    let stem = inputs[0]
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "render".into());
-    if inputs.len() == 1 && is_toml(&inputs[0]) {
-        let SceneFile {
-            scene,
-            camera,
-            settings,
-            ..
-        } = twopass::scene::file::load(&inputs[0])?;
-        return Ok((scene, camera, settings, stem));
-    }
-    if inputs.len() == 1 && is_gltf(&inputs[0]) {
-        let (scene, camera) = Scene::load_gltf(&inputs[0])?;
-        return Ok((scene, camera, Settings::default(), stem));
-    }
-    if inputs.len() == 1 && inputs[0].is_dir() {
-        let scene = Scene::load_obj_dir(&inputs[0])?;
-        return Ok((scene, None, Settings::default(), stem));
-    }
-    if let Some(bad) = inputs.iter().find(|p| !is_obj(p)) {
-        bail!(
-            "{}: expected one .toml scene file, one .gltf or .glb file, or one or more .obj files",
-            bad.display()
-        );
-    }
-    let scene = Scene::load_obj_files(inputs)?;
-    Ok((scene, None, Settings::default(), stem))
+    let i = twopass::scene::input::load(inputs)?;
+    Ok((i.scene, i.camera, i.settings, i.stem))
 }
 
 /// The preprocess's flags onto the settings (each only where given).

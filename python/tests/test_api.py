@@ -1,0 +1,109 @@
+"""The module against the CLI and its documented shapes: the same scene
+renders the CLI's EXR bitwise (read by OpenEXR, not by twopass), saved
+solutions round-trip, view factors are the CLI's JSON, errors name their
+file and line."""
+
+import json
+import subprocess
+
+import numpy as np
+import OpenEXR
+import pytest
+
+import twopass
+from conftest import CORNELL, ROOT
+
+
+def read_exr(path):
+    with OpenEXR.File(str(path)) as f:
+        return np.array(f.channels()["RGB"].pixels, dtype=np.float32)
+
+
+def test_the_cornell_box_renders_the_clis_exr_bitwise(cli, cornell, tmp_path):
+    out = tmp_path / "cornell.exr"
+    subprocess.run([cli, "render", CORNELL, "-o", out, "--quiet"], check=True)
+    want = read_exr(out)
+    got = cornell.render(quiet=True)
+    assert got.shape == want.shape == (256, 256, 3)
+    assert got.dtype == np.float32
+    assert np.array_equal(got, want), f"largest difference {np.abs(got - want).max()}"
+
+
+def test_render_settings_and_sizes_are_the_clis(cli, cornell, tmp_path):
+    out = tmp_path / "small.exr"
+    flags = ["--width", "48", "--height", "32", "--spp", "4", "--direct-samples", "4"]
+    subprocess.run([cli, "render", CORNELL, "-o", out, "--quiet", *flags], check=True)
+    got = cornell.render(width=48, height=32, spp=4, direct_samples=4, quiet=True)
+    assert got.shape == (32, 48, 3)
+    assert np.array_equal(got, read_exr(out))
+    # The diffuse-only frame: one sample a pixel, no specular part.
+    out = tmp_path / "diffuse.exr"
+    subprocess.run([cli, "render", CORNELL, "-o", out, "--quiet", "--diffuse-only"], check=True)
+    assert np.array_equal(cornell.render(diffuse_only=True, quiet=True), read_exr(out))
+
+
+def test_a_saved_solution_renders_the_same_image(cornell, cornell_tpsol):
+    loaded = twopass.load_solution(cornell_tpsol)
+    assert loaded.camera == cornell.camera
+    camera = twopass.Camera(eye=[278, 273, -500], target=[278, 200, 0], width=40, height=30)
+    a = cornell.render(camera=camera, spp=4, quiet=True)
+    b = loaded.render(camera=camera, spp=4, quiet=True)
+    assert a.shape == (30, 40, 3)
+    assert np.array_equal(a, b)
+
+
+def test_arrays_have_the_documented_shapes(cornell):
+    b = cornell.vertex_radiosity
+    assert b.dtype == np.float32 and b.ndim == 2 and b.shape[1] == 3
+    assert b.shape[0] == cornell.report["n_vertices"]
+    assert np.all(np.isfinite(b)) and b.max() > 0
+
+
+def test_settings_are_the_scene_files_keys(cornell):
+    scene = twopass.load(CORNELL)
+    assert scene.settings["render"]["spp"] >= 1
+    assert set(scene.settings) == {"mesh", "hemicube", "solver", "raycast", "render"}
+    with pytest.raises(twopass.Error, match="`seed` is a setting of hemicube and render"):
+        scene.solve(seed=3)
+    with pytest.raises(twopass.Error, match="unknown setting `bogus`"):
+        scene.solve(bogus=1)
+    with pytest.raises(twopass.Error, match="invalid setting `spp` = 5"):
+        cornell.render(spp=5, quiet=True)
+    with pytest.raises(twopass.Error, match="invalid setting `spp` = 5"):
+        cornell.render(render={"spp": 5}, quiet=True)
+    with pytest.raises(TypeError, match="as a dict"):
+        scene.solve(render=3)
+
+
+def test_view_factors_are_the_clis(cli, tmp_path):
+    objs = sorted((ROOT / "examples" / "cornell-box").glob("*.obj"))
+    assert len(objs) == 6
+    out = subprocess.run(
+        [cli, "viewfactors", *objs, "--format", "json", "--quiet", "--subdivisions", "8"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    want = json.loads(out)
+    vf = twopass.view_factors(objs, subdivisions=8)
+    assert vf.names == [s["name"] for s in want["surfaces"]]
+    n = len(vf.names)
+    assert vf.matrix.shape == (n, n) and vf.matrix.dtype == np.float64
+    assert np.array_equal(vf.matrix, np.array(want["F"]))
+    assert np.allclose(vf.matrix.sum(axis=1), vf.closure)
+
+
+def test_errors_name_the_file_and_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[camera]\neye = [0, 0, 0]\nwidth = = 3\n")
+    with pytest.raises(twopass.Error) as e:
+        twopass.load(bad)
+    assert (e.value.path, e.value.line) == (str(bad), 3)
+    assert str(e.value).startswith(f"{bad}:3:")
+    with pytest.raises(twopass.Error) as e:
+        twopass.load(tmp_path / "missing.toml")
+    assert e.value.path == str(tmp_path / "missing.toml")
+    assert e.value.line is None
+    with pytest.raises(twopass.Error) as e:
+        twopass.load_solution(bad)
+    assert e.value.path == str(bad)

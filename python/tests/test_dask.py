@@ -1,0 +1,94 @@
+"""twopass.dask on this machine: a LocalCluster of 2 worker processes
+(and a plain ProcessPoolExecutor) renders a 16-frame camera path bitwise
+as one process does, also when a worker is killed mid-run (Dask reruns
+its tasks on the restarted worker)."""
+
+import concurrent.futures
+import json
+import os
+import signal
+import time
+
+import numpy as np
+import pytest
+
+import twopass
+import twopass.dask
+
+distributed = pytest.importorskip("dask.distributed")
+
+RENDER = dict(spp=4, width=40, height=32)
+
+
+@pytest.fixture(scope="module")
+def path16(tmp_path_factory):
+    """A 16-frame keyframed path through the Cornell box."""
+    path = tmp_path_factory.mktemp("paths") / "path16.json"
+    cam = {"up": [0, 1, 0], "vfov_deg": 45, "width": 40, "height": 32}
+    path.write_text(
+        json.dumps(
+            {
+                "keyframes": [
+                    {"frame": 0, "camera": {**cam, "eye": [278, 273, -800], "target": [278, 273, 0]}},
+                    {"frame": 15, "camera": {**cam, "eye": [400, 350, -200], "target": [250, 200, 300]}},
+                ],
+                "frames": 16,
+                "interpolation": "linear",
+            }
+        )
+    )
+    return path
+
+
+@pytest.fixture(scope="module")
+def single(cornell_tpsol, path16):
+    solution = twopass.load_solution(cornell_tpsol)
+    return [solution.render(camera=c, quiet=True, **RENDER) for c in twopass.load_camera_path(path16)]
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    with distributed.Client(cluster) as c:
+        yield c
+    cluster.close()
+
+
+def same(a, b):
+    return len(a) == len(b) and all(x.dtype == y.dtype and np.array_equal(x, y) for x, y in zip(a, b))
+
+
+def test_a_camera_path_on_a_local_cluster_is_the_single_process_render(client, cornell_tpsol, path16, single):
+    assert len(single) == 16 and single[0].shape == (32, 40, 3)
+    frames = twopass.dask.render_path(client, cornell_tpsol, path16, **RENDER)
+    assert same(frames, single)
+    frames = twopass.dask.render_path(client, cornell_tpsol, path16, frames_per_task=5, **RENDER)
+    assert same(frames, single)
+
+
+def test_any_concurrent_futures_executor_does_the_same(cornell_tpsol, path16, single):
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as ex:
+        frames = twopass.dask.render_path(ex, cornell_tpsol, path16, frames_per_task=3, **RENDER)
+    assert same(frames, single)
+
+
+def test_a_worker_killed_mid_run_is_retried_and_the_result_is_unchanged(client, cornell_tpsol, path16, single):
+    before = client.run(os.getpid)
+    with concurrent.futures.ThreadPoolExecutor(1) as t:
+        # Larger frames, so that the run is still going when the worker dies.
+        big = dict(RENDER, width=160, height=128)
+        job = t.submit(twopass.dask.render_path, client, cornell_tpsol, path16, **big)
+        deadline = time.time() + 60
+        while not any(client.processing().values()) and time.time() < deadline:
+            time.sleep(0.01)
+        victim = next(a for a, tasks in client.processing().items() if tasks)
+        os.kill(before[victim], signal.SIGKILL)
+        frames = job.result(timeout=300)
+    solution = twopass.load_solution(cornell_tpsol)
+    want = [solution.render(camera=c, quiet=True, **big) for c in twopass.load_camera_path(path16)]
+    assert same(frames, want)
+    client.wait_for_workers(2, timeout=60)
+    after = client.run(os.getpid)
+    assert set(after.values()) != set(before.values()), "the killed worker was restarted"

@@ -1,0 +1,96 @@
+"""Work spread over a Dask cluster (or any ``concurrent.futures`` executor).
+
+The parts of twopass that are embarrassingly parallel are split into
+tasks that each load the saved solution once per worker process (a small
+cache keyed by the file's path, size and modification time) and do their
+share with the library's own code. Results are seeded by sample, not by
+worker, so they equal the single-process results bitwise, whatever the
+split and however often a task is retried (Dask reschedules the tasks of
+a worker that dies).
+
+    from dask.distributed import Client, LocalCluster
+    import twopass.dask
+    with Client(LocalCluster(n_workers=2, processes=True)) as client:
+        frames = twopass.dask.render_path(client, "cornell.tpsol", "path.json", spp=16)
+
+``executor`` is a ``dask.distributed.Client`` or any object with
+``submit(fn, *args) -> future`` whose futures have ``result()``
+(``concurrent.futures.ProcessPoolExecutor``, ``ThreadPoolExecutor``).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from typing import Any, Sequence
+
+import numpy as np
+
+import twopass
+
+__all__ = ["render_path", "render_cameras"]
+
+
+@functools.lru_cache(maxsize=4)
+def _cached_solution(path: str, size: int, mtime_ns: int) -> twopass.Solution:
+    return twopass.load_solution(path)
+
+
+def _solution(path: str) -> twopass.Solution:
+    """The solution saved at ``path``, loaded once per process (again if
+    the file changes)."""
+    st = os.stat(path)
+    return _cached_solution(path, st.st_size, st.st_mtime_ns)
+
+
+def _render_frames(path: str, cameras: Sequence[str], render: dict) -> list[np.ndarray]:
+    """One task: the frames of ``cameras`` (camera JSON) of the solution
+    at ``path``."""
+    solution = _solution(path)
+    return [
+        solution.render(camera=twopass.Camera.from_json(c), quiet=True, **render)
+        for c in cameras
+    ]
+
+
+def render_cameras(
+    executor: Any,
+    solution: str | os.PathLike,
+    cameras: Sequence[twopass.Camera],
+    *,
+    frames_per_task: int = 1,
+    **render: Any,
+) -> list[np.ndarray]:
+    """Renders ``cameras`` of the saved ``solution`` on ``executor``,
+    ``frames_per_task`` frames a task; the frames in order, each equal to
+    ``twopass.load_solution(solution).render(camera=c, **render)``."""
+    if frames_per_task < 1:
+        raise ValueError(f"frames_per_task {frames_per_task}: give 1 or more")
+    path = os.path.abspath(os.fspath(solution))
+    if not os.path.isfile(path):
+        raise twopass.Error(f"{path}: no such solution file")
+    jsons = [c.to_json() for c in cameras]
+    chunks = [jsons[i : i + frames_per_task] for i in range(0, len(jsons), frames_per_task)]
+    futures = [executor.submit(_render_frames, path, chunk, dict(render)) for chunk in chunks]
+    frames: list[np.ndarray] = []
+    for f in futures:
+        frames.extend(f.result())
+    return frames
+
+
+def render_path(
+    executor: Any,
+    solution: str | os.PathLike,
+    camera_path: str | os.PathLike,
+    *,
+    frames_per_task: int = 1,
+    **render: Any,
+) -> list[np.ndarray]:
+    """The frames of the camera path file ``camera_path`` (as ``twopass
+    render --camera-path`` reads it) of the saved ``solution``, rendered on
+    ``executor``; equal to ``[s.render(camera=c, **render) for c in
+    twopass.load_camera_path(camera_path)]``."""
+    cameras = twopass.load_camera_path(camera_path)
+    return render_cameras(
+        executor, solution, cameras, frames_per_task=frames_per_task, **render
+    )
