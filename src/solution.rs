@@ -12,9 +12,10 @@ pub use save::fnv1a64;
 use std::time::Instant;
 
 use crate::base::color::Rgb;
-use crate::base::error::Result;
+use crate::base::error::{Error, Result};
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
+use crate::radiosity::raycast::{Gather, GatherValue};
 use crate::radiosity::vertex::vertex_radiosity;
 use crate::radiosity::{self, DirectSplit, PreprocessReport};
 use crate::scene::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
@@ -47,6 +48,61 @@ impl Solution {
         settings: &Settings,
         progress: &dyn Progress,
     ) -> Result<Solution> {
+        Solution::compute_with(scene, settings, progress, Gather::Here)
+    }
+
+    /// [`Solution::compute`], the ray-cast preprocess's final gather done
+    /// where `gather` says (shared out to other processes by the caller,
+    /// each running [`Solution::gather_range`]); bitwise the same solution.
+    /// The hemi-cube preprocess has no gather and ignores it.
+    pub fn compute_with(
+        scene: &Scene,
+        settings: &Settings,
+        progress: &dyn Progress,
+        gather: Gather,
+    ) -> Result<Solution> {
+        let (mesh, method, t0, seconds_mesh) = Solution::mesh_for(scene, settings)?;
+        let p = match method {
+            Method::Raycast => {
+                radiosity::raycast::solve(mesh, settings, t0, seconds_mesh, progress, gather)?
+            }
+            _ => radiosity::hemicube::solve(mesh, settings, seconds_mesh, progress)?,
+        };
+        Ok(Solution {
+            mesh: p.mesh,
+            element_radiosity: p.element_radiosity,
+            vertex_radiosity: p.vertex_radiosity,
+            direct_split: Some(p.direct_split),
+            report: p.report,
+            camera: None,
+        })
+    }
+
+    /// The ray-cast preprocess's final gather at receivers `range`, `rays`
+    /// each, of `scene` solved with `settings`: one part of a
+    /// [`Gather::Elsewhere`]. Refused where the settings pick the
+    /// hemi-cube preprocess, which has no gather.
+    pub fn gather_range(
+        scene: &Scene,
+        settings: &Settings,
+        range: std::ops::Range<usize>,
+        rays: u32,
+        progress: &dyn Progress,
+    ) -> Result<Vec<GatherValue>> {
+        let (mesh, method, _, _) = Solution::mesh_for(scene, settings)?;
+        if method != Method::Raycast {
+            return Err(Error::setting(
+                "method",
+                "hemicube",
+                "the hemi-cube preprocess has no final gather to share out",
+            ));
+        }
+        radiosity::raycast::gather_range(&mesh, settings, range, rays, progress)
+    }
+
+    /// The validated settings' mesh of `scene`, the preprocess they pick
+    /// for it, when meshing began and how long it took.
+    fn mesh_for(scene: &Scene, settings: &Settings) -> Result<(Mesh, Method, Instant, f64)> {
         settings.validate()?;
         // Loaders validate where they read the lights; this guards the API.
         scene
@@ -63,20 +119,7 @@ impl Solution {
             Method::Auto => Method::Raycast,
             m => m,
         };
-        let p = match method {
-            Method::Raycast => {
-                radiosity::raycast::solve(mesh, settings, t0, seconds_mesh, progress)?
-            }
-            _ => radiosity::hemicube::solve(mesh, settings, seconds_mesh, progress)?,
-        };
-        Ok(Solution {
-            mesh: p.mesh,
-            element_radiosity: p.element_radiosity,
-            vertex_radiosity: p.vertex_radiosity,
-            direct_split: Some(p.direct_split),
-            report: p.report,
-            camera: None,
-        })
+        Ok((mesh, method, t0, seconds_mesh))
     }
 
     /// A solution from element radiosities computed elsewhere; `buried`

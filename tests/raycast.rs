@@ -272,3 +272,55 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
     eprintln!("image vs coarse hemicube {:.4}", m.rel_rmse_clamped);
     assert!(m.rel_rmse_clamped < 0.03, "{}", m.rel_rmse_clamped);
 }
+
+/// The final gather shared out (`Gather::Elsewhere`, each part by
+/// `Solution::gather_range`, as other processes would run them) gives the
+/// whole preprocess's solution bitwise, whatever the split: each
+/// receiver's rays are seeded by the receiver alone. A split that loses a
+/// receiver is refused.
+#[test]
+fn a_gather_shared_out_in_ranges_is_the_whole_gather_bitwise() {
+    use twopass::radiosity::raycast::{Gather, GatherValue};
+    let scene = cornell_scene();
+    let mut settings = raycast();
+    settings.raycast.gather_rays = 64;
+    let whole = Solution::compute(&scene, &settings, &Silent).expect("solves");
+    for cuts in [vec![0, 1, 700, 2049], vec![0, 5000]] {
+        let calls = std::sync::atomic::AtomicUsize::new(0);
+        let share_out = |n: usize, rays: u32| -> twopass::Result<Vec<GatherValue>> {
+            assert_eq!(rays, 64);
+            let mut bounds: Vec<usize> = cuts.iter().map(|&c| c.min(n)).collect();
+            bounds.push(n);
+            let mut all = Vec::with_capacity(n);
+            // Out of order, as workers finish.
+            let mut parts: Vec<(usize, Vec<GatherValue>)> = bounds
+                .windows(2)
+                .rev()
+                .map(|w| {
+                    let part = Solution::gather_range(&scene, &settings, w[0]..w[1], rays, &Silent);
+                    (w[0], part.expect("gathers"))
+                })
+                .collect();
+            parts.sort_by_key(|p| p.0);
+            for (_, p) in parts {
+                all.extend(p);
+            }
+            calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            Ok(all)
+        };
+        let shared =
+            Solution::compute_with(&scene, &settings, &Silent, Gather::Elsewhere(&share_out))
+                .expect("solves");
+        assert_eq!(calls.into_inner(), 1);
+        assert_eq!(shared.vertex_radiosity(), whole.vertex_radiosity());
+        assert_eq!(shared.element_radiosity(), whole.element_radiosity());
+    }
+    let short = |n: usize, _: u32| -> twopass::Result<Vec<GatherValue>> {
+        Ok(vec![(Rgb::BLACK, false); n - 1])
+    };
+    let err = Solution::compute_with(&scene, &settings, &Silent, Gather::Elsewhere(&short))
+        .expect_err("a lost receiver is refused");
+    assert!(err.to_string().contains("receivers"), "{err}");
+    let beyond = Solution::gather_range(&scene, &settings, 0..usize::MAX, 64, &Silent);
+    assert!(beyond.is_err());
+}

@@ -69,6 +69,33 @@ pub const ELEMENTS_PER_CLUSTER: usize = 64;
 pub const AUTO_CLUSTERS_MIN: usize = 256;
 pub const AUTO_CLUSTERS_MAX: usize = 4096;
 
+/// One receiver's final gather: its indirect irradiance, and whether it is
+/// buried (its hemisphere sees mostly backs).
+pub type GatherValue = (Rgb, bool);
+
+/// Where the final gather runs: the stage that dominates a big scene, and
+/// the one that splits, since each receiver's rays are seeded by the
+/// receiver alone.
+#[derive(Clone, Copy)]
+pub enum Gather<'a> {
+    /// Every receiver, here.
+    Here,
+    /// Shared out by the caller: given the number of receivers and the rays
+    /// each, it returns every receiver's value, in order, made by
+    /// [`gather_range`] wherever it likes (other processes, other machines).
+    /// The time limit cannot thin such a gather, so it is refused with one.
+    Elsewhere(&'a (dyn Fn(usize, u32) -> Result<Vec<GatherValue>> + Sync)),
+}
+
+impl std::fmt::Debug for Gather<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Gather::Here => write!(f, "Gather::Here"),
+            Gather::Elsewhere(_) => write!(f, "Gather::Elsewhere"),
+        }
+    }
+}
+
 /// The stages' result: radiosity at every vertex and element, and the
 /// reports.
 #[derive(Debug)]
@@ -127,6 +154,7 @@ pub fn solve(
     t0: Instant,
     seconds_mesh: f64,
     progress: &dyn Progress,
+    gather: Gather,
 ) -> Result<Preprocessed> {
     if settings.mesh.adaptive_passes > 0 {
         return Err(Error::setting(
@@ -135,7 +163,14 @@ pub fn solve(
             "adaptive subdivision needs the hemi-cube preprocess (--preprocess hemicube); the ray-cast one receives at every vertex",
         ));
     }
-    let r = run(&mesh, settings, t0, progress);
+    if let (Gather::Elsewhere(_), Some(limit)) = (gather, settings.solver.time_limit) {
+        return Err(Error::setting(
+            "time_limit",
+            limit,
+            "a gather shared out to other processes cannot be thinned to a time limit: leave it out",
+        ));
+    }
+    let r = run(&mesh, settings, t0, progress, gather)?;
     let mesh = r.mesh.unwrap_or(mesh);
     let report = PreprocessReport {
         n_surfaces: mesh.surfaces().len(),
@@ -162,37 +197,51 @@ fn run(
     settings: &Settings,
     started: Instant,
     progress: &dyn Progress,
-) -> RaycastSolution {
-    let stages = Stages {
-        mesh,
-        settings,
-        started,
-        progress,
-        seed: settings.hemicube.seed,
-        direct_only: settings.solver.mode == Mode::Direct,
-        materials: Materials::new(mesh, settings.raycast.light_samples),
-    };
-    let mut report = RaycastReport {
-        lights_sampled: stages.materials.light.iter().any(|&l| l),
-        ..Default::default()
-    };
+    gather: Gather,
+) -> Result<RaycastSolution> {
+    let stages = Stages::new(mesh, settings, started, progress);
+    let mut report = stages.report();
     let level = stages.clusters(&mut report);
     let columns = stages.transport(&level, &mut report);
     let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
     let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
     let refined = stages.refine(&level.tracer, &direct, &mut report);
-    let gathered = stages.gather(&level, &receivers, &direct, &light, &mut report);
+    let gathered = match gather {
+        Gather::Here => {
+            let all = 0..receivers.len();
+            stages.gather(&level, &receivers, &direct, &light, all, &mut report)
+        }
+        Gather::Elsewhere(share_out) => {
+            let t = Instant::now();
+            let rays = stages.gather_rays(receivers.len(), &report);
+            let values = share_out(receivers.len(), rays)?;
+            if values.len() != receivers.len() {
+                return Err(Error::setting(
+                    "gather",
+                    values.len(),
+                    format!(
+                        "the shared-out gather returned that many values for {} receivers",
+                        receivers.len()
+                    ),
+                ));
+            }
+            report.gather_rays_per_vertex = rays;
+            report.gather_rays = receivers.len() as u64 * rays as u64;
+            report.seconds_gather = t.elapsed().as_secs_f64();
+            values
+        }
+    };
     let Some(refined) = refined else {
         let (vertex_radiosity, element_radiosity, direct_split) =
             stages.radiosity(&level.tracer, &receivers, &direct, &gathered, &mut report);
-        return RaycastSolution {
+        return Ok(RaycastSolution {
             mesh: None,
             vertex_radiosity,
             element_radiosity,
             direct_split,
             solve: light.report,
             report,
-        };
+        });
     };
     // The refined receivers: direct light their own, indirect carried from
     // the gather at the input vertices.
@@ -208,14 +257,52 @@ fn run(
     let (vertex_radiosity, element_radiosity, direct_split) =
         fine.radiosity(&tracer, &receivers, &refined.direct, &gathered, &mut report);
     drop((fine, receivers, tracer));
-    RaycastSolution {
+    Ok(RaycastSolution {
         mesh: Some(refined.mesh),
         vertex_radiosity,
         element_radiosity,
         direct_split,
         solve: light.report,
         report,
+    })
+}
+
+/// The final gather of the receivers in `range` (`rays` each) of the
+/// ray-cast preprocess of `mesh`: what a [`Gather::Elsewhere`] shares out.
+/// It runs the stages before the gather (clusters, transport, the cluster
+/// solution, direct light: deterministic, so every process that runs them
+/// gets the same), then gathers only `range`.
+pub fn gather_range(
+    mesh: &Mesh,
+    settings: &Settings,
+    range: std::ops::Range<usize>,
+    rays: u32,
+    progress: &dyn Progress,
+) -> Result<Vec<GatherValue>> {
+    let stages = Stages::new(mesh, settings, Instant::now(), progress);
+    let mut report = stages.report();
+    let level = stages.clusters(&mut report);
+    let columns = stages.transport(&level, &mut report);
+    let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
+    let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
+    if range.start > range.end || range.end > receivers.len() {
+        return Err(Error::setting(
+            "gather range",
+            format!("{}..{}", range.start, range.end),
+            format!("the preprocess has {} receivers", receivers.len()),
+        ));
     }
+    let field = stages.field(&level, &direct, &light);
+    Ok(receivers::gather(
+        &level.tracer,
+        &receivers,
+        &stages.materials,
+        &field,
+        rays,
+        stages.seed,
+        range,
+        progress,
+    ))
 }
 
 /// What every stage of [`run`] reads, so each takes only what the stages
@@ -394,34 +481,78 @@ impl<'a> Stages<'a> {
         )
     }
 
-    /// The final gather of indirect light at every receiver, thinned to
-    /// what a time limit leaves; per vertex, (irradiance, buried).
+    /// The stages' shared state for `mesh`.
+    fn new(
+        mesh: &'a Mesh,
+        settings: &'a Settings,
+        started: Instant,
+        progress: &'a dyn Progress,
+    ) -> Stages<'a> {
+        Stages {
+            mesh,
+            settings,
+            started,
+            progress,
+            seed: settings.hemicube.seed,
+            direct_only: settings.solver.mode == Mode::Direct,
+            materials: Materials::new(mesh, settings.raycast.light_samples),
+        }
+    }
+
+    /// The report the stages fill in, with what they read of it set: whether
+    /// any emitter is sampled by shadow rays.
+    fn report(&self) -> RaycastReport {
+        RaycastReport {
+            lights_sampled: self.materials.light.iter().any(|&l| l),
+            ..Default::default()
+        }
+    }
+
+    /// Gather rays per receiver: the setting, thinned to what a time limit
+    /// leaves at the rate the transport ran.
+    fn gather_rays(&self, n_v: usize, report: &RaycastReport) -> u32 {
+        let mut ng = self.settings.raycast.gather_rays;
+        if let Some(limit) = self.settings.solver.time_limit {
+            let left = limit - self.started.elapsed().as_secs_f64();
+            let rate = report.transport_rays as f64 / report.seconds_transport.max(1e-3);
+            ng = ng.min((left.max(0.0) * rate * 0.8 / n_v.max(1) as f64) as u32);
+        }
+        ng
+    }
+
+    /// What a gather ray brings back where it lands.
+    fn field<'b>(
+        &self,
+        level: &'b ClusterLevel,
+        direct: &'b [Rgb],
+        light: &'b transport::ClusterLight,
+    ) -> Field<'b> {
+        Field {
+            direct,
+            clusters: &level.clusters,
+            cluster_total: &light.total,
+            cluster_indirect: &light.indirect,
+            direct_only: self.direct_only,
+        }
+    }
+
+    /// The final gather of indirect light at the receivers of `range`,
+    /// thinned to what a time limit leaves; per vertex, (irradiance,
+    /// buried).
     fn gather(
         &self,
         level: &ClusterLevel,
         receivers: &Receivers,
         direct: &[Rgb],
         light: &transport::ClusterLight,
+        range: std::ops::Range<usize>,
         report: &mut RaycastReport,
-    ) -> Vec<(Rgb, bool)> {
+    ) -> Vec<GatherValue> {
         let t = Instant::now();
         let n_v = receivers.len();
-        let mut ng = self.settings.raycast.gather_rays;
-        if let Some(limit) = self.settings.solver.time_limit {
-            // Thin the gather to what the time left allows, at the rate the
-            // transport ran.
-            let left = limit - self.started.elapsed().as_secs_f64();
-            let rate = report.transport_rays as f64 / report.seconds_transport.max(1e-3);
-            ng = ng.min((left.max(0.0) * rate * 0.8 / n_v.max(1) as f64) as u32);
-        }
+        let ng = self.gather_rays(n_v, report);
         report.gather_rays_per_vertex = ng;
-        let field = Field {
-            direct,
-            clusters: &level.clusters,
-            cluster_total: &light.total,
-            cluster_indirect: &light.indirect,
-            direct_only: self.direct_only,
-        };
+        let field = self.field(level, direct, light);
         let (tracer, materials) = (&level.tracer, &self.materials);
         let gathered = receivers::gather(
             tracer,
@@ -430,6 +561,7 @@ impl<'a> Stages<'a> {
             &field,
             ng,
             self.seed,
+            range,
             self.progress,
         );
         report.gather_rays = n_v as u64 * ng as u64;

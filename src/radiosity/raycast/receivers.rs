@@ -288,10 +288,13 @@ impl Field<'_> {
     }
 }
 
-/// Irradiance at every receiver by `rays` cosine rays (stratified), and
-/// whether the receiver is buried (more than half its rays meet backs, or
-/// all of them meet backs beside it). With no rays, each receiver takes its
-/// cluster's indirect light (a preview).
+/// Irradiance at the receivers of `range` by `rays` cosine rays
+/// (stratified), and whether each is buried (more than half its rays meet
+/// backs, or all of them meet backs beside it). With no rays, each receiver
+/// takes its cluster's indirect light (a preview). A receiver's rays are
+/// seeded by its index alone, so the gather of any split of the receivers
+/// is bitwise the whole one.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn gather(
     tracer: &Tracer,
     receivers: &Receivers,
@@ -299,13 +302,14 @@ pub(super) fn gather(
     field: &Field,
     rays: u32,
     seed: u64,
+    range: std::ops::Range<usize>,
     progress: &dyn Progress,
 ) -> Vec<(Rgb, bool)> {
     let mesh = tracer.mesh;
-    let n_v = receivers.len();
-    progress.start("gather", n_v as u64);
+    let n_v = range.end;
+    progress.start("gather", range.len() as u64);
     let side = (rays as f64).sqrt() as u32;
-    let out = (0..n_v)
+    let out = range
         .into_par_iter()
         .with_min_len(CHUNK)
         .map(|v| {
