@@ -5,13 +5,14 @@
 //! radiance, (height, width, 3): the CLI's EXR, bitwise.
 
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use twopass::base::progress::Bar;
+use twopass::base::progress::{Bar, Silent};
+use twopass::radiosity::raycast::{Gather, GatherValue};
 use twopass::render::postprocess::Postprocess;
 use twopass::scene::input::Input;
 use twopass::scene::settings::Settings;
@@ -73,11 +74,18 @@ impl Scene {
     /// `quiet`) with the scene's settings and `settings` over them (keys of
     /// the scene file's tables: `method="raycast"`, `threshold=1e-4`,
     /// `raycast={"gather_rays": 512}`).
-    #[pyo3(signature = (quiet = false, **settings))]
+    ///
+    /// `gather`, a callable `(receivers, rays) -> array (receivers, 4)`,
+    /// shares out the ray-cast preprocess's final gather: it returns every
+    /// receiver's indirect irradiance (RGB) and buried flag (0 or 1), in
+    /// order, made by `Scene.gather_range` wherever it likes (what
+    /// `twopass.dask.solve` does); the solution is bitwise the same.
+    #[pyo3(signature = (quiet = false, gather = None, **settings))]
     fn solve(
         &self,
         py: Python<'_>,
         quiet: bool,
+        gather: Option<Py<PyAny>>,
         settings: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Solution> {
         let s = settings::apply(&self.input.settings, settings, &[])?;
@@ -85,15 +93,66 @@ impl Scene {
         if !quiet {
             twopass_warnings(scene);
         }
-        let mut inner = crate::run(py, || {
-            twopass::Solution::compute(scene, &s, &Bar::new(quiet))
-        })
-        .or_raise(py)?;
+        // A Python exception raised by `gather` is kept and raised as it is.
+        let raised: Mutex<Option<PyErr>> = Mutex::new(None);
+        let share_out = |n: usize, rays: u32| -> twopass::Result<Vec<GatherValue>> {
+            let callable = gather.as_ref().expect("only called with a gather");
+            Python::attach(|py| {
+                let values = callable
+                    .bind(py)
+                    .call1((n, rays))
+                    .and_then(|a| gather_values(&a));
+                values.map_err(|e| {
+                    let message = e.to_string();
+                    *raised.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                    twopass::Error::setting("gather", "the Python callable", message)
+                })
+            })
+        };
+        let how = match gather {
+            Some(_) => Gather::Elsewhere(&share_out),
+            None => Gather::Here,
+        };
+        let result = crate::run(py, || {
+            twopass::Solution::compute_with(scene, &s, &Bar::new(quiet), how)
+        });
+        if let Some(e) = raised.into_inner().unwrap_or_else(|p| p.into_inner()) {
+            return Err(e);
+        }
+        let mut inner = result.or_raise(py)?;
         inner.set_camera(self.input.camera.clone());
         Ok(Solution {
             inner: Arc::new(inner),
             settings: s,
         })
+    }
+
+    /// The ray-cast preprocess's final gather at receivers `start..end`,
+    /// `rays` each, of this scene solved with `settings` (the same as given
+    /// to `solve`): one part of a shared-out gather, as an array (end -
+    /// start, 4) of indirect irradiance (RGB) and buried flag. Runs the
+    /// stages before the gather first; GIL released.
+    #[pyo3(signature = (start, end, rays, **settings))]
+    fn gather_range<'py>(
+        &self,
+        py: Python<'py>,
+        start: usize,
+        end: usize,
+        rays: u32,
+        settings: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let s = settings::apply(&self.input.settings, settings, &[])?;
+        let scene = &self.input.scene;
+        let values = crate::run(py, || {
+            twopass::Solution::gather_range(scene, &s, start..end, rays, &Silent)
+        })
+        .or_raise(py)?;
+        let n = values.len();
+        let flat: Vec<f32> = values
+            .iter()
+            .flat_map(|(h, buried)| [h.0[0], h.0[1], h.0[2], *buried as u8 as f32])
+            .collect();
+        PyArray1::from_vec(py, flat).reshape([n, 4])
     }
 
     fn __repr__(&self) -> String {
@@ -104,6 +163,23 @@ impl Scene {
             self.input.scene.objects().len()
         )
     }
+}
+
+/// A shared-out gather's values from the (receivers, 4) float32 array of
+/// `Scene.gather_range` parts: RGB irradiance and the buried flag.
+fn gather_values(a: &Bound<'_, PyAny>) -> PyResult<Vec<GatherValue>> {
+    let a: PyReadonlyArray2<f32> = a.extract()?;
+    let a = a.as_array();
+    if a.ncols() != 4 {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "a gather returns an array (receivers, 4), not {:?}",
+            a.shape()
+        )));
+    }
+    Ok(a.rows()
+        .into_iter()
+        .map(|r| (twopass::Rgb([r[0], r[1], r[2]]), r[3] != 0.0))
+        .collect())
 }
 
 /// The scene's repair warnings on stderr, as the CLI prints them (the

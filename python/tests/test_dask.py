@@ -14,6 +14,7 @@ import pytest
 
 import twopass
 import twopass.dask
+from conftest import CORNELL, ROOT
 
 distributed = pytest.importorskip("dask.distributed")
 
@@ -92,3 +93,35 @@ def test_a_worker_killed_mid_run_is_retried_and_the_result_is_unchanged(client, 
     client.wait_for_workers(2, timeout=60)
     after = client.run(os.getpid)
     assert set(after.values()) != set(before.values()), "the killed worker was restarted"
+
+
+SIBENIK = ROOT / "examples" / "sibenik" / "scene.toml"
+# Fewer rays than the defaults (gather 256, transport 1024, light 64): the
+# split is what is tested, and each part reruns the stages before the gather.
+GATHER = dict(raycast={"gather_rays": 16, "transport_rays": 128, "light_samples": 4})
+
+
+def test_sibeniks_gather_split_by_receiver_ranges_is_the_single_process_solution(client):
+    single = twopass.load(SIBENIK).solve(quiet=True, **GATHER)
+    assert single.report["method"]["raycast"]["gather_rays_per_vertex"] == 16
+    shared = twopass.dask.solve(client, SIBENIK, parts=3, quiet=True, **GATHER)
+    assert np.array_equal(shared.vertex_radiosity, single.vertex_radiosity)
+    camera = twopass.Camera(eye=[-17, -9, 0], target=[10, -6, 0], width=32, height=32)
+    assert np.array_equal(
+        shared.render(camera=camera, spp=1, quiet=True),
+        single.render(camera=camera, spp=1, quiet=True),
+    )
+
+
+def test_a_gather_that_fails_raises_its_own_exception():
+    def broken(n, rays):
+        raise RuntimeError(f"no workers for {n} receivers")
+
+    with pytest.raises(RuntimeError, match="no workers for"):
+        twopass.load(CORNELL).solve(quiet=True, gather=broken, method="raycast", **GATHER)
+
+    def short(n, rays):
+        return np.zeros((n - 1, 4), dtype=np.float32)
+
+    with pytest.raises(twopass.Error, match="receivers"):
+        twopass.load(CORNELL).solve(quiet=True, gather=short, method="raycast", **GATHER)

@@ -1,6 +1,6 @@
 # Type hints of the compiled module (python/src/*.rs).
 from os import PathLike
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -50,7 +50,15 @@ class Scene:
     def polygons(self) -> int: ...
     @property
     def objects(self) -> list[str]: ...
-    def solve(self, quiet: bool = False, **settings: Any) -> Solution: ...
+    def solve(
+        self,
+        quiet: bool = False,
+        gather: Callable[[int, int], npt.NDArray[np.float32]] | None = None,
+        **settings: Any,
+    ) -> Solution: ...
+    def gather_range(
+        self, start: int, end: int, rays: int, **settings: Any
+    ) -> npt.NDArray[np.float32]: ...
 
 class Solution:
     def save(self, path: _Path) -> None: ...

@@ -1,4 +1,6 @@
-"""Work spread over a Dask cluster (or any ``concurrent.futures`` executor).
+"""Work spread over a Dask cluster (or any ``concurrent.futures`` executor):
+camera-path frames (``render_path``) and the ray-cast preprocess's final
+gather (``solve``).
 
 The parts of twopass that are embarrassingly parallel are split into
 tasks that each load the saved solution once per worker process (a small
@@ -28,7 +30,7 @@ import numpy as np
 
 import twopass
 
-__all__ = ["render_path", "render_cameras"]
+__all__ = ["render_path", "render_cameras", "solve"]
 
 
 @functools.lru_cache(maxsize=4)
@@ -41,6 +43,61 @@ def _solution(path: str) -> twopass.Solution:
     the file changes)."""
     st = os.stat(path)
     return _cached_solution(path, st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=2)
+def _cached_scene(path: str, size: int, mtime_ns: int) -> twopass.Scene:
+    return twopass.load(path)
+
+
+def _scene(path: str) -> twopass.Scene:
+    """The scene file at ``path``, loaded once per process (again if it
+    changes; the files it names are not watched)."""
+    st = os.stat(path)
+    return _cached_scene(path, st.st_size, st.st_mtime_ns)
+
+
+def _gather_part(path: str, start: int, end: int, rays: int, settings: dict) -> np.ndarray:
+    """One task of a shared-out gather: receivers ``start..end``."""
+    return _scene(path).gather_range(start, end, rays, **settings)
+
+
+def solve(
+    executor: Any,
+    scene: str | os.PathLike,
+    *,
+    parts: int = 8,
+    quiet: bool = False,
+    **settings: Any,
+) -> twopass.Solution:
+    """Solves the scene file ``scene`` here, its ray-cast final gather (the
+    stage that dominates a big scene) split into ``parts`` ranges of
+    receivers run on ``executor``; bitwise ``twopass.load(scene).solve(**settings)``.
+
+    Each task loads the scene once per worker process and runs the stages
+    before the gather itself (deterministic, so every process gets the
+    same; on Sibenik about a fifth of the single-process time) before
+    gathering its range. A scene the settings give the hemi-cube
+    preprocess has no gather and is solved here alone. With a thread pool
+    executor, use processes instead: the parts would queue on the thread
+    pool the solve itself is waiting on."""
+    if parts < 1:
+        raise ValueError(f"parts {parts}: give 1 or more")
+    path = os.path.abspath(os.fspath(scene))
+    local = twopass.load(path)
+
+    def share_out(n: int, rays: int) -> np.ndarray:
+        bounds = [n * i // parts for i in range(parts + 1)]
+        futures = [
+            executor.submit(_gather_part, path, a, b, rays, dict(settings))
+            for a, b in zip(bounds, bounds[1:])
+            if b > a
+        ]
+        if not futures:
+            return np.zeros((0, 4), dtype=np.float32)
+        return np.concatenate([f.result() for f in futures])
+
+    return local.solve(quiet=quiet, gather=share_out, **settings)
 
 
 def _render_frames(path: str, cameras: Sequence[str], render: dict) -> list[np.ndarray]:
