@@ -129,6 +129,9 @@ pub struct Mesh {
     /// saved solution renders with them.
     #[serde(default)]
     lights: Lights,
+    /// The scene's length unit (`[units]`), for the lighting analysis.
+    #[serde(default)]
+    units: crate::scene::units::Units,
     object_names: Vec<String>,
     diagonal: f32,
     /// Shares vertices by position, material and normal (kept for
@@ -245,6 +248,7 @@ impl Mesh {
             elements: Vec::with_capacity(elements),
             materials: scene.materials().to_vec(),
             lights: scene.lights().clone(),
+            units: scene.units(),
             object_names: scene.objects().iter().map(|o| o.name.clone()).collect(),
             diagonal,
             welder: Welder::new(diagonal),
@@ -304,6 +308,11 @@ impl Mesh {
         &self.materials
     }
     /// The sky, suns and point lights.
+    /// The scene's length unit.
+    pub fn units(&self) -> crate::scene::units::Units {
+        self.units
+    }
+
     pub fn lights(&self) -> &Lights {
         &self.lights
     }

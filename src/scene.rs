@@ -15,15 +15,18 @@ pub mod lobe;
 pub mod material;
 pub mod mtl;
 pub mod obj;
+pub mod photometry;
 pub mod repair;
 pub mod settings;
 pub mod texture;
+pub mod units;
 
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::{self, Vec3};
 use crate::scene::light::Lights;
 use crate::scene::material::Material;
 use crate::scene::texture::Vec2;
+use crate::scene::units::Units;
 
 /// Coordinates beyond this magnitude are refused as absurd (f32 geometry
 /// loses all precision long before it overflows).
@@ -77,6 +80,7 @@ pub struct Scene {
     materials: Vec<Material>,
     objects: Vec<Object>,
     lights: Lights,
+    units: Units,
     warnings: Vec<String>,
 }
 
@@ -103,6 +107,13 @@ impl Scene {
     /// The sky, suns and point lights (lights that are not polygons).
     pub fn lights(&self) -> &Lights {
         &self.lights
+    }
+    /// The length unit lux and cd/m2 are per (`[units]`; metres by default).
+    pub fn units(&self) -> Units {
+        self.units
+    }
+    pub fn set_units(&mut self, units: Units) {
+        self.units = units;
     }
     pub fn lights_mut(&mut self) -> &mut Lights {
         &mut self.lights

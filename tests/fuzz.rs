@@ -1,5 +1,6 @@
 //! Property-based fuzzing of every reader: the OBJ, MTL, TOML scene (with
-//! its lights), camera JSON, glTF/GLB and `.tpsol` parsers. Each case is
+//! its lights), camera JSON, glTF/GLB, `.tpsol`, IES LM-63 and EULUMDAT
+//! parsers. Each case is
 //! random bytes or a valid file from the repository with random mutations
 //! (truncation, deleted/duplicated/swapped lines and tokens, huge numbers,
 //! NaN and infinities, deep nesting, byte flips). The property: the parser
@@ -19,7 +20,7 @@ use std::time::Duration;
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use twopass::scene::{file, gltf, mtl, obj};
+use twopass::scene::{file, gltf, mtl, obj, photometry};
 use twopass::{Camera, Solution};
 
 /// Longest a single parse may take (generous: the test machines are shared).
@@ -355,6 +356,32 @@ fn gltf_reader_survives_anything() {
     fuzz("glTF", &["fuzz.gltf", "tests/data/gltf"], &seeds, |b| {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/gltf");
         gltf::parse(&b, &dir.join("fuzz.gltf"))
+            .map(drop)
+            .map_err(|e| e.to_string())
+    });
+}
+
+#[test]
+fn ies_reader_survives_anything() {
+    let seeds = read_all(&["tests/data/lighting/rab_dled6r8y_downlight.ies"]);
+    let mut seeds = seeds;
+    // A file with TILT=INCLUDE and four C planes, so those paths are fuzzed.
+    seeds.push(
+        b"IESNA:LM-63-1995\r\nTILT=INCLUDE\r\n1\r\n2\r\n0 90\r\n1 0.5\r\n1 1000 1 3 3 1 2 0 0 0\r\n1 1 10\r\n0 45 90\r\n0 45 90\r\n1 2 3\r\n4 5 6\r\n7 8 9\r\n"
+            .to_vec(),
+    );
+    fuzz("IES", &["fuzz.ies"], &seeds, |b| {
+        photometry::parse_ies(&b, Path::new("fuzz.ies"))
+            .map(drop)
+            .map_err(|e| e.to_string())
+    });
+}
+
+#[test]
+fn ldt_reader_survives_anything() {
+    let seeds = read_all(&["tests/data/lighting/synthetic_bilateral.ldt"]);
+    fuzz("LDT", &["fuzz.ldt"], &seeds, |b| {
+        photometry::parse_ldt(&b, Path::new("fuzz.ldt"))
             .map(drop)
             .map_err(|e| e.to_string())
     });

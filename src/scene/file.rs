@@ -18,10 +18,13 @@ use serde::Deserialize;
 
 use crate::base::error::{Error, Location, Result};
 use crate::scene::camera::Camera;
-use crate::scene::lights_file::{lights_from_defs, PointDef, SkyDef, SunDef};
+use crate::scene::lights_file::{
+    lights_from_defs, luminaires_from_defs, LuminaireDef, PointDef, SkyDef, SunDef,
+};
 use crate::scene::settings::{
     HemicubeSettings, MeshSettings, RaycastSettings, RenderSettings, Settings, SolverSettings,
 };
+use crate::scene::units::Units;
 use crate::scene::Scene;
 
 use materials::MaterialDef;
@@ -59,6 +62,10 @@ struct FileDef {
     sun: Option<SunDef>,
     #[serde(default)]
     light: Vec<PointDef>,
+    #[serde(default)]
+    luminaire: Vec<LuminaireDef>,
+    #[serde(default)]
+    units: Units,
 }
 
 /// Reads and validates a TOML scene file.
@@ -93,7 +100,16 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
         &at,
         &mut errors,
     );
-    match lights_from_defs(def.sky.as_ref(), def.sun.as_ref(), &def.light) {
+    scene.set_units(def.units);
+    match luminaires_from_defs(&def.luminaire, dir, def.units, &at) {
+        Ok(ls) => {
+            for l in ls {
+                scene.lights_mut().push(l);
+            }
+        }
+        Err(e) => errors.push(e),
+    }
+    match lights_from_defs(def.sky.as_ref(), def.sun.as_ref(), &def.light, def.units) {
         Ok(lights) => match lights.validate(&at) {
             // The file's lights join those its glTF objects brought; its
             // sky replaces theirs.

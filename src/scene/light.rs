@@ -18,6 +18,7 @@
 //! intensity (W sr^-1). Sources are serialised with their type's tag
 //! (`typetag`), so a saved solution keeps them.
 
+mod luminaire;
 mod point;
 mod sky;
 mod sun;
@@ -32,6 +33,7 @@ use crate::base::color::Rgb;
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::Vec3;
 
+pub use luminaire::{Luminaire, Mounting};
 pub use point::{PointLight, Spot};
 pub use sky::{Sky, SkyModel};
 pub use sun::{Sun, SUN_ANGULAR_DIAMETER};
