@@ -72,6 +72,9 @@ pub mod render;
 
 pub mod output;
 
+/// Lighting analysis: lux at sensors from a solution (after `render`).
+pub mod analysis;
+
 pub mod viewfactors;
 
 pub use base::color::Rgb;

@@ -47,6 +47,8 @@ enum Command {
     Info(InfoArgs),
     /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
     Compare(CompareArgs),
+    /// Illuminance (lux) at sensor points from a scene (solved first) or a saved .tpsol: CSV `x,y,z,dx,dy,dz,lux` in input order or JSON with the summary (E min, mean, max, U0 = E min / E mean), the summary on stderr.
+    Illuminance(IlluminanceArgs),
     /// Walk through a solution in the browser: serves a WebGL 2 viewer of the baked mesh (127.0.0.1 unless --bind) that fetches the full two-pass image from /refine (sides up to 2048) when the camera rests.
     View(ViewArgs),
 }
@@ -74,6 +76,36 @@ struct ViewArgs {
     /// Specular bounces of the refinements [default: 2].
     #[arg(long)]
     specular_depth: Option<u32>,
+    #[command(flatten)]
+    pass: PassArgs,
+}
+
+#[derive(Args)]
+struct IlluminanceArgs {
+    /// A saved .tpsol solution, or a scene (.toml, .gltf/.glb, .obj files) to solve first.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Sensors, one a line: `x y z dx dy dz` (position and the direction faced; Radiance's .pts; `#` comments and blank lines ignored).
+    #[arg(long, conflicts_with = "workplane")]
+    points: Option<PathBuf>,
+    /// The EN 12464-1 grid over the floor at this height (scene units), facing up: spacing 0.2 x 5^log10(d) m, a 0.5 m border.
+    #[arg(long)]
+    workplane: Option<f32>,
+    /// The file to write: .csv or .json.
+    #[arg(long, short, required = true)]
+    output: PathBuf,
+    /// Gather rays per sensor for the light from the solution.
+    #[arg(long, default_value_t = 256)]
+    rays: u32,
+    /// Direct-light estimates per sensor (shadow rays to every source and emitter).
+    #[arg(long, default_value_t = 16)]
+    direct_estimates: u32,
+    /// Seed of the sensors' rays.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Light the scene by a CIE overcast sky alone (every light source and emitting surface off) and add the column daylight_factor_percent = 100 E / E_h, E_h = 7 pi L_z / 9.
+    #[arg(long)]
+    daylight_factor: bool,
     #[command(flatten)]
     pass: PassArgs,
 }
@@ -299,6 +331,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => cli::tools::compare(a),
         Command::View(a) => cli::view::view(a, &progress, cli.quiet),
         Command::Export(a) => cli::export::export(a, cli.quiet),
+        Command::Illuminance(a) => cli::illuminance::illuminance(a, &progress, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -108,6 +108,21 @@ impl Scene {
     pub fn lights(&self) -> &Lights {
         &self.lights
     }
+    /// The scene lit by a CIE overcast sky of zenith radiance `zenith`
+    /// alone, for the daylight factor: every light source and every
+    /// surface's emission off; the geometry (ground, obstructions) and its
+    /// reflectances stay.
+    pub fn daylight_only(&mut self, zenith: crate::base::color::Rgb) {
+        self.lights.retain(|_| false);
+        self.lights.sky = Some(crate::scene::light::Sky {
+            model: crate::scene::light::SkyModel::CieOvercast { zenith },
+            up: Vec3::Y,
+        });
+        for m in &mut self.materials {
+            m.emission = crate::base::color::Rgb::BLACK;
+        }
+    }
+
     /// The length unit lux and cd/m2 are per (`[units]`; metres by default).
     pub fn units(&self) -> Units {
         self.units

@@ -47,6 +47,7 @@
 mod direct;
 mod display;
 mod edges;
+mod gather;
 mod primary;
 mod specular;
 

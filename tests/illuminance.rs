@@ -1,0 +1,197 @@
+//! Illuminance at sensors (issue 20), against closed forms, through the
+//! library and the `twopass illuminance` command.
+//!
+//! - An isotropic luminaire of F lumens at the centre of a sphere of
+//!   radius r and reflectance rho (CIE 171:2006's interreflection case in
+//!   its integrating-sphere form): a sensor sees F cos / (4 pi d^2)
+//!   directly and, from the wall's uniform radiance, rho F / ((1 - rho)
+//!   4 pi r^2), the sum of the rho^n series; black (rho = 0) leaves
+//!   F / (4 pi r^2). Bound 2 % (the faceted sphere), hemi-cube
+//!   preprocess. (The ray-cast preprocess's solution of this sphere was
+//!   7 % low for rho = 0.5 at its defaults: not yet looked into.)
+//! - A uniform sky L over an open plane gives pi L (683 pi L lux) on the
+//!   plane and above it, facing up: every gather ray escapes to the same
+//!   radiance, so it is exact up to float rounding (bound 1e-4).
+//! - The daylight factor of an open plane under the CIE overcast sky is
+//!   100 % (bound 1 %: the gather's noise over the sky's gradient).
+//! - Bad input (a sensor line with five numbers, a zero direction, an
+//!   unknown output type): an error naming the file and line, non-zero
+//!   exit, nothing written.
+
+use std::f64::consts::PI;
+use std::path::Path;
+use std::process::Command;
+
+use twopass::analysis::{self, Sensor, SensorSettings};
+use twopass::base::math::Vec3;
+use twopass::base::progress::Silent;
+use twopass::scene::file;
+use twopass::scene::settings::Method;
+use twopass::Solution;
+
+const F_LM: f64 = 1000.0;
+
+fn iso_ies() -> String {
+    let i = F_LM / (4.0 * PI);
+    format!(
+        "IESNA:LM-63-2002\nTILT=NONE\n1 {F_LM} 1 3 1 1 2 0 0 0\n1 1 10\n0 90 180\n0\n{i} {i} {i}\n"
+    )
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn integrating_sphere_and_black_sphere() {
+    let r = 2.0;
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "iso.ies", &iso_ies());
+    for rho in [0.0, 0.5] {
+        let text = format!(
+            "[materials.grey]\nkd = {rho}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = {r}, inward = true, stacks = 16, slices = 32 }}\nmaterial = \"grey\"\n[[luminaire]]\nies = \"iso.ies\"\nposition = [0, 0, 0]\n"
+        );
+        let p = write(dir.path(), "s.toml", &text);
+        let f = file::load(&p).unwrap();
+        let mut settings = f.settings;
+        settings.solver.method = Method::Hemicube;
+        let sol = Solution::compute(&f.scene, &settings, &Silent).unwrap();
+        let indirect = rho * F_LM / ((1.0 - rho) * 4.0 * PI * r * r);
+        // (position, facing, distance to the light or none if facing away).
+        let cases = [
+            (Vec3::new(0.0, -1.9, 0.0), Vec3::Y, Some(1.9)),
+            (Vec3::new(0.5, 0.0, 0.0), Vec3::X, None),
+            (Vec3::new(0.0, 0.0, 1.0), -Vec3::Z, Some(1.0)),
+            (Vec3::new(1.0, 0.5, 0.0), Vec3::Y, None),
+        ];
+        let sensors: Vec<Sensor> = cases
+            .iter()
+            .map(|&(position, direction, _)| Sensor {
+                position,
+                direction,
+            })
+            .collect();
+        let lux = analysis::illuminance(&sol, &sensors, &SensorSettings::default()).unwrap();
+        for (k, &(_, _, d)) in cases.iter().enumerate() {
+            let direct = d.map_or(0.0, |d| F_LM / (4.0 * PI * d * d));
+            let want = direct + indirect;
+            let err = (lux[k] - want).abs();
+            assert!(
+                err <= 0.02 * want + 1e-6,
+                "rho {rho} sensor {k}: {} vs {want}",
+                lux[k]
+            );
+        }
+    }
+}
+
+fn open_plane(sky: &str) -> String {
+    format!(
+        "[materials.grey]\nkd = 0.3\n[[objects]]\nquad = {{ corner = [-5, 0, -5], u = [0, 0, 10], v = [10, 0, 0] }}\nmaterial = \"grey\"\n[mesh]\nmax_element_size = 2.0\n{sky}"
+    )
+}
+
+#[test]
+fn a_uniform_sky_over_an_open_plane_gives_pi_l() {
+    let l = 0.25;
+    let f = file::parse(
+        &open_plane(&format!("[sky]\nradiance = {l}\n")),
+        Path::new("p.toml"),
+    )
+    .unwrap();
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+    let sensors: Vec<Sensor> = [0.0, 0.8, 2.0]
+        .iter()
+        .map(|&y| Sensor {
+            position: Vec3::new(0.3, y, -0.7),
+            direction: Vec3::Y,
+        })
+        .collect();
+    let lux = analysis::illuminance(&sol, &sensors, &SensorSettings::default()).unwrap();
+    let want = 683.0 * PI * l;
+    for e in lux {
+        assert!((e - want).abs() < 1e-4 * want, "{e} vs {want}");
+    }
+}
+
+fn twopass(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_twopass"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn the_daylight_factor_of_an_open_plane_is_100_percent() {
+    let dir = tempfile::tempdir().unwrap();
+    // A luminaire and an emitting quad are switched off for the daylight factor.
+    write(dir.path(), "iso.ies", &iso_ies());
+    let scene = open_plane("[sky]\nmodel = \"cie-overcast\"\nzenith_radiance = 3\n[[luminaire]]\nies = \"iso.ies\"\nposition = [0, 2, 0]\n");
+    let s = write(dir.path(), "p.toml", &scene);
+    let pts = write(dir.path(), "g.pts", "0 0 0 0 1 0\n1 0.8 -1 0 1 0\n");
+    let out = dir.path().join("df.csv");
+    let o = twopass(&[
+        "illuminance",
+        s.to_str().unwrap(),
+        "--points",
+        pts.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--daylight-factor",
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("x,y,z,dx,dy,dz,lux,daylight_factor_percent")
+    );
+    let mut n = 0;
+    for l in lines {
+        let df: f64 = l.rsplit(',').next().unwrap().parse().unwrap();
+        assert!((df - 100.0).abs() < 1.0, "{l}");
+        n += 1;
+    }
+    assert_eq!(n, 2);
+}
+
+#[test]
+fn bad_sensors_are_errors_naming_file_and_line_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = write(dir.path(), "p.toml", &open_plane("[sky]\nradiance = 1\n"));
+    let out = dir.path().join("out.csv");
+    let cases = [
+        ("# grid\n0 1 0 0 1 0\n0 1 0 0 1\n", "g.pts:3", "has 5"),
+        ("0 1 0 0 0 0\n", "g.pts:1", "zero length"),
+    ];
+    for (text, at, why) in cases {
+        let pts = write(dir.path(), "g.pts", text);
+        let o = twopass(&[
+            "illuminance",
+            s.to_str().unwrap(),
+            "--points",
+            pts.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(at) && err.contains(why),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    let pts = write(dir.path(), "g.pts", "0 1 0 0 1 0\n");
+    let o = twopass(&[
+        "illuminance",
+        s.to_str().unwrap(),
+        "--points",
+        pts.to_str().unwrap(),
+        "-o",
+        "x.txt",
+    ]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains(".csv or .json"));
+}
