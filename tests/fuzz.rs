@@ -1,6 +1,6 @@
 //! Property-based fuzzing of every reader: the OBJ, MTL, TOML scene (with
-//! its lights), camera JSON, glTF/GLB, `.tpsol`, IES LM-63 and EULUMDAT
-//! parsers. Each case is
+//! its lights), camera JSON, glTF/GLB, `.tpsol`, IES LM-63, EULUMDAT and
+//! sensor-point parsers. Each case is
 //! random bytes or a valid file from the repository with random mutations
 //! (truncation, deleted/duplicated/swapped lines and tokens, huge numbers,
 //! NaN and infinities, deep nesting, byte flips). The property: the parser
@@ -382,6 +382,17 @@ fn ldt_reader_survives_anything() {
     let seeds = read_all(&["tests/data/lighting/synthetic_bilateral.ldt"]);
     fuzz("LDT", &["fuzz.ldt"], &seeds, |b| {
         photometry::parse_ldt(&b, Path::new("fuzz.ldt"))
+            .map(drop)
+            .map_err(|e| e.to_string())
+    });
+}
+
+#[test]
+fn sensor_reader_survives_anything() {
+    let seeds =
+        vec![b"# grid\n0 0.8 0 0 1 0\n1.5 0.8 -2 0 1 0 # desk\n\n-1e3 2 3 0.1 0.9 0\n".to_vec()];
+    fuzz("sensors", &["fuzz.pts"], &seeds, |b| {
+        twopass::analysis::parse_points(&text(&b), Path::new("fuzz.pts"))
             .map(drop)
             .map_err(|e| e.to_string())
     });

@@ -195,3 +195,31 @@ fn bad_sensors_are_errors_naming_file_and_line_and_write_nothing() {
     ]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains(".csv or .json"));
 }
+
+/// The EN 12464-1 grid over a 6 m x 4 m floor at 0.8 m: a 0.5 m border
+/// leaves 5 m x 3 m, d = 5 m, p = 0.2 x 5^log10(5) = 0.6155 m, so
+/// ceil(5 / p) x ceil(3 / p) = 9 x 5 cells with a sensor at each centre,
+/// facing up; the same room in centimetres gives the same grid x 100.
+#[test]
+fn the_workplane_grid_follows_en_12464_1() {
+    for (unit, k) in [("m", 1.0f32), ("cm", 100.0)] {
+        let text = format!(
+            "[units]\nlength = \"{unit}\"\n[materials.grey]\nkd = 0.3\n[[objects]]\nquad = {{ corner = [0, 0, 0], u = [0, 0, {z}], v = [{x}, 0, 0] }}\nmaterial = \"grey\"\n[mesh]\nmax_element_size = {e}\n[sky]\nradiance = 1\n",
+            x = 6.0 * k,
+            z = 4.0 * k,
+            e = 2.0 * k
+        );
+        let f = file::parse(&text, Path::new("room.toml")).unwrap();
+        let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+        let g = analysis::workplane_grid(sol.mesh(), 0.8 * k).unwrap();
+        let p = 0.2 * 5f64.powf(5f64.log10());
+        assert!((p - 0.6155).abs() < 1e-3);
+        let (nx, nz) = ((5.0 / p).ceil() as usize, (3.0 / p).ceil() as usize);
+        assert_eq!((nx, nz), (9, 5));
+        assert_eq!(g.len(), nx * nz, "{unit}");
+        let first = g[0].position / k;
+        let want = Vec3::new(0.5 + 2.5 / 9.0, 0.8, 0.5 + 1.5 / 5.0);
+        assert!((first - want).length() < 1e-4, "{unit}: {first}");
+        assert!(g.iter().all(|s| s.direction == Vec3::Y));
+    }
+}

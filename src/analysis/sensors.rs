@@ -61,7 +61,7 @@ pub fn parse_points(text: &str, path: &Path) -> Result<Vec<Sensor>> {
 }
 
 /// The EN 12464-1 (Annex A, 2011; 2021 5.2.3) calculation grid over the
-/// floor at `height` above it, facing up: grid spacing
+/// floor at `height` (scene units) above it, facing up: grid spacing
 /// `p = 0.2 x 5^log10(d)` m, `d` the longer side of the area, cells at
 /// most `p` wide with a sensor at each centre, inside a border of 0.5 m
 /// from the walls (the standard's wall band; a quarter of the shorter
@@ -92,7 +92,7 @@ pub fn workplane_grid(mesh: &Mesh, height: f32) -> Result<Vec<Sensor>> {
     }
     let p = 0.2 * 5f64.powf(d.log10());
     let n = [(area[0] / p).ceil().max(1.0), (area[1] / p).ceil().max(1.0)];
-    let y = lo.y + height / m as f32;
+    let y = lo.y + height;
     let mut out = Vec::with_capacity((n[0] * n[1]) as usize);
     for j in 0..n[1] as usize {
         for i in 0..n[0] as usize {
