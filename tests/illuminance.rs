@@ -223,3 +223,65 @@ fn the_workplane_grid_follows_en_12464_1() {
         assert!(g.iter().all(|s| s.direction == Vec3::Y));
     }
 }
+
+/// A saved solution answers a grid with the same lux as the scene solved
+/// in the same command (bitwise: same seeds), JSON carries the rows and
+/// the summary, and a solution lit by anything but a CIE sky refuses
+/// `--daylight-factor`.
+#[test]
+fn a_saved_solution_answers_the_same_and_json_has_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "iso.ies", &iso_ies());
+    let scene = open_plane("[[luminaire]]\nies = \"iso.ies\"\nposition = [0, 2, 0]\n");
+    let s = write(dir.path(), "p.toml", &scene);
+    let pts = write(
+        dir.path(),
+        "g.pts",
+        "0 0 0 0 1 0\n1 0.8 -1 0 1 0\n2 1 2 -1 0 0\n",
+    );
+    let sol = dir.path().join("p.tpsol");
+    let o = twopass(&[
+        "solve",
+        s.to_str().unwrap(),
+        "-o",
+        sol.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run = |input: &Path, out: &str| {
+        let out = dir.path().join(out);
+        let o = twopass(&[
+            "illuminance",
+            input.to_str().unwrap(),
+            "--points",
+            pts.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("U0"));
+        std::fs::read_to_string(out).unwrap()
+    };
+    assert_eq!(run(&s, "a.csv"), run(&sol, "b.csv"));
+    let json: serde_json::Value = serde_json::from_str(&run(&sol, "c.json")).unwrap();
+    assert_eq!(json["sensors"].as_array().unwrap().len(), 3);
+    // Straight below the 1000 lm isotropic luminaire at 2 m: direct
+    // F / (4 pi 4) plus what the grey plane cannot send up to itself (0).
+    let e0 = json["sensors"][0]["lux"].as_f64().unwrap();
+    let want = F_LM / (4.0 * PI * 4.0);
+    assert!((e0 - want).abs() < 1e-3 * want, "{e0} vs {want}");
+    let s = &json["summary"];
+    assert!(s["u0"].as_f64().unwrap() > 0.0 && s["e_min"].as_f64() <= s["e_mean"].as_f64());
+    let out = dir.path().join("df.csv");
+    let o = twopass(&[
+        "illuminance",
+        sol.to_str().unwrap(),
+        "--points",
+        pts.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--daylight-factor",
+    ]);
+    assert!(!o.status.success() && !out.exists());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("CIE overcast"));
+}
