@@ -55,8 +55,9 @@ use crate::scene::repair::{Corner, Tally};
 use crate::scene::texture::{TextureMap, Vec2};
 use crate::scene::{MaterialId, Object, ObjectId, ObjectMeshing, Scene};
 
-/// Lumens per watt: photometric glTF light values over this are radiometric.
-pub const LUMENS_PER_WATT: f32 = 683.0;
+/// Lumens per watt: photometric glTF light values over this are
+/// radiometric (the one efficacy of `scene::units`).
+pub const LUMENS_PER_WATT: f32 = crate::scene::units::LUMENS_PER_WATT as f32;
 
 /// The long side of the image of a glTF camera, when no size is given.
 pub const DEFAULT_LONG_SIDE: u32 = 512;
