@@ -16,15 +16,18 @@ pub mod lobe;
 pub mod material;
 pub mod mtl;
 pub mod obj;
+pub mod photometry;
 pub mod repair;
 pub mod settings;
 pub mod texture;
+pub mod units;
 
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::{self, Vec3};
 use crate::scene::light::Lights;
 use crate::scene::material::Material;
 use crate::scene::texture::Vec2;
+use crate::scene::units::Units;
 
 /// Coordinates beyond this magnitude are refused as absurd (f32 geometry
 /// loses all precision long before it overflows).
@@ -78,6 +81,7 @@ pub struct Scene {
     materials: Vec<Material>,
     objects: Vec<Object>,
     lights: Lights,
+    units: Units,
     warnings: Vec<String>,
 }
 
@@ -104,6 +108,28 @@ impl Scene {
     /// The sky, suns and point lights (lights that are not polygons).
     pub fn lights(&self) -> &Lights {
         &self.lights
+    }
+    /// The scene lit by a CIE overcast sky of zenith radiance `zenith`
+    /// alone, for the daylight factor: every light source and every
+    /// surface's emission off; the geometry (ground, obstructions) and its
+    /// reflectances stay.
+    pub fn daylight_only(&mut self, zenith: crate::base::color::Rgb) {
+        self.lights.retain(|_| false);
+        self.lights.sky = Some(crate::scene::light::Sky {
+            model: crate::scene::light::SkyModel::CieOvercast { zenith },
+            up: Vec3::Y,
+        });
+        for m in &mut self.materials {
+            m.emission = crate::base::color::Rgb::BLACK;
+        }
+    }
+
+    /// The length unit lux and cd/m2 are per (`[units]`; metres by default).
+    pub fn units(&self) -> Units {
+        self.units
+    }
+    pub fn set_units(&mut self, units: Units) {
+        self.units = units;
     }
     pub fn lights_mut(&mut self) -> &mut Lights {
         &mut self.lights
