@@ -39,6 +39,8 @@
 //!   ([`output::view`]).
 //! - [`viewfactors`]: surface-to-surface view factors, as heat-transfer
 //!   engineers use them, with the same hemi-cube.
+//! - [`thermal`]: radiative heat exchange between grey surfaces on those
+//!   view factors (the net radiation method, Gebhart factors).
 //!
 //! [`Bvh`]: visibility::accel::Bvh
 //!
@@ -73,6 +75,8 @@ pub mod render;
 pub mod output;
 
 pub mod viewfactors;
+
+pub mod thermal;
 
 pub use base::color::Rgb;
 pub use base::error::{Error, Result};

@@ -1,6 +1,6 @@
 //! The `twopass` command line: the arguments (clap) and the dispatch; each
 //! command lives in [`cli`] (`render`/`solve` in `cli::render`, `export` in
-//! `cli::export`, the
+//! `cli::export`, `radiation` in `cli::radiation`, the
 //! inspection tools in `cli::tools`), the shared plumbing (progress bars,
 //! scene loading, flags onto settings, the summary) in `cli` itself.
 
@@ -43,6 +43,8 @@ enum Command {
     Export(ExportArgs),
     /// Compute the surface-to-surface view-factor matrix between an OBJ's (or a glTF's) named objects.
     Viewfactors(ViewFactorArgs),
+    /// Radiative heat exchange between the model's grey, diffuse surfaces by the net radiation method: each surface's net heat flux and the unknown temperatures, from emissivities and temperatures or imposed fluxes (--surfaces FILE.toml).
+    Radiation(RadiationArgs),
     /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
     Info(InfoArgs),
     /// Compare a linear image (EXR or PFM) with a reference: RMSE, relative and clamped RMSE, means, a difference picture.
@@ -227,6 +229,13 @@ struct ViewFactorArgs {
     /// Write to this file instead of standard output.
     #[arg(long, short)]
     output: Option<PathBuf>,
+    #[command(flatten)]
+    factors: VfSettingsArgs,
+}
+
+/// How the view factors are computed (`viewfactors` and `radiation`).
+#[derive(Args)]
+struct VfSettingsArgs {
     /// Hemi-cube resolution (even, 4..=4096).
     #[arg(long, default_value_t = 256)]
     resolution: u32,
@@ -241,6 +250,24 @@ struct ViewFactorArgs {
     /// ray-cast obstruction (--resolution and --subdivisions unused).
     #[arg(long, value_enum, default_value_t = VfAccuracy::Hemicube)]
     accuracy: VfAccuracy,
+}
+
+#[derive(Args)]
+struct RadiationArgs {
+    /// The model, as `viewfactors` reads it: OBJ files or one .gltf/.glb; each named object is one surface (lengths in metres).
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The surfaces file (TOML): [surroundings] temperature, and per object [surface.NAME] with emissivity and temperature (K) or heat_flux (W/m2); docs/radiation.md.
+    #[arg(long, required = true)]
+    surfaces: PathBuf,
+    /// Write to this file (.json or .csv) instead of standard output (JSON).
+    #[arg(long, short)]
+    output: Option<PathBuf>,
+    /// Add the matrix of Gebhart factors (the fraction of what each surface emits that each surface, and the surroundings, absorb) to the JSON output.
+    #[arg(long)]
+    gebhart: bool,
+    #[command(flatten)]
+    factors: VfSettingsArgs,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -294,6 +321,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Render(a) => cli::render::render(a, &progress, cli.quiet),
         Command::Viewfactors(a) => cli::tools::viewfactors(a, &progress),
+        Command::Radiation(a) => cli::radiation::radiation(a, &progress),
         Command::Info(a) => cli::tools::info(a),
         Command::Solve(a) => cli::render::solve(a, &progress, cli.quiet),
         Command::Compare(a) => cli::tools::compare(a),

@@ -3,6 +3,7 @@
 
 pub mod export;
 pub mod path;
+pub mod radiation;
 pub mod render;
 pub mod tools;
 pub mod view;

@@ -1,17 +1,41 @@
-//! The inspection commands: `viewfactors`, `info` and `compare`.
+//! The inspection commands: `viewfactors`, `info` and `compare` (and the
+//! view factors `radiation` starts from).
 
 use anyhow::{bail, Result};
 
-use twopass::viewfactors::{Accuracy, ViewFactorSettings};
+use twopass::viewfactors::{Accuracy, ViewFactorSettings, ViewFactors};
 use twopass::Scene;
 
 use super::{apply, apply_lights, load_inputs, warn_all, Bar};
-use crate::{CompareArgs, InfoArgs, VfAccuracy, VfFormat, ViewFactorArgs};
+use crate::{CompareArgs, InfoArgs, VfAccuracy, VfFormat, VfSettingsArgs, ViewFactorArgs};
 
 pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
-    let scene = match a.inputs.as_slice() {
+    let vf = compute_view_factors(&a.inputs, &a.factors, progress)?;
+    let text = match a.format {
+        VfFormat::Json => serde_json::to_string_pretty(&vf)? + "\n",
+        VfFormat::Csv => vf.to_csv(),
+    };
+    match &a.output {
+        Some(p) => twopass::base::image::atomic_write(p, |f| {
+            use std::io::Write;
+            f.write_all(text.as_bytes())
+                .map_err(|e| twopass::Error::io(p, e))
+        })?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+/// Loads a model (OBJ files or one glTF) and computes its view factors,
+/// with the summary on stderr: what `viewfactors` and `radiation` share.
+pub fn compute_view_factors(
+    inputs: &[std::path::PathBuf],
+    a: &VfSettingsArgs,
+    progress: &Bar,
+) -> Result<ViewFactors> {
+    let scene = match inputs {
         [one] if super::is_gltf(one) => Scene::load_gltf(one)?.0,
-        _ => Scene::load_obj_files(&a.inputs)?,
+        _ => Scene::load_obj_files(inputs)?,
     };
     warn_all(&scene, progress.quiet);
     let settings = ViewFactorSettings {
@@ -27,19 +51,7 @@ pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
     if !progress.quiet {
         eprintln!("viewfactors: {}", vf.summary());
     }
-    let text = match a.format {
-        VfFormat::Json => serde_json::to_string_pretty(&vf)? + "\n",
-        VfFormat::Csv => vf.to_csv(),
-    };
-    match &a.output {
-        Some(p) => twopass::base::image::atomic_write(p, |f| {
-            use std::io::Write;
-            f.write_all(text.as_bytes())
-                .map_err(|e| twopass::Error::io(p, e))
-        })?,
-        None => print!("{text}"),
-    }
-    Ok(())
+    Ok(vf)
 }
 
 pub fn info(a: &InfoArgs) -> Result<()> {
