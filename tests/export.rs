@@ -8,6 +8,8 @@
 //! error and no warning.
 
 mod export_read;
+#[path = "skip/mod.rs"]
+mod skip;
 
 use std::f32::consts::PI;
 use std::path::Path;
@@ -394,10 +396,7 @@ fn the_khronos_validator_finds_no_errors() {
         } else {
             "node is not installed"
         };
-        if std::env::var_os("TWOPASS_REQUIRE_TOOLS").is_some_and(|v| v == "1") {
-            panic!("TWOPASS_REQUIRE_TOOLS=1 but {why}");
-        }
-        eprintln!("SKIPPED the_khronos_validator_finds_no_errors: {why}");
+        skip::skipped("the_khronos_validator_finds_no_errors", why);
         return;
     }
     let dir = tempfile::tempdir().unwrap();

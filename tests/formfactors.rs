@@ -322,9 +322,10 @@ fn enclosure_factors_match_the_closed_forms_and_rows_close() {
     // is not tested; instead every factor against Howell's closed forms
     // (C-11 for the opposite faces, C-14 for the adjacent ones), the
     // correction the rule had to make (the raw estimates' reciprocity),
-    // and every row's closure. Measured: largest factor error 3.0e-3
-    // relative (8.5e-4 absolute), rows off by 3.0e-4, correction 1.5e-3;
-    // bounds 5e-3, 6e-4 and 3e-3.
+    // and every row's closure. Measured: largest factor error 1.4e-3
+    // relative (4.0e-4 absolute), rows off by 2.1e-4, correction 1.35e-3
+    // (3.0e-3, 8.5e-4, 3.0e-4 and 1.5e-3 before issue 22's finer elements
+    // on the 2 x 1 faces); bounds 5e-3, 6e-4 and 3e-3.
     //
     // The formulas first, at the catalogue's values (tests/data).
     assert!((parallel_rectangles(1.0, 1.0, 1.0) - 0.199_824_895_698_387_46).abs() < 1e-12);
@@ -392,7 +393,7 @@ fn enclosure_factors_match_the_closed_forms_and_rows_close() {
         "box: largest error {worst:.2e} ({worst_rel:.2e} relative), row sums off by {worst_sum:.2e}, reciprocity correction {correction:.2e}"
     );
     assert!(
-        correction < 0.02,
+        correction < 3e-3,
         "raw estimates {correction} from reciprocal"
     );
 }

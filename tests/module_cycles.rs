@@ -2,6 +2,9 @@
 //! `scripts/module_cycles.py`, which prints every strongly connected
 //! component of the module graph and fails if there is one.
 
+#[path = "skip/mod.rs"]
+mod skip;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -15,7 +18,10 @@ fn no_module_imports_itself_through_others() {
     {
         Ok(out) => out,
         Err(e) => {
-            println!("skipped: python3 cannot be run ({e})");
+            skip::skipped(
+                "no_module_imports_itself_through_others",
+                &format!("python3 cannot be run ({e})"),
+            );
             return;
         }
     };

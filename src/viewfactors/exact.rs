@@ -16,10 +16,30 @@
 //! Obstruction. Triangles of other polygons whose bounds meet the bounds of
 //! the pair and that are not entirely behind (or in) the plane of `p` or of
 //! `q` are candidate blockers. Without candidates the contour integral is
-//! used as it is (exact). With them, `V(x, q)` is the visible fraction of
-//! the kernel `cos cos / r^2` over Gauss points of `q` (28 per triangle of
-//! `q`), each tested by an any-hit ray through the BVH: a ratio estimator
-//! that is exact where the pair is fully visible or fully hidden from `x`.
+//! used as it is (exact). With them, the visible factor `F_v(x -> q)` at
+//! each integration point is found by any-hit rays through the BVH:
+//!
+//! - a screen of 28 Gauss points per triangle of `q`: all visible gives the
+//!   contour integral, all hidden 0;
+//! - otherwise (`x` sees `q` partly) `q`'s triangles are subdivided
+//!   adaptively: every one until its unoccluded factor is below
+//!   [`MIN_SPLIT_FACTOR`] (a blocker's shadow can fall between a large
+//!   triangle's test points: without this the Cornell room's floor saw
+//!   3.9 % too much ceiling), then a
+//!   sub-triangle whose 7 Gauss points and 3 (inset) corners are all
+//!   visible takes its own exact contour integral, all hidden 0, and a
+//!   mixed one is split again until its unoccluded factor is below
+//!   [`POINT_REL_TOL`] of `F(x -> q)` or [`MAX_INNER_DEPTH`]; a mixed leaf
+//!   takes its factor times its kernel-weighted visible fraction, so the
+//!   error is a fraction of the leaves along the shadow's outline;
+//! - the outer integral over `p` is refined adaptively like the
+//!   unobstructed one, to [`OBSTRUCTED_REL_TOL`] of the pair's product
+//!   (the visible factor has kinks along penumbrae, so the tolerance is
+//!   looser than the unobstructed [`REL_TOL`]), at most
+//!   [`MAX_DEPTH_OBSTRUCTED`] levels.
+//!
+//! Measured against an independent Monte Carlo estimate with obstruction
+//! (`tests/data/viewfactors/make_mc_reference.py`) in `tests/viewfactors_mc.rs`.
 //!
 //! Surfaces are one-sided (front faces emit and receive). Work is spread
 //! over all cores by pair; sums are taken in a fixed order (deterministic).
@@ -50,11 +70,26 @@ const ORBITS: [(f64, f64, f64); 2] = [
 
 /// Relative tolerance of each pair's integral, and the absolute floor
 /// (on `F`, times the integration area).
-const REL_TOL: f64 = 2e-6;
+pub const REL_TOL: f64 = 2e-6;
 const ABS_TOL: f64 = 1e-9;
-/// Deepest refinement (4^depth triangles), unobstructed and obstructed.
+/// Relative tolerance of an obstructed pair's integral.
+pub const OBSTRUCTED_REL_TOL: f64 = 1e-3;
+/// Relative tolerance of a point's visible factor: where a mixed
+/// sub-triangle's unoccluded factor falls below it (times `F(x -> q)`),
+/// its visible fraction is estimated instead of refined.
+pub const POINT_REL_TOL: f64 = 1e-4;
+/// Deepest refinement (4^depth triangles): unobstructed, obstructed
+/// (outer) and of the visibility on the seen polygon (inner).
 const MAX_DEPTH: u32 = 12;
-const MAX_DEPTH_OBSTRUCTED: u32 = 1;
+pub const MAX_DEPTH_OBSTRUCTED: u32 = 3;
+pub const MAX_INNER_DEPTH: u32 = 6;
+/// An inner sub-triangle whose unoccluded factor from `x` is above this
+/// is split whatever its test points say (a blocker's shadow can fall
+/// between them); about three levels on the Cornell room's floor.
+pub const MIN_SPLIT_FACTOR: f64 = 2e-3;
+/// Obstructed pairs whose coarse factor `F(outer -> inner)` is below this
+/// are integrated cheaply (see `Pair::fine`).
+pub const FINE_PAIR_FACTOR: f64 = 0.05;
 
 /// The 7 Gauss points and weights (summing to 1) of a triangle.
 fn gauss(t: &[DVec3; 3]) -> [(DVec3, f64); 7] {
@@ -151,6 +186,11 @@ struct Pair<'a> {
     inner: &'a Poly,
     bvh: &'a Bvh,
     obstructed: bool,
+    /// Obstructed and large (coarse factor at least [`FINE_PAIR_FACTOR`]):
+    /// refined as the module doc says; small obstructed pairs keep the
+    /// cheap ratio estimator and one level (a tessellated sphere's 2500
+    /// facet pairs would otherwise take minutes).
+    fine: bool,
     eps: f64,
 }
 
@@ -164,28 +204,111 @@ impl Pair<'_> {
         if !self.obstructed || f == 0.0 {
             return f;
         }
-        let (mut seen, mut all) = (0.0, 0.0);
+        let (mut seen, mut hidden) = (false, false);
         for &(y, w) in &self.inner.inner {
-            let d = y - x;
-            let r2 = d.length_squared();
-            let k = w * d.dot(self.outer.normal).max(0.0) * (-d).dot(self.inner.normal).max(0.0)
-                / (r2 * r2);
-            if k == 0.0 {
+            if self.kernel(x, y, w) == 0.0 {
                 continue;
             }
+            if self.visible(x, y) {
+                seen = true;
+            } else {
+                hidden = true;
+            }
+            if seen && hidden {
+                break;
+            }
+        }
+        match (seen, hidden) {
+            (_, false) => f,
+            (false, true) => 0.0,
+            (true, true) if !self.fine => {
+                // The ratio estimator: the visible share of the kernel.
+                let (mut vis, mut all) = (0.0, 0.0);
+                for &(y, w) in &self.inner.inner {
+                    let k = self.kernel(x, y, w);
+                    if k > 0.0 {
+                        all += k;
+                        if self.visible(x, y) {
+                            vis += k;
+                        }
+                    }
+                }
+                if all > 0.0 {
+                    f * vis / all
+                } else {
+                    f
+                }
+            }
+            (true, true) => {
+                let tol = POINT_REL_TOL * f;
+                self.inner
+                    .tris
+                    .iter()
+                    .map(|t| {
+                        let ft = point_to_polygon_f64(x, self.outer.normal, t);
+                        self.visible_part(x, t, ft, tol, 0)
+                    })
+                    .sum()
+            }
+        }
+    }
+
+    /// The kernel `cos cos / r^4 (r^2 folded)` of the ray x -> y, times `w`.
+    fn kernel(&self, x: DVec3, y: DVec3, w: f64) -> f64 {
+        let d = y - x;
+        let r2 = d.length_squared();
+        w * d.dot(self.outer.normal).max(0.0) * (-d).dot(self.inner.normal).max(0.0) / (r2 * r2)
+    }
+
+    /// Whether the segment x -> y is free (stopping short of both ends).
+    fn visible(&self, x: DVec3, y: DVec3) -> bool {
+        let d = y - x;
+        let t0 = (self.eps / d.length()).min(0.25) as f32;
+        !self.bvh.occluded(x.as_vec3(), d.as_vec3(), t0, 1.0 - t0)
+    }
+
+    /// The visible part of the factor `ft` from `x` to the triangle `t` of
+    /// the inner polygon, by adaptive subdivision (module doc).
+    fn visible_part(&self, x: DVec3, t: &[DVec3; 3], ft: f64, tol: f64, depth: u32) -> f64 {
+        if ft == 0.0 {
+            return 0.0;
+        }
+        let (mut seen, mut all) = (0.0, 0.0);
+        let (mut any_seen, mut any_hidden) = (false, false);
+        for (y, w) in gauss(t) {
+            let k = self.kernel(x, y, w);
+            let v = self.visible(x, y);
+            (any_seen, any_hidden) = (any_seen || v, any_hidden || !v);
             all += k;
-            // Rays stop short of both ends (t in (eps, 1 - eps) of the segment).
-            let t0 = (self.eps / r2.sqrt()).min(0.25) as f32;
-            let o = x.as_vec3();
-            if !self.bvh.occluded(o, d.as_vec3(), t0, 1.0 - t0) {
+            if v {
                 seen += k;
             }
         }
-        if all > 0.0 {
-            f * seen / all
-        } else {
-            f
+        let centre = (t[0] + t[1] + t[2]) / 3.0;
+        for &c in t {
+            let v = self.visible(x, c + (centre - c) * 0.02);
+            (any_seen, any_hidden) = (any_seen || v, any_hidden || !v);
         }
+        // Below the minimum depth a triangle is split whatever its test
+        // points say: a blocker's shadow can fall between them.
+        if ft <= MIN_SPLIT_FACTOR || depth >= MAX_INNER_DEPTH {
+            if !any_hidden {
+                return ft;
+            }
+            if !any_seen {
+                return 0.0;
+            }
+        }
+        if ft <= tol || depth >= MAX_INNER_DEPTH {
+            return if all > 0.0 { ft * seen / all } else { ft };
+        }
+        split(t)
+            .iter()
+            .map(|k| {
+                let fk = point_to_polygon_f64(x, self.outer.normal, k);
+                self.visible_part(x, k, fk, tol, depth + 1)
+            })
+            .sum()
     }
 
     fn rule(&self, t: &[DVec3; 3]) -> f64 {
@@ -202,8 +325,10 @@ impl Pair<'_> {
         let kids = split(t);
         let fine: [f64; 4] = kids.map(|k| self.rule(&k));
         let sum: f64 = fine.iter().sum();
-        let limit = if self.obstructed {
+        let limit = if self.fine {
             MAX_DEPTH_OBSTRUCTED
+        } else if self.obstructed {
+            1
         } else {
             MAX_DEPTH
         };
@@ -217,10 +342,20 @@ impl Pair<'_> {
     }
 
     /// `A_outer F(outer -> inner)`.
-    fn integrate(&self) -> f64 {
-        let coarse: Vec<f64> = self.outer.tris.iter().map(|t| self.rule(t)).collect();
-        let total: f64 = coarse.iter().sum();
-        let tol = REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+    fn integrate(mut self) -> f64 {
+        let mut coarse: Vec<f64> = self.outer.tris.iter().map(|t| self.rule(t)).collect();
+        let mut total: f64 = coarse.iter().sum();
+        if self.obstructed && total >= FINE_PAIR_FACTOR * self.outer.area {
+            self.fine = true;
+            coarse = self.outer.tris.iter().map(|t| self.rule(t)).collect();
+            total = coarse.iter().sum();
+        }
+        let rel = if self.fine {
+            OBSTRUCTED_REL_TOL
+        } else {
+            REL_TOL
+        };
+        let tol = rel * total.abs() + ABS_TOL * self.outer.area;
         self.outer
             .tris
             .iter()
@@ -273,6 +408,7 @@ fn pair(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> f64 {
         inner,
         bvh,
         obstructed,
+        fine: false,
         eps,
     }
     .integrate()

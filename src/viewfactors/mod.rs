@@ -312,25 +312,33 @@ fn hemicube(
     };
     hemicube.validate()?;
     // One patch per polygon; elements of each object sized so that
-    // `subdivisions` of them span the object's largest bounding-box side
-    // (a tessellated sphere's facets are divided by the sphere's size, not
-    // each by its own).
+    // `subdivisions` of them span its size (a tessellated sphere's facets
+    // are divided by the sphere's size, not each by its own). The size is
+    // the largest bounding-box side, or the square root of the area where
+    // that is smaller: an elongated surface (a 20 x 1 strip) would
+    // otherwise get one or two elements across its width, and the point
+    // collocation error across it (1.9 % on Howell C-11's 20 x 1 strips 1
+    // apart; `tests/viewfactors_mc.rs`). Squares, boxes and spheres keep
+    // the bounding-box rule (their root area is not smaller).
     let mut scene = scene.clone();
     let n_objects = scene.objects().len();
     let mut lo = vec![math::Vec3::splat(f32::INFINITY); n_objects];
     let mut hi = vec![math::Vec3::splat(f32::NEG_INFINITY); n_objects];
+    let mut object_area = vec![0f64; n_objects];
     for p in scene.polygons() {
         let (a, b) = math::bounds(p.vertices.iter().copied());
         let o = p.object.0 as usize;
         lo[o] = lo[o].min(a);
         hi[o] = hi[o].max(b);
+        object_area[o] += math::newell(&p.vertices).length() / 2.0;
     }
-    let longest: Vec<f32> = lo
+    let size: Vec<f32> = lo
         .iter()
         .zip(&hi)
-        .map(|(a, b)| (*b - *a).max_element())
+        .zip(&object_area)
+        .map(|((a, b), &area)| (*b - *a).max_element().min(area.sqrt() as f32))
         .collect();
-    for (i, l) in longest.iter().enumerate() {
+    for (i, l) in size.iter().enumerate() {
         let m = &mut scene.object_mut(ObjectId(i as u32)).meshing;
         m.max_patch_size = Some(f32::MAX);
         m.max_element_size = Some((l / settings.subdivisions as f32).max(f32::MIN_POSITIVE));

@@ -4,6 +4,8 @@
 //! the tests need GET, a raw request line, and nothing else).
 #![allow(dead_code)]
 
+#[path = "../skip/mod.rs"]
+pub mod skip;
 pub mod webdriver;
 
 use std::io::{BufRead, BufReader, Read, Write};

@@ -26,15 +26,12 @@ pub fn tools_present(test: &str) -> bool {
     if missing.is_empty() {
         return true;
     }
-    if std::env::var("TWOPASS_REQUIRE_TOOLS").is_ok_and(|v| v == "1") {
-        panic!(
-            "{test}: {} missing and TWOPASS_REQUIRE_TOOLS=1 (install Debian's chromium and chromium-driver: scripts/test.sh)",
+    super::skip::skipped(
+        test,
+        &format!(
+            "{} missing (Debian packages chromium, chromium-driver; scripts/test.sh installs them)",
             missing.join(", ")
-        );
-    }
-    eprintln!(
-        "SKIPPED {test}: {} missing (Debian packages chromium, chromium-driver; scripts/test.sh installs them)",
-        missing.join(", ")
+        ),
     );
     false
 }
