@@ -284,6 +284,9 @@ struct SolveArgs {
     /// The solution file to write (.tpsol).
     #[arg(long, short, required = true)]
     output: PathBuf,
+    /// Camera JSON (eye, target, up, vfov_deg, width, height) saved with the solution as its default view (what `render x.tpsol` and `view` start from); overrides the scene file's. OBJ inputs have no camera otherwise.
+    #[arg(long)]
+    camera: Option<PathBuf>,
     #[command(flatten)]
     pass: PassArgs,
 }

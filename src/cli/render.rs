@@ -22,6 +22,11 @@ pub fn solve(a: &SolveArgs, progress: &Bar, quiet: bool) -> Result<()> {
         bail!("{}: a solution file must end in .tpsol", a.output.display());
     }
     let (mut scene, camera, mut settings, _) = load_inputs(&a.inputs)?;
+    // `--camera` as `render` takes it: checked before the preprocess.
+    let camera = match &a.camera {
+        Some(p) => Some(Camera::load(p)?),
+        None => camera,
+    };
     apply_lights(&a.pass.lights, &mut scene)?;
     warn_all(&scene, quiet);
     apply(&a.pass, &mut settings);
