@@ -822,3 +822,52 @@ fn a_saved_solution_keeps_the_scenes_camera() {
         "the saved camera's render differs from the scene's"
     );
 }
+
+/// `solve a.obj b.obj --camera cam.json` saves that camera (issue 22): the
+/// saved solution renders the view bitwise as `render` of the same OBJ
+/// files with `--camera` does; without it the solution has no view.
+#[test]
+fn solve_takes_a_camera_for_obj_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let objs: Vec<String> = [
+        "floor_ceiling_back_white.obj",
+        "left_wall_red.obj",
+        "right_wall_green.obj",
+        "light.obj",
+    ]
+    .iter()
+    .map(|n| data("cornell").join(n).to_str().unwrap().to_string())
+    .collect();
+    let objs: Vec<&str> = objs.iter().map(|s| s.as_str()).collect();
+    let camera = data("cornell/camera.json");
+    let camera = camera.to_str().unwrap();
+    let (sol, bare) = (d.join("box.tpsol"), d.join("bare.tpsol"));
+    let common = ["-q", "--element-size", "100"];
+    let run = |args: &[&[&str]]| {
+        let o = twopass(&args.concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    let (sol_s, bare_s) = (sol.to_str().unwrap(), bare.to_str().unwrap());
+    run(&[
+        &["solve"],
+        &objs,
+        &common,
+        &["--camera", camera, "-o", sol_s],
+    ]);
+    run(&[&["solve"], &objs, &common, &["-o", bare_s]]);
+    let (a, b) = (d.join("a.png"), d.join("b.png"));
+    let size = ["--width", "32", "--diffuse-only"];
+    run(&[&["render", "-q", sol_s, "-o", a.to_str().unwrap()], &size]);
+    run(&[
+        &["render"],
+        &objs,
+        &common,
+        &["--camera", camera, "-o", b.to_str().unwrap()],
+        &size,
+    ]);
+    assert!(std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap());
+    let o = twopass(&["render", "-q", bare_s, "-o", "never.png"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("no camera"), "{}", stderr(&o));
+}
