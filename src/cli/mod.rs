@@ -4,6 +4,7 @@
 pub mod export;
 pub mod illuminance;
 pub mod path;
+pub mod radiation;
 pub mod render;
 pub mod tools;
 pub mod view;
