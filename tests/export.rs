@@ -155,6 +155,7 @@ fn cornell_glb_carries_the_vertex_radiance_per_object() {
     for exposure in [0.0, 2.5] {
         let opts = ExportOptions {
             exposure,
+            seal: false,
             ..Default::default()
         };
         let glb = export::glb(s, &opts).unwrap();
@@ -265,6 +266,7 @@ fn ply_reads_back_the_same() {
             s,
             &ExportOptions {
                 exposure,
+                seal: false,
                 ..Default::default()
             },
         )
@@ -313,7 +315,11 @@ fn ply_reads_back_the_same() {
 #[test]
 fn textured_scenes_round_trip_uvs_and_image() {
     let s = textured();
-    let (doc, blob, nodes) = read_glb(&export::glb(s, &ExportOptions::default()).unwrap());
+    let unsealed = ExportOptions {
+        seal: false,
+        ..Default::default()
+    };
+    let (doc, blob, nodes) = read_glb(&export::glb(s, &unsealed).unwrap());
     let (nv, nt) = expected_counts(s, true);
     let got: (usize, usize) = nodes.iter().flat_map(|n| &n.prims).fold((0, 0), |a, p| {
         (a.0 + p.positions.len(), a.1 + p.triangles.len())
@@ -452,9 +458,18 @@ fn the_export_command_writes_or_fails_cleanly() {
     let d = dir.path();
     let sol = d.join("box.tpsol");
     cornell().save(&sol).unwrap();
-    let (nv, nt) = expected_counts(cornell(), true);
     for name in ["box.glb", "box.gltf", "box.ply"] {
         let out = d.join(name);
+        // The sealed counts: what the library reports for the same bytes.
+        let (lib, nv, nt) = export::encode(
+            cornell(),
+            &ExportOptions {
+                exposure: -1.0,
+                ..Default::default()
+            },
+            export::Format::of_path(&out).unwrap(),
+        )
+        .unwrap();
         let o = twopass(&[
             "export".as_ref(),
             sol.as_os_str(),
@@ -475,16 +490,6 @@ fn the_export_command_writes_or_fails_cleanly() {
             err.starts_with(&want) && err.trim_end().ends_with(" s") && err.lines().count() == 1,
             "{err}\nwant {want}"
         );
-        let lib = export::encode(
-            cornell(),
-            &ExportOptions {
-                exposure: -1.0,
-                ..Default::default()
-            },
-            export::Format::of_path(&out).unwrap(),
-        )
-        .unwrap()
-        .0;
         assert_eq!(
             std::fs::read(&out).unwrap(),
             lib,

@@ -24,6 +24,7 @@ pub fn export(a: &ExportArgs, quiet: bool) -> Result<()> {
     let options = ExportOptions {
         exposure: a.exposure.unwrap_or(ExportOptions::default().exposure),
         camera: !a.no_camera,
+        seal: true,
     };
     options.validate().context("--exposure")?;
     let solution = Solution::load(&a.input)?;

@@ -112,6 +112,7 @@ fn bake(solution: &Solution, exposure: f32) -> Result<Vec<u8>> {
     let options = twopass::output::export::ExportOptions {
         exposure,
         camera: false,
+        seal: true,
     };
     twopass::output::export::glb(solution, &options).context("baking the solution to GLB")
 }

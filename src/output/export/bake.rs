@@ -18,6 +18,14 @@
 //! duplicated). The triangle count is the sum over elements of
 //! `corners - 2`, every element exactly once.
 //!
+//! Sealed (the default, [`super::seal`]): an element whose edges hold
+//! T-junctions (vertices of its object inside an edge: adaptive
+//! subdivision's T-vertices, or a neighbouring surface cut finer) is instead
+//! a fan of triangles from a new vertex at its centre (the corners' mean)
+//! to each piece of its boundary, the junctions being new vertices with the
+//! edge's values interpolated linearly and the mesh vertex's position, so
+//! the mesh is watertight and shows the same values.
+//!
 //! Radiance: an untextured vertex carries L = B_v / pi, its vertex
 //! radiosity over pi (what the two-pass image's diffuse part interpolates,
 //! `postprocess::display`). A textured vertex carries the irradiance part
@@ -31,6 +39,7 @@
 use std::collections::HashMap;
 use std::sync::Arc;
 
+use super::seal;
 use crate::base::color::Rgb;
 use crate::base::math::{self, Vec3};
 use crate::scene::texture::{Texture, TextureMap, Wrap};
@@ -122,24 +131,32 @@ struct Builder {
     prim: BakedPrimitive,
     /// (mesh vertex, UV bits) -> exported vertex.
     index: HashMap<(u32, [u32; 2]), u32>,
+    /// (exported edge ends, mesh vertex) -> the T-junction's vertex.
+    between: HashMap<(u32, u32, u32), u32>,
 }
 
 /// Bakes `solution` with its textures (see the module documentation for
 /// the rules).
 pub fn bake(solution: &Solution) -> Baked {
-    bake_with(solution, true)
+    bake_with(solution, true, true)
 }
 
 /// Bakes `solution`; without `textures`, every element is baked untextured
 /// (B_v / pi, the vertex radiosity the display averages), as for formats
-/// without textures (PLY).
-pub fn bake_with(solution: &Solution, with_textures: bool) -> Baked {
+/// without textures (PLY); with `seal`, element edges are split at the
+/// T-junctions [`seal`] finds, so the mesh is watertight.
+pub fn bake_with(solution: &Solution, with_textures: bool, seal: bool) -> Baked {
     let mesh = solution.mesh();
     let b = solution.vertex_radiosity();
     let n_objects = mesh.object_names().len();
     // Per object: the untextured builder, then textured ones by material.
     let mut builders: Vec<Vec<(Option<u32>, Builder)>> = (0..n_objects).map(|_| vec![]).collect();
     let mut textures: Vec<BakedTexture> = Vec::new();
+    let seal = if seal {
+        seal::EdgePoints::find(mesh)
+    } else {
+        seal::EdgePoints::default()
+    };
     for e in 0..mesh.elements().len() {
         let el = &mesh.elements()[e];
         let surface = mesh.surface_of(e);
@@ -174,17 +191,44 @@ pub fn bake_with(solution: &Solution, with_textures: bool) -> Baked {
         let mut local = [0u32; 4];
         for (k, &v) in ids.iter().enumerate() {
             let corner_uv = uv.map(|u| u[k]);
-            local[k] = builder.vertex(solution, v, corner_uv, surface.normal, b);
+            let at = seal.position(mesh, v);
+            local[k] = builder.vertex(solution, v, corner_uv, surface.normal, b, at);
+        }
+        // The boundary with the T-junctions on it (`seal`).
+        let n = ids.len();
+        let mut ring: Vec<u32> = Vec::with_capacity(n);
+        for k in 0..n {
+            ring.push(local[k]);
+            let next = (k + 1) % n;
+            for p in seal.along(surface.object.0, ids[k], ids[next]) {
+                let pos = seal.position(mesh, p.vertex);
+                ring.push(builder.between(local[k], local[next], p, pos));
+            }
         }
         // Wind each triangle about the surface normal.
-        let (c, n) = mesh.element_corners(e);
+        let (c, _) = mesh.element_corners(e);
         let facing = math::polygon_normal(&c[..n]).map_or(1.0, |m| m.dot(surface.normal));
-        for k in 1..n - 1 {
-            let t = [local[0], local[k], local[k + 1]];
+        // A split element is a fan about its centre (the corners' mean, the
+        // bilinear value there): a fan from a corner would hold flat
+        // triangles.
+        let apex = (ring.len() > n).then(|| builder.centre(&local[..n]));
+        let mut push = |t: [u32; 3]| {
             builder
                 .prim
                 .indices
                 .push(if facing < 0.0 { [t[0], t[2], t[1]] } else { t });
+        };
+        match apex {
+            None => {
+                for k in 1..n - 1 {
+                    push([local[0], local[k], local[k + 1]]);
+                }
+            }
+            Some(o) => {
+                for k in 0..ring.len() {
+                    push([o, ring[k], ring[(k + 1) % ring.len()]]);
+                }
+            }
         }
     }
     let objects = mesh
@@ -225,7 +269,63 @@ impl Builder {
                 indices: vec![],
             },
             index: HashMap::new(),
+            between: HashMap::new(),
         }
+    }
+
+    /// A new vertex at `pos`, the T-junction `p` of the edge from exported
+    /// vertex `a` to `b`: the edge's values interpolated linearly (what the
+    /// coarse side shows there), the position the mesh vertex's own, so the
+    /// fine side's vertex and this one coincide bitwise.
+    fn between(&mut self, a: u32, b: u32, p: seal::EdgePoint, pos: Vec3) -> u32 {
+        let key = (a.min(b), a.max(b), p.vertex);
+        if let Some(&i) = self.between.get(&key) {
+            return i;
+        }
+        let (a, b, t) = (a as usize, b as usize, p.t);
+        let lerp3 = |x: [f32; 3], y: [f32; 3]| std::array::from_fn(|c| x[c] + (y[c] - x[c]) * t);
+        let q = &mut self.prim;
+        let i = q.positions.len() as u32;
+        let n = Vec3::from(lerp3(q.normals[a], q.normals[b]));
+        let n = n.try_normalize().unwrap_or(Vec3::from(q.normals[a]));
+        q.positions.push(pos.to_array());
+        q.normals.push(n.to_array());
+        let l = lerp3(q.radiance[a], q.radiance[b]);
+        q.radiance.push(l);
+        if !q.uvs.is_empty() {
+            let (ua, ub) = (q.uvs[a], q.uvs[b]);
+            q.uvs
+                .push([ua[0] + (ub[0] - ua[0]) * t, ua[1] + (ub[1] - ua[1]) * t]);
+        }
+        self.between.insert(key, i);
+        i
+    }
+
+    /// A new vertex at the mean of exported vertices `corners` (position,
+    /// normal, radiance and UV): an element's centre, the apex of its fan.
+    fn centre(&mut self, corners: &[u32]) -> u32 {
+        let q = &mut self.prim;
+        let k = corners.len() as f32;
+        let mean3 = |a: &[[f32; 3]]| -> [f32; 3] {
+            std::array::from_fn(|c| corners.iter().map(|&i| a[i as usize][c]).sum::<f32>() / k)
+        };
+        let i = q.positions.len() as u32;
+        let pos = mean3(&q.positions);
+        let n = Vec3::from(mean3(&q.normals));
+        let n = n
+            .try_normalize()
+            .unwrap_or(Vec3::from(q.normals[corners[0] as usize]));
+        let l = mean3(&q.radiance);
+        q.positions.push(pos);
+        q.normals.push(n.to_array());
+        q.radiance.push(l);
+        if !q.uvs.is_empty() {
+            let uv = std::array::from_fn(|c| {
+                corners.iter().map(|&j| q.uvs[j as usize][c]).sum::<f32>() / k
+            });
+            q.uvs.push(uv);
+        }
+        i
     }
 
     /// The exported vertex for mesh vertex `v` (with `uv` on a textured
@@ -237,6 +337,7 @@ impl Builder {
         uv: Option<crate::scene::texture::Vec2>,
         surface_normal: Vec3,
         b: &[Rgb],
+        at: Vec3,
     ) -> u32 {
         let bits = uv.map_or([0; 2], |u| [u.x.to_bits(), u.y.to_bits()]);
         if let Some(&i) = self.index.get(&(v, bits)) {
@@ -258,7 +359,7 @@ impl Builder {
         };
         let p = &mut self.prim;
         let i = p.positions.len() as u32;
-        p.positions.push(mesh.positions()[vi].to_array());
+        p.positions.push(at.to_array());
         p.normals.push(n.to_array());
         p.radiance.push(radiance.0);
         if let Some(u) = uv {

@@ -26,6 +26,7 @@
 pub mod bake;
 mod gltf;
 mod ply;
+pub mod seal;
 
 use std::path::Path;
 
@@ -43,6 +44,10 @@ pub struct ExportOptions {
     /// glTF: add a node holding the scene's camera (after the objects'
     /// nodes) when the solution has one.
     pub camera: bool,
+    /// Split element edges at T-junctions so the mesh is watertight
+    /// ([`seal`]); the default. Off, each element is its own
+    /// `corners - 2` triangles (the counts [`bake`] documents).
+    pub seal: bool,
 }
 
 impl Default for ExportOptions {
@@ -50,6 +55,7 @@ impl Default for ExportOptions {
         ExportOptions {
             exposure: crate::scene::settings::RenderSettings::default().exposure,
             camera: true,
+            seal: true,
         }
     }
 }
@@ -135,7 +141,7 @@ pub fn encode(
 ) -> Result<(Vec<u8>, usize, usize)> {
     options.validate()?;
     // PLY has no textures: it takes every element untextured (B / pi).
-    let baked = bake::bake_with(solution, format != Format::Ply);
+    let baked = bake::bake_with(solution, format != Format::Ply, options.seal);
     let bytes = match format {
         Format::Glb => gltf::pack_glb(&gltf::document(solution, &baked, options)?)?,
         Format::Gltf => gltf::pack_gltf(&gltf::document(solution, &baked, options)?),
