@@ -41,6 +41,8 @@ enum Command {
     Solve(SolveArgs),
     /// Bake a saved solution (.tpsol) into glTF 2.0 (.glb, or .gltf with an embedded buffer) or binary PLY: per-vertex diffuse radiance in COLOR_0 (scaled by the exposure, clamped) and _RADIANCE (unscaled), unlit materials; see docs/export.md.
     Export(ExportArgs),
+    /// Bake a scene (solved first) or a saved solution into a light-mapped GLB: a UV atlas (TEXCOORD_1), the lighting per texel (direct light by shadow rays, no leaks), unlit materials showing base colour x light, the light map as EXR and PNG beside; see docs/export.md.
+    Bake(BakeArgs),
     /// Compute the surface-to-surface view-factor matrix between an OBJ's (or a glTF's) named objects.
     Viewfactors(ViewFactorArgs),
     /// Describe a scene and its mesh: objects, materials, patches, elements, vertices.
@@ -91,6 +93,33 @@ struct ExportArgs {
     /// Leave the scene's camera out of the glTF (by default a node after the objects' nodes holds it).
     #[arg(long)]
     no_camera: bool,
+}
+
+#[derive(Args)]
+struct BakeArgs {
+    /// A saved .tpsol solution, or a scene (.toml, .gltf/.glb, .obj files) to solve first.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The GLB to write; OUT.lightmap.exr and OUT.lightmap.png go beside it.
+    #[arg(long, short, required = true)]
+    output: PathBuf,
+    /// Light-map side in texels (one page; the texel density is fitted to fill it). With --texel-density: the side of each page [default there: 2048].
+    #[arg(long)]
+    lightmap: Option<u32>,
+    /// Texels per unit length of the scene (pages of --lightmap, as many as needed).
+    #[arg(long)]
+    texel_density: Option<f32>,
+    /// Sub-points on a side of each texel (1..=8) [default: 3].
+    #[arg(long, default_value_t = 3)]
+    samples: u32,
+    /// Exposure in stops of the PNG images and COLOR_0 [default: 0, as for `render`].
+    #[arg(long, allow_hyphen_values = true)]
+    exposure: Option<f32>,
+    /// Leave the scene's camera out of the glTF.
+    #[arg(long)]
+    no_camera: bool,
+    #[command(flatten)]
+    pass: PassArgs,
 }
 
 #[derive(Args)]
@@ -299,6 +328,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => cli::tools::compare(a),
         Command::View(a) => cli::view::view(a, &progress, cli.quiet),
         Command::Export(a) => cli::export::export(a, cli.quiet),
+        Command::Bake(a) => cli::bake::bake(a, &progress, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

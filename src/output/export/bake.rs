@@ -73,6 +73,12 @@ pub struct BakedPrimitive {
     pub uvs: Vec<[f32; 2]>,
     /// Triangles, counter-clockwise about the element's surface normal.
     pub indices: Vec<[u32; 3]>,
+    /// Light-mapped bakes only: each vertex's surface (its chart) and the
+    /// light-map UVs (`TEXCOORD_1`) filled in by `output::lightmap`.
+    pub surfaces: Vec<u32>,
+    pub uv1: Vec<[f32; 2]>,
+    /// Light-mapped bakes only: the atlas page of the primitive's charts.
+    pub page: Option<u32>,
 }
 
 /// One scene object: its name and its primitives (none if it has no
@@ -129,8 +135,11 @@ impl Baked {
 /// A primitive under construction: its vertex map.
 struct Builder {
     prim: BakedPrimitive,
-    /// (mesh vertex, UV bits) -> exported vertex.
-    index: HashMap<(u32, [u32; 2]), u32>,
+    /// (mesh vertex, UV bits, surface or `u32::MAX`) -> exported vertex.
+    index: HashMap<(u32, [u32; 2], u32), u32>,
+    /// The surface that vertices are keyed on (light-mapped bakes), or
+    /// `u32::MAX`.
+    surface: u32,
     /// (exported edge ends, mesh vertex) -> the T-junction's vertex.
     between: HashMap<(u32, u32, u32), u32>,
 }
@@ -146,11 +155,25 @@ pub fn bake(solution: &Solution) -> Baked {
 /// without textures (PLY); with `seal`, element edges are split at the
 /// T-junctions [`seal`] finds, so the mesh is watertight.
 pub fn bake_with(solution: &Solution, with_textures: bool, seal: bool) -> Baked {
+    bake_charted(solution, with_textures, seal, None)
+}
+
+/// As [`bake_with`], for a light map: with `page_of_surface`, vertices are
+/// not shared between surfaces (each is its own chart), each primitive
+/// holds the surfaces of one atlas page, and each vertex records its
+/// surface ([`BakedPrimitive::surfaces`]).
+pub fn bake_charted(
+    solution: &Solution,
+    with_textures: bool,
+    seal: bool,
+    page_of_surface: Option<&[u32]>,
+) -> Baked {
     let mesh = solution.mesh();
     let b = solution.vertex_radiosity();
     let n_objects = mesh.object_names().len();
     // Per object: the untextured builder, then textured ones by material.
-    let mut builders: Vec<Vec<(Option<u32>, Builder)>> = (0..n_objects).map(|_| vec![]).collect();
+    type Key = (Option<u32>, Option<u32>);
+    let mut builders: Vec<Vec<(Key, Builder)>> = (0..n_objects).map(|_| vec![]).collect();
     let mut textures: Vec<BakedTexture> = Vec::new();
     let seal = if seal {
         seal::EdgePoints::find(mesh)
@@ -169,8 +192,10 @@ pub fn bake_with(solution: &Solution, with_textures: bool, seal: bool) -> Baked 
             (Some(_), Some(_)) => Some(surface.material.0),
             _ => None,
         };
+        let surface_id = mesh.patch_of(e).surface;
+        let page = page_of_surface.map(|p| p[surface_id as usize]);
         let list = &mut builders[surface.object.0 as usize];
-        let slot = match list.iter().position(|(k, _)| *k == key) {
+        let slot = match list.iter().position(|(k, _)| *k == (key, page)) {
             Some(i) => i,
             None => {
                 let bm = match (key, &material.kd_map) {
@@ -181,11 +206,14 @@ pub fn bake_with(solution: &Solution, with_textures: bool, seal: bool) -> Baked 
                     },
                     _ => BakedMaterial::Untextured,
                 };
-                list.push((key, Builder::new(bm)));
+                let mut b = Builder::new(bm);
+                b.prim.page = page;
+                list.push(((key, page), b));
                 list.len() - 1
             }
         };
         let builder = &mut list[slot].1;
+        builder.surface = if page.is_some() { surface_id } else { u32::MAX };
         let uv = uv.filter(|_| key.is_some());
         let ids = el.vertex_ids();
         let mut local = [0u32; 4];
@@ -235,7 +263,7 @@ pub fn bake_with(solution: &Solution, with_textures: bool, seal: bool) -> Baked 
         .object_names()
         .iter()
         .zip(builders)
-        .map(|(name, list)| BakedObject {
+        .map(|(name, list): (&String, Vec<(Key, Builder)>)| BakedObject {
             name: name.clone(),
             primitives: list.into_iter().map(|(_, b)| b.prim).collect(),
         })
@@ -267,8 +295,12 @@ impl Builder {
                 radiance: vec![],
                 uvs: vec![],
                 indices: vec![],
+                surfaces: vec![],
+                uv1: vec![],
+                page: None,
             },
             index: HashMap::new(),
+            surface: u32::MAX,
             between: HashMap::new(),
         }
     }
@@ -298,6 +330,7 @@ impl Builder {
                 .push([ua[0] + (ub[0] - ua[0]) * t, ua[1] + (ub[1] - ua[1]) * t]);
         }
         self.between.insert(key, i);
+        self.record_surface();
         i
     }
 
@@ -325,6 +358,7 @@ impl Builder {
             });
             q.uvs.push(uv);
         }
+        self.record_surface();
         i
     }
 
@@ -340,7 +374,7 @@ impl Builder {
         at: Vec3,
     ) -> u32 {
         let bits = uv.map_or([0; 2], |u| [u.x.to_bits(), u.y.to_bits()]);
-        if let Some(&i) = self.index.get(&(v, bits)) {
+        if let Some(&i) = self.index.get(&(v, bits, self.surface)) {
             return i;
         }
         let mesh = solution.mesh();
@@ -365,7 +399,15 @@ impl Builder {
         if let Some(u) = uv {
             p.uvs.push(u.to_array());
         }
-        self.index.insert((v, bits), i);
+        self.index.insert((v, bits, self.surface), i);
+        self.record_surface();
         i
+    }
+
+    /// Records the new vertex's surface on a light-mapped bake.
+    fn record_surface(&mut self) {
+        if self.surface != u32::MAX {
+            self.prim.surfaces.push(self.surface);
+        }
     }
 }

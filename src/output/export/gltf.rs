@@ -31,9 +31,10 @@ const LINEAR: u32 = 9729;
 
 /// The glTF JSON document and its binary buffer (padded to 4 bytes), before
 /// packing; `document` has no `uri` on its buffer yet.
-pub(super) struct Document {
-    pub(super) json: Value,
-    pub(super) bin: Vec<u8>,
+#[derive(Debug)]
+pub struct Document {
+    pub json: Value,
+    pub bin: Vec<u8>,
 }
 
 /// Collects buffer views and accessors into one buffer.
@@ -110,6 +111,22 @@ impl Buffers {
     }
 }
 
+/// One light-map page's images, PNG-encoded: the lit image (the base
+/// colour times the baked light, what `KHR_materials_unlit` shows) and the
+/// light map itself (what engines multiply by their albedo).
+#[derive(Debug, Clone)]
+pub struct PagePngs {
+    pub lit: Vec<u8>,
+    pub light_map: Vec<u8>,
+}
+
+/// The light-map pages' textures once in the document: per page the
+/// material of its untextured primitives and the light map's texture.
+struct PageMaterials {
+    materials: Vec<usize>,
+    light_maps: Vec<usize>,
+}
+
 /// The document of `baked` (from `solution`, for its camera) under
 /// `options`.
 pub(super) fn document(
@@ -117,10 +134,30 @@ pub(super) fn document(
     baked: &Baked,
     options: &ExportOptions,
 ) -> Result<Document> {
+    document_lit(solution, baked, options, &[])
+}
+
+/// As [`document`], with light-map `pages` (empty: none): primitives with
+/// `uv1` get `TEXCOORD_1`, untextured ones the page's lit image as their
+/// unlit base colour (on `TEXCOORD_0`, which holds the same UVs there), and every light-mapped material names
+/// its page's light map in `extras.twopass_light_map` (docs/export.md).
+pub fn document_lit(
+    solution: &Solution,
+    baked: &Baked,
+    options: &ExportOptions,
+    pages: &[PagePngs],
+) -> Result<Document> {
     let scale = options.scale();
     let mut buf = Buffers::default();
     // Materials: 0 is the shared untextured one; textured ones follow.
     let mut materials = vec![unlit_material("twopass baked radiance", [1.0; 3], None)];
+    let (mut images, mut textures, mut samplers) = texture_arrays(&baked.textures, &mut buf)?;
+    let lit = page_arrays(
+        pages,
+        &mut buf,
+        (&mut images, &mut textures, &mut samplers),
+        &mut materials,
+    );
     let mut meshes = Vec::new();
     let mut nodes = Vec::new();
     for obj in &baked.objects {
@@ -129,7 +166,7 @@ pub(super) fn document(
             let prims: Vec<Value> = obj
                 .primitives
                 .iter()
-                .map(|p| primitive(p, scale, &mut buf, &mut materials))
+                .map(|p| primitive(p, scale, &mut buf, &mut materials, &lit))
                 .collect();
             node["mesh"] = json!(meshes.len());
             meshes.push(json!({ "name": obj.name, "primitives": prims }));
@@ -144,7 +181,6 @@ pub(super) fn document(
         nodes.push(node);
         cameras.push(camera);
     }
-    let (images, textures, samplers) = texture_arrays(&baked.textures, &mut buf)?;
     while buf.bin.len() % 4 != 0 {
         buf.bin.push(0);
     }
@@ -207,6 +243,7 @@ fn primitive(
     scale: f32,
     buf: &mut Buffers,
     materials: &mut Vec<Value>,
+    lit: &PageMaterials,
 ) -> Value {
     let colour: Vec<[f32; 3]> = p
         .radiance
@@ -219,12 +256,26 @@ fn primitive(
         "COLOR_0": buf.floats(&colour, "VEC3", false),
         "_RADIANCE": buf.floats(&p.radiance, "VEC3", false),
     });
-    let material = match &p.material {
-        BakedMaterial::Untextured => 0,
-        BakedMaterial::Textured { name, kd, texture } => {
+    let page = p.page.filter(|_| !p.uv1.is_empty()).map(|g| g as usize);
+    if page.is_some() {
+        attributes["TEXCOORD_1"] = json!(buf.floats(&p.uv1, "VEC2", false));
+    }
+    let material = match (&p.material, page) {
+        (BakedMaterial::Untextured, Some(g)) => {
+            // TEXCOORD_1 needs a TEXCOORD_0: untextured, it is the same
+            // accessor, and the lit image reads it.
+            attributes["TEXCOORD_0"] = attributes["TEXCOORD_1"].clone();
+            lit.materials[g]
+        }
+        (BakedMaterial::Untextured, None) => 0,
+        (BakedMaterial::Textured { name, kd, texture }, _) => {
             attributes["TEXCOORD_0"] = json!(buf.floats(&p.uvs, "VEC2", false));
             let kd = kd.0.map(|v| v.clamp(0.0, 1.0));
-            materials.push(unlit_material(name, kd, Some(*texture)));
+            let mut m = unlit_material(name, kd, Some(*texture));
+            if let Some(g) = page {
+                m["extras"] = light_map_extras(lit.light_maps[g]);
+            }
+            materials.push(m);
             materials.len() - 1
         }
     };
@@ -234,6 +285,57 @@ fn primitive(
         "material": material,
         "mode": 4,
     })
+}
+
+/// The light map's reference in a material's extras.
+fn light_map_extras(texture: usize) -> Value {
+    json!({ "twopass_light_map": {
+        "index": texture,
+        "texCoord": 1,
+        "meaning": "irradiance / pi per unit albedo (L / kd), x exposure_scale, sRGB-encoded, clamped",
+    }})
+}
+
+/// Each page's two images (buffer views), textures (one clamped linear
+/// sampler) and the unlit material of its untextured primitives.
+fn page_arrays(
+    pages: &[PagePngs],
+    buf: &mut Buffers,
+    (images, textures, samplers): (&mut Vec<Value>, &mut Vec<Value>, &mut Vec<Value>),
+    materials: &mut Vec<Value>,
+) -> PageMaterials {
+    let mut out = PageMaterials {
+        materials: vec![],
+        light_maps: vec![],
+    };
+    if pages.is_empty() {
+        return out;
+    }
+    const CLAMP: u32 = 33071;
+    let sampler = samplers.len();
+    samplers.push(json!({
+        "magFilter": LINEAR,
+        "minFilter": LINEAR,
+        "wrapS": CLAMP,
+        "wrapT": CLAMP,
+    }));
+    for (g, page) in pages.iter().enumerate() {
+        let mut texture = |png: &[u8], name: String| {
+            let view = buf.view(png, None);
+            images.push(json!({ "name": name, "bufferView": view, "mimeType": "image/png" }));
+            textures.push(json!({ "sampler": sampler, "source": images.len() - 1 }));
+            textures.len() - 1
+        };
+        let lit = texture(&page.lit, format!("twopass lit {g}"));
+        let light_map = texture(&page.light_map, format!("twopass light map {g}"));
+        let mut m = unlit_material(&format!("twopass light-mapped {g}"), [1.0; 3], None);
+        m["pbrMetallicRoughness"]["baseColorTexture"] = json!({ "index": lit, "texCoord": 0 });
+        m["extras"] = light_map_extras(light_map);
+        materials.push(m);
+        out.materials.push(materials.len() - 1);
+        out.light_maps.push(light_map);
+    }
+    out
 }
 
 /// The node and the perspective camera of the scene's camera: glTF cameras
@@ -318,7 +420,7 @@ fn encode_png(t: &BakedTexture) -> Result<Vec<u8>> {
 
 /// Packs a document as GLB: header, JSON chunk (space-padded), BIN chunk;
 /// an error past GLB's 4 GiB (32-bit lengths).
-pub(super) fn pack_glb(doc: &Document) -> Result<Vec<u8>> {
+pub fn pack_glb(doc: &Document) -> Result<Vec<u8>> {
     let mut json = serde_json::to_vec(&doc.json).expect("a JSON value serialises");
     while json.len() % 4 != 0 {
         json.push(b' ');

@@ -24,7 +24,7 @@
 //! ```
 
 pub mod bake;
-mod gltf;
+pub mod gltf;
 mod ply;
 pub mod seal;
 

@@ -1,0 +1,328 @@
+//! The light-map atlas: a second UV set in which no two surfaces overlap.
+//!
+//! Charts are the mesh's surfaces (one side of one scene polygon): each is
+//! planar, so it unfolds without distortion by projecting onto its plane,
+//! in the frame (among its patches' edge directions) whose bounding box is
+//! smallest. Charts are padded by [`PADDING`] texels on every side (room
+//! for bilinear filtering and the dilation) and packed into square pages
+//! by shelves, tallest first (Jylänki 2010, "A thousand ways to pack the
+//! bin": the shelf next-fit with sorted heights). Several pages are made
+//! when a texel density is asked for and one page would not hold it.
+//!
+//! Why not xatlas: the only Rust bindings on crates.io (`xatlas-rs` 0.1.3,
+//! 2019) build (14 s on one core) but bind an xatlas of that year and do
+//! not expose the atlas's size, which its texel UVs need, and the mesh's
+//! surfaces are already planar pieces: a planar chart needs no
+//! parametrisation.
+//!
+//! Invariant (`tests/lightmap.rs`): no two charts' padded rectangles
+//! overlap, every chart lies inside its page, and a point of a surface maps
+//! inside its chart.
+
+use crate::base::error::{Error, Result};
+use crate::base::math::Vec3;
+use crate::mesh::Mesh;
+
+/// Texels of padding on each side of a chart.
+pub const PADDING: u32 = 2;
+
+/// The largest page side.
+pub const MAX_SIZE: u32 = 8192;
+
+/// One chart: a surface's plane frame and its place in a page.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chart {
+    /// The surface (`Mesh::surfaces` index).
+    pub surface: u32,
+    /// The plane frame: a point and two unit axes in the plane.
+    pub origin: Vec3,
+    pub u: Vec3,
+    pub v: Vec3,
+    /// The chart's lowest plane coordinates (its bounding box's corner).
+    pub min: [f32; 2],
+    /// Its interior size in texels (without padding).
+    pub size: [u32; 2],
+    /// Its page and the texel of its padded rectangle's top-left corner.
+    pub page: u32,
+    pub at: [u32; 2],
+}
+
+/// The charts packed into pages of `size` x `size` texels at `density`
+/// texels per unit length.
+#[derive(Debug, Clone)]
+pub struct Atlas {
+    pub size: u32,
+    pub density: f32,
+    pub n_pages: u32,
+    pub charts: Vec<Chart>,
+    /// Each surface's chart (`u32::MAX`: the surface has no elements).
+    pub chart_of_surface: Vec<u32>,
+}
+
+/// How big the atlas is to be.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AtlasSize {
+    /// One page of this many texels on a side, the density fitted to fill it.
+    Side(u32),
+    /// This many texels per unit length, in pages of `side` (several if
+    /// needed).
+    Density { density: f32, side: u32 },
+}
+
+impl Atlas {
+    /// Charts and packs `mesh`'s surfaces.
+    pub fn build(mesh: &Mesh, size: AtlasSize) -> Result<Atlas> {
+        let frames = frames(mesh);
+        let side = match size {
+            AtlasSize::Side(s) | AtlasSize::Density { side: s, .. } => s,
+        };
+        if !(4..=MAX_SIZE).contains(&side) {
+            return Err(Error::setting(
+                "lightmap",
+                side,
+                format!("the atlas side must lie in [4, {MAX_SIZE}] texels"),
+            ));
+        }
+        let density = match size {
+            AtlasSize::Density { density, .. } => {
+                if !(density.is_finite() && density > 0.0) {
+                    return Err(Error::setting(
+                        "texel-density",
+                        density,
+                        "must be a positive number of texels per unit length",
+                    ));
+                }
+                density
+            }
+            AtlasSize::Side(s) => fit_density(&frames, s)?,
+        };
+        let (charts, n_pages) = pack(&frames, density, side, matches!(size, AtlasSize::Side(_)))
+            .ok_or_else(|| {
+                Error::setting(
+                    "lightmap",
+                    side,
+                    "a chart is larger than one page at this texel density: lower --texel-density",
+                )
+            })?;
+        let mut chart_of_surface = vec![u32::MAX; mesh.surfaces().len()];
+        for (i, c) in charts.iter().enumerate() {
+            chart_of_surface[c.surface as usize] = i as u32;
+        }
+        Ok(Atlas {
+            size: side,
+            density,
+            n_pages,
+            charts,
+            chart_of_surface,
+        })
+    }
+
+    /// The chart of surface `s`, if it has one.
+    pub fn chart(&self, s: u32) -> Option<&Chart> {
+        let i = *self.chart_of_surface.get(s as usize)?;
+        self.charts.get(i as usize)
+    }
+
+    /// Point `p` of chart `c` in its page's texel coordinates (texel
+    /// centres at half-integers, (0, 0) the page's top-left).
+    pub fn texel_of(&self, c: &Chart, p: Vec3) -> [f32; 2] {
+        let d = p - c.origin;
+        let s = [d.dot(c.u) - c.min[0], d.dot(c.v) - c.min[1]];
+        [
+            (c.at[0] + PADDING) as f32 + s[0] * self.density,
+            (c.at[1] + PADDING) as f32 + s[1] * self.density,
+        ]
+    }
+
+    /// The world point of chart `c` at page texel coordinates `x`.
+    pub fn point_of(&self, c: &Chart, x: [f32; 2]) -> Vec3 {
+        let s = (x[0] - (c.at[0] + PADDING) as f32) / self.density + c.min[0];
+        let t = (x[1] - (c.at[1] + PADDING) as f32) / self.density + c.min[1];
+        c.origin + c.u * s + c.v * t
+    }
+
+    /// Point `p` of surface `s` as a glTF UV of its page ((0, 0) top-left).
+    pub fn uv(&self, s: u32, p: Vec3) -> Option<[f32; 2]> {
+        let c = self.chart(s)?;
+        let x = self.texel_of(c, p);
+        Some([x[0] / self.size as f32, x[1] / self.size as f32])
+    }
+}
+
+/// A surface's plane frame and its extent in it.
+#[derive(Debug, Clone)]
+struct Frame {
+    surface: u32,
+    origin: Vec3,
+    u: Vec3,
+    v: Vec3,
+    min: [f32; 2],
+    extent: [f32; 2],
+}
+
+/// Each surface with elements: the frame of smallest bounding box among
+/// its first patches' edge directions.
+fn frames(mesh: &Mesh) -> Vec<Frame> {
+    let mut corners: Vec<Vec<Vec3>> = vec![Vec::new(); mesh.surfaces().len()];
+    for e in 0..mesh.elements().len() {
+        let s = mesh.patch_of(e).surface as usize;
+        let (c, n) = mesh.element_corners(e);
+        corners[s].extend_from_slice(&c[..n]);
+    }
+    let mut out = Vec::new();
+    for (si, s) in mesh.surfaces().iter().enumerate() {
+        let pts = &corners[si];
+        if pts.is_empty() {
+            continue;
+        }
+        let n = s.normal;
+        let mut dirs: Vec<Vec3> = Vec::new();
+        for p in s.patches.clone().take(8) {
+            let patch = &mesh.patches()[p as usize];
+            let k = patch.n_corners as usize;
+            for i in 0..k {
+                let d = patch.corners[(i + 1) % k] - patch.corners[i];
+                let d = d - n * d.dot(n);
+                if let Some(d) = d.try_normalize() {
+                    dirs.push(d);
+                }
+            }
+        }
+        if dirs.is_empty() {
+            dirs.push(n.any_orthonormal_vector());
+        }
+        let origin = pts[0];
+        let mut best: Option<Frame> = None;
+        for u in dirs {
+            let v = n.cross(u);
+            let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
+            for &p in pts {
+                let d = p - origin;
+                let q = [d.dot(u), d.dot(v)];
+                for a in 0..2 {
+                    lo[a] = lo[a].min(q[a]);
+                    hi[a] = hi[a].max(q[a]);
+                }
+            }
+            let extent = [hi[0] - lo[0], hi[1] - lo[1]];
+            let better = best
+                .as_ref()
+                .is_none_or(|b| extent[0] * extent[1] < b.extent[0] * b.extent[1] * (1.0 - 1e-4));
+            if better {
+                best = Some(Frame {
+                    surface: si as u32,
+                    origin,
+                    u,
+                    v,
+                    min: lo,
+                    extent,
+                });
+            }
+        }
+        out.extend(best);
+    }
+    out
+}
+
+/// A chart's interior texels at `density`: at least one each way.
+fn interior(f: &Frame, density: f32) -> [u32; 2] {
+    let t = |e: f32| ((e * density).ceil() as u32).clamp(1, MAX_SIZE);
+    [t(f.extent[0]), t(f.extent[1])]
+}
+
+/// Shelf packing of the padded charts into pages of `side`: `None` if a
+/// chart does not fit a page, or (with `one_page`) if they need more than
+/// one.
+fn pack(frames: &[Frame], density: f32, side: u32, one_page: bool) -> Option<(Vec<Chart>, u32)> {
+    let padded: Vec<[u32; 2]> = frames
+        .iter()
+        .map(|f| interior(f, density).map(|t| t + 2 * PADDING))
+        .collect();
+    let mut order: Vec<usize> = (0..frames.len()).collect();
+    order.sort_by(|&a, &b| (padded[b][1], padded[b][0], a).cmp(&(padded[a][1], padded[a][0], b)));
+    let mut place = vec![(0u32, [0u32; 2]); frames.len()];
+    let (mut page, mut x, mut y, mut shelf) = (0u32, 0u32, 0u32, 0u32);
+    for &i in &order {
+        let [w, h] = padded[i];
+        if w > side || h > side {
+            return None;
+        }
+        if x + w > side {
+            x = 0;
+            y += shelf;
+            shelf = 0;
+        }
+        if y + h > side {
+            if one_page {
+                return None;
+            }
+            page += 1;
+            x = 0;
+            y = 0;
+            shelf = 0;
+        }
+        place[i] = (page, [x, y]);
+        x += w;
+        shelf = shelf.max(h);
+    }
+    let charts = frames
+        .iter()
+        .zip(place)
+        .map(|(f, (page, at))| Chart {
+            surface: f.surface,
+            origin: f.origin,
+            u: f.u,
+            v: f.v,
+            min: f.min,
+            size: interior(f, density),
+            page,
+            at,
+        })
+        .collect();
+    Some((charts, if frames.is_empty() { 1 } else { page + 1 }))
+}
+
+/// The largest density (to 0.5 %) at which every chart fits one page of
+/// `side`, by bisection from the density that would fill it unpadded.
+fn fit_density(frames: &[Frame], side: u32) -> Result<f32> {
+    let area: f64 = frames
+        .iter()
+        .map(|f| (f.extent[0] * f.extent[1]) as f64)
+        .sum();
+    let fits = |d: f32| pack(frames, d, side, true).is_some();
+    let mut hi = if area > 0.0 {
+        (side as f64 / area.sqrt()) as f32
+    } else {
+        1.0
+    };
+    let mut lo = hi;
+    while !fits(lo) {
+        lo *= 0.5;
+        if lo < hi * 1e-6 {
+            return Err(Error::setting(
+                "lightmap",
+                side,
+                format!(
+                    "{} charts with {PADDING} texels of padding do not fit one page: \
+                     give --texel-density to spread them over several pages",
+                    frames.len()
+                ),
+            ));
+        }
+    }
+    if fits(hi) {
+        return Ok(hi);
+    }
+    for _ in 0..40 {
+        if hi / lo < 1.005 {
+            break;
+        }
+        let mid = 0.5 * (lo + hi);
+        if fits(mid) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(lo)
+}
