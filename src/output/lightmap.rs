@@ -8,7 +8,8 @@
 //! Stages: [`atlas`] charts the mesh's surfaces and packs them;
 //! [`texels`] lights each texel (direct light by shadow rays at its
 //! sub-points, the rest from the solution's split, no leaks); here the
-//! empty texels are dilated from their neighbours, the mesh is baked
+//! empty texels are dilated from their neighbours, [`seams`] stitches the
+//! cuts through smooth surfaces, the mesh is baked
 //! sealed (`export::seal`) with one vertex per surface, and the GLB is
 //! written with the light map (docs/export.md states the convention).
 //!
@@ -19,6 +20,7 @@
 //! Khronos validator finds nothing.
 
 pub mod atlas;
+pub mod seams;
 pub mod texels;
 
 use std::path::{Path, PathBuf};
@@ -124,6 +126,13 @@ pub fn bake(
             &mut [&mut radiance[g], &mut irradiance[g]],
             atlas::PADDING + 1,
         );
+    }
+    let seam_points = seams::seam_points(mesh, &atlas);
+    for layer in [&mut radiance, &mut irradiance] {
+        seams::stitch(&seam_points, side, layer);
+        for px in layer.iter_mut().flatten() {
+            *px = px.map(|v| v.max(0.0));
+        }
     }
     let seconds_texels = t1.elapsed().as_secs_f64();
     let page_of: Vec<u32> = (0..mesh.surfaces().len() as u32)

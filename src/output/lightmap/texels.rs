@@ -16,7 +16,8 @@
 //! [`BURIAL_RAYS`] short hemisphere rays meet the back of a one-sided
 //! surface: it is inside something); only sub-points seen from it (the
 //! segment between them, lifted off the surface, meets nothing) count. A
-//! texel with no unburied sub-point is left empty, for the dilation.
+//! texel with no unburied sub-point (wholly under a box standing on the
+//! floor) is black: no light reaches it, and the dilation leaves it so.
 //!
 //! Units: `radiance` L = (B_rest + kd H_d) / pi, W sr^-1 m^-2, what the
 //! two-pass image's diffuse part shows; `irradiance` the light map engines
@@ -180,17 +181,16 @@ impl<'a> Lighting<'a> {
             }
             let (x, y) = (i as u32 % w, i as u32 / w);
             let key = hash_u64(self.seed ^ hash_u64(((index as u64) << 32) | i as u64));
-            if let Some((l, m)) = self.texel(list, key) {
-                lit.push((c.at[0] + x, c.at[1] + y, l, m));
-            }
+            let (l, m) = self.texel(list, key);
+            lit.push((c.at[0] + x, c.at[1] + y, l, m));
         }
         lit
     }
 
     /// One texel from its sub-points: the mean radiance and irradiance
-    /// over those seen from its reference point (module docs), `None` if
+    /// over those seen from its reference point (module docs), black if
     /// every one is buried.
-    fn texel(&self, subs: &[Sub], key: u64) -> Option<(Rgb, Rgb)> {
+    fn texel(&self, subs: &[Sub], key: u64) -> (Rgb, Rgb) {
         let s2 = self.samples * self.samples;
         let c = (self.samples - 1) as f32 / 2.0;
         let dist = |q: u32| {
@@ -200,7 +200,11 @@ impl<'a> Lighting<'a> {
         let mut order: Vec<usize> = (0..subs.len()).collect();
         order.sort_by(|&a, &b| dist(subs[a].q).total_cmp(&dist(subs[b].q)).then(a.cmp(&b)));
         let points: Vec<(Vec3, Vec3, Vec3)> = subs.iter().map(|sb| self.point(sb)).collect();
-        let reference = order.iter().copied().find(|&i| !self.buried(points[i]))?;
+        let Some(reference) = order.iter().copied().find(|&i| !self.buried(points[i])) else {
+            // Wholly under something: no light reaches it (and the dilation
+            // must not bring any).
+            return (Rgb::BLACK, Rgb::BLACK);
+        };
         let lift = |(p, ng, _): (Vec3, Vec3, Vec3)| p + ng * (4.0 * self.eps);
         let from = lift(points[reference]);
         let (mut l, mut m, mut n) = (Rgb::BLACK, Rgb::BLACK, 0u32);
@@ -214,7 +218,7 @@ impl<'a> Lighting<'a> {
             n += 1;
         }
         let inv = 1.0 / n.max(1) as f32;
-        Some((l * inv, m * inv))
+        (l * inv, m * inv)
     }
 
     /// A sub-point's position, geometric normal and shading normal.
