@@ -50,7 +50,7 @@ fn charts<'a>(s: &Solution, lm: &'a LightMap, name: &str) -> Vec<&'a Chart> {
         .charts
         .iter()
         .filter(|c| {
-            let o = mesh.surfaces()[c.surface as usize].object.0 as usize;
+            let o = mesh.surfaces()[c.surfaces[0] as usize].object.0 as usize;
             mesh.object_names()[o] == name
         })
         .collect()
@@ -251,7 +251,11 @@ fn seam_mismatch(s: &Solution, lm: &LightMap, name: &str) -> (f32, usize) {
     let mut edges: std::collections::HashMap<_, Vec<(u32, glam::Vec3, glam::Vec3)>> =
         std::collections::HashMap::new();
     for c in &mine {
-        for e in m.surfaces()[c.surface as usize].patches.clone() {
+        for e in c
+            .surfaces
+            .iter()
+            .flat_map(|&sf| m.surfaces()[sf as usize].patches.clone())
+        {
             let patch = &m.patches()[e as usize];
             for el in patch.elements.clone() {
                 let (pc, n) = m.element_corners(el as usize);
@@ -259,7 +263,7 @@ fn seam_mismatch(s: &Solution, lm: &LightMap, name: &str) -> (f32, usize) {
                     let (a, b) = (pc[k], pc[(k + 1) % n]);
                     let (ka, kb) = (key(a), key(b));
                     let k2 = if ka < kb { (ka, kb) } else { (kb, ka) };
-                    edges.entry(k2).or_default().push((c.surface, a, b));
+                    edges.entry(k2).or_default().push((c.surfaces[0], a, b));
                 }
             }
         }

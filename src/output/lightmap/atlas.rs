@@ -1,8 +1,10 @@
 //! The light-map atlas: a second UV set in which no two surfaces overlap.
 //!
-//! Charts are the mesh's surfaces (one side of one scene polygon): each is
-//! planar, so it unfolds without distortion by projecting onto its plane,
-//! in the frame (among its patches' edge directions) whose bounding box is
+//! Charts are the mesh's surfaces (one side of one scene polygon), joined
+//! where neighbours (sharing a welded vertex) lie in one plane: a wall
+//! that a model cuts into many triangles is one chart. Each is planar, so
+//! it unfolds without distortion by projecting onto its plane, in the
+//! frame (among its first patches' edge directions) whose bounding box is
 //! smallest. Charts are padded by [`PADDING`] texels on every side (room
 //! for bilinear filtering and the dilation) and packed into square pages
 //! by shelves, tallest first (Jylänki 2010, "A thousand ways to pack the
@@ -32,8 +34,8 @@ pub const MAX_SIZE: u32 = 8192;
 /// One chart: a surface's plane frame and its place in a page.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chart {
-    /// The surface (`Mesh::surfaces` index).
-    pub surface: u32,
+    /// Its surfaces (`Mesh::surfaces` indices), coplanar neighbours.
+    pub surfaces: Vec<u32>,
     /// The plane frame: a point and two unit axes in the plane.
     pub origin: Vec3,
     pub u: Vec3,
@@ -106,7 +108,9 @@ impl Atlas {
             })?;
         let mut chart_of_surface = vec![u32::MAX; mesh.surfaces().len()];
         for (i, c) in charts.iter().enumerate() {
-            chart_of_surface[c.surface as usize] = i as u32;
+            for &s in &c.surfaces {
+                chart_of_surface[s as usize] = i as u32;
+            }
         }
         Ok(Atlas {
             size: side,
@@ -152,7 +156,7 @@ impl Atlas {
 /// A surface's plane frame and its extent in it.
 #[derive(Debug, Clone)]
 struct Frame {
-    surface: u32,
+    surfaces: Vec<u32>,
     origin: Vec3,
     u: Vec3,
     v: Vec3,
@@ -160,8 +164,63 @@ struct Frame {
     extent: [f32; 2],
 }
 
-/// Each surface with elements: the frame of smallest bounding box among
-/// its first patches' edge directions.
+/// The surfaces joined into charts: neighbours (sharing a welded vertex)
+/// whose planes agree (normals within 1e-5, offsets within 1e-6 of the
+/// scene's diagonal), by union-find; each chart's members ascending, the
+/// charts in the order of their first surface.
+fn coplanar_groups(mesh: &Mesh, used: &[bool]) -> Vec<Vec<u32>> {
+    let n = mesh.surfaces().len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    fn root(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            let up = parent[parent[i as usize] as usize];
+            parent[i as usize] = up;
+            i = up;
+        }
+        i
+    }
+    let mut first_user: Vec<u32> = vec![u32::MAX; mesh.n_vertices()];
+    let tol = 1e-6 * mesh.diagonal();
+    for (e, el) in mesh.elements().iter().enumerate() {
+        let s = mesh.patch_of(e).surface;
+        for &v in el.vertex_ids() {
+            let f = first_user[v as usize];
+            if f == u32::MAX {
+                first_user[v as usize] = s;
+                continue;
+            }
+            if f == s {
+                continue;
+            }
+            let (a, b) = (&mesh.surfaces()[f as usize], &mesh.surfaces()[s as usize]);
+            let coplanar =
+                a.normal.dot(b.normal) > 1.0 - 1e-5 && a.normal.dot(b.point - a.point).abs() <= tol;
+            if coplanar {
+                let (ra, rb) = (root(&mut parent, f), root(&mut parent, s));
+                if ra != rb {
+                    parent[ra.max(rb) as usize] = ra.min(rb);
+                }
+            }
+        }
+    }
+    let mut groups: Vec<Vec<u32>> = Vec::new();
+    let mut index: Vec<u32> = vec![u32::MAX; n];
+    for s in 0..n as u32 {
+        if !used[s as usize] {
+            continue;
+        }
+        let r = root(&mut parent, s) as usize;
+        if index[r] == u32::MAX {
+            index[r] = groups.len() as u32;
+            groups.push(Vec::new());
+        }
+        groups[index[r] as usize].push(s);
+    }
+    groups
+}
+
+/// Each chart: the frame of smallest bounding box among its first
+/// patches' edge directions.
 fn frames(mesh: &Mesh) -> Vec<Frame> {
     let mut corners: Vec<Vec<Vec3>> = vec![Vec::new(); mesh.surfaces().len()];
     for e in 0..mesh.elements().len() {
@@ -169,15 +228,21 @@ fn frames(mesh: &Mesh) -> Vec<Frame> {
         let (c, n) = mesh.element_corners(e);
         corners[s].extend_from_slice(&c[..n]);
     }
+    let used: Vec<bool> = corners.iter().map(|c| !c.is_empty()).collect();
     let mut out = Vec::new();
-    for (si, s) in mesh.surfaces().iter().enumerate() {
-        let pts = &corners[si];
-        if pts.is_empty() {
-            continue;
-        }
+    for group in coplanar_groups(mesh, &used) {
+        let pts: Vec<Vec3> = group
+            .iter()
+            .flat_map(|&g| corners[g as usize].iter().copied())
+            .collect();
+        let s = &mesh.surfaces()[group[0] as usize];
         let n = s.normal;
         let mut dirs: Vec<Vec3> = Vec::new();
-        for p in s.patches.clone().take(8) {
+        let patches = group
+            .iter()
+            .flat_map(|&g| mesh.surfaces()[g as usize].patches.clone())
+            .take(8);
+        for p in patches {
             let patch = &mesh.patches()[p as usize];
             let k = patch.n_corners as usize;
             for i in 0..k {
@@ -196,7 +261,7 @@ fn frames(mesh: &Mesh) -> Vec<Frame> {
         for u in dirs {
             let v = n.cross(u);
             let (mut lo, mut hi) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2]);
-            for &p in pts {
+            for &p in &pts {
                 let d = p - origin;
                 let q = [d.dot(u), d.dot(v)];
                 for a in 0..2 {
@@ -210,7 +275,7 @@ fn frames(mesh: &Mesh) -> Vec<Frame> {
                 .is_none_or(|b| extent[0] * extent[1] < b.extent[0] * b.extent[1] * (1.0 - 1e-4));
             if better {
                 best = Some(Frame {
-                    surface: si as u32,
+                    surfaces: group.clone(),
                     origin,
                     u,
                     v,
@@ -269,7 +334,7 @@ fn pack(frames: &[Frame], density: f32, side: u32, one_page: bool) -> Option<(Ve
         .iter()
         .zip(place)
         .map(|(f, (page, at))| Chart {
-            surface: f.surface,
+            surfaces: f.surfaces.clone(),
             origin: f.origin,
             u: f.u,
             v: f.v,

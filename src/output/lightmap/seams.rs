@@ -57,6 +57,10 @@ pub fn seam_points(mesh: &Mesh, atlas: &Atlas) -> Vec<SeamPoint> {
         let (Some(ca), Some(cb)) = (atlas.chart(surfaces[0]), atlas.chart(surfaces[1])) else {
             continue;
         };
+        if std::ptr::eq(ca, cb) {
+            // Inside one chart (coplanar neighbours joined): no cut.
+            continue;
+        }
         let (pa, pb) = (
             mesh.positions()[key.0 as usize],
             mesh.positions()[key.1 as usize],

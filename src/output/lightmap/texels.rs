@@ -125,8 +125,11 @@ impl<'a> Lighting<'a> {
         let (w, h) = (c.size[0] + 2 * PADDING, c.size[1] + 2 * PADDING);
         let mut subs: Vec<Vec<Sub>> = vec![Vec::new(); (w * h) as usize];
         let mut taken = vec![false; (w * h * s * s) as usize];
-        let surface = &mesh.surfaces()[c.surface as usize];
-        for p in surface.patches.clone() {
+        let patches = c
+            .surfaces
+            .iter()
+            .flat_map(|&sf| mesh.surfaces()[sf as usize].patches.clone());
+        for p in patches {
             for e in mesh.patches()[p as usize].elements.clone() {
                 let (corners, n) = mesh.element_corners(e as usize);
                 let t: Vec<[f32; 2]> = corners[..n]
