@@ -107,7 +107,7 @@ struct BakeArgs {
     #[arg(long)]
     lightmap: Option<u32>,
     /// Texels per unit length of the scene (pages of --lightmap, as many as needed).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     texel_density: Option<f32>,
     /// Sub-points on a side of each texel (1..=8) [default: 3].
     #[arg(long, default_value_t = 3)]

@@ -378,3 +378,83 @@ fn the_khronos_validator_finds_no_errors_in_baked_glbs() {
         );
     }
 }
+
+fn twopass(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_twopass"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `twopass bake`: the summary names texels, charts, fill ratio and sizes;
+/// a wrong extension, a missing size, a missing input fail with a message
+/// naming the problem and leave no file.
+#[test]
+fn the_bake_command_writes_or_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sol = d.join("plane.tpsol");
+    solve(POINT_LIT_PLANE).save(&sol).unwrap();
+    let out = d.join("plane.glb");
+    let o = twopass(&[
+        "bake".as_ref(),
+        sol.as_os_str(),
+        "-o".as_ref(),
+        out.as_os_str(),
+        "--lightmap".as_ref(),
+        "64".as_ref(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    for word in [
+        "texels lit",
+        "charts",
+        "fill ratio",
+        "MB",
+        "atlas",
+        "plane.lightmap.exr",
+    ] {
+        assert!(err.contains(word), "the summary names {word}: {err}");
+    }
+    for f in ["plane.glb", "plane.lightmap.exr", "plane.lightmap.png"] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+    let before = std::fs::read_dir(d).unwrap().count();
+    let cases: [(&[&str], &str); 4] = [
+        (&["-o", "x.gltf", "--lightmap", "64"], "must end in .glb"),
+        (&["-o", "x.glb"], "--lightmap"),
+        (&["-o", "x.glb", "--lightmap", "2"], "lightmap"),
+        (&["-o", "x.glb", "--texel-density", "-1"], "texel-density"),
+    ];
+    for (args, want) in cases {
+        let mut a: Vec<std::ffi::OsString> = vec!["bake".into(), sol.clone().into()];
+        for x in args {
+            a.push(if x.starts_with('x') {
+                d.join(x).into()
+            } else {
+                (*x).into()
+            });
+        }
+        let refs: Vec<&std::ffi::OsStr> = a.iter().map(|s| s.as_os_str()).collect();
+        let o = twopass(&refs);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} should fail");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    let missing = d.join("nothing.tpsol");
+    let o = twopass(&[
+        "bake".as_ref(),
+        missing.as_os_str(),
+        "-o".as_ref(),
+        d.join("y.glb").as_os_str(),
+        "--lightmap".as_ref(),
+        "64".as_ref(),
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing.tpsol"));
+    assert_eq!(
+        std::fs::read_dir(d).unwrap().count(),
+        before,
+        "no file left behind"
+    );
+}
