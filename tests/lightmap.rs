@@ -5,7 +5,7 @@
 //! its texel centres, rho I cos^3 / (pi h^2), to 0.2 % with one sub-point
 //! per texel (measured 6e-7 relative) and 2 % with 3 x 3 (the mean over the
 //! texel: 0.1 %); a sun's shadow edge behind a box within one texel of where the
-//! geometry puts it (measured 0.03 texel); the floor wholly under a box
+//! geometry puts it (measured 0.1 texel); the floor wholly under a box
 //! exactly black; the floor
 //! of a closed dark room beside a sunlit one below 1e-3 of the lit floor,
 //! also in texels whose sub-points reach across the wall (measured 0; 9.4
@@ -14,7 +14,7 @@
 //! light map read bilinearly at points of the shared edge from either
 //! chart) within 2 % (cube, the closed form H / pi = L on every face:
 //! measured 1e-7) and 1 % of the largest value (sphere, stitched: measured
-//! 0.2 %, 23 % unstitched).
+//! 0.4 %, 23 % unstitched).
 
 use std::path::Path;
 use std::process::Command;
@@ -323,7 +323,7 @@ fn texels_facing_each_other_across_seams_agree() {
     let (worst, pairs) = seam_mismatch(&sphere, &lm, "ball");
     eprintln!("sphere: {pairs} seams, worst mismatch {worst:.2e}");
     assert!(pairs > 100);
-    // Measured 2.0e-3 of the largest value (2.3e-1 before stitching).
+    // Measured 4.3e-3 of the largest value (2.3e-1 before stitching).
     assert!(worst <= 0.01, "{worst}");
 }
 

@@ -25,8 +25,10 @@ use crate::base::error::{Error, Result};
 use crate::base::math::Vec3;
 use crate::mesh::Mesh;
 
-/// Texels of padding on each side of a chart.
-pub const PADDING: u32 = 2;
+/// Texels of padding on each side of a chart: 2 between neighbours, one
+/// ring of dilation each, enough for bilinear filtering without mipmaps
+/// (2 a side measured fill 0.27 on Sibenik at 2048, 1 a side 0.37).
+pub const PADDING: u32 = 1;
 
 /// The largest page side.
 pub const MAX_SIZE: u32 = 8192;
