@@ -63,12 +63,16 @@ def main():
             t, got = best(lambda: twopass.dask.render_path(client, tpsol, path, frames_per_task=k, **render), a.rounds)
             same = all(np.array_equal(x, y) for x, y in zip(got, frames))
             print(f"60-frame path, LocalCluster(2), {k} frames a task: {t:.2f} s (bitwise equal: {same})")
-        tiny = twopass.Camera(eye=[278, 273, -800], target=[278, 273, 0], width=1, height=1)
-        twopass.dask.render_cameras(client, tpsol, [tiny] * 2, spp=1)  # warm: load once per worker
+        # Distinct cameras: Dask runs identical tasks once.
         n = 200
-        t, _ = best(lambda: twopass.dask.render_cameras(client, tpsol, [tiny] * n, spp=1), a.rounds)
-        alone, _ = best(lambda: [solution.render(camera=tiny, spp=1, quiet=True) for _ in range(n)], a.rounds)
-        print(f"per task: {1e3 * t / n:.2f} ms on the cluster, {1e3 * alone / n:.2f} ms of it the 1 x 1 render alone")
+        tiny = [
+            twopass.Camera(eye=[278 + 0.01 * i, 273, -800], target=[278, 273, 0], width=1, height=1)
+            for i in range(n)
+        ]
+        twopass.dask.render_cameras(client, tpsol, tiny[:2], spp=1)  # warm: load once per worker
+        t, _ = best(lambda: twopass.dask.render_cameras(client, tpsol, tiny, spp=1), a.rounds)
+        alone, _ = best(lambda: [solution.render(camera=c, spp=1, quiet=True) for c in tiny], a.rounds)
+        print(f"per task: {1e3 * t / n:.2f} ms on the cluster (2 workers), {1e3 * alone / n:.2f} ms for the 1 x 1 render alone in one process")
     cluster.close()
 
 
