@@ -26,6 +26,7 @@ mod sensors;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::base::color::Rgb;
 use crate::base::error::{Error, Result};
 use crate::render::postprocess::Postprocess;
 use crate::scene::settings::{DirectLighting, RenderSettings};
@@ -63,6 +64,19 @@ pub fn illuminance(
     sensors: &[Sensor],
     s: &SensorSettings,
 ) -> Result<Vec<f64>> {
+    illuminance_from(solution, sensors, s, 0)
+}
+
+/// [`illuminance`] of `sensors` as the part of a longer grid that starts at
+/// sensor `first`: each sensor's numbers are seeded by its index in the
+/// whole grid, so a grid split in chunks anywhere (processes, machines)
+/// gives bitwise the whole grid's lux.
+pub fn illuminance_from(
+    solution: &Solution,
+    sensors: &[Sensor],
+    s: &SensorSettings,
+    first: usize,
+) -> Result<Vec<f64>> {
     if s.gather_rays == 0 || s.direct_estimates == 0 {
         return Err(Error::setting(
             "rays",
@@ -89,7 +103,7 @@ pub fn illuminance(
         .par_iter()
         .enumerate()
         .map(|(i, q)| {
-            let key = s.seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            let key = s.seed ^ ((first + i) as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
             let d = post
                 .direct_irradiance(
                     q.position,
@@ -99,6 +113,10 @@ pub fn illuminance(
                     key,
                 )
                 .unwrap_or_default();
+            // The control-variate estimates scatter about zero in an umbra
+            // (a sensor inside a block); their mean is clamped, as a
+            // pixel's sum is, never each estimate.
+            let d = Rgb(d.0.map(|c| c.max(0.0)));
             let g = post.gathered_irradiance(q.position, q.direction, s.gather_rays, key);
             luminous(d + g)
         })

@@ -299,6 +299,62 @@ impl Solution {
         image_array(py, &image)
     }
 
+    /// Illuminance in lux at sensors: `points` and the unit-or-not
+    /// directions they face, `normals`, both (n, 3); direct light by
+    /// shadow rays (`direct_estimates` a sensor), the rest gathered from
+    /// the solution (`rays` a sensor), as `twopass illuminance`. `first`:
+    /// the index of `points[0]` in a longer grid (its chunks then give the
+    /// whole grid's values bitwise). Returns float64 (n,); GIL released.
+    #[pyo3(signature = (points, normals, *, rays = 256, direct_estimates = 16, seed = 0, first = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn illuminance<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'py, f64>,
+        normals: PyReadonlyArray2<'py, f64>,
+        rays: u32,
+        direct_estimates: u32,
+        seed: u64,
+        first: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (p, n) = (points.as_array(), normals.as_array());
+        if p.shape() != n.shape() || p.ncols() != 3 {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "points and normals must both be (n, 3), not {:?} and {:?}",
+                p.shape(),
+                n.shape()
+            )));
+        }
+        let mut sensors = Vec::with_capacity(p.nrows());
+        for (i, (a, d)) in p.rows().into_iter().zip(n.rows()).enumerate() {
+            let position = twopass::base::math::Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
+            let direction = twopass::base::math::Vec3::new(d[0] as f32, d[1] as f32, d[2] as f32);
+            let length = direction.length();
+            if !(position.is_finite() && length.is_finite() && length > 0.0) {
+                return Err(crate::Error::new_err(format!(
+                    "sensor {i}: a finite position and a non-zero finite direction, not {:?} {:?}",
+                    a.to_vec(),
+                    d.to_vec()
+                )));
+            }
+            sensors.push(twopass::analysis::Sensor {
+                position,
+                direction: direction / length,
+            });
+        }
+        let settings = twopass::analysis::SensorSettings {
+            gather_rays: rays,
+            direct_estimates,
+            seed,
+        };
+        let sol = &self.inner;
+        let lux = crate::run(py, || {
+            twopass::analysis::illuminance_from(sol, &sensors, &settings, first)
+        })
+        .or_raise(py)?;
+        Ok(PyArray1::from_vec(py, lux))
+    }
+
     fn __repr__(&self) -> String {
         let m = self.inner.mesh();
         format!(

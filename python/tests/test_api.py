@@ -107,3 +107,21 @@ def test_errors_name_the_file_and_line(tmp_path):
     with pytest.raises(twopass.Error) as e:
         twopass.load_solution(bad)
     assert e.value.path == str(bad)
+
+
+def test_illuminance_is_the_clis(cli, cornell_tpsol, tmp_path):
+    pts = tmp_path / "grid.pts"
+    points = np.array([[100.0, 50.0, 100.0], [278.0, 1.0, 280.0], [450.0, 300.0, 200.0]])
+    normals = np.array([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+    pts.write_text("".join(" ".join(map(str, [*p, *d])) + "\n" for p, d in zip(points, normals)))
+    out = tmp_path / "lux.json"
+    subprocess.run([cli, "illuminance", cornell_tpsol, "--points", pts, "-o", out, "--quiet"], check=True)
+    want = json.loads(out.read_text())
+    rows = want["sensors"] if "sensors" in want else want["rows"]
+    got = twopass.load_solution(cornell_tpsol).illuminance(points, normals)
+    assert got.shape == (3,) and got.dtype == np.float64
+    assert np.allclose(got, [r["lux"] for r in rows], rtol=1e-9, atol=0)
+    with pytest.raises(ValueError, match=r"\(n, 3\)"):
+        twopass.load_solution(cornell_tpsol).illuminance(points[:, :2], normals[:, :2])
+    with pytest.raises(twopass.Error, match="sensor 1"):
+        twopass.load_solution(cornell_tpsol).illuminance(points, np.array([[0, 1, 0], [0, 0, 0], [1, 0, 0]], float))

@@ -125,3 +125,21 @@ def test_a_gather_that_fails_raises_its_own_exception():
 
     with pytest.raises(twopass.Error, match="receivers"):
         twopass.load(CORNELL).solve(quiet=True, gather=short, method="raycast", **GATHER)
+
+
+def grid(n=20):
+    """An n x n grid of sensors facing up, 10 cm over the Cornell box's floor."""
+    xs = np.linspace(30.0, 520.0, n)
+    points = np.array([[x, 100.0, z] for z in xs for x in xs])
+    return points, np.tile([0.0, 1.0, 0.0], (len(points), 1))
+
+
+def test_a_sensor_grid_split_in_chunks_is_the_single_process_result(client, cornell_tpsol):
+    points, normals = grid()
+    single = twopass.load_solution(cornell_tpsol).illuminance(points, normals, rays=64)
+    assert single.shape == (400,) and single.dtype == np.float64
+    # Sensors inside the two blocks see nothing; the rest are lit.
+    assert np.all(single >= 0) and np.mean(single > 0) > 0.8
+    for per_task in (37, 400):
+        lux = twopass.dask.illuminance(client, cornell_tpsol, points, normals, sensors_per_task=per_task, rays=64)
+        assert np.array_equal(lux, single)

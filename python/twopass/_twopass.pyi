@@ -70,6 +70,16 @@ class Solution:
     def report(self) -> dict[str, Any]: ...
     @property
     def vertex_radiosity(self) -> npt.NDArray[np.float32]: ...
+    def illuminance(
+        self,
+        points: npt.ArrayLike,
+        normals: npt.ArrayLike,
+        *,
+        rays: int = 256,
+        direct_estimates: int = 16,
+        seed: int = 0,
+        first: int = 0,
+    ) -> npt.NDArray[np.float64]: ...
     def render(
         self,
         camera: Camera | _Path | None = None,

@@ -1,6 +1,6 @@
 """Work spread over a Dask cluster (or any ``concurrent.futures`` executor):
-camera-path frames (``render_path``) and the ray-cast preprocess's final
-gather (``solve``).
+camera-path frames (``render_path``), sensor grids (``illuminance``) and
+the ray-cast preprocess's final gather (``solve``).
 
 The parts of twopass that are embarrassingly parallel are split into
 tasks that each load the saved solution once per worker process (a small
@@ -30,7 +30,7 @@ import numpy as np
 
 import twopass
 
-__all__ = ["render_path", "render_cameras", "solve"]
+__all__ = ["render_path", "render_cameras", "solve", "illuminance"]
 
 
 @functools.lru_cache(maxsize=4)
@@ -151,3 +151,38 @@ def render_path(
     return render_cameras(
         executor, solution, cameras, frames_per_task=frames_per_task, **render
     )
+
+
+def _illuminance_part(path: str, points: np.ndarray, normals: np.ndarray, first: int, kw: dict) -> np.ndarray:
+    """One task: the lux of a chunk of sensors starting at sensor ``first``."""
+    return _solution(path).illuminance(points, normals, first=first, **kw)
+
+
+def illuminance(
+    executor: Any,
+    solution: str | os.PathLike,
+    points: Any,
+    normals: Any,
+    *,
+    sensors_per_task: int = 1000,
+    **kw: Any,
+) -> np.ndarray:
+    """Lux at the sensors ``points`` facing ``normals`` (both (n, 3)) of the
+    saved ``solution``, in chunks of ``sensors_per_task`` on ``executor``;
+    bitwise ``twopass.load_solution(solution).illuminance(points, normals,
+    **kw)`` (each sensor is seeded by its index in the whole grid)."""
+    if sensors_per_task < 1:
+        raise ValueError(f"sensors_per_task {sensors_per_task}: give 1 or more")
+    path = os.path.abspath(os.fspath(solution))
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    normals = np.ascontiguousarray(normals, dtype=np.float64)
+    if points.shape != normals.shape or points.ndim != 2 or points.shape[1] != 3:
+        raise ValueError(f"points and normals must both be (n, 3), not {points.shape} and {normals.shape}")
+    n = len(points)
+    futures = [
+        executor.submit(_illuminance_part, path, points[a : a + sensors_per_task], normals[a : a + sensors_per_task], a, dict(kw))
+        for a in range(0, n, sensors_per_task)
+    ]
+    if not futures:
+        return np.zeros(0, dtype=np.float64)
+    return np.concatenate([f.result() for f in futures])
