@@ -238,8 +238,30 @@ struct RenderArgs {
     /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
     #[arg(long, value_delimiter = ',')]
     hide: Vec<String>,
+    /// Write the image's luminance (cd/m2) in false colour with a legend (viridis; a .png) instead of the display image; `illuminance` is not available from `render` yet (use `twopass illuminance --plot`).
+    #[arg(long, value_enum, value_name = "QUANTITY")]
+    falsecolor: Option<FalseColorArg>,
+    #[command(flatten)]
+    scale: ScaleArgs,
     #[command(flatten)]
     pass: PassArgs,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum FalseColorArg {
+    Luminance,
+    Illuminance,
+}
+
+/// The false-colour scale of `render --falsecolor` and `illuminance --plot`.
+#[derive(Args, Clone, Copy)]
+struct ScaleArgs {
+    /// The false-colour scale's top (cd/m2 or lux) [default: the round number, 1, 2 or 5 x 10^k, at or above the 99th percentile].
+    #[arg(long = "scale", value_name = "MAX", allow_hyphen_values = true)]
+    max: Option<f64>,
+    /// A logarithmic false-colour scale over this many decades below the top [default: linear from 0].
+    #[arg(long = "log", value_name = "DECADES", allow_hyphen_values = true)]
+    decades: Option<f64>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -2,4 +2,5 @@
 //! programs ([`export`]) and the interactive walkthrough viewer ([`view`]).
 
 pub mod export;
+pub mod falsecolor;
 pub mod view;

@@ -2,6 +2,7 @@
 //! flags onto settings, warnings and the summary line's pieces.
 
 pub mod export;
+pub mod falsecolor;
 pub mod illuminance;
 pub mod path;
 pub mod render;

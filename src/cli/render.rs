@@ -95,9 +95,14 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     // Refuse a bad extension before doing any work.
     twopass::base::image::Format::from_path(&output)?;
+    let falsecolor = super::falsecolor::prepare(a.falsecolor, &a.scale, &output)?;
+    if falsecolor.is_some() && a.camera_path.is_some() {
+        bail!("--falsecolor renders one view, not a --camera-path");
+    }
     if a.method == MethodArg::Pathtrace {
         let camera = camera.expect("a single view");
-        return path_trace(a, &scene, &camera, &settings, &output, progress, quiet, t0);
+        let out = (output.as_path(), falsecolor);
+        return path_trace(a, &scene, &camera, &settings, out, progress, quiet, t0);
     }
     let solution = if let Some(s) = loaded {
         s
@@ -117,7 +122,7 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     match (frames, camera) {
         (Some(frames), _) => frames.render(&post, a.diffuse_only, &settings.render, quiet, &clock),
         (None, Some(camera)) => {
-            let out = (&output, &settings);
+            let out = (&output, &settings, falsecolor);
             render_view(a, &post, &camera, out, &solution, progress, quiet, &clock)
         }
         (None, None) => unreachable!("a camera path or one view"),
@@ -130,7 +135,7 @@ fn render_view(
     a: &RenderArgs,
     post: &Postprocess,
     camera: &Camera,
-    (output, settings): (&PathBuf, &Settings),
+    (output, settings, falsecolor): (&PathBuf, &Settings, Option<super::falsecolor::Plan>),
     solution: &Solution,
     progress: &Bar,
     quiet: bool,
@@ -151,9 +156,7 @@ fn render_view(
         post.render(camera, progress)?
     };
     let t_write = Instant::now();
-    image
-        .write(output, settings.render.exposure)
-        .with_context(|| format!("cannot write {}", output.display()))?;
+    super::falsecolor::write(&image, output, settings.render.exposure, falsecolor, quiet)?;
     let t_write = t_write.elapsed().as_secs_f64();
     if !quiet {
         let r = solution.report();
@@ -257,7 +260,7 @@ fn path_trace(
     scene: &Scene,
     camera: &Camera,
     settings: &Settings,
-    output: &std::path::Path,
+    (output, falsecolor): (&std::path::Path, Option<super::falsecolor::Plan>),
     progress: &Bar,
     quiet: bool,
     t0: Instant,
@@ -274,9 +277,7 @@ fn path_trace(
         ..Default::default()
     };
     let (image, rep) = twopass::render::pathtrace::render(scene, camera, &ps, progress)?;
-    image
-        .write(output, settings.render.exposure)
-        .with_context(|| format!("cannot write {}", output.display()))?;
+    super::falsecolor::write(&image, output, settings.render.exposure, falsecolor, quiet)?;
     if !quiet {
         eprintln!(
             "{}: {}x{}, path traced at {} spp in {:.2} s ({:.2} M samples/s); total {:.2} s",
