@@ -106,6 +106,11 @@ struct IlluminanceArgs {
     /// Light the scene by a CIE overcast sky alone (every light source and emitting surface off) and add the column daylight_factor_percent = 100 E / E_h, E_h = 7 pi L_z / 9.
     #[arg(long)]
     daylight_factor: bool,
+    /// Also draw the sensors seen from above as a .png: lux in false colour (viridis), isolux lines at the legend's ticks where the sensors form a regular grid, and the legend.
+    #[arg(long, value_name = "PLAN.png")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    scale: ScaleArgs,
     #[command(flatten)]
     pass: PassArgs,
 }

@@ -117,3 +117,55 @@ fn bad_flags_write_nothing() {
     assert!(!o.status.success() && !exr.exists());
     assert!(String::from_utf8_lossy(&o.stderr).contains(".png"));
 }
+
+/// `illuminance --plot`: the room's work plane as a plan beside its CSV;
+/// a bad scale or extension writes neither file.
+#[test]
+fn plan_of_the_workplane() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, png) = (dir.path().join("e.csv"), dir.path().join("plan.png"));
+    let room =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/lighting/room.toml");
+    let run = |extra: &[&str], plot: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_twopass"))
+            .arg("illuminance")
+            .arg(&room)
+            .args([
+                "--workplane",
+                "0.8",
+                "--rays",
+                "16",
+                "--direct-estimates",
+                "4",
+                "-o",
+            ])
+            .arg(&csv)
+            .arg("--plot")
+            .arg(plot)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (extra, plot) in [
+        (&["--scale", "0"][..], png.clone()),
+        (&["--log", "0"][..], png.clone()),
+        (&[][..], dir.path().join("plan.jpg")),
+    ] {
+        let o = run(extra, &plot);
+        assert!(!o.status.success(), "{extra:?} {}", plot.display());
+        assert!(!csv.exists() && !plot.exists());
+    }
+    let o = run(&["--scale", "100"], &png);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let img = image::open(&png).unwrap().to_rgb8();
+    // 9 x 5 cells, 53 px wide (480 / 9) and as tall as the grid's
+    // spacing across the room says, and the legend strip beside them.
+    assert!(
+        img.width() > 9 * 53 && img.height() % 5 == 0 && img.height() >= 5 * 40,
+        "{:?}",
+        img.dimensions()
+    );
+    // Black isolux pixels are drawn (the room's E spans 26..77 lux).
+    let black = img.pixels().filter(|p| p.0 == [0, 0, 0]).count();
+    assert!(black > 100, "{black} contour pixels");
+}

@@ -31,23 +31,35 @@ pub fn prepare(q: Option<FalseColorArg>, s: &ScaleArgs, output: &Path) -> Result
         bail!("--falsecolor illuminance is not available from `render` yet (it needs the irradiance at each pixel's visible point, not pi L / rho, which is wrong on textured and black surfaces); use --falsecolor luminance, or `twopass illuminance --workplane H --plot plan.png` for lux");
     }
     let plan = scale_plan(s)?;
-    let png = output
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    if !png {
+    if !is_png(output) {
         bail!("{}: --falsecolor writes a .png", output.display());
     }
     Ok(Some(plan))
 }
 
-/// `--scale` and `--log` checked.
-fn scale_plan(s: &ScaleArgs) -> Result<Plan> {
+pub fn is_png(p: &Path) -> bool {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+}
+
+/// `--scale` and `--log` checked (also for `illuminance --plot`).
+pub fn scale_plan(s: &ScaleArgs) -> Result<Plan> {
     let decades = s.decades;
     // Checks the decades whether or not the top is given.
     Scale::new(1.0, decades)?;
     let scale = s.max.map(|m| Scale::new(m, decades)).transpose()?;
     Ok(Plan { scale, decades })
+}
+
+impl Plan {
+    /// The scale for these values: the given one, or the automatic.
+    pub fn scale(&self, values: &[f64]) -> Result<Scale> {
+        match self.scale {
+            Some(s) => Ok(s),
+            None => Ok(Scale::auto(values, self.decades)?),
+        }
+    }
 }
 
 /// Writes the display image, or with a plan its false-colour picture.

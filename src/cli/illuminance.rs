@@ -36,6 +36,14 @@ pub fn illuminance(a: &IlluminanceArgs, progress: &Bar, quiet: bool) -> Result<(
             a.output.display()
         ),
     };
+    let plot = match &a.plot {
+        Some(p) if !super::falsecolor::is_png(p) => bail!("{}: --plot writes a .png", p.display()),
+        Some(p) => Some((p, super::falsecolor::scale_plan(&a.scale)?)),
+        None if a.scale.max.is_some() || a.scale.decades.is_some() => {
+            bail!("--scale and --log set the plan's false-colour scale: give them with --plot")
+        }
+        None => None,
+    };
     let saved = a.inputs.len() == 1 && is_solution(&a.inputs[0]);
     let solution = if saved {
         if a.pass.lights.any() {
@@ -105,6 +113,9 @@ pub fn illuminance(a: &IlluminanceArgs, progress: &Bar, quiet: bool) -> Result<(
         f.write_all(&out)
             .map_err(|e| twopass::Error::io(&a.output, e))
     })?;
+    if let Some((path, plan)) = plot {
+        write_plot(path, plan, &sensors, &lux, quiet)?;
+    }
     if !quiet {
         eprintln!("{summary}");
         if let Some(df) = &df {
@@ -192,5 +203,41 @@ fn write_json(
     });
     serde_json::to_writer_pretty(&mut *out, &doc)?;
     out.push(b'\n');
+    Ok(())
+}
+
+/// The plan: the sensors seen against the first one's direction, lux in
+/// false colour, isolux lines where they form a regular grid.
+fn write_plot(
+    path: &std::path::Path,
+    plan: super::falsecolor::Plan,
+    sensors: &[Sensor],
+    lux: &[f64],
+    quiet: bool,
+) -> Result<()> {
+    use twopass::output::falsecolor::{plan as fplan, Quantity};
+    let scale = plan.scale(lux)?;
+    let positions: Vec<_> = sensors.iter().map(|s| s.position.as_dvec3()).collect();
+    let normal = sensors
+        .first()
+        .map_or(glam::DVec3::Y, |s| s.direction.as_dvec3());
+    let grid = fplan::lattice(&positions, normal, lux)?;
+    let (pic, _) = fplan::plan_picture(&grid, &scale, Quantity::Illuminance.unit());
+    pic.write_png(path)
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    if !quiet {
+        eprintln!(
+            "{}: {} x {} cells, 0..{} lux{}",
+            path.display(),
+            grid.nu,
+            grid.nv,
+            scale.max(),
+            if grid.regular {
+                ", isolux lines at the ticks"
+            } else {
+                " (not a regular grid: sensors splatted, no isolux lines)"
+            }
+        );
+    }
     Ok(())
 }

@@ -7,14 +7,18 @@
 //! - [`ramp`]: the colours (viridis, lightness monotonic);
 //! - [`scale`]: value -> ramp position, linear or over decades;
 //! - [`legend`] and [`font`]: the bar, ticks, numbers and unit;
+//! - [`contour`]: isolines of a regular grid (marching squares);
+//! - [`plan`]: a sensor grid seen from above;
 //! - [`canvas`]: the 8-bit picture and its atomic PNG write.
 //!
 //! Luminance is [`crate::scene::units::luminous`] of each pixel's linear
 //! RGB radiance: 683 lm/W x (0.2126 R + 0.7152 G + 0.0722 B).
 
 pub mod canvas;
+pub mod contour;
 pub mod font;
 pub mod legend;
+pub mod plan;
 pub mod ramp;
 pub mod scale;
 
