@@ -110,6 +110,11 @@ struct IlluminanceArgs {
     /// Light the scene by a CIE overcast sky alone (every light source and emitting surface off) and add the column daylight_factor_percent = 100 E / E_h, E_h = 7 pi L_z / 9.
     #[arg(long)]
     daylight_factor: bool,
+    /// Also draw the sensors seen from above as a .png: lux in false colour (viridis), isolux lines at the legend's ticks where the sensors form a regular grid, and the legend.
+    #[arg(long, value_name = "PLAN.png")]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    scale: ScaleArgs,
     #[command(flatten)]
     pass: PassArgs,
 }
@@ -269,8 +274,30 @@ struct RenderArgs {
     /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
     #[arg(long, value_delimiter = ',')]
     hide: Vec<String>,
+    /// Write the image's luminance (cd/m2) in false colour with a legend (viridis; a .png) instead of the display image; `illuminance` is not available from `render` yet (use `twopass illuminance --plot`).
+    #[arg(long, value_enum, value_name = "QUANTITY")]
+    falsecolor: Option<FalseColorArg>,
+    #[command(flatten)]
+    scale: ScaleArgs,
     #[command(flatten)]
     pass: PassArgs,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum FalseColorArg {
+    Luminance,
+    Illuminance,
+}
+
+/// The false-colour scale of `render --falsecolor` and `illuminance --plot`.
+#[derive(Args, Clone, Copy)]
+struct ScaleArgs {
+    /// The false-colour scale's top (cd/m2 or lux) [default: the round number, 1, 2 or 5 x 10^k, at or above the 99th percentile].
+    #[arg(long = "scale", value_name = "MAX", allow_hyphen_values = true)]
+    max: Option<f64>,
+    /// A logarithmic false-colour scale over this many decades below the top [default: linear from 0].
+    #[arg(long = "log", value_name = "DECADES", allow_hyphen_values = true)]
+    decades: Option<f64>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]

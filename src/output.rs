@@ -2,5 +2,6 @@
 //! programs ([`export`]) and the interactive walkthrough viewer ([`view`]).
 
 pub mod export;
+pub mod falsecolor;
 pub mod lightmap;
 pub mod view;

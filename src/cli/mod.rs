@@ -3,6 +3,7 @@
 
 pub mod bake;
 pub mod export;
+pub mod falsecolor;
 pub mod illuminance;
 pub mod path;
 pub mod radiation;
