@@ -3,7 +3,7 @@
 # project's own files, then runs the suite:
 #   - Debian's chromium and chromium-driver, for the walkthrough viewer's
 #     test in a real browser (software WebGL through SwiftShader);
-#   - the npm packages of tests/npm (the Khronos glTF validator), from its
+#   - the npm packages of tests/npm (the Khronos glTF validator, three.js), from its
 #     package-lock.json.
 # It then requires those tests to run (TWOPASS_REQUIRE_TOOLS=1): without this
 # script, `cargo test --release` skips them with a message instead.

@@ -216,3 +216,52 @@ pub fn refine_query(cam: &serde_json::Value, width: u32, height: u32) -> String 
         cam["vfov_deg"]
     )
 }
+
+/// A static file server on a free loopback port (tiny_http in a thread,
+/// stopped on drop): `/PREFIX/REST` is `ROOT/REST` for each `(PREFIX,
+/// ROOT)`; `..` and unknown prefixes are 404. JavaScript as
+/// `text/javascript` (module scripts need it).
+pub struct StaticServer {
+    server: std::sync::Arc<tiny_http::Server>,
+    pub addr: SocketAddr,
+}
+
+impl Drop for StaticServer {
+    fn drop(&mut self) {
+        self.server.unblock();
+    }
+}
+
+pub fn serve_dirs(roots: &[(&str, PathBuf)]) -> StaticServer {
+    let server = std::sync::Arc::new(tiny_http::Server::http("127.0.0.1:0").expect("bind"));
+    let addr = server.server_addr().to_ip().expect("an IP address");
+    let roots: Vec<(String, PathBuf)> = roots
+        .iter()
+        .map(|(p, r)| (format!("/{}/", p.trim_matches('/')), r.clone()))
+        .collect();
+    let s = server.clone();
+    std::thread::spawn(move || {
+        for rq in s.incoming_requests() {
+            let url = rq.url().split('?').next().unwrap_or("").to_string();
+            let file = roots.iter().find_map(|(p, root)| {
+                let rest = url.strip_prefix(p.as_str())?;
+                (!rest.split('/').any(|c| c == "..")).then(|| root.join(rest))
+            });
+            let answer = match file.and_then(|f| std::fs::read(&f).ok().map(|b| (f, b))) {
+                Some((f, bytes)) => {
+                    let kind = match f.extension().and_then(|e| e.to_str()) {
+                        Some("js" | "mjs") => "text/javascript",
+                        Some("html") => "text/html; charset=utf-8",
+                        Some("png") => "image/png",
+                        _ => "application/octet-stream",
+                    };
+                    let h = tiny_http::Header::from_bytes("Content-Type", kind).unwrap();
+                    rq.respond(tiny_http::Response::from_data(bytes).with_header(h))
+                }
+                None => rq.respond(tiny_http::Response::empty(404)),
+            };
+            let _ = answer;
+        }
+    });
+    StaticServer { server, addr }
+}

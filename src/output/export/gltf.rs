@@ -263,8 +263,14 @@ fn primitive(
     let material = match (&p.material, page) {
         (BakedMaterial::Untextured, Some(g)) => {
             // TEXCOORD_1 needs a TEXCOORD_0: untextured, it is the same
-            // accessor, and the lit image reads it.
+            // accessor, and the lit image reads it. No COLOR_0: glTF
+            // multiplies the base colour by it, and the lit image already
+            // holds the light (three.js's GLTFLoader showed L x L with it,
+            // tests/lightmap_browser.rs).
             attributes["TEXCOORD_0"] = attributes["TEXCOORD_1"].clone();
+            if let Some(a) = attributes.as_object_mut() {
+                a.remove("COLOR_0");
+            }
             lit.materials[g]
         }
         (BakedMaterial::Untextured, None) => 0,
