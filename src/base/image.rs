@@ -172,19 +172,8 @@ impl Image {
     }
 
     fn encode_png(&self, w: impl Write, path: &Path, exposure: f32) -> Result<()> {
-        use image::ImageEncoder;
         let bytes = self.to_srgb8(exposure);
-        image::codecs::png::PngEncoder::new(BufWriter::new(w))
-            .write_image(
-                &bytes,
-                self.width,
-                self.height,
-                image::ExtendedColorType::Rgb8,
-            )
-            .map_err(|e| Error::Image {
-                path: path.to_path_buf(),
-                message: format!("PNG encoding failed: {e}"),
-            })
+        encode_rgb8_png(BufWriter::new(w), &bytes, self.width, self.height, path)
     }
 
     /// Reads an EXR (RGB or RGBA, any sample type) or PFM file.
@@ -283,6 +272,24 @@ fn read_pfm(path: &Path) -> Result<Image> {
         }
     }
     Ok(img)
+}
+
+/// Encodes 8-bit RGB rows (`width x height x 3` bytes) as PNG into `w`;
+/// errors name `path`. The one PNG encoder of renders and pictures.
+pub fn encode_rgb8_png(
+    w: impl Write,
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+    path: &Path,
+) -> Result<()> {
+    use image::ImageEncoder;
+    image::codecs::png::PngEncoder::new(w)
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
+        .map_err(|e| Error::Image {
+            path: path.to_path_buf(),
+            message: format!("PNG encoding failed: {e}"),
+        })
 }
 
 /// Writes a file atomically: `write` fills a temporary file in the same

@@ -71,17 +71,6 @@ impl Canvas {
     }
 
     fn encode(&self, w: impl Write, path: &Path) -> Result<()> {
-        use image::ImageEncoder;
-        image::codecs::png::PngEncoder::new(w)
-            .write_image(
-                &self.rgb,
-                self.width,
-                self.height,
-                image::ExtendedColorType::Rgb8,
-            )
-            .map_err(|e| Error::Image {
-                path: path.to_path_buf(),
-                message: format!("PNG encoding failed: {e}"),
-            })
+        crate::base::image::encode_rgb8_png(w, &self.rgb, self.width, self.height, path)
     }
 }
