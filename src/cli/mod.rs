@@ -250,3 +250,16 @@ pub fn report_symptoms(r: &PreprocessReport, settings: &Settings) {
         );
     }
 }
+
+/// A command's text output: to `output`, atomically, or to stdout.
+pub fn write_text(output: Option<&std::path::Path>, text: &str) -> Result<()> {
+    match output {
+        Some(p) => twopass::base::image::atomic_write(p, |f| {
+            use std::io::Write;
+            f.write_all(text.as_bytes())
+                .map_err(|e| twopass::Error::io(p, e))
+        })?,
+        None => print!("{text}"),
+    }
+    Ok(())
+}

@@ -77,13 +77,5 @@ pub fn radiation(a: &RadiationArgs, progress: &Bar) -> Result<()> {
             })? + "\n"
         }
     };
-    match &a.output {
-        Some(p) => twopass::base::image::atomic_write(p, |f| {
-            use std::io::Write;
-            f.write_all(text.as_bytes())
-                .map_err(|e| twopass::Error::io(p, e))
-        })?,
-        None => print!("{text}"),
-    }
-    Ok(())
+    super::write_text(a.output.as_deref(), &text)
 }

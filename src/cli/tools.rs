@@ -15,15 +15,7 @@ pub fn viewfactors(a: &ViewFactorArgs, progress: &Bar) -> Result<()> {
         VfFormat::Json => serde_json::to_string_pretty(&vf)? + "\n",
         VfFormat::Csv => vf.to_csv(),
     };
-    match &a.output {
-        Some(p) => twopass::base::image::atomic_write(p, |f| {
-            use std::io::Write;
-            f.write_all(text.as_bytes())
-                .map_err(|e| twopass::Error::io(p, e))
-        })?,
-        None => print!("{text}"),
-    }
-    Ok(())
+    super::write_text(a.output.as_deref(), &text)
 }
 
 /// Loads a model (OBJ files or one glTF) and computes its view factors,
