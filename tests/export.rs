@@ -390,21 +390,9 @@ fn textured_scenes_round_trip_uvs_and_image() {
 /// tests/npm/node_modules unless TWOPASS_REQUIRE_TOOLS=1, where it fails.
 #[test]
 fn the_khronos_validator_finds_no_errors() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let module = root.join("tests/npm/node_modules/gltf-validator");
-    let node = Command::new("node")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !node || !module.exists() {
-        let why = if node {
-            "tests/npm/node_modules/gltf-validator is missing (cd tests/npm && npm ci)"
-        } else {
-            "node is not installed"
-        };
-        skip::skipped("the_khronos_validator_finds_no_errors", why);
+    let Some(validator) = skip::gltf_validator("the_khronos_validator_finds_no_errors") else {
         return;
-    }
+    };
     let dir = tempfile::tempdir().unwrap();
     for (name, s) in [
         ("cornell.glb", cornell()),
@@ -414,19 +402,7 @@ fn the_khronos_validator_finds_no_errors() {
     ] {
         let path = dir.path().join(name);
         export::write(&path, s, &ExportOptions::default()).unwrap();
-        let out = Command::new("node")
-            .arg(root.join("tests/npm/validate.mjs"))
-            .arg(&path)
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout);
-        eprintln!("{name}: {text}{}", String::from_utf8_lossy(&out.stderr));
-        let counts = text.lines().next().unwrap_or_default();
-        assert!(
-            counts.starts_with("numErrors=0 numWarnings=0 "),
-            "{name}: {text}"
-        );
-        assert!(out.status.success(), "{name}: {text}");
+        skip::assert_valid_gltf(&validator, &path);
     }
 }
 

@@ -16,6 +16,9 @@
 //! measured 1e-7) and 1 % of the largest value (sphere, stitched: measured
 //! 0.4 %, 23 % unstitched).
 
+#[path = "skip/mod.rs"]
+mod skip;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -332,24 +335,11 @@ fn texels_facing_each_other_across_seams_agree() {
 /// or tests/npm/node_modules unless TWOPASS_REQUIRE_TOOLS=1.
 #[test]
 fn the_khronos_validator_finds_no_errors_in_baked_glbs() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let module = root.join("tests/npm/node_modules/gltf-validator");
-    let node = Command::new("node")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !node || !module.exists() {
-        let why = if node {
-            "tests/npm/node_modules/gltf-validator is missing (cd tests/npm && npm ci)"
-        } else {
-            "node is not installed"
-        };
-        if std::env::var_os("TWOPASS_REQUIRE_TOOLS").is_some_and(|v| v == "1") {
-            panic!("TWOPASS_REQUIRE_TOOLS=1 but {why}");
-        }
-        eprintln!("SKIPPED the_khronos_validator_finds_no_errors_in_baked_glbs: {why}");
+    let test = "the_khronos_validator_finds_no_errors_in_baked_glbs";
+    let Some(validator) = skip::gltf_validator(test) else {
         return;
-    }
+    };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut settings = Settings::default();
     settings.mesh.max_element_size = Some(100.0);
     let f = twopass::scene::file::load(&root.join("examples/cornell-box/scene.toml")).unwrap();
@@ -362,20 +352,7 @@ fn the_khronos_validator_finds_no_errors_in_baked_glbs() {
         let path = dir.path().join(name);
         lightmap::write(&path, s, &lm, &Default::default()).unwrap();
         assert!(lightmap::beside(&path, 0, "exr").exists());
-        let out = Command::new("node")
-            .arg(root.join("tests/npm/validate.mjs"))
-            .arg(&path)
-            .output()
-            .unwrap();
-        let text = String::from_utf8_lossy(&out.stdout);
-        eprintln!("{name}: {text}");
-        assert!(
-            text.lines()
-                .next()
-                .unwrap_or_default()
-                .starts_with("numErrors=0 numWarnings=0 "),
-            "{name}: {text}"
-        );
+        skip::assert_valid_gltf(&validator, &path);
     }
 }
 

@@ -39,7 +39,7 @@ use twopass::render::postprocess::Postprocess;
 use twopass::scene::settings::RenderSettings;
 use twopass::Solution;
 use view_util::webdriver::{data_url_bytes, tools_present, Browser};
-use view_util::{bin, coarse_solution, decode_png, example, serve_dirs};
+use view_util::{bin, coarse_solution, decode_png, example, percentile, pixel_diff, serve_dirs};
 
 const W: u32 = 160;
 const H: u32 = 160;
@@ -101,24 +101,6 @@ window.draw = async (cfg) => {
 window.ready = true;
 </script></body></html>
 "#;
-
-/// Per-pixel sum over the channels of |a - b|, 8-bit.
-fn pixel_diff(a: &[u8], b: &[u8]) -> Vec<u32> {
-    a.chunks(3)
-        .zip(b.chunks(3))
-        .map(|(p, q)| {
-            (0..3)
-                .map(|c| (p[c] as i32 - q[c] as i32).unsigned_abs())
-                .sum()
-        })
-        .collect()
-}
-
-fn percentile(v: &[u32], q: f64) -> u32 {
-    let mut s = v.to_vec();
-    s.sort_unstable();
-    s[((s.len() - 1) as f64 * q) as usize]
-}
 
 fn linear(c: u8) -> f64 {
     let c = c as f64 / 255.0;

@@ -35,7 +35,7 @@ use twopass::render::postprocess::Postprocess;
 use twopass::scene::settings::RenderSettings;
 use twopass::{Camera, Solution};
 use view_util::webdriver::{data_url_bytes, tools_present, Browser};
-use view_util::{coarse_solution, decode_png, example, start_view};
+use view_util::{coarse_solution, decode_png, example, percentile, pixel_diff, start_view};
 
 const W: u32 = 160;
 const H: u32 = 120;
@@ -67,24 +67,6 @@ fn png_of(url: &Value) -> Vec<u8> {
     let (w, h, px) = decode_png(&data_url_bytes(url.as_str().expect("a data URL")));
     assert_eq!((w, h), (W, H));
     px
-}
-
-/// Per-pixel sum over the channels of |a - b|.
-fn pixel_diff(a: &[u8], b: &[u8]) -> Vec<u32> {
-    a.chunks(3)
-        .zip(b.chunks(3))
-        .map(|(p, q)| {
-            (0..3)
-                .map(|c| (p[c] as i32 - q[c] as i32).unsigned_abs())
-                .sum()
-        })
-        .collect()
-}
-
-fn percentile(v: &[u32], q: f64) -> u32 {
-    let mut s = v.to_vec();
-    s.sort_unstable();
-    s[((s.len() - 1) as f64 * q) as usize]
 }
 
 fn page_camera(b: &Browser) -> Camera {

@@ -24,3 +24,45 @@ pub fn skipped(test: &str, why: &str) {
         "SKIPPED {test} (skip {n} of this test binary): {why}"
     );
 }
+
+/// The Khronos glTF validator (tests/npm/validate.mjs over npm
+/// `gltf-validator`), if node and tests/npm/node_modules are here; else
+/// `test` is reported skipped ([`skipped`]) and `None` returned.
+pub fn gltf_validator(test: &str) -> Option<std::path::PathBuf> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let node = std::process::Command::new("node")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success());
+    let why = match (
+        node,
+        root.join("tests/npm/node_modules/gltf-validator").exists(),
+    ) {
+        (true, true) => return Some(root.join("tests/npm/validate.mjs")),
+        (true, false) => {
+            "tests/npm/node_modules/gltf-validator is missing (cd tests/npm && npm ci)"
+        }
+        (false, _) => "node is not installed",
+    };
+    skipped(test, why);
+    None
+}
+
+/// The validator's report on `path`, asserted to hold no error and no
+/// warning.
+pub fn assert_valid_gltf(validator: &std::path::Path, path: &std::path::Path) {
+    let out = std::process::Command::new("node")
+        .arg(validator)
+        .arg(path)
+        .output()
+        .expect("node runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    let name = path.display();
+    eprintln!("{name}: {text}{}", String::from_utf8_lossy(&out.stderr));
+    let counts = text.lines().next().unwrap_or_default();
+    assert!(
+        counts.starts_with("numErrors=0 numWarnings=0 "),
+        "{name}: {text}"
+    );
+    assert!(out.status.success(), "{name}: {text}");
+}

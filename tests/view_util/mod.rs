@@ -267,3 +267,22 @@ pub fn serve_dirs(roots: &[(&str, PathBuf)]) -> StaticServer {
     });
     StaticServer { server, addr }
 }
+
+/// Per-pixel sum over the channels of |a - b|, 8-bit RGB.
+pub fn pixel_diff(a: &[u8], b: &[u8]) -> Vec<u32> {
+    a.chunks(3)
+        .zip(b.chunks(3))
+        .map(|(p, q)| {
+            (0..3)
+                .map(|c| (p[c] as i32 - q[c] as i32).unsigned_abs())
+                .sum()
+        })
+        .collect()
+}
+
+/// The `q` quantile (0..=1) of `v`.
+pub fn percentile(v: &[u32], q: f64) -> u32 {
+    let mut s = v.to_vec();
+    s.sort_unstable();
+    s[((s.len() - 1) as f64 * q) as usize]
+}

@@ -124,20 +124,8 @@ impl Light for Luminaire {
 
     /// Towards the luminaire, `I(-d) / r^2`; draws no random numbers.
     fn sample(&self, p: Vec3, _uv: &mut dyn FnMut() -> (f32, f32)) -> Option<LightSample> {
-        let to = self.position - p;
-        let r2 = to.length_squared();
-        if r2 <= 0.0 {
-            return None;
-        }
-        let r = r2.sqrt();
-        let direction = to / r;
-        let i = self.candela_towards(-direction) * self.scale;
-        (i > 0.0).then(|| LightSample {
-            direction,
-            irradiance: Rgb::splat((i / r2 as f64) as f32),
-            distance: r * (1.0 - 1e-4),
-            pdf: None,
-        })
+        let candela = |d| Rgb::splat((self.candela_towards(d) * self.scale).max(0.0) as f32);
+        super::point::point_sample(self.position, p, candela)
     }
 
     /// The file's lumens (integrated candela) in watts per band.

@@ -53,20 +53,7 @@ impl Light for PointLight {
     /// The direction to the light, `I(-d) / r^2`, and a shadow ray that
     /// stops just short of it; draws no random numbers.
     fn sample(&self, p: Vec3, _uv: &mut dyn FnMut() -> (f32, f32)) -> Option<LightSample> {
-        let to = self.position - p;
-        let r2 = to.length_squared();
-        if r2 <= 0.0 {
-            return None;
-        }
-        let r = r2.sqrt();
-        let direction = to / r;
-        let i = self.intensity_towards(-direction);
-        (!i.is_black()).then(|| LightSample {
-            direction,
-            irradiance: i / r2,
-            distance: r * (1.0 - 1e-4),
-            pdf: None,
-        })
+        point_sample(self.position, p, |d| self.intensity_towards(d))
     }
 
     /// `4 pi I`; a spot's cone integrated as pbrt-v4's `SpotLight::Phi`
@@ -131,6 +118,32 @@ impl Light for PointLight {
     fn as_any(&self) -> &dyn std::any::Any {
         self
     }
+}
+
+/// The sample of a point source at `position` seen from `p`: the unit
+/// direction to it, `I(-d) / r^2` with `intensity(-d)` the intensity it
+/// sends towards `p`, and a shadow ray that stops just short of it; none
+/// at the source itself or where it sends nothing. Shared by every point
+/// source (point and spot lights, luminaires).
+pub(crate) fn point_sample(
+    position: Vec3,
+    p: Vec3,
+    intensity: impl Fn(Vec3) -> Rgb,
+) -> Option<LightSample> {
+    let to = position - p;
+    let r2 = to.length_squared();
+    if r2 <= 0.0 {
+        return None;
+    }
+    let r = r2.sqrt();
+    let direction = to / r;
+    let i = intensity(-direction);
+    (!i.is_black()).then(|| LightSample {
+        direction,
+        irradiance: i / r2,
+        distance: r * (1.0 - 1e-4),
+        pdf: None,
+    })
 }
 
 #[cfg(test)]
