@@ -19,6 +19,7 @@
 //! (`typetag`), so a saved solution keeps them.
 
 mod luminaire;
+pub mod patches;
 mod point;
 mod sky;
 mod sun;
@@ -34,6 +35,7 @@ use crate::base::error::{Error, Location, Result};
 use crate::base::math::Vec3;
 
 pub use luminaire::{Luminaire, Mounting};
+pub use patches::{Horizon, PatchSky, SkyPatches};
 pub use point::{PointLight, Spot};
 pub use sky::{Sky, SkyModel};
 pub use sun::{Sun, SUN_ANGULAR_DIAMETER};
