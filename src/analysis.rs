@@ -21,6 +21,7 @@
 //! + 0.0722 B) ([`crate::scene::units`]). Sensors read and made in
 //! `sensors`.
 
+pub mod annual;
 mod sensors;
 
 use rayon::prelude::*;

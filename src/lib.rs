@@ -70,6 +70,10 @@ pub mod radiosity;
 
 pub mod solution;
 
+/// Daylight coefficients: the solution for every sky patch from one
+/// preprocess (after `solution`).
+pub mod daylight;
+
 pub mod render;
 
 pub mod output;

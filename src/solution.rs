@@ -68,14 +68,7 @@ impl Solution {
             }
             _ => radiosity::hemicube::solve(mesh, settings, seconds_mesh, progress)?,
         };
-        Ok(Solution {
-            mesh: p.mesh,
-            element_radiosity: p.element_radiosity,
-            vertex_radiosity: p.vertex_radiosity,
-            direct_split: Some(p.direct_split),
-            report: p.report,
-            camera: None,
-        })
+        Ok(Solution::from_preprocessed(p))
     }
 
     /// The ray-cast preprocess's final gather at receivers `range`, `rays`
@@ -120,6 +113,18 @@ impl Solution {
             m => m,
         };
         Ok((mesh, method, t0, seconds_mesh))
+    }
+
+    /// The solution of a preprocess's result (its direct split kept).
+    pub(crate) fn from_preprocessed(p: radiosity::Preprocessed) -> Solution {
+        Solution {
+            mesh: p.mesh,
+            element_radiosity: p.element_radiosity,
+            vertex_radiosity: p.vertex_radiosity,
+            direct_split: Some(p.direct_split),
+            report: p.report,
+            camera: None,
+        }
     }
 
     /// A solution from element radiosities computed elsewhere; `buried`

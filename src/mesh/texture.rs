@@ -90,6 +90,35 @@ impl Mesh {
         Some(emitted + h * material.kd_at(uv))
     }
 
+    /// [`textured_radiosity`](Self::textured_radiosity) as a linear map of
+    /// the vertex values: `offset + sum_k c_k b[v_k]` with `c_k = w_k
+    /// kd(uv) / rho_k` and `offset = E (1 - sum_k c_k)` (`E` the emitted
+    /// radiosity), for callers that interpolate many vertex arrays at one
+    /// point (daylight coefficients). `None` on an untextured element.
+    pub fn textured_weights(&self, e: usize, w: &[f32; 4]) -> Option<(Rgb, [Rgb; 4])> {
+        let corner_uv = self.element_uvs.get(e)?.as_ref()?;
+        let el = &self.elements[e];
+        let surface = self.surface_of(e);
+        let material = &self.materials[surface.material.0 as usize];
+        let emitted = if surface.is_back {
+            Rgb::BLACK
+        } else {
+            material.emitted_radiosity()
+        };
+        let mut uv = Vec2::ZERO;
+        for (k, _) in el.vertex_ids().iter().enumerate() {
+            uv += corner_uv[k] * w[k];
+        }
+        let kd = material.kd_at(uv);
+        let mut c = [Rgb::BLACK; 4];
+        let mut sum = Rgb::BLACK;
+        for (k, &v) in el.vertex_ids().iter().enumerate() {
+            c[k] = self.vertex_inv_reflectance[v as usize] * kd * w[k];
+            sum += c[k];
+        }
+        Some((emitted * (Rgb::WHITE - sum), c))
+    }
+
     /// The mean reflectance of textured element `e` over its UV footprint.
     fn mean_reflectance(&self, e: usize, uv: &[Vec2; 4]) -> Rgb {
         let m = self.material_of(e);

@@ -43,7 +43,7 @@ pub mod windows;
 pub use delta::DeltaFormFactors;
 pub use form_factors::{occluders, FormFactors, BURIED_BACK_FRACTION};
 pub use progressive::{solve_progressive, System};
-pub use system::solve_mesh;
+pub use system::{solve_mesh, solve_sky_basis};
 pub use windows::{decode_mirror_chain, mirror_chain, MirrorWindow, Windows};
 
 use std::sync::Arc;
@@ -55,10 +55,11 @@ use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::radiosity::report::{HemicubeReport, MethodReport, PreprocessReport, Preprocessed};
 use crate::radiosity::vertex::vertex_radiosity;
+use crate::scene::light::patches::SkyPatches;
 use crate::scene::light::Sky;
 use crate::scene::settings::Settings;
 use crate::visibility::raster::{self, ItemBuffer, Window, NO_ITEM};
-use sky::{add_sky_side, add_sky_top, add_uniform_sky, varying_sky};
+use sky::{add_sky_side, add_sky_top, add_uniform_sky, varying_sky, EmptyPixels, SkyBins};
 use windows::FaceTable;
 
 /// Item id drawn for the back of a one-sided polygon.
@@ -160,6 +161,9 @@ pub struct Hemicube {
     sky_through: Vec<(u32, f64)>,
     /// The sky the empty pixels see.
     sky: Option<Sky>,
+    /// The empty pixels' factors by sky patch, if asked for
+    /// ([`Hemicube::set_sky_patches`]).
+    bins: Option<SkyBins>,
 }
 
 impl Hemicube {
@@ -175,7 +179,24 @@ impl Hemicube {
             mirror_accum: std::collections::HashMap::new(),
             sky_through: Vec::new(),
             sky: None,
+            bins: None,
         }
+    }
+
+    /// Bins the empty pixels' delta form factors by the sky patch of
+    /// their direction (daylight coefficients), read after each hemi-cube
+    /// by [`take_sky_patch_factors`](Self::take_sky_patch_factors); `None`
+    /// stops it. Costs a patch lookup per empty pixel.
+    pub fn set_sky_patches(&mut self, patches: Option<Arc<SkyPatches>>) {
+        self.bins = patches.map(SkyBins::new);
+    }
+
+    /// After [`form_factors_through`](Self::form_factors_through) with
+    /// sky patches set: the factor to each sky patch seen in the empty
+    /// pixels, `(bin, F)` sorted by bin (bin 0 the ground; not through
+    /// windows), summing to [`RowSums::empty`]; empty without patches.
+    pub fn take_sky_patch_factors(&mut self) -> Vec<(u32, f32)> {
+        self.bins.as_mut().map(SkyBins::drain).unwrap_or_default()
     }
 
     /// The sky its empty pixels see, reported as [`RowSums::sky`]: a
@@ -280,8 +301,8 @@ impl Hemicube {
             &mut self.touched,
             sums,
         );
-        if let Some(sky) = varying_sky(self.sky) {
-            add_sky_top(self.top.items(), self.delta.top(), r, &sky, frame, sums);
+        if let Some(to) = empty_pixels(self.sky, self.bins.as_mut()) {
+            add_sky_top(self.top.items(), self.delta.top(), r, to, frame, sums);
         }
     }
 
@@ -318,9 +339,9 @@ impl Hemicube {
             &mut self.touched,
             sums,
         );
-        if let Some(sky) = varying_sky(self.sky) {
-            let delta = self.delta.side();
-            add_sky_side(f, self.side.items(), delta, r, &sky, &look.at.frame, sums);
+        if let Some(to) = empty_pixels(self.sky, self.bins.as_mut()) {
+            let (items, delta) = (self.side.items(), self.delta.side());
+            add_sky_side(f, items, delta, r, to, &look.at.frame, sums);
         }
     }
 
@@ -396,6 +417,13 @@ impl Hemicube {
         }
         self.touched.clear();
     }
+}
+
+/// The empty pixels' readers for one face (a varying sky, the bins by sky
+/// patch), `None` if there is nothing to read.
+fn empty_pixels(sky: Option<Sky>, bins: Option<&mut SkyBins>) -> Option<EmptyPixels<'_>> {
+    let sky = varying_sky(sky);
+    (sky.is_some() || bins.is_some()).then_some(EmptyPixels { sky, bins })
 }
 
 /// What one hemi-cube's side faces are drawn from: the viewpoint, the
@@ -477,6 +505,20 @@ pub fn solve(
     seconds_mesh: f64,
     progress: &dyn Progress,
 ) -> Result<Preprocessed> {
+    solve_keeping_factors(mesh, settings, seconds_mesh, None, progress).map(|(p, _)| p)
+}
+
+/// [`solve`], also returning the final mesh's form factors; with
+/// `sky_patches`, every hemi-cube's empty pixels are binned by sky patch
+/// as well ([`FormFactors::sky_patch_row`]), for daylight coefficients
+/// (`crate::daylight`). The solve itself is under the mesh's own lights.
+pub fn solve_keeping_factors(
+    mesh: Mesh,
+    settings: &Settings,
+    seconds_mesh: f64,
+    sky_patches: Option<&Arc<SkyPatches>>,
+    progress: &dyn Progress,
+) -> Result<(Preprocessed, FormFactors)> {
     // Each element stores a factor for every patch it sees: refuse
     // meshes whose worst case would not fit in memory.
     let worst = mesh.elements().len() as f64 * mesh.patches().len() as f64;
@@ -493,7 +535,9 @@ pub fn solve(
         ));
     }
     let t1 = Instant::now();
-    let mut ff = FormFactors::compute(&mesh, &settings.hemicube, settings.solver.mode, progress);
+    let mode = settings.solver.mode;
+    let mut ff =
+        FormFactors::compute_with(&mesh, &settings.hemicube, mode, None, sky_patches, progress);
     let mut seconds_form_factors = t1.elapsed().as_secs_f64();
     let t2 = Instant::now();
     let (mut element_radiosity, mut solve, mut sources) =
@@ -514,11 +558,12 @@ pub fn solve(
             break;
         };
         let t = Instant::now();
-        ff = FormFactors::compute_reusing(
+        ff = FormFactors::compute_with(
             &fine,
             &settings.hemicube,
-            settings.solver.mode,
+            mode,
             Some((&ff, &origin)),
+            sky_patches,
             progress,
         );
         seconds_form_factors += t.elapsed().as_secs_f64();
@@ -553,13 +598,14 @@ pub fn solve(
         .collect();
     let vertex_radiosity = vertex_radiosity(&mesh, &element_radiosity, &buried);
     let direct_split = system::direct_split(&mesh, &ff, &element_radiosity, &sources, &buried);
-    Ok(Preprocessed {
+    let p = Preprocessed {
         mesh,
         element_radiosity,
         vertex_radiosity,
         direct_split,
         report,
-    })
+    };
+    Ok((p, ff))
 }
 
 #[cfg(test)]

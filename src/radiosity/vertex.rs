@@ -34,12 +34,32 @@ pub(crate) fn vertex_radiosity(mesh: &Mesh, element: &[Rgb], buried: &[bool]) ->
     vertex_values(mesh, element, buried, true)
 }
 
+/// [`vertex_radiosity`] without the clamp at 0 of the boundary
+/// extrapolation: linear in the element values, so the vertex values of a
+/// sum of solutions are the sum of theirs (daylight coefficients: one
+/// solution per sky patch, each lighting part of a surface, would each
+/// clamp where their sum does not). May be negative at a boundary vertex.
+pub(crate) fn vertex_radiosity_linear(mesh: &Mesh, element: &[Rgb], buried: &[bool]) -> Vec<Rgb> {
+    vertex_values_clamped(mesh, element, buried, true, false)
+}
+
 /// Vertex values, with or without the boundary extrapolation.
 pub(super) fn vertex_values(
     mesh: &Mesh,
     element: &[Rgb],
     buried: &[bool],
     extrapolate: bool,
+) -> Vec<Rgb> {
+    vertex_values_clamped(mesh, element, buried, extrapolate, true)
+}
+
+/// Vertex values; `clamp`: the boundary extrapolation is clamped at 0.
+fn vertex_values_clamped(
+    mesh: &Mesh,
+    element: &[Rgb],
+    buried: &[bool],
+    extrapolate: bool,
+    clamp: bool,
 ) -> Vec<Rgb> {
     let n = mesh.n_vertices();
     let is_buried = |e: usize| buried.get(e).copied().unwrap_or(false);
@@ -99,7 +119,8 @@ pub(super) fn vertex_values(
             }
             let Some(o) = avg[opp] else { continue };
             for c in 0..3 {
-                ext_sum[v][c] += (2.0 * element[e][c] as f64 - o[c]).max(0.0) * el.area;
+                let x = 2.0 * element[e][c] as f64 - o[c];
+                ext_sum[v][c] += if clamp { x.max(0.0) } else { x } * el.area;
             }
             ext_w[v] += el.area;
         }

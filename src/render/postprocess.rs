@@ -48,6 +48,7 @@ mod direct;
 mod display;
 mod edges;
 mod gather;
+pub use gather::{GatherHit, GatherRay};
 mod primary;
 mod specular;
 

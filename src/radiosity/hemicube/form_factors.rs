@@ -23,16 +23,18 @@ use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::mesh::MirrorSurface;
 use crate::radiosity::report::FormFactorStats;
+use crate::scene::light::patches::SkyPatches;
 use crate::scene::settings::{HemicubeSettings, Mode};
 
 /// Per element: its row, its rows through windows, (row sum, back-face
-/// fraction), its irradiance from the sky and its factors to the sky
-/// beyond each window chain.
+/// fraction), its irradiance from the sky, its factors to the sky
+/// beyond each window chain and its factors to each sky patch.
 type Row = (
     Vec<(u32, f32)>,
     Vec<(u32, u32, f32)>,
     (f64, f64),
     Rgb,
+    Vec<(u32, f32)>,
     Vec<(u32, f32)>,
 );
 
@@ -59,6 +61,10 @@ pub struct FormFactors {
     /// the empty pixels beyond each window chain.
     sky_windows_start: Vec<usize>,
     sky_windows: Vec<(u32, f32)>,
+    /// Per element (CSR, empty unless asked for), `(bin, F)`: the factor
+    /// to the empty pixels in each sky patch (daylight coefficients).
+    sky_patches_start: Vec<usize>,
+    sky_patches: Vec<(u32, f32)>,
     n_patches: usize,
     stats: FormFactorStats,
 }
@@ -124,6 +130,8 @@ impl FormFactors {
             sky: Vec::new(),
             sky_windows_start: Vec::new(),
             sky_windows: Vec::new(),
+            sky_patches_start: Vec::new(),
+            sky_patches: Vec::new(),
             n_patches,
             stats,
         }
@@ -149,6 +157,21 @@ impl FormFactors {
         settings: &HemicubeSettings,
         mode: Mode,
         previous: Option<(&FormFactors, &[Option<u32>])>,
+        progress: &dyn Progress,
+    ) -> FormFactors {
+        FormFactors::compute_with(mesh, settings, mode, previous, None, progress)
+    }
+
+    /// As [`compute_reusing`](Self::compute_reusing); with `sky_patches`,
+    /// each element's empty pixels are also binned by sky patch
+    /// ([`sky_patch_row`](Self::sky_patch_row)), whatever sky the mesh
+    /// has (a reused row must have been binned by the same patches).
+    pub fn compute_with(
+        mesh: &Mesh,
+        settings: &HemicubeSettings,
+        mode: Mode,
+        previous: Option<(&FormFactors, &[Option<u32>])>,
+        sky_patches: Option<&Arc<SkyPatches>>,
         progress: &dyn Progress,
     ) -> FormFactors {
         let occluders = occluders(mesh);
@@ -188,6 +211,7 @@ impl FormFactors {
             .map(|c| {
                 let mut hemicube = Hemicube::new(delta.clone());
                 hemicube.set_sky(sky);
+                hemicube.set_sky_patches(sky_patches.cloned());
                 let lo = c * chunk;
                 let hi = (lo + chunk).min(n);
                 let rows = (lo..hi)
@@ -209,7 +233,13 @@ impl FormFactors {
             })
             .collect();
         progress.finish();
-        FormFactors::assemble(results, n, sky.is_some(), mirrors, mesh.patches().len())
+        let mut ff =
+            FormFactors::assemble(results, n, sky.is_some(), mirrors, mesh.patches().len());
+        if sky_patches.is_none() {
+            ff.sky_patches_start.clear();
+            ff.sky_patches.clear();
+        }
+        ff
     }
 
     /// Element `o`'s row as a refinement that left it unchanged copies it.
@@ -218,7 +248,15 @@ impl FormFactors {
         let sums = (ff.row_sum[o] as f64, ff.back[o] as f64);
         let h = ff.sky.get(o).copied().unwrap_or(Rgb::BLACK);
         let sw = ff.sky_through_windows(o).to_vec();
-        (ff.row(o).to_vec(), ff.through_row(o).to_vec(), sums, h, sw)
+        let sp = ff.sky_patch_row(o).to_vec();
+        (
+            ff.row(o).to_vec(),
+            ff.through_row(o).to_vec(),
+            sums,
+            h,
+            sw,
+            sp,
+        )
     }
 
     /// The factors from the rows of all `n` elements, in element order;
@@ -236,8 +274,11 @@ impl FormFactors {
         let mut through = Vec::new();
         let mut sky_irradiance = Vec::new();
         let (mut sky_windows_start, mut sky_windows) = (Vec::new(), Vec::new());
+        let (mut sky_patches_start, mut sky_patches) = (vec![0], Vec::new());
         through_start.push(0);
-        for (r, t, s, h, sw) in results.into_iter().flatten() {
+        for (r, t, s, h, sw, sp) in results.into_iter().flatten() {
+            sky_patches.extend(sp);
+            sky_patches_start.push(sky_patches.len());
             rows.push(r);
             sums.push(s);
             if with_sky {
@@ -258,7 +299,25 @@ impl FormFactors {
         }
         ff.sky_windows_start = sky_windows_start;
         ff.sky_windows = sky_windows;
+        ff.sky_patches_start = sky_patches_start;
+        ff.sky_patches = sky_patches;
         ff
+    }
+
+    /// `(bin, F)`: element `e`'s factor to the empty pixels in each sky
+    /// patch, sorted by bin (empty unless computed with sky patches,
+    /// [`compute_with`](Self::compute_with)). The sky seen through mirror
+    /// and filter windows is not binned ([`sky_through_windows`](Self::sky_through_windows)).
+    pub fn sky_patch_row(&self, e: usize) -> &[(u32, f32)] {
+        match self.sky_patches_start.get(e + 1) {
+            Some(&end) => &self.sky_patches[self.sky_patches_start[e]..end],
+            None => &[],
+        }
+    }
+
+    /// Whether the empty pixels were binned by sky patch.
+    pub fn has_sky_patches(&self) -> bool {
+        !self.sky_patches_start.is_empty()
     }
 
     /// `(chain, F)`: element `e`'s factor to the empty pixels beyond each
@@ -396,7 +455,8 @@ fn element_row(
         .iter()
         .map(|&(c, f)| (c, f as f32))
         .collect();
-    (row, through, (s.items, s.back), h, sw)
+    let sp = hemicube.take_sky_patch_factors();
+    (row, through, (s.items, s.back), h, sw, sp)
 }
 
 /// The mesh's patches as hemi-cube occluders (item = patch id).

@@ -6,11 +6,64 @@
 //! per-item factors: it needs each pixel's direction (the inverse of a
 //! face's projection) and the sky model, which the drawing does not. A
 //! uniform sky costs no lookups (`pi L` times [`RowSums::empty`]).
+//!
+//! The same reading bins the empty pixels by sky patch for daylight
+//! coefficients ([`SkyBins`]): each empty pixel's delta form factor goes
+//! to the patch of [`SkyPatches`] its direction falls in, so an element's
+//! irradiance from patch `b` at radiance `L_b` is `pi L_b F_eb`, for every
+//! sky at once.
 
 use super::RowSums;
 use crate::base::math::{Frame, Vec3};
+use crate::scene::light::patches::SkyPatches;
 use crate::scene::light::Sky;
 use crate::visibility::raster::NO_ITEM;
+
+/// The factors of one hemi-cube's empty pixels by sky patch (bin 0 the
+/// ground, below the horizon), summed over its faces.
+#[derive(Debug, Clone)]
+pub(super) struct SkyBins {
+    pub(super) patches: std::sync::Arc<SkyPatches>,
+    factor: Vec<f64>,
+    touched: Vec<u32>,
+}
+
+impl SkyBins {
+    pub(super) fn new(patches: std::sync::Arc<SkyPatches>) -> SkyBins {
+        SkyBins {
+            factor: vec![0.0; patches.len()],
+            patches,
+            touched: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, d: Vec3, w: f64) {
+        let b = self.patches.bin(d);
+        if self.factor[b] == 0.0 {
+            self.touched.push(b as u32);
+        }
+        self.factor[b] += w;
+    }
+
+    /// The summed factors, `(bin, F)` sorted by bin, and a fresh start.
+    pub(super) fn drain(&mut self) -> Vec<(u32, f32)> {
+        self.touched.sort_unstable();
+        let out = self
+            .touched
+            .iter()
+            .map(|&b| (b, std::mem::take(&mut self.factor[b as usize]) as f32))
+            .collect();
+        self.touched.clear();
+        out
+    }
+}
+
+/// What the empty pixels of a face feed: the sky's irradiance, the
+/// factors by sky patch, or both.
+pub(super) struct EmptyPixels<'a> {
+    pub(super) sky: Option<Sky>,
+    pub(super) bins: Option<&'a mut SkyBins>,
+}
 
 /// The sky if its radiance varies with direction (so that every empty
 /// pixel looks it up); `None` for no sky or a uniform one.
@@ -23,7 +76,7 @@ pub(super) fn add_sky_top(
     items: &[u32],
     delta: &[f32],
     r: u32,
-    sky: &Sky,
+    sky: EmptyPixels,
     frame: &Frame,
     sums: &mut RowSums,
 ) {
@@ -41,7 +94,7 @@ pub(super) fn add_sky_side(
     items: &[u32],
     delta: &[f32],
     r: u32,
-    sky: &Sky,
+    sky: EmptyPixels,
     frame: &Frame,
     sums: &mut RowSums,
 ) {
@@ -69,13 +122,14 @@ pub(super) fn add_uniform_sky(sky: Option<Sky>, sums: &mut RowSums) {
 }
 
 /// Adds `deltaF pi L_sky` of every empty pixel of one face to
-/// `sums.sky`; `local(i, j)` is pixel (column i, row j)'s direction in the
+/// `sums.sky` (a varying sky) and `deltaF` to the pixel's sky patch (with
+/// bins); `local(i, j)` is pixel (column i, row j)'s direction in the
 /// hemi-cube's frame (not normalised).
 fn add_sky(
     items: &[u32],
     delta: &[f32],
     width: usize,
-    sky: &Sky,
+    mut to: EmptyPixels,
     frame: &Frame,
     local: impl Fn(usize, usize) -> Vec3,
     sums: &mut RowSums,
@@ -85,9 +139,14 @@ fn add_sky(
             continue;
         }
         let d = frame.to_world(local(k % width, k / width)).normalize();
-        let l = sky.radiance(d);
-        for c in 0..3 {
-            sums.sky[c] += std::f64::consts::PI * w as f64 * l[c] as f64;
+        if let Some(sky) = &to.sky {
+            let l = sky.radiance(d);
+            for c in 0..3 {
+                sums.sky[c] += std::f64::consts::PI * w as f64 * l[c] as f64;
+            }
+        }
+        if let Some(bins) = to.bins.as_deref_mut() {
+            bins.add(d, w as f64);
         }
     }
 }

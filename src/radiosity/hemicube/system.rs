@@ -15,7 +15,7 @@ use super::{solve_progressive, FormFactors, System};
 use crate::base::color::Rgb;
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
-use crate::radiosity::direct_light::element_direct_light;
+use crate::radiosity::direct_light::{element_direct_light, DirectLight};
 use crate::radiosity::direct_split::{emitting_patches, DirectSplit};
 use crate::radiosity::report::SolveReport;
 use crate::radiosity::vertex::vertex_radiosity;
@@ -38,6 +38,105 @@ fn shooting_areas(mesh: &Mesh, ff: &FormFactors) -> Vec<f64> {
     area
 }
 
+/// The solver's flat arrays made from a mesh and its factors, owned so
+/// that one set serves several solves (the sky basis: one per patch).
+struct Arrays {
+    element_patch: Vec<u32>,
+    element_area: Vec<f64>,
+    patch_area: Vec<f64>,
+    reflectance: Vec<Rgb>,
+    transmittance: Vec<Rgb>,
+    twin: Vec<u32>,
+    emission: Vec<Rgb>,
+    chain_attenuation: std::collections::HashMap<u32, Rgb>,
+    forward: Vec<Rgb>,
+}
+
+impl Arrays {
+    fn new(mesh: &Mesh, ff: &FormFactors) -> Arrays {
+        let n = mesh.elements().len();
+        let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
+        let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
+        let patch_area = shooting_areas(mesh, ff);
+        let mut reflectance = Vec::with_capacity(n);
+        let mut transmittance = Vec::with_capacity(n);
+        let mut emission = Vec::with_capacity(n);
+        let twin: Vec<u32> = mesh.elements().iter().map(|e| e.twin).collect();
+        for e in 0..n {
+            let m = mesh.material_of(e);
+            reflectance.push(mesh.reflectance(e));
+            transmittance.push(m.td);
+            emission.push(mesh.emitted_radiosity(e));
+        }
+        // Each path through windows is attenuated by the product of the
+        // windows' specular reflectance (mirrors) or transmittance (filters),
+        // Fresnel-weighted at normal incidence for dielectrics.
+        let windows = ff.windows();
+        let mut chain_attenuation = std::collections::HashMap::new();
+        for e in 0..n {
+            let sky_chains = ff.sky_through_windows(e).iter().map(|x| x.0);
+            for chain in ff.through_row(e).iter().map(|x| x.0).chain(sky_chains) {
+                chain_attenuation.entry(chain).or_insert_with(|| {
+                    decode_mirror_chain(chain, windows.len()).into_iter().fold(
+                        Rgb::WHITE,
+                        |acc, w| {
+                            let m = &mesh.materials()
+                                [mesh.surfaces()[windows[w].surface as usize].material.0 as usize];
+                            let (reflect, filter) = m.window_weights();
+                            acc * if windows[w].reflect { reflect } else { filter }
+                        },
+                    )
+                });
+            }
+        }
+        // What a window element passes on specularly is not absorbed there.
+        let mut forward = vec![Rgb::BLACK; if windows.is_empty() { 0 } else { n }];
+        for w in windows {
+            let m = &mesh.materials()[mesh.surfaces()[w.surface as usize].material.0 as usize];
+            for p in w.patches.clone() {
+                for e in mesh.patches()[p as usize].elements.clone() {
+                    let (reflect, filter) = m.window_weights();
+                    forward[e as usize] += if w.reflect { reflect } else { filter };
+                }
+            }
+        }
+        Arrays {
+            element_patch,
+            element_area,
+            patch_area,
+            reflectance,
+            transmittance,
+            twin,
+            emission,
+            chain_attenuation,
+            forward,
+        }
+    }
+
+    /// The system of these arrays with `emission` and the first bounce
+    /// `direct`.
+    fn system<'a>(
+        &'a self,
+        ff: &'a FormFactors,
+        emission: &'a [Rgb],
+        direct: &'a [DirectLight],
+    ) -> System<'a> {
+        System {
+            element_patch: &self.element_patch,
+            element_area: &self.element_area,
+            patch_area: &self.patch_area,
+            reflectance: &self.reflectance,
+            transmittance: &self.transmittance,
+            twin: &self.twin,
+            emission,
+            form_factors: ff,
+            chain_attenuation: &self.chain_attenuation,
+            forward: &self.forward,
+            direct,
+        }
+    }
+}
+
 /// Solves the mesh's system with the given factors: each element's
 /// radiosity, the report, and each element's irradiance from the light
 /// sources (suns, point lights; empty without any), which
@@ -48,55 +147,11 @@ pub fn solve_mesh(
     settings: &Settings,
     progress: &dyn Progress,
 ) -> (Vec<Rgb>, SolveReport, Vec<Rgb>) {
-    let n = mesh.elements().len();
-    let element_patch: Vec<u32> = mesh.elements().iter().map(|e| e.patch).collect();
-    let element_area: Vec<f64> = mesh.elements().iter().map(|e| e.area).collect();
-    let patch_area = shooting_areas(mesh, ff);
-    let mut reflectance = Vec::with_capacity(n);
-    let mut transmittance = Vec::with_capacity(n);
-    let mut emission = Vec::with_capacity(n);
-    let twin: Vec<u32> = mesh.elements().iter().map(|e| e.twin).collect();
-    for e in 0..n {
-        let m = mesh.material_of(e);
-        reflectance.push(mesh.reflectance(e));
-        transmittance.push(m.td);
-        emission.push(mesh.emitted_radiosity(e));
-    }
-    // Each path through windows is attenuated by the product of the
-    // windows' specular reflectance (mirrors) or transmittance (filters),
-    // Fresnel-weighted at normal incidence for dielectrics.
-    let windows = ff.windows();
-    let mut chain_attenuation = std::collections::HashMap::new();
-    for e in 0..n {
-        let sky_chains = ff.sky_through_windows(e).iter().map(|x| x.0);
-        for chain in ff.through_row(e).iter().map(|x| x.0).chain(sky_chains) {
-            chain_attenuation.entry(chain).or_insert_with(|| {
-                decode_mirror_chain(chain, windows.len())
-                    .into_iter()
-                    .fold(Rgb::WHITE, |acc, w| {
-                        let m = &mesh.materials()
-                            [mesh.surfaces()[windows[w].surface as usize].material.0 as usize];
-                        let (reflect, filter) = m.window_weights();
-                        acc * if windows[w].reflect { reflect } else { filter }
-                    })
-            });
-        }
-    }
-    // What a window element passes on specularly is not absorbed there.
-    let mut forward = vec![Rgb::BLACK; if windows.is_empty() { 0 } else { n }];
-    for w in windows {
-        let m = &mesh.materials()[mesh.surfaces()[w.surface as usize].material.0 as usize];
-        for p in w.patches.clone() {
-            for e in mesh.patches()[p as usize].elements.clone() {
-                let (reflect, filter) = m.window_weights();
-                forward[e as usize] += if w.reflect { reflect } else { filter };
-            }
-        }
-    }
+    let arrays = Arrays::new(mesh, ff);
     // The exact first bounce of the sky (the hemi-cubes' empty pixels),
     // the suns and the point lights (shadow rays).
     let t = Instant::now();
-    let sky = sky_with_windows(mesh, ff, &chain_attenuation);
+    let sky = sky_with_windows(mesh, ff, &arrays.chain_attenuation);
     let direct = element_direct_light(mesh, settings, &sky);
     if !direct.is_empty() {
         log::info!(
@@ -104,21 +159,54 @@ pub fn solve_mesh(
             t.elapsed().as_secs_f64()
         );
     }
-    let sys = System {
-        element_patch: &element_patch,
-        element_area: &element_area,
-        patch_area: &patch_area,
-        reflectance: &reflectance,
-        transmittance: &transmittance,
-        twin: &twin,
-        emission: &emission,
-        form_factors: ff,
-        chain_attenuation: &chain_attenuation,
-        forward: &forward,
-        direct: &direct,
-    };
+    let sys = arrays.system(ff, &arrays.emission, &direct);
     let (b, report) = solve_progressive(&sys, &settings.solver, progress);
     (b, report, direct.iter().map(|d| d.sources).collect())
+}
+
+/// The sky basis: for each of the `n_bins` sky patches the factors were
+/// binned by ([`FormFactors::sky_patch_row`]), the element radiosities
+/// with that patch at unit radiance (grey, W sr^-1 m^-2) the only light:
+/// each element's first bounce `pi F_eb` from its hemi-cube's empty
+/// pixels in the patch, no emission, no sun, no other sky, then the same
+/// system solved by shooting; patches in parallel, each solve as
+/// `settings.solver` says. The radiosity of any sky vector `L_b` is
+/// `sum_b L_b B_b` (the system is linear in its first bounce).
+pub fn solve_sky_basis(
+    mesh: &Mesh,
+    ff: &FormFactors,
+    settings: &Settings,
+    n_bins: usize,
+    progress: &dyn Progress,
+) -> Vec<(Vec<Rgb>, SolveReport)> {
+    use rayon::prelude::*;
+    let arrays = Arrays::new(mesh, ff);
+    let n = mesh.elements().len();
+    let emission = vec![Rgb::BLACK; n];
+    let mut by_bin: Vec<Vec<(u32, f32)>> = vec![Vec::new(); n_bins];
+    for e in 0..n {
+        for &(b, f) in ff.sky_patch_row(e) {
+            if let Some(list) = by_bin.get_mut(b as usize) {
+                list.push((e as u32, f));
+            }
+        }
+    }
+    progress.start("sky patches", n_bins as u64);
+    let out = by_bin
+        .par_iter()
+        .map(|lit| {
+            let mut direct = vec![DirectLight::default(); if lit.is_empty() { 0 } else { n }];
+            for &(e, f) in lit {
+                direct[e as usize].sky = Rgb::splat(std::f32::consts::PI * f);
+            }
+            let sys = arrays.system(ff, &emission, &direct);
+            let solved = solve_progressive(&sys, &settings.solver, &crate::base::progress::Silent);
+            progress.advance(1);
+            solved
+        })
+        .collect();
+    progress.finish();
+    out
 }
 
 /// The solution `b` without the direct light (a renderer adds it back

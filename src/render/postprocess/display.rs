@@ -103,6 +103,34 @@ impl Postprocess<'_> {
         }
     }
 
+    /// [`Postprocess::diffuse_from`] as a linear map of the vertex values:
+    /// the displayed radiance of element `e` (`el`) at corner weights `w`
+    /// is `offset + sum_k c_k b[v_k] / pi` for any vertex values `b`
+    /// (`offset` already radiance), returned as `(offset, [(v_k, c_k /
+    /// pi)], corners)`.
+    pub(super) fn linear_display(
+        &self,
+        e: u32,
+        el: &DisplayElement,
+        w: &[f32; 4],
+    ) -> (Rgb, [(u32, Rgb); 4], usize) {
+        let n = if el.quad { 4 } else { 3 };
+        let inv_pi = std::f32::consts::FRAC_1_PI;
+        let mut out = [(0u32, Rgb::BLACK); 4];
+        if el.textured {
+            if let Some((offset, c)) = self.solution.mesh().textured_weights(e as usize, w) {
+                for k in 0..n {
+                    out[k] = (el.vertices[k], c[k] * inv_pi);
+                }
+                return (offset * inv_pi, out, n);
+            }
+        }
+        for k in 0..n {
+            out[k] = (el.vertices[k], Rgb::splat(w[k] * inv_pi));
+        }
+        (Rgb::BLACK, out, n)
+    }
+
     /// The Gouraud-interpolated `b / pi` (vertex values `b`) of element
     /// `e` at corner weights `w`, textured elements as their irradiance
     /// times the texel.
