@@ -185,7 +185,8 @@ fn sky_patch_factors_add_up_to_the_empty_factor() {
 /// The sum of every patch's solution is the solution under a uniform sky
 /// of radiance 1, which the point-in-time hemi-cube finds by its closed
 /// form (`pi L` times the empty factor, no patch lookups): an independent
-/// path. Measured 2e-6 relative at worst; bound 1e-4 (f32 sums of 146).
+/// path. Measured 8e-5 relative at worst; bound 1e-3 (f32 sums of 146
+/// solves, each converged to 1e-4).
 #[test]
 fn the_patches_add_up_to_the_uniform_sky() {
     let (scene, settings) = sidelit(0.75);
@@ -210,7 +211,7 @@ fn the_patches_add_up_to_the_uniform_sky() {
 /// a uniform sky vector of radiance L gives pi L exactly (every ray
 /// escapes into some patch), and each patch's direct coefficient is 683
 /// times its projected solid angle (65 536 stratified rays: measured
-/// worst 1.6 % over the 145 patches; bound 4 %); nothing is
+/// worst 3.8 % over the 145 patches, the smallest ones near the zenith; bound 6 %); nothing is
 /// interreflected above the floor.
 #[test]
 fn an_open_plane_integrates_the_sky_vector() {
@@ -485,4 +486,58 @@ fn the_illuminance_csv_has_a_row_per_sensor() {
     assert_eq!(lines[0], "sensor,x,y,z,01-01 01,01-01 02,01-01 03");
     assert_eq!(lines[2], "1,2,0.8,-2,4.0,5.0,6.3");
     assert_eq!(lines.len(), 3);
+}
+
+/// The folder's files: `illuminance.csv` with a row per sensor,
+/// `metrics.json` with the arrays, the grid figures and the command's
+/// extras, `metrics.csv`, and with the plot the sDA and ASE pictures.
+#[test]
+fn the_annual_folder_holds_the_matrices_and_metrics() {
+    let (n_s, n_h) = (6, 4);
+    let lux: Vec<f32> = (0..n_s * n_h).map(|i| 100.0 * i as f32).collect();
+    let sun: Vec<f32> = (0..n_s * n_h)
+        .map(|i| if i % 3 == 0 { 2000.0 } else { 0.0 })
+        .collect();
+    let a = Annual::from_matrices(n_s, n_h, lux, sun).unwrap();
+    let m = AnnualMetrics::compute(&a, &[true, true, false, true]).unwrap();
+    let sensors: Vec<twopass::analysis::Sensor> = (0..n_s)
+        .map(|k| twopass::analysis::Sensor {
+            position: Vec3::new((k % 3) as f32, 0.8, -((k / 3) as f32)),
+            direction: Vec3::Y,
+        })
+        .collect();
+    let labels: Vec<String> = (1..=n_h).map(|h| format!("01-01 {h:02}")).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("annual");
+    let extra = serde_json::json!({ "sky_subdivision": 1 });
+    let written =
+        twopass::output::annual::write_dir(&out, &sensors, &a, &m, &labels, extra, true).unwrap();
+    assert_eq!(written.len(), 5);
+    let csv = std::fs::read_to_string(out.join("illuminance.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + n_s);
+    assert!(csv.starts_with("sensor,x,y,z,01-01 01,"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(json["DA300"].as_array().unwrap().len(), n_s);
+    assert_eq!(json["occupied_hours"], 3);
+    assert_eq!(json["sky_subdivision"], 1);
+    assert_eq!(json["sDA300_50"], m.sda300_50);
+    let mcsv = std::fs::read_to_string(out.join("metrics.csv")).unwrap();
+    assert_eq!(mcsv.lines().count(), 1 + n_s);
+    for png in ["sDA.png", "ASE.png"] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+    }
+    // Mismatched labels write nothing.
+    let other = dir.path().join("other");
+    let e = twopass::output::annual::write_dir(
+        &other,
+        &sensors,
+        &a,
+        &m,
+        &labels[..2],
+        serde_json::Value::Null,
+        false,
+    );
+    assert!(e.is_err() && !other.exists());
 }

@@ -1,5 +1,6 @@
 //! A hand-drawn 5x7 bitmap font with just the legend's characters: the
-//! digits, '.', '-', 'e', ' ' and the letters of "cd/m2" and "lux". Rows
+//! digits, '.', '-', 'e', ' ', the letters of "cd/m2" and "lux", and 'h'
+//! and '%' for the annual plots (`output::annual`). Rows
 //! top to bottom, bit 4 the leftmost column (the classic HD44780 cell).
 
 /// The glyph width and height in font pixels; glyphs sit one column apart.
@@ -28,6 +29,8 @@ fn glyph(c: char) -> Option<[u8; 7]> {
         'l' => [0x0C, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E],
         'u' => [0, 0, 0x11, 0x11, 0x11, 0x13, 0x0D],
         'x' => [0, 0, 0x11, 0x0A, 0x04, 0x0A, 0x11],
+        'h' => [0x10, 0x10, 0x16, 0x19, 0x11, 0x11, 0x11],
+        '%' => [0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03],
         ' ' => [0; 7],
         _ => return None,
     })
@@ -72,7 +75,7 @@ mod tests {
     /// drawn where its bits say.
     #[test]
     fn glyphs_cover_the_labels() {
-        for c in "0123456789.-e cd/m2lux".chars() {
+        for c in "0123456789.-e cd/m2lux%h".chars() {
             assert!(glyph(c).is_some(), "{c:?}");
         }
         let mut lit = Vec::new();
