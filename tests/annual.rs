@@ -455,7 +455,7 @@ fn bad_arguments_are_refused() {
     assert!(AnnualMetrics::compute(&a, &[false, false]).is_err());
     assert!(Annual::from_matrices(2, 2, vec![0.0; 3], vec![0.0; 3]).is_err());
 
-    let mut raycast = settings.clone();
+    let mut raycast = settings;
     raycast.solver.method = Method::Raycast;
     let patches = SkyPatches::tregenza(Horizon::default());
     let e = DaylightCoefficients::compute(&scene, &raycast, patches, &Silent).unwrap_err();
