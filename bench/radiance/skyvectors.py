@@ -28,9 +28,11 @@ its order (p0 the ground, p1..p145 the Tregenza sky); and
 tests/data/daylight/reinhart_mf1_patches.csv: each patch's row, altitude
 band, azimuth centre and width (degrees from north through east), solid
 angle and centre direction, in both frames, as reinhart.cal bins them
-(checked here: the sun of each hour lands in the patches its direction
-bins into, and its patch radiances times the solid angles sum to the
-sun's direct normal value).
+(checked here: total = sun + sky; the sun of each hour lands in the
+patches its direction bins into, and its patch radiances times the solid
+angles sum to the sun's direct normal value; the ground patch is
+0.2 (E_sun,horizontal + sum_i L_i Omega_i sin alt_i) / pi over the 145
+sky patches at their centre altitudes, to 0.2 %).
 """
 
 import math
@@ -114,6 +116,7 @@ def main():
     patches = tregenza()
     omega = np.array([p[5] for p in patches])
     assert abs(omega[1:].sum() - 2 * math.pi) < 1e-9
+    dz = np.array([0.0] + [math.sin(math.radians(90.0 if p[0] == 7 else 0.5 * (p[1] + p[2]))) for p in patches[1:]])
     lines = []
     for m, d, h in chosen():
         k = [r[:3] for r in rows].index((m, d, h))
@@ -133,6 +136,11 @@ def main():
             j = g.index("source")
             sd = [float(x) for x in g[j + 5:j + 8]]
             lit = set(np.nonzero(sun)[0].tolist())
+            # the ground patch: rho (E_sun,h + sum_sky L_i Omega_i sin alt_i) / pi, with gendaylit's sun
+            e_sun_h = float(g[g.index("light") + 5]) * 2 * math.pi * (1 - math.cos(math.radians(0.533 / 2))) * sd[2]
+            skyv = mats["sky"][:, k, :] @ LUM
+            ground = 0.2 * (e_sun_h + (skyv[1:] * omega[1:] * dz[1:]).sum()) / math.pi
+            assert abs(ground / skyv[0] - 1) < 2e-3, (m, d, h, ground, skyv[0])
             b = rbin(sd)
             assert b in lit, (m, d, h, b, lit)
             print(f"{m:02d}-{d:02d} {h:2d}: sun alt {math.degrees(math.asin(sd[2])):.2f} "
@@ -158,8 +166,8 @@ def main():
                 dx = math.cos(alt) * math.sin(math.radians(az))
                 dy = math.cos(alt) * math.cos(math.radians(az))
                 dz = math.sin(alt)
-            f.write(f"{i},{r},{lo:g},{hi:g},{az:g},{w:g},{om:.8f},{dx:.6f},{dy:.6f},{dz:.6f},"
-                    f"{dx:.6f},{dz:.6f},{-dy + 0.0:.6f}\n")
+            f.write(f"{i},{r},{lo:g},{hi:g},{az:g},{w:g},{om:.8f},{round(dx, 6) + 0.0:.6f},{round(dy, 6) + 0.0:.6f},{dz:.6f},"
+                    f"{round(dx, 6) + 0.0:.6f},{dz:.6f},{round(-dy, 6) + 0.0:.6f}\n")
     print(f"wrote {OUT} and {PATCHES}", file=sys.stderr)
 
 
