@@ -30,13 +30,15 @@ program single-process):
 Direct sun (ASE, direct_sun_hours): from the sun positions themselves,
 not from gendaymtx -d (which spreads each sun over 4 patches some 12-20
 degrees wide, too coarse for a sun patch on the floor): for every
-occupied hour with the sun up, gendaylit's sun (the same command as
+hour of the year with DNI > 0 and the sun up, gendaylit's sun (the same command as
 sidelit_hours.py: direction and visible radiance L_sun) as a `light`
 source of radiance 1 and 0.533 degrees, all of them in one octree with
 the room, and one run of
         rcontrib -I+ -h -ab 0 -dj 0 -dt 0 -dc 1 -M suns.mod sun.oct < sensors
 (-ab 0: no interreflection, as LM-83 asks); lux = 179 L_sun x each sun's
-contribution.
+contribution. (Hours where gendaymtx still puts a sun in the horizon
+band though gendaylit finds it below the horizon, near sunrise and
+sunset, get no direct sun here.)
 
 Occupied hours: 08:00-18:00 local standard time every day, the EPW
 records of hours 9..18 (hour h is the hour ENDING at h:00; the first
