@@ -330,6 +330,72 @@ fn texels_facing_each_other_across_seams_agree() {
     assert!(worst <= 0.01, "{worst}");
 }
 
+/// The packing: every chart's padded rectangle inside its page, and no
+/// two charts' lit texels closer than 2 x PADDING (Chebyshev), so each
+/// dilated texel reads one chart; on a sphere of triangles and quads,
+/// which interlock turned (fill measured 0.705 with profiles against
+/// 0.633 with shelves of bounding boxes at this size).
+#[test]
+fn charts_never_share_a_texel_or_its_padding() {
+    let sphere = solve(
+        "[materials.white]\nkd = 0.5\n\
+         [[objects]]\nname = \"ball\"\nsphere = { center = [0, 0, 0], radius = 1, stacks = 8, slices = 12 }\nmaterial = \"white\"\n\
+         [sun]\ndirection = [0.3, 1, 0.2]\nirradiance = 10\n",
+    );
+    let lm = bake(&sphere, 256, 3);
+    let side = lm.atlas.size;
+    let lighting = lightmap::texels::Lighting::new(&sphere, 3, 0).unwrap();
+    let lit = lighting.light_charts(&lm.atlas, &Silent);
+    let mut owner: Vec<Vec<u32>> =
+        vec![vec![u32::MAX; (side * side) as usize]; lm.atlas.n_pages as usize];
+    for (i, (c, texels)) in lm.atlas.charts.iter().zip(&lit).enumerate() {
+        assert!(c.page < lm.atlas.n_pages);
+        assert!(
+            c.at[0] + c.size[0] + 2 * PADDING <= side && c.at[1] + c.size[1] + 2 * PADDING <= side
+        );
+        for &(x, y, _, _) in texels {
+            let o = &mut owner[c.page as usize][(y * side + x) as usize];
+            assert_eq!(
+                *o,
+                u32::MAX,
+                "texel ({x}, {y}) lit by charts {} and {i}",
+                *o
+            );
+            *o = i as u32;
+        }
+    }
+    let r = 2 * PADDING as i64 - 1;
+    for page in &owner {
+        for y in 0..side as i64 {
+            for x in 0..side as i64 {
+                let a = page[(y * side as i64 + x) as usize];
+                if a == u32::MAX {
+                    continue;
+                }
+                for dy in -r..=r {
+                    for dx in -r..=r {
+                        let (nx, ny) = (x + dx, y + dy);
+                        if nx < 0 || ny < 0 || nx >= side as i64 || ny >= side as i64 {
+                            continue;
+                        }
+                        let b = page[(ny * side as i64 + nx) as usize];
+                        assert!(
+                            b == u32::MAX || b == a,
+                            "charts {a} and {b} touch at ({x}, {y})"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    eprintln!(
+        "sphere at {side}: {} charts, fill {:.3}",
+        lm.atlas.charts.len(),
+        lm.fill_ratio()
+    );
+    assert!(lm.fill_ratio() >= 0.5, "fill {}", lm.fill_ratio());
+}
+
 /// The Khronos validator on the baked Cornell box and the textured
 /// Cornell box: no errors, no warnings. Skips (printing why) without node
 /// or tests/npm/node_modules unless TWOPASS_REQUIRE_TOOLS=1.

@@ -7,9 +7,10 @@
 //! frame (among its first patches' edge directions) whose bounding box is
 //! smallest. Charts are padded by [`PADDING`] texels on every side (room
 //! for bilinear filtering and the dilation) and packed into square pages
-//! by shelves, tallest first (Jylänki 2010, "A thousand ways to pack the
-//! bin": the shelf next-fit with sorted heights). Several pages are made
-//! when a texel density is asked for and one page would not hold it.
+//! by their outline, in any of four quarter turns ([`pack`]: a skyline of
+//! the charts' column profiles, so triangles interlock where shelves of
+//! bounding boxes left half of each empty). Several pages are made when a
+//! texel density is asked for and one page would not hold it.
 //!
 //! Why not xatlas: the only Rust bindings on crates.io (`xatlas-rs` 0.1.3,
 //! 2019) build (14 s on one core) but bind an xatlas of that year and do
@@ -17,9 +18,11 @@
 //! surfaces are already planar pieces: a planar chart needs no
 //! parametrisation.
 //!
-//! Invariant (`tests/lightmap.rs`): no two charts' padded rectangles
-//! overlap, every chart lies inside its page, and a point of a surface maps
-//! inside its chart.
+//! Invariant (`tests/lightmap.rs`): no texel is in two charts' padded
+//! profiles, every chart's padded rectangle lies inside its page, and a
+//! point of a surface maps inside its chart.
+
+mod pack;
 
 use crate::base::error::{Error, Result};
 use crate::base::math::Vec3;
@@ -27,7 +30,8 @@ use crate::mesh::Mesh;
 
 /// Texels of padding on each side of a chart: 2 between neighbours, one
 /// ring of dilation each, enough for bilinear filtering without mipmaps
-/// (2 a side measured fill 0.27 on Sibenik at 2048, 1 a side 0.37).
+/// (with shelf packing, 2 a side measured fill 0.27 on Sibenik at 2048, 1
+/// a side 0.37).
 pub const PADDING: u32 = 1;
 
 /// The largest page side.
@@ -164,6 +168,8 @@ struct Frame {
     v: Vec3,
     min: [f32; 2],
     extent: [f32; 2],
+    /// Its elements' outlines in plane coordinates relative to `min`.
+    polygons: Vec<Vec<[f32; 2]>>,
 }
 
 /// The surfaces joined into charts: neighbours (sharing a welded vertex)
@@ -224,19 +230,22 @@ fn coplanar_groups(mesh: &Mesh, used: &[bool]) -> Vec<Vec<u32>> {
 /// Each chart: the frame of smallest bounding box among its first
 /// patches' edge directions.
 fn frames(mesh: &Mesh) -> Vec<Frame> {
-    let mut corners: Vec<Vec<Vec3>> = vec![Vec::new(); mesh.surfaces().len()];
+    let mut elements: Vec<Vec<usize>> = vec![Vec::new(); mesh.surfaces().len()];
     for e in 0..mesh.elements().len() {
-        let s = mesh.patch_of(e).surface as usize;
-        let (c, n) = mesh.element_corners(e);
-        corners[s].extend_from_slice(&c[..n]);
+        elements[mesh.patch_of(e).surface as usize].push(e);
     }
-    let used: Vec<bool> = corners.iter().map(|c| !c.is_empty()).collect();
+    let used: Vec<bool> = elements.iter().map(|c| !c.is_empty()).collect();
     let mut out = Vec::new();
     for group in coplanar_groups(mesh, &used) {
-        let pts: Vec<Vec3> = group
+        let polys: Vec<Vec<Vec3>> = group
             .iter()
-            .flat_map(|&g| corners[g as usize].iter().copied())
+            .flat_map(|&g| elements[g as usize].iter())
+            .map(|&e| {
+                let (c, n) = mesh.element_corners(e);
+                c[..n].to_vec()
+            })
             .collect();
+        let pts: Vec<Vec3> = polys.iter().flatten().copied().collect();
         let s = &mesh.surfaces()[group[0] as usize];
         let n = s.normal;
         let mut dirs: Vec<Vec3> = Vec::new();
@@ -283,70 +292,57 @@ fn frames(mesh: &Mesh) -> Vec<Frame> {
                     v,
                     min: lo,
                     extent,
+                    polygons: Vec::new(),
                 });
             }
         }
-        out.extend(best);
+        if let Some(mut f) = best {
+            f.polygons = polys
+                .iter()
+                .map(|poly| {
+                    poly.iter()
+                        .map(|&p| {
+                            let d = p - f.origin;
+                            [d.dot(f.u) - f.min[0], d.dot(f.v) - f.min[1]]
+                        })
+                        .collect()
+                })
+                .collect();
+            out.push(f);
+        }
     }
     out
 }
 
-/// A chart's interior texels at `density`: at least one each way.
-fn interior(f: &Frame, density: f32) -> [u32; 2] {
-    let t = |e: f32| ((e * density).ceil() as u32).clamp(1, MAX_SIZE);
-    [t(f.extent[0]), t(f.extent[1])]
-}
-
-/// Shelf packing of the padded charts into pages of `side`: `None` if a
-/// chart does not fit a page, or (with `one_page`) if they need more than
-/// one.
+/// Packs the charts at `density` into pages of `side` ([`pack`]), each
+/// chart's frame turned as it was placed: `None` if one does not fit a
+/// page, or (with `one_page`) if they need more than one.
 fn pack(frames: &[Frame], density: f32, side: u32, one_page: bool) -> Option<(Vec<Chart>, u32)> {
-    let padded: Vec<[u32; 2]> = frames
-        .iter()
-        .map(|f| interior(f, density).map(|t| t + 2 * PADDING))
-        .collect();
-    let mut order: Vec<usize> = (0..frames.len()).collect();
-    order.sort_by(|&a, &b| (padded[b][1], padded[b][0], a).cmp(&(padded[a][1], padded[a][0], b)));
-    let mut place = vec![(0u32, [0u32; 2]); frames.len()];
-    let (mut page, mut x, mut y, mut shelf) = (0u32, 0u32, 0u32, 0u32);
-    for &i in &order {
-        let [w, h] = padded[i];
-        if w > side || h > side {
-            return None;
-        }
-        if x + w > side {
-            x = 0;
-            y += shelf;
-            shelf = 0;
-        }
-        if y + h > side {
-            if one_page {
-                return None;
-            }
-            page += 1;
-            x = 0;
-            y = 0;
-            shelf = 0;
-        }
-        place[i] = (page, [x, y]);
-        x += w;
-        shelf = shelf.max(h);
-    }
+    let (places, n_pages) = pack::pack(frames, density, side, one_page)?;
     let charts = frames
         .iter()
-        .zip(place)
-        .map(|(f, (page, at))| Chart {
-            surfaces: f.surfaces.clone(),
-            origin: f.origin,
-            u: f.u,
-            v: f.v,
-            min: f.min,
-            size: interior(f, density),
-            page,
-            at,
+        .zip(places)
+        .map(|(f, place)| {
+            let (mut u, mut v, mut min, mut extent) = (f.u, f.v, f.min, f.extent);
+            for _ in 0..place.turn {
+                // (x, y) -> (y, extent_x - x): u' = v, v' = -u.
+                (u, v) = (v, -u);
+                min = [min[1], -(min[0] + extent[0])];
+                extent = [extent[1], extent[0]];
+            }
+            Chart {
+                surfaces: f.surfaces.clone(),
+                origin: f.origin,
+                u,
+                v,
+                min,
+                size: pack::interior_of(extent, density),
+                page: place.page,
+                at: place.at,
+            }
         })
         .collect();
-    Some((charts, if frames.is_empty() { 1 } else { page + 1 }))
+    Some((charts, if frames.is_empty() { 1 } else { n_pages }))
 }
 
 /// The largest density (to 0.5 %) at which every chart fits one page of
