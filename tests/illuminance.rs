@@ -6,9 +6,12 @@
 //!   its integrating-sphere form): a sensor sees F cos / (4 pi d^2)
 //!   directly and, from the wall's uniform radiance, rho F / ((1 - rho)
 //!   4 pi r^2), the sum of the rho^n series; black (rho = 0) leaves
-//!   F / (4 pi r^2). Bound 2 % (the faceted sphere), hemi-cube
-//!   preprocess. (The ray-cast preprocess's solution of this sphere was
-//!   7 % low for rho = 0.5 at its defaults: not yet looked into.)
+//!   F / (4 pi r^2). Bound 2 % (the faceted sphere), both preprocesses
+//!   at their defaults (measured, rho 0.5: hemi-cube +0.2 to +0.8 %,
+//!   ray-cast +0.2 to +1.0 %; the ray-cast was 3-15 % low until its
+//!   receivers were kept in front of their flat elements: refinement's
+//!   off-centre insets had put them behind the sphere's facets, in the
+//!   dark).
 //! - A uniform sky L over an open plane gives pi L (683 pi L lux) on the
 //!   plane and above it, facing up: every gather ray escapes to the same
 //!   radiance, so it is exact up to float rounding (bound 1e-4).
@@ -49,14 +52,17 @@ fn integrating_sphere_and_black_sphere() {
     let r = 2.0;
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "iso.ies", &iso_ies());
-    for rho in [0.0, 0.5] {
+    for (rho, method) in [0.0, 0.5]
+        .into_iter()
+        .flat_map(|rho| [(rho, Method::Hemicube), (rho, Method::Raycast)])
+    {
         let text = format!(
             "[materials.grey]\nkd = {rho}\n[[objects]]\nsphere = {{ center = [0, 0, 0], radius = {r}, inward = true, stacks = 16, slices = 32 }}\nmaterial = \"grey\"\n[[luminaire]]\nies = \"iso.ies\"\nposition = [0, 0, 0]\n"
         );
         let p = write(dir.path(), "s.toml", &text);
         let f = file::load(&p).unwrap();
         let mut settings = f.settings;
-        settings.solver.method = Method::Hemicube;
+        settings.solver.method = method;
         let sol = Solution::compute(&f.scene, &settings, &Silent).unwrap();
         let indirect = rho * F_LM / ((1.0 - rho) * 4.0 * PI * r * r);
         // (position, facing, distance to the light or none if facing away).
@@ -80,7 +86,7 @@ fn integrating_sphere_and_black_sphere() {
             let err = (lux[k] - want).abs();
             assert!(
                 err <= 0.02 * want + 1e-6,
-                "rho {rho} sensor {k}: {} vs {want}",
+                "rho {rho} {method:?} sensor {k}: {} vs {want}",
                 lux[k]
             );
         }

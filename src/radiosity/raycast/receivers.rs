@@ -70,16 +70,47 @@ impl Receivers {
                 area[v].1 += 1;
             }
         }
-        let origin = (0..n_v)
+        let mut lifts = vec![0f32; n_v];
+        let mut origin: Vec<Vec3> = (0..n_v)
             .map(|v| {
                 let (n, p) = (mesh.normals()[v], mesh.positions()[v]);
                 let mean = towards[v] / area[v].1.max(1) as f32;
                 let inward = mean - n * mean.dot(n);
                 let size = (area[v].0 / area[v].1.max(1) as f64).sqrt() as f32;
-                let lift = lift(p, size, eps);
-                p + n * lift + inward.normalize_or_zero() * (2.0 * lift) + inward * RECEIVER_INSET
+                lifts[v] = lift(p, size, eps);
+                p + n * lifts[v]
+                    + inward.normalize_or_zero() * (2.0 * lifts[v])
+                    + inward * RECEIVER_INSET
             })
             .collect();
+        // The inset runs in the plane normal to the vertex's (smooth)
+        // normal, which on a curved surface faceted into flat elements
+        // leaves its elements' planes: where their centres lie off to one
+        // side (beside finer neighbours, after refinement), a receiver
+        // inside a sphere stood behind its own facet, in its shadow (the
+        // integrating sphere's refined vertices got no direct light at all).
+        // Raise it along the normal until it stands `lift` in front of the
+        // plane of every element of the vertex.
+        let mut raise = vec![0f32; n_v];
+        for (e, el) in mesh.elements().iter().enumerate() {
+            let ne = mesh.patch_of(e).normal;
+            for &v in el.vertex_ids() {
+                let v = v as usize;
+                let n = mesh.normals()[v];
+                let along = n.dot(ne);
+                if along < 0.1 {
+                    continue;
+                }
+                let height = ne.dot(origin[v] - mesh.positions()[v]);
+                // (Flat neighbourhoods stand exactly `lift` off: left bitwise as they were.)
+                if height < 0.999 * lifts[v] {
+                    raise[v] = raise[v].max((lifts[v] - height) / along);
+                }
+            }
+        }
+        for v in 0..n_v {
+            origin[v] += mesh.normals()[v] * raise[v];
+        }
         let near = area
             .iter()
             .map(|&(a, k)| near_distance(a / k.max(1) as f64))
