@@ -211,8 +211,14 @@ fn the_patches_add_up_to_the_uniform_sky() {
 /// a uniform sky vector of radiance L gives pi L exactly (every ray
 /// escapes into some patch), and each patch's direct coefficient is 683
 /// times its projected solid angle (65 536 stratified rays: measured
-/// worst 3.8 % over the 145 patches, the smallest ones near the zenith; bound 6 %); nothing is
-/// interreflected above the floor.
+/// worst 3.8 % over the 145 patches, the smallest ones near the zenith;
+/// bound 6 %); nothing is interreflected above the floor. One patch lit
+/// at a time, each vertex's solution is rho times the patch's projected
+/// solid angle: the hemi-cube's binning (resolution 100: a patch of 0.04
+/// sr is a few hundred pixels, aliased at its outline) and the per-patch
+/// solve against the closed form. Measured: a single vertex 22 % off at
+/// worst (bound 30 %), each patch's mean over the plane's vertices, whose
+/// hemi-cubes are turned at random, 1.5 % (bound 8 %).
 #[test]
 fn an_open_plane_integrates_the_sky_vector() {
     let text = r#"
@@ -244,11 +250,40 @@ material = "ground"
         worst = worst.max(r.abs());
     }
     eprintln!("patches: worst {worst:.4}");
-    assert!(worst < 0.04, "{worst}");
+    assert!(worst < 0.06, "{worst}");
     assert_eq!(
         c.direct(0)[0],
         0.0,
         "the ground is below a sensor facing up"
+    );
+
+    // One lit patch at a time: with nothing above the plane, patch b's
+    // solution is rho times its projected solid angle at every vertex
+    // (B = rho pi L F_eb, F_eb = projected / pi): the hemi-cube's binning
+    // and the per-patch solve against the closed form.
+    let nv = dc.solution().mesh().n_vertices();
+    let (mut worst_b, mut worst_mean) = (0f64, 0f64);
+    for b in 1..p.len() {
+        let ((lo, hi), (_, width)) = p.bounds(b);
+        let projected = width * 0.5 * (hi.sin().powi(2) - lo.sin().powi(2));
+        let mut mean = 0.0;
+        for v in 0..nv {
+            let r = dc.vertex_row(v)[b].g() as f64 / (0.5 * projected);
+            worst_b = worst_b.max((r - 1.0).abs());
+            mean += r / nv as f64;
+        }
+        worst_mean = worst_mean.max((mean - 1.0).abs());
+    }
+    assert!(
+        (0..nv).all(|v| dc.vertex_row(v)[0].g() == 0.0),
+        "the ground is below the plane"
+    );
+    eprintln!(
+        "one patch lit: worst vertex {worst_b:.4}, worst patch mean over vertices {worst_mean:.4}"
+    );
+    assert!(
+        worst_b < 0.30 && worst_mean < 0.08,
+        "{worst_b} {worst_mean}"
     );
 }
 
