@@ -19,8 +19,10 @@ pub mod obj;
 pub mod photometry;
 pub mod repair;
 pub mod settings;
+pub mod site;
 pub mod texture;
 pub mod units;
+pub mod weather;
 
 use crate::base::error::{Error, Location, Result};
 use crate::base::math::{self, Vec3};
