@@ -20,6 +20,7 @@
 
 mod luminaire;
 pub mod patches;
+pub mod perez;
 mod point;
 mod sky;
 mod sun;

@@ -72,6 +72,10 @@ struct Config {
 /// zenith radiance L_z, `L_z (1 + 2 cos theta) / 3` above the horizon of
 /// `up`, black below). Radiances unscaled, W sr^-1 m^-2. The sun's disc is
 /// not part of it: the diffuse-only render does not draw it either.
+/// A Perez sky is approximated (the page has no Perez shader): sent as
+/// the CIE overcast sky of the same horizontal irradiance, so the backdrop
+/// has the right level and gradation but no circumsolar brightening and
+/// black below the horizon; the mesh's radiances are the Perez solution's.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SkyConfig {
     pub model: &'static str,
@@ -84,6 +88,10 @@ impl SkyConfig {
         let (model, radiance) = match sky.model {
             SkyModel::Uniform { radiance } => ("uniform", radiance),
             SkyModel::CieOvercast { zenith } => ("cie_overcast", zenith),
+            SkyModel::Perez { horizontal, .. } => (
+                "cie_overcast",
+                crate::base::color::Rgb::splat(horizontal / (7.0 / 9.0 * std::f32::consts::PI)),
+            ),
         };
         SkyConfig {
             model,

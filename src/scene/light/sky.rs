@@ -1,5 +1,6 @@
 //! The sky: a radiance for every direction that leaves the scene, at
-//! infinity (CIE S 011: the overcast sky of Moon & Spencer 1942).
+//! infinity (CIE S 011: the overcast sky of Moon & Spencer 1942; the
+//! Perez all-weather sky of a weather file's hour, `light::perez`).
 
 use serde::{Deserialize, Serialize};
 
@@ -17,6 +18,19 @@ pub enum SkyModel {
     /// `L(theta) = L_z (1 + 2 cos theta) / 3` above the horizon, nothing
     /// below; it gives an open horizontal plane the irradiance `7/9 pi L_z`.
     CieOvercast { zenith: Rgb },
+    /// The Perez all-weather sky (Perez, Seals & Michalsky 1993; made by
+    /// [`Sky::perez`] from an hour of weather, `light::perez`): `scale
+    /// lv(zeta, gamma)` above the horizon, grey, with `lv`'s coefficients
+    /// a..e and the sun (unit, where the model put it); the uniform ground
+    /// glow `ground` below; `horizontal` the irradiance the sky gives an
+    /// open horizontal plane, integrated once when the sky was made.
+    Perez {
+        coefficients: [f32; 5],
+        sun: Vec3,
+        scale: f32,
+        ground: f32,
+        horizontal: f32,
+    },
 }
 
 /// The sky: a radiance for every direction that leaves the scene.
@@ -48,6 +62,13 @@ impl Sky {
                     zenith * ((1.0 + 2.0 * c) / 3.0)
                 }
             }
+            SkyModel::Perez {
+                coefficients,
+                sun,
+                scale,
+                ground,
+                ..
+            } => super::perez::perez_radiance(&coefficients, sun, scale, ground, self.up, d),
         }
     }
 
@@ -62,12 +83,14 @@ impl Sky {
     }
 
     /// The irradiance the whole sky gives an unoccluded plane facing `up`
-    /// (uniform: `pi L`; CIE overcast: `7/9 pi L_z`), a closed form for
-    /// tests and for the energy bookkeeping.
+    /// (uniform: `pi L`; CIE overcast: `7/9 pi L_z`; Perez: the integral
+    /// cached at construction, the diffuse horizontal illuminance / 683),
+    /// for tests and for the energy bookkeeping.
     pub fn horizontal_irradiance(&self) -> Rgb {
         match self.model {
             SkyModel::Uniform { radiance } => radiance * std::f32::consts::PI,
             SkyModel::CieOvercast { zenith } => zenith * (7.0 / 9.0 * std::f32::consts::PI),
+            SkyModel::Perez { horizontal, .. } => Rgb::splat(horizontal),
         }
     }
 
@@ -79,6 +102,17 @@ impl Sky {
                 "CIE overcast, zenith radiance {:?}, up {}",
                 zenith.0, self.up
             ),
+            SkyModel::Perez {
+                coefficients,
+                sun,
+                horizontal,
+                ground,
+                ..
+            } => format!(
+                "Perez all-weather, a..e {coefficients:?}, sun towards {sun}, horizontal irradiance {horizontal} W/m2 ({:.0} lux), ground {ground} W/m2/sr, up {}",
+                horizontal as f64 * crate::scene::units::LUMENS_PER_WATT,
+                self.up
+            ),
         }
     }
 
@@ -87,6 +121,25 @@ impl Sky {
         let c = match self.model {
             SkyModel::Uniform { radiance } => radiance,
             SkyModel::CieOvercast { zenith } => zenith,
+            SkyModel::Perez {
+                coefficients,
+                sun,
+                scale,
+                ground,
+                horizontal,
+            } => {
+                if !coefficients.iter().all(|c| c.is_finite()) {
+                    return Err(format!(
+                        "the Perez sky's coefficients {coefficients:?} must be finite"
+                    ));
+                }
+                if !unit_ok(sun) {
+                    return Err(format!(
+                        "the Perez sky's sun direction {sun} must be a unit vector"
+                    ));
+                }
+                Rgb([scale, ground, horizontal])
+            }
         };
         if !colour_ok(c) {
             return Err(format!(
