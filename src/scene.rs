@@ -84,6 +84,7 @@ pub struct Scene {
     objects: Vec<Object>,
     lights: Lights,
     units: Units,
+    site: Option<crate::scene::site::SiteSpec>,
     warnings: Vec<String>,
 }
 
@@ -132,6 +133,13 @@ impl Scene {
     }
     pub fn set_units(&mut self, units: Units) {
         self.units = units;
+    }
+    /// The `[site]` table, if the scene file has one.
+    pub fn site(&self) -> Option<&crate::scene::site::SiteSpec> {
+        self.site.as_ref()
+    }
+    pub fn set_site(&mut self, site: Option<crate::scene::site::SiteSpec>) {
+        self.site = site;
     }
     pub fn lights_mut(&mut self) -> &mut Lights {
         &mut self.lights
@@ -187,6 +195,9 @@ impl Scene {
         self.objects.extend(other.objects);
         self.warnings.extend(other.warnings);
         self.lights.extend(other.lights);
+        if other.site.is_some() {
+            self.site = other.site;
+        }
         for mut p in other.polygons {
             p.material = MaterialId(p.material.0 + m0);
             p.object = ObjectId(p.object.0 + o0);

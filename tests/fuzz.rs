@@ -1,6 +1,6 @@
 //! Property-based fuzzing of every reader: the OBJ, MTL, TOML scene (with
-//! its lights), camera JSON, glTF/GLB, `.tpsol`, IES LM-63, EULUMDAT and
-//! sensor-point parsers. Each case is
+//! its lights), camera JSON, glTF/GLB, `.tpsol`, IES LM-63, EULUMDAT,
+//! sensor-point and weather (EPW, `.wea`) parsers. Each case is
 //! random bytes or a valid file from the repository with random mutations
 //! (truncation, deleted/duplicated/swapped lines and tokens, huge numbers,
 //! NaN and infinities, deep nesting, byte flips). The property: the parser
@@ -477,4 +477,28 @@ fn a_gltf_image_without_a_source_is_refused() {
         let msg = e.to_string();
         assert!(msg.contains("fuzz.gltf") && msg.contains(why), "{msg}");
     }
+}
+
+#[test]
+fn weather_readers_survive_anything() {
+    // The Chicago EPW's header and first two days (a whole year is too
+    // slow to mutate thousands of times; the record checks are the same),
+    // and a .wea file.
+    let epw = read_all(&["tests/data/daylight/chicago_ohare_tmy3.epw"]).remove(0);
+    let head: Vec<u8> = text(&epw)
+        .lines()
+        .take(8 + 48)
+        .flat_map(|l| format!("{l}\n").into_bytes())
+        .collect();
+    fuzz("EPW", &["fuzz.epw"], &[head], |b| {
+        twopass::scene::weather::parse_epw(&b, Path::new("fuzz.epw"))
+            .map(drop)
+            .map_err(|e| e.to_string())
+    });
+    let wea = b"place Chicago\nlatitude 41.98\nlongitude 87.92\ntime_zone 90\nsite_elevation 201.0\nweather_data_file_units 1\n3 15 11.5 942 89\n3 15 12.5 900 95\n12 31 23.5 0 0\n".to_vec();
+    fuzz("wea", &["fuzz.wea"], &[wea], |b| {
+        twopass::scene::weather::parse_wea(&b, Path::new("fuzz.wea"))
+            .map(drop)
+            .map_err(|e| e.to_string())
+    });
 }

@@ -24,6 +24,7 @@ use crate::scene::lights_file::{
 use crate::scene::settings::{
     HemicubeSettings, MeshSettings, RaycastSettings, RenderSettings, Settings, SolverSettings,
 };
+use crate::scene::site::SiteSpec;
 use crate::scene::units::Units;
 use crate::scene::Scene;
 
@@ -66,6 +67,7 @@ struct FileDef {
     luminaire: Vec<LuminaireDef>,
     #[serde(default)]
     units: Units,
+    site: Option<SiteSpec>,
 }
 
 /// Reads and validates a TOML scene file.
@@ -101,6 +103,18 @@ pub fn parse(text: &str, path: &Path) -> Result<SceneFile> {
         &mut errors,
     );
     scene.set_units(def.units);
+    if let Some(site) = &def.site {
+        // The table's line, for a value out of range.
+        let line = text
+            .lines()
+            .position(|l| l.trim_start().starts_with("[site]"))
+            .map(|i| Location::line(path, i + 1))
+            .unwrap_or_else(|| at.clone());
+        match site.validate(crate::base::math::Vec3::Y) {
+            Ok(()) => scene.set_site(Some(*site)),
+            Err(problem) => errors.push(Error::invalid(line, problem)),
+        }
+    }
     match luminaires_from_defs(&def.luminaire, dir, def.units, &at) {
         Ok(ls) => {
             for l in ls {
@@ -222,6 +236,38 @@ material = "lamp"
         assert!(e.contains("s.toml:1"), "{e}");
         let bad = GOOD.replace("max = [1, 2, 1]", "max = [1, -2, 1]");
         assert!(parse(&bad, Path::new("s.toml")).is_err());
+    }
+
+    #[test]
+    fn site_tables_are_read_and_checked() {
+        let f = parse(
+            &format!("{GOOD}\n[site]\nlatitude = 41.98\nlongitude = -87.92\ntimezone = -6\n"),
+            Path::new("s.toml"),
+        )
+        .unwrap();
+        let site = f.scene.site().unwrap().site().unwrap();
+        assert_eq!(
+            (site.latitude, site.longitude, site.timezone),
+            (41.98, -87.92, -6.0)
+        );
+        let e = parse(
+            &format!("{GOOD}\n[site]\nlatitude = 141.98\nlongitude = 0\ntimezone = 0\n"),
+            Path::new("s.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        let line = GOOD.lines().count() + 2;
+        assert!(
+            e.contains(&format!("s.toml:{line}")) && e.contains("latitude"),
+            "{e}"
+        );
+        let e = parse(
+            &format!("{GOOD}\n[site]\nlatitud = 41.98\n"),
+            Path::new("s.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("latitud"), "{e}");
     }
 
     #[test]

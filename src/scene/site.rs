@@ -100,6 +100,73 @@ impl Site {
     }
 }
 
+/// The `[site]` table of a scene file as written: every key optional, so
+/// that a weather file can give the location. Which wins: `north` is
+/// always the scene's (default `[0, 0, -1]`); latitude, longitude and
+/// time zone (and elevation) are the scene's if it gives them (all three
+/// or none), else the weather file's.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiteSpec {
+    pub latitude: Option<f64>,
+    pub longitude: Option<f64>,
+    pub timezone: Option<f64>,
+    pub elevation: Option<f64>,
+    pub north: Option<[f32; 3]>,
+}
+
+impl SiteSpec {
+    /// The site if the table gives the location.
+    pub fn site(&self) -> Option<Site> {
+        Some(Site {
+            latitude: self.latitude?,
+            longitude: self.longitude?,
+            timezone: self.timezone?,
+            elevation: self.elevation.unwrap_or(0.0),
+            north: self.north(),
+        })
+    }
+
+    /// The scene direction of north (default -z).
+    pub fn north(&self) -> Vec3 {
+        self.north.map(Vec3::from_array).unwrap_or(Vec3::NEG_Z)
+    }
+
+    /// The site with the location taken from `latitude, longitude,
+    /// timezone, elevation` (a weather file's) where the table gives none;
+    /// `None` if neither gives one.
+    pub fn resolve(&self, location: Option<(f64, f64, f64, f64)>) -> Option<Site> {
+        if let Some(site) = self.site() {
+            return Some(site);
+        }
+        let (latitude, longitude, timezone, elevation) = location?;
+        Some(Site {
+            latitude,
+            longitude,
+            timezone,
+            elevation: self.elevation.unwrap_or(elevation),
+            north: self.north(),
+        })
+    }
+
+    /// The problem with the table, if any (`up` the scene's zenith).
+    pub fn validate(&self, up: Vec3) -> Result<(), String> {
+        let given = [self.latitude, self.longitude, self.timezone]
+            .iter()
+            .filter(|v| v.is_some())
+            .count();
+        if given != 0 && given != 3 {
+            return Err("[site] needs latitude, longitude and timezone together (or none of them, to take the weather file's)".into());
+        }
+        let site = self.site().unwrap_or(Site {
+            elevation: self.elevation.unwrap_or(0.0),
+            north: self.north(),
+            ..Site::default()
+        });
+        site.validate(up)
+    }
+}
+
 /// A local standard time (the site's `timezone`, no daylight saving).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LocalTime {
@@ -539,6 +606,43 @@ mod tests {
         ] {
             assert!(bad.validate(Vec3::Y).is_err(), "{bad:?}");
         }
+    }
+
+    #[test]
+    fn site_tables_resolve_with_the_weather_location() {
+        let only_north = SiteSpec {
+            north: Some([1.0, 0.0, 0.0]),
+            ..SiteSpec::default()
+        };
+        assert!(only_north.validate(Vec3::Y).is_ok());
+        assert!(only_north.site().is_none());
+        let s = only_north
+            .resolve(Some((41.98, -87.92, -6.0, 201.0)))
+            .unwrap();
+        assert_eq!((s.latitude, s.timezone, s.elevation), (41.98, -6.0, 201.0));
+        assert_eq!(s.north, Vec3::X);
+        let full = SiteSpec {
+            latitude: Some(10.0),
+            longitude: Some(20.0),
+            timezone: Some(1.0),
+            ..SiteSpec::default()
+        };
+        assert_eq!(
+            full.resolve(Some((41.98, -87.92, -6.0, 201.0)))
+                .unwrap()
+                .latitude,
+            10.0
+        );
+        let partial = SiteSpec {
+            latitude: Some(10.0),
+            ..SiteSpec::default()
+        };
+        assert!(partial.validate(Vec3::Y).is_err());
+        let up_north = SiteSpec {
+            north: Some([0.0, 2.0, 0.0]),
+            ..full
+        };
+        assert!(up_north.validate(Vec3::Y).is_err());
     }
 
     #[test]
