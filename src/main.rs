@@ -218,6 +218,12 @@ struct LightArgs {
     /// Give the sun its 0.53 degree disc (soft shadows) instead of a point.
     #[arg(long)]
     sun_disc: bool,
+    /// A weather file (EPW, or Radiance .wea): with --time, the scene's sky and suns are replaced by that hour's Perez sky and disc sun. The location is the scene's [site] if it gives one, else the file's; north is always the scene's.
+    #[arg(long, value_name = "FILE")]
+    weather: Option<std::path::PathBuf>,
+    /// The local standard time "MM-DD HH:MM" of --weather: the record of the hour containing it (EPW hour ending ceil(HH:MM)), the sun exactly then.
+    #[arg(long, value_name = "MM-DD HH:MM")]
+    time: Option<String>,
 }
 
 impl LightArgs {
@@ -227,6 +233,8 @@ impl LightArgs {
             || self.sun_direction.is_some()
             || self.sun_irradiance.is_some()
             || self.sun_disc
+            || self.weather.is_some()
+            || self.time.is_some()
     }
 }
 

@@ -59,6 +59,46 @@ pub fn apply_lights(a: &LightArgs, scene: &mut Scene) -> Result<()> {
             _ => bail!("--{flag}: give one grey value or R,G,B"),
         }
     };
+    if let Some(path) = &a.weather {
+        let Some(time) = &a.time else {
+            bail!("--weather needs --time \"MM-DD HH:MM\" (local standard time)");
+        };
+        if a.sky_radiance.is_some() || a.sun_direction.is_some() || a.sun_irradiance.is_some() {
+            bail!("--weather replaces the sky and the sun: give it without --sky-radiance, --sun-direction or --sun-irradiance");
+        }
+        let (month, day, hours) = twopass::scene::light::perez::parse_time(time)
+            .map_err(|e| anyhow::anyhow!("--time: {e}"))?;
+        let weather = twopass::scene::weather::load(path)?;
+        let spec = scene.site().copied().unwrap_or_default();
+        let (sky, sun, record) = twopass::scene::light::perez::weather_lights(
+            &weather,
+            &spec,
+            twopass::base::math::Vec3::Y,
+            month,
+            day,
+            hours,
+        )
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let lights = scene.lights_mut();
+        lights.sky = Some(sky);
+        lights.retain(|l| l.as_any().downcast_ref::<Sun>().is_none());
+        if let Some(sun) = sun {
+            lights.push(sun);
+        }
+        let r = &weather.records[record];
+        eprintln!(
+            "weather: {} record {:02}-{:02} hour {} (DNI {} W/m2, DHI {} W/m2); {}",
+            path.display(),
+            r.stamp.month,
+            r.stamp.day,
+            r.stamp.hour,
+            r.direct_normal,
+            r.diffuse_horizontal,
+            sky.describe()
+        );
+    } else if a.time.is_some() {
+        bail!("--time needs --weather FILE");
+    }
     let lights = scene.lights_mut();
     match (&a.sky_radiance, a.sky_model) {
         (Some(v), model) => {

@@ -47,7 +47,7 @@ use crate::base::math::Vec3;
 use crate::scene::light::{
     Horizon, PatchSky, Sky, SkyModel, SkyPatches, Sun, SUN_ANGULAR_DIAMETER,
 };
-use crate::scene::site::{day_of_year, sun_position_with, LocalTime, Site, SpaParams};
+use crate::scene::site::{day_of_year, sun_position_with, LocalTime, Site, SiteSpec, SpaParams};
 use crate::scene::units::LUMENS_PER_WATT;
 use crate::scene::weather::{Record, RecordStamp, Weather};
 
@@ -372,6 +372,56 @@ pub fn hour_lights(
     Some(record_lights(r, site, up, middle_of(&r.stamp)))
 }
 
+/// Parses a local standard time `"MM-DD HH:MM"` into (month, day, hours
+/// after midnight); `24:00` is the end of the day.
+pub fn parse_time(s: &str) -> Result<(u32, u32, f64), String> {
+    let bad = || format!("`{s}` is not a time \"MM-DD HH:MM\" (local standard time)");
+    let (date, clock) = s.trim().split_once(' ').ok_or_else(bad)?;
+    let (m, d) = date.split_once('-').ok_or_else(bad)?;
+    let (h, min) = clock.trim().split_once(':').ok_or_else(bad)?;
+    let num = |t: &str| t.trim().parse::<u32>().map_err(|_| bad());
+    let (month, day, hour, minute) = (num(m)?, num(d)?, num(h)?, num(min)?);
+    let days = [31, 29, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+    if !(1..=12).contains(&month) || day < 1 || day > days[month as usize - 1] {
+        return Err(format!("{month:02}-{day:02} is not a date"));
+    }
+    if minute > 59 || hour > 24 || (hour == 24 && minute > 0) {
+        return Err(format!("{hour:02}:{minute:02} is not a time of day"));
+    }
+    Ok((month, day, hour as f64 + minute as f64 / 60.0))
+}
+
+/// The lights of local standard time `month`/`day` `hours` from
+/// `weather`: the record of the hour containing it (EPW hour ending
+/// `ceil(hours)`), the sun exactly then, at the site `spec` resolves with
+/// the file's location (the scene's `[site]` for north, and for the
+/// location if it gives one). Returns the sky, the sun and the record's
+/// index.
+pub fn weather_lights(
+    weather: &Weather,
+    spec: &SiteSpec,
+    up: Vec3,
+    month: u32,
+    day: u32,
+    hours: f64,
+) -> Result<(Sky, Option<Sun>, usize), String> {
+    let l = &weather.location;
+    let site = spec
+        .resolve(Some((l.latitude, l.longitude, l.timezone, l.elevation)))
+        .ok_or("no site")?;
+    site.validate(up)?;
+    let i = weather.record_at(month, day, hours).ok_or_else(|| {
+        format!(
+            "no record for {month:02}-{day:02} {hours:.2} h (the hour ending {:.0}:00)",
+            hours.ceil()
+        )
+    })?;
+    let r = &weather.records[i];
+    let t = LocalTime::from_hours(r.stamp.year, month, day, hours);
+    let (sky, sun) = record_lights(r, &site, up, t);
+    Ok((sky, sun, i))
+}
+
 /// Samples per bin side for a sky vector of MF:`m` (6 x 6 for Tregenza,
 /// 3 x 3 for MF:2, 2 x 2 finer).
 fn samples_per_side(m: u32) -> usize {
@@ -438,6 +488,22 @@ mod tests {
         assert_eq!(clearness_bin(1.065), 1);
         assert_eq!(clearness_bin(6.2), 7);
         assert_eq!(clearness_bin(11.9), 7);
+    }
+
+    #[test]
+    fn times_parse_and_bad_ones_are_refused() {
+        assert_eq!(parse_time("03-15 11:30"), Ok((3, 15, 11.5)));
+        assert_eq!(parse_time("12-31 24:00"), Ok((12, 31, 24.0)));
+        for bad in [
+            "3/15 11:30",
+            "02-30 10:00",
+            "03-15 25:00",
+            "03-15 11:60",
+            "03-15",
+            "",
+        ] {
+            assert!(parse_time(bad).is_err(), "{bad}");
+        }
     }
 
     /// Night and nonsense give no sky.
