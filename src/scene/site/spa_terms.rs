@@ -2,7 +2,13 @@
 //! A4.3; the earth's VSOP87 terms as Meeus 1998 abridges them): data, not
 //! code, generated once from the report's tables.
 
-#![allow(clippy::unreadable_literal, clippy::excessive_precision)]
+// The tables print 3.14 and 3.142 where they mean those rounded phases,
+// not pi: kept as published.
+#![allow(
+    clippy::unreadable_literal,
+    clippy::excessive_precision,
+    clippy::approx_constant
+)]
 
 pub(super) const L0: [[f64; 3]; 64] = [
     [175347046.0, 0.0, 0.0],
