@@ -385,7 +385,12 @@ fn sky_vectors_match_gendaymtx() {
     let w = chicago();
     let site = chicago_site(&w);
     let patches = SkyPatches::tregenza(Horizon::default());
+    let t0 = std::time::Instant::now();
     let hours = sky_hours(&w, &site, &patches);
+    println!(
+        "sky_hours: 8760 Tregenza sky vectors in {:.2} s",
+        t0.elapsed().as_secs_f64()
+    );
     assert_eq!(hours.len(), 8760);
     let text = std::fs::read_to_string(Path::new(DATA).join("gendaymtx_hours.csv")).unwrap();
     let mut rows = std::collections::HashMap::new();
@@ -519,4 +524,65 @@ fn hour_lights_make_a_perez_sky_and_a_disc_sun() {
     assert_eq!(night.horizontal_irradiance().0, [0.0; 3]);
     assert!(perez::hour_lights(&w, 8760, &site, Vec3::Y).is_none());
     assert_eq!(clearness_bin(7.98), 7);
+}
+
+/// `twopass illuminance --weather --time` on C's side-lit room at the
+/// overcast hour (03-31 11:30, the middle of EPW hour 12, as
+/// `radiance_hours.csv`'s gendaylit sky): 100 sensors in input order,
+/// the mean within 5 % of Radiance's rtrace mean (measured +0.6 %;
+/// per-sensor agreement at the defaults, RMS 12 %, is the annual work's
+/// business); and the flags' misuse refused before any work.
+#[test]
+fn illuminance_takes_weather_and_time() {
+    let exe = env!("CARGO_BIN_EXE_twopass");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e.csv");
+    let epw = format!("{DATA}/chicago_ohare_tmy3.epw");
+    let run = |time: &str, extra: &[&str]| {
+        std::process::Command::new(exe)
+            .args(["illuminance", &format!("{DATA}/sidelit.toml"), "--points"])
+            .arg(format!("{DATA}/sidelit.pts"))
+            .args(["--weather", &epw, "--time", time, "-o"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = run("03-31 11:30", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let lux: Vec<f64> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.rsplit(',').next()?.parse().ok())
+        .collect();
+    assert_eq!(lux.len(), 100);
+    let text = std::fs::read_to_string(Path::new(DATA).join("radiance_hours.csv")).unwrap();
+    let reference: Vec<f64> = text
+        .lines()
+        .filter(|l| l.starts_with("overcast,"))
+        .map(|l| l.split(',').nth(8).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(reference.len(), 100);
+    let (ours, theirs) = (
+        lux.iter().sum::<f64>() / 100.0,
+        reference.iter().sum::<f64>() / 100.0,
+    );
+    assert!(
+        (ours / theirs - 1.0).abs() < 0.05,
+        "mean {ours} vs {theirs}"
+    );
+    for (time, extra, want) in [
+        ("03-31 25:00", &[][..], "--time"),
+        ("02-30 10:00", &[][..], "--time"),
+        (
+            "03-31 11:30",
+            &["--sky-radiance", "1"][..],
+            "replaces the sky",
+        ),
+    ] {
+        let o = run(time, extra);
+        assert!(!o.status.success());
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains(want), "{time} {extra:?}: {e}");
+    }
 }

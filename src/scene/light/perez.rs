@@ -225,26 +225,28 @@ pub fn perez_params(dni: f64, dhi: f64, altitude_deg: f64, day: u32) -> Option<P
     })
 }
 
-/// The integral over the upper hemisphere of `f(direction) cos(zeta)`
-/// in a frame with +z up, by the midpoint rule in (sin of altitude,
-/// azimuth): 64 x 128 cells, rows uniform in the cosine weight (measured
-/// on the Perez skies of every bin against a 400 x 800 rule in
-/// `tests/daylight_sky.rs`).
-fn hemisphere_cosine_integral(f: impl Fn(Vec3) -> f64) -> f64 {
-    let (nr, na) = (64, 128);
+/// The integral of `lv cos(zeta)` over the upper hemisphere for a sun at
+/// zenith angle `sun_zenith`, by the midpoint rule in (cos^2 zeta,
+/// azimuth from the sun): 64 rows uniform in the cosine weight, 64
+/// azimuths over the half circle (the sky is symmetric about the sun's
+/// vertical plane), the gradation factor once per row. Measured on the
+/// Perez skies of every bin against a 400 x 800 rule in
+/// `tests/daylight_sky.rs`.
+fn perez_cosine_integral(k: &[f64; 5], sun_zenith: f64) -> f64 {
+    let (nr, na) = (64usize, 64usize);
+    let (sz, cz) = sun_zenith.sin_cos();
+    let cos_phi: Vec<f64> = (0..na)
+        .map(|j| ((j as f64 + 0.5) / na as f64 * std::f64::consts::PI).cos())
+        .collect();
     let mut sum = 0.0;
     for i in 0..nr {
-        // Rows uniform in sin^2(alt) carry equal cosine-weighted measure.
-        let s2 = (i as f64 + 0.5) / nr as f64;
-        let s = s2.sqrt();
-        let c = (1.0 - s2).sqrt();
-        for j in 0..na {
-            let phi = (j as f64 + 0.5) / na as f64 * std::f64::consts::TAU;
-            sum += f(Vec3::new(
-                (c * phi.cos()) as f32,
-                (c * phi.sin()) as f32,
-                s as f32,
-            ));
+        let c2 = (i as f64 + 0.5) / nr as f64;
+        let (c, s) = (c2.sqrt(), (1.0 - c2).sqrt());
+        let grad = 1.0 + k[0] * (k[1] / c.max(0.01)).exp();
+        for cp in &cos_phi {
+            let cg = (cz * c + sz * s * cp).clamp(-1.0, 1.0);
+            let scat = 1.0 + k[2] * (k[3] * cg.acos()).exp() + k[4] * cg * cg;
+            sum += (grad * scat).max(0.0);
         }
     }
     // Each cell's measure: pi / (nr na) of the projected solid angle.
@@ -278,13 +280,7 @@ impl Sky {
         let (sz, cz) = params.zenith.sin_cos();
         let sun = (up * cz as f32 + horiz * sz as f32).normalize();
         let k = params.coefficients;
-        let local_sun = Vec3::new(sun.dot(horiz), 0.0, sun.dot(up));
-        // lv integrated with the cosine over the sky, in a frame with the
-        // sun in the x-z plane.
-        let integral = hemisphere_cosine_integral(|d| {
-            let cg = d.dot(local_sun).clamp(-1.0, 1.0) as f64;
-            relative_luminance(&k, d.z as f64, cg.acos())
-        });
+        let integral = perez_cosine_integral(&k, params.zenith);
         let diffuse = params.diffuse_illuminance / LUMENS_PER_WATT;
         let scale = if integral > 1e-12 {
             diffuse / integral
@@ -435,6 +431,12 @@ fn samples_per_side(m: u32) -> usize {
 /// unit radiance) multiplies, and differs from the centre value mainly
 /// next to the sun.
 pub fn sky_vector(patches: &SkyPatches, sky: &Sky, sun: Option<&Sun>) -> PatchSky {
+    if sky.uniform_radiance() == Some(Rgb::BLACK) {
+        return PatchSky {
+            radiance: vec![0.0; patches.len()],
+            sun: sun.map(|s| (s.direction, s.irradiance.0[1])),
+        };
+    }
     let radiance = patches.mean_radiance(|d| sky.radiance(d).0[1], samples_per_side(patches.m()));
     PatchSky {
         radiance,
