@@ -325,7 +325,8 @@ pub(crate) fn perez_radiance(
 /// The lights of a weather record at local standard time `t` (the sun
 /// exactly there) at `site` in a scene whose zenith is `up`: the Perez
 /// sky (black at night) and the disc sun of the direct normal
-/// illuminance / 683 if it is up and shining.
+/// illuminance / 683 if it is up and shining. An hour without diffuse
+/// light has no sun either, whatever its DNI (gendaymtx's rule).
 pub fn record_lights(record: &Record, site: &Site, up: Vec3, t: LocalTime) -> (Sky, Option<Sun>) {
     let pos = sun_position_with(site, t, up, &SpaParams::default());
     let day = day_of_year(record.stamp.month, record.stamp.day);
