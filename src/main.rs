@@ -53,6 +53,8 @@ enum Command {
     Compare(CompareArgs),
     /// Illuminance (lux) at sensor points from a scene (solved first) or a saved .tpsol: CSV `x,y,z,dx,dy,dz,lux` in input order or JSON with the summary (E min, mean, max, U0 = E min / E mean), the summary on stderr.
     Illuminance(IlluminanceArgs),
+    /// The year's hourly illuminance at sensors and the LM-83 metrics by daylight coefficients: DIR/illuminance.csv (one row per sensor, one column per hour, lux), DIR/metrics.json and metrics.csv (DA300, UDI100_2000, direct_sun_hours per sensor; sDA300_50, ASE1000_250), occupied 08:00-18:00 local standard time, blinds not modelled.
+    Annual(AnnualArgs),
     /// Walk through a solution in the browser: serves a WebGL 2 viewer of the baked mesh (127.0.0.1 unless --bind) that fetches the full two-pass image from /refine (sides up to 2048) when the camera rests.
     View(ViewArgs),
 }
@@ -80,6 +82,36 @@ struct ViewArgs {
     /// Specular bounces of the refinements [default: 2].
     #[arg(long)]
     specular_depth: Option<u32>,
+    #[command(flatten)]
+    pass: PassArgs,
+}
+
+#[derive(Args)]
+struct AnnualArgs {
+    /// The scene (.toml, .gltf/.glb, .obj files); its [site] table gives north (and the location, else the weather file's).
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The weather file: EPW, or Radiance's .wea.
+    #[arg(long, required = true)]
+    weather: PathBuf,
+    /// Sensors, one a line: `x y z dx dy dz` (Radiance's .pts).
+    #[arg(long, required = true)]
+    points: PathBuf,
+    /// The folder to write (made if missing).
+    #[arg(long, short, required = true, value_name = "DIR")]
+    output: PathBuf,
+    /// Also draw DIR/sDA.png (each sensor's DA300) and DIR/ASE.png (its hours of direct sun) over the grid.
+    #[arg(long)]
+    plot: bool,
+    /// The sky's patches: Reinhart MF 1 (Tregenza's 145 + ground), 2 or 4.
+    #[arg(long, default_value_t = 1)]
+    sky_subdivision: u32,
+    /// Gather rays per sensor for its daylight coefficients.
+    #[arg(long, default_value_t = 1024)]
+    rays: u32,
+    /// Seed of the sensors' rays.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
     #[command(flatten)]
     pass: PassArgs,
 }
@@ -427,6 +459,7 @@ fn main() -> ExitCode {
         Command::View(a) => cli::view::view(a, &progress, cli.quiet),
         Command::Export(a) => cli::export::export(a, cli.quiet),
         Command::Illuminance(a) => cli::illuminance::illuminance(a, &progress, cli.quiet),
+        Command::Annual(a) => cli::annual::annual(a, &progress, cli.quiet),
         Command::Bake(a) => cli::bake::bake(a, &progress, cli.quiet),
     };
     match result {

@@ -1,6 +1,7 @@
 //! Plumbing shared by the commands: progress bars, loading the inputs,
 //! flags onto settings, warnings and the summary line's pieces.
 
+pub mod annual;
 pub mod bake;
 pub mod export;
 pub mod falsecolor;
