@@ -7,8 +7,9 @@
 //! sensor coefficients (1024 gather rays a sensor), the hourly product
 //! with the sun's shadow rays, the metrics and `illuminance.csv`'s text.
 //!
-//! The year's skies are made here (a stand-in until `scene::weather`'s
-//! `sky_hours` lands): the sun by a textbook declination and hour angle at
+//! The year's skies are made here, so that the bench times the daylight
+//! coefficients alone (`twopass annual` reads a weather file through
+//! `perez::sky_hours`, 5-7 s of its own): the sun by a textbook declination and hour angle at
 //! 42 N (not SPA), a CIE overcast sky of zenith radiance 30 sin(altitude)
 //! W sr^-1 m^-2, 600 W m^-2 of direct normal irradiance while the sun is
 //! up. The timing depends on the number of sunny hours, not on their sky.
