@@ -274,7 +274,7 @@ struct RenderArgs {
     /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
     #[arg(long, value_delimiter = ',')]
     hide: Vec<String>,
-    /// Write the image's luminance (cd/m2) in false colour with a legend (viridis; a .png) instead of the display image; `illuminance` is not available from `render` yet (use `twopass illuminance --plot`).
+    /// Write a false-colour picture with a legend (viridis; a .png) instead of the display image: `luminance`, the image's cd/m2; `illuminance`, the lux falling on the surface seen at each pixel (as `rpict -i`; black where no surface is seen).
     #[arg(long, value_enum, value_name = "QUANTITY")]
     falsecolor: Option<FalseColorArg>,
     #[command(flatten)]

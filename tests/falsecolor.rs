@@ -1,6 +1,11 @@
 //! `render --falsecolor`: a uniform luminance maps every pixel to its
 //! colour on the scale, the legend's bar is the ramp, and bad flags are
-//! clear errors that write nothing.
+//! clear errors that write nothing. `--falsecolor illuminance`: the lux on
+//! the surface seen at each pixel (`Postprocess::render_irradiance`) is
+//! the closed form under a point light (both preprocesses, a grey and a
+//! black plane), a half-black textured floor under a uniform sky reads
+//! pi L x 683 on both halves (H, not the texture), and pixels that see no
+//! surface have no value (black in the picture).
 
 use std::process::Command;
 
@@ -83,13 +88,21 @@ fn bad_flags_write_nothing() {
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|e| e == "obj"))
         .collect();
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 9] = [
         (&["--falsecolor", "luminance", "--scale", "0"], "--scale"),
         (&["--falsecolor", "luminance", "--scale", "-5"], "--scale"),
         (&["--falsecolor", "luminance", "--log", "0"], "--log"),
         (&["--falsecolor", "luminance", "--log", "-1"], "--log"),
         (&["--falsecolor", "nonsense"], "nonsense"),
-        (&["--falsecolor", "illuminance"], "not available"),
+        (
+            &["--falsecolor", "illuminance", "--method", "pathtrace"],
+            "two-pass",
+        ),
+        (
+            &["--falsecolor", "illuminance", "--diffuse-only"],
+            "two-pass",
+        ),
+        (&["--falsecolor", "illuminance", "--log", "0"], "--log"),
         (&["--scale", "100"], "with --falsecolor"),
     ];
     for (flags, says) in cases {
@@ -168,4 +181,231 @@ fn plan_of_the_workplane() {
     // Black isolux pixels are drawn (the room's E spans 26..77 lux).
     let black = img.pixels().filter(|p| p.0 == [0, 0, 0]).count();
     assert!(black > 100, "{black} contour pixels");
+}
+
+use std::f64::consts::PI;
+
+use twopass::base::progress::Silent;
+use twopass::render::postprocess::Postprocess;
+use twopass::scene::file;
+use twopass::scene::settings::Method;
+use twopass::scene::units::luminous;
+use twopass::Solution;
+
+/// A camera at height `eye_h` over the origin looking straight down (+x
+/// to the image's right, +z down it), `w x w` pixels seeing the square
+/// `[-half, half]^2` of the plane y = 0.
+fn camera_down(eye_h: f32, half: f32, w: u32) -> String {
+    let vfov = 2.0 * (half / eye_h).atan().to_degrees();
+    format!(
+        "[camera]\neye = [0, {eye_h}, 0]\ntarget = [0, 0, 0]\nup = [0, 0, -1]\nvfov_deg = {vfov}\nwidth = {w}\nheight = {w}\n"
+    )
+}
+
+/// The mean of `f` over the plane points seen by the `g x g` samples of
+/// pixel `(x, y)` of [`camera_down`] (sample centres, as the postprocess
+/// places them).
+fn pixel_mean(x: u32, y: u32, half: f32, w: u32, g: u32, f: impl Fn(f64, f64) -> f64) -> f64 {
+    let n = (w * g) as f64;
+    let mut sum = 0.0;
+    for j in 0..g {
+        for i in 0..g {
+            let u = (((x * g + i) as f64 + 0.5) / n * 2.0 - 1.0) * half as f64;
+            let v = (((y * g + j) as f64 + 0.5) / n * 2.0 - 1.0) * half as f64;
+            sum += f(u, v);
+        }
+    }
+    sum / (g * g) as f64
+}
+
+/// One element per polygon, whatever its size.
+const COARSE: &str =
+    "[mesh]\nmax_patch_size = 1000\nmax_element_size = 1000\nadaptive_passes = 0\n";
+
+/// The irradiance image of the scene file `f` solved by `method`, every
+/// sample carrying a direct estimate (so a pixel is the mean of the
+/// closed form over its sample grid).
+fn irradiance(mut f: file::SceneFile, method: Method) -> Image {
+    f.settings.solver.method = method;
+    f.settings.solver.threshold = 1e-6;
+    f.settings.render.direct_samples = f.settings.render.spp;
+    let sol = Solution::compute(&f.scene, &f.settings, &Silent).expect("solves");
+    let post = Postprocess::new(&sol, &f.settings.render).expect("postprocess");
+    post.render_irradiance(&f.camera.expect("a camera"), &Silent)
+        .expect("renders")
+        .0
+}
+
+/// A point light of I W/sr at height h over a plane of reflectance 0.5
+/// (and 0, where the radiosity holds no trace of H and the gather stands
+/// in), under a uniform sky of radiance L (in the solution's rest, read
+/// back as B_rest / kd or gathered): 683 (I cos^3 / h^2 + pi L) lux at
+/// every pixel (the mean over its samples),
+/// within 0.3 %, with both preprocesses, one element for the whole plane
+/// (the interpolated solution alone is far off); the pixels beyond the
+/// plane's edge see no surface and are NaN.
+#[test]
+fn illuminance_under_a_point_light_is_683_i_cos3_over_h2() {
+    let (h, intensity, half, w, s) = (2.0f64, 40.0f64, 3.0f32, 48u32, 2.5f32);
+    // A uniform sky too, which stays in the solution's rest: pi L more.
+    let sky = 0.05f64;
+    for kd in [0.5, 0.0] {
+        let text = format!(
+            "{}[materials]\nfloor = {{ kd = {kd} }}\n{COARSE}[[objects]]\nmaterial = \"floor\"\npolygon = [[{m}, 0, {m}], [{m}, 0, {s}], [{s}, 0, {s}], [{s}, 0, {m}]]\n[[light]]\nposition = [0, {h}, 0]\nintensity = {intensity}\n[sky]\nradiance = {sky}\n",
+            camera_down(6.0, half, w),
+            m = -s
+        );
+        let f = file::parse(&text, std::path::Path::new("lux.toml")).expect("valid scene");
+        let g = twopass::scene::settings::grid_side(f.settings.render.spp).unwrap();
+        for method in [Method::Hemicube, Method::Raycast] {
+            let img = irradiance(f.clone(), method);
+            let (mut worst, mut none, mut lit) = (0f64, 0, 0);
+            for y in 0..w {
+                for x in 0..w {
+                    let lux = luminous(img.get(x, y));
+                    let inside = |u: f64, v: f64| u.abs() < s as f64 && v.abs() < s as f64;
+                    let share = pixel_mean(x, y, half, w, g, |u, v| inside(u, v) as u8 as f64);
+                    if share == 0.0 {
+                        assert!(
+                            lux.is_nan(),
+                            "{kd} {method:?} ({x}, {y}) sees no surface: {lux}"
+                        );
+                        none += 1;
+                        continue;
+                    }
+                    // Over the samples that see the plane.
+                    let want = pixel_mean(x, y, half, w, g, |u, v| {
+                        let cos = h / (h * h + u * u + v * v).sqrt();
+                        683.0 * intensity * cos.powi(3) / (h * h) * inside(u, v) as u8 as f64
+                    }) / share
+                        + 683.0 * PI * sky;
+                    worst = worst.max((lux - want).abs() / want);
+                    lit += 1;
+                }
+            }
+            assert!(none > 0 && lit > 1000, "{none} {lit}");
+            eprintln!(
+                "kd {kd} {method:?}: worst {worst:.2e} over {lit} pixels, {none} without a surface"
+            );
+            assert!(
+                worst < 3e-3,
+                "kd {kd} {method:?}: off the closed form by {worst}"
+            );
+        }
+    }
+}
+
+/// A floor textured black on its left half, white on its right (Kd 1 x
+/// tests/data/texture/half/half.png), open under a uniform sky of radiance
+/// L: every pixel's illuminance is 683 pi L on both halves (the white
+/// half's from (B - E) / rho, the black half's, where the radiosity is
+/// zero, from the gather), while the radiance render shows the texture
+/// (black on the left). Bound 2 % away from the floor's outer ring of
+/// elements (the preprocess's sky; a cosine gather of a uniform sky is
+/// exact).
+#[test]
+fn a_textured_floor_shows_its_irradiance_not_its_texture() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/texture/half");
+    std::fs::copy(data.join("half.png"), dir.path().join("half.png")).unwrap();
+    std::fs::write(
+        dir.path().join("floor.mtl"),
+        "newmtl floor\nKd 1 1 1\nmap_Kd half.png\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("floor.obj"),
+        "mtllib floor.mtl\no floor\nv -1 0 1\nv 1 0 1\nv 1 0 -1\nv -1 0 -1\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nusemtl floor\nf 1/1 2/2 3/3 4/4\n",
+    )
+    .unwrap();
+    let l = 0.3f64;
+    let text = format!(
+        "{}[mesh]\nmax_element_size = 0.25\n[sky]\nradiance = {l}\n[[objects]]\nobj = \"floor.obj\"\n",
+        camera_down(4.0, 0.9, 32)
+    );
+    let path = dir.path().join("floor.toml");
+    std::fs::write(&path, &text).unwrap();
+    let f = file::load(&path).expect("valid scene");
+    let want = 683.0 * PI * l;
+    for method in [Method::Hemicube, Method::Raycast] {
+        let img = irradiance(f.clone(), method);
+        let radiance = {
+            let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+            let cam = f.camera.clone().unwrap();
+            twopass::render::postprocess::render(&sol, &cam, &f.settings.render, &Silent)
+                .unwrap()
+                .0
+        };
+        let mut worst = 0f64;
+        // Pixel centres at |u|, |v| < 0.7: off the floor's outer ring of
+        // elements, whose vertex values are extrapolated (`radiosity::vertex`)
+        // and where the texture's wrap brings white into the black side's
+        // mean reflectance: there the solution's own vertex values mix
+        // reflectances (the radiance display shares it), up to 25 % off.
+        let inner = |k: u32| ((k as f64 + 0.5) / 32.0 * 2.0 - 1.0).abs() * 0.9 < 0.7;
+        for y in (0..32).filter(|&y| inner(y)) {
+            for x in (0..32).filter(|&x| inner(x)) {
+                worst = worst.max((luminous(img.get(x, y)) - want).abs() / want);
+            }
+        }
+        eprintln!("{method:?}: textured floor worst {worst:.2e}");
+        assert!(
+            worst < 0.02,
+            "{method:?}: the floor's lux off 683 pi L by {worst}"
+        );
+        // The radiance shows the texture: black left (away from the
+        // middle), L = H / pi on the right.
+        let (left, right) = (radiance.get(4, 16), radiance.get(27, 16));
+        assert!(left.max_component() < 1e-4, "{method:?}: {left:?}");
+        assert!(
+            (right.g() as f64 - l).abs() < 0.02 * l,
+            "{method:?}: {right:?}"
+        );
+    }
+}
+
+/// `render --falsecolor illuminance`: the PNG shows the plane's lux in
+/// the ramp's colours (the centre, 683 I / h^2 = 6830 lux on a scale of
+/// 10 000, is ramp(0.683) give or take a code value), black where the view
+/// sees no surface; the summary names lux.
+#[test]
+fn cli_illuminance_picture() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("lux.toml");
+    let s = 1.5;
+    std::fs::write(
+        &scene,
+        format!(
+            "{}[materials]\nfloor = {{ kd = 0.5 }}\n{COARSE}[[objects]]\nmaterial = \"floor\"\npolygon = [[{m}, 0, {m}], [{m}, 0, {s}], [{s}, 0, {s}], [{s}, 0, {m}]]\n[[light]]\nposition = [0, 2, 0]\nintensity = 40\n",
+            camera_down(6.0, 3.0, 40),
+            m = -s
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("lux.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_twopass"))
+        .arg("render")
+        .arg(&scene)
+        .args(["--falsecolor", "illuminance", "--scale", "10000", "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("illuminance in false colour") && err.contains("lux"),
+        "{err}"
+    );
+    let img = image::open(&out).unwrap().to_rgb8();
+    assert!(img.width() > 40 && img.height() == 40);
+    assert_eq!(img.get_pixel(1, 1).0, [0, 0, 0], "no surface: black");
+    let centre = img.get_pixel(20, 20).0;
+    let want =
+        ramp(6830.0 / 10000.0 * (2.0f64 * 2.0 / (2.0 * 2.0 + 2.0 * 0.075f64.powi(2))).powf(1.5));
+    for c in 0..3 {
+        assert!(
+            (centre[c] as i32 - want[c] as i32).abs() <= 3,
+            "centre {centre:?} vs {want:?}"
+        );
+    }
 }

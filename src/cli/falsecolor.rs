@@ -6,14 +6,18 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 
 use twopass::base::image::Image;
-use twopass::output::falsecolor::{self, Scale};
+use twopass::base::progress::Progress;
+use twopass::output::falsecolor::{self, Quantity, Scale};
+use twopass::render::postprocess::{Postprocess, RenderReport};
+use twopass::Camera;
 
 use crate::{FalseColorArg, ScaleArgs};
 
-/// A checked false-colour request: the scale, or the decades of an
-/// automatic one.
+/// A checked false-colour request: what it shows, the scale, or the
+/// decades of an automatic one.
 #[derive(Debug, Clone, Copy)]
 pub struct Plan {
+    quantity: Quantity,
     scale: Option<Scale>,
     decades: Option<f64>,
 }
@@ -27,10 +31,10 @@ pub fn prepare(q: Option<FalseColorArg>, s: &ScaleArgs, output: &Path) -> Result
         }
         return Ok(None);
     };
+    let mut plan = scale_plan(s)?;
     if q == FalseColorArg::Illuminance {
-        bail!("--falsecolor illuminance is not available from `render` yet (it needs the irradiance at each pixel's visible point, not pi L / rho, which is wrong on textured and black surfaces); use --falsecolor luminance, or `twopass illuminance --workplane H --plot plan.png` for lux");
+        plan.quantity = Quantity::Illuminance;
     }
-    let plan = scale_plan(s)?;
     if !is_png(output) {
         bail!("{}: --falsecolor writes a .png", output.display());
     }
@@ -49,7 +53,34 @@ pub fn scale_plan(s: &ScaleArgs) -> Result<Plan> {
     // Checks the decades whether or not the top is given.
     Scale::new(1.0, decades)?;
     let scale = s.max.map(|m| Scale::new(m, decades)).transpose()?;
-    Ok(Plan { scale, decades })
+    Ok(Plan {
+        quantity: Quantity::Luminance,
+        scale,
+        decades,
+    })
+}
+
+/// `--falsecolor illuminance` renders the irradiance of the two-pass
+/// solution, one view: not with the path tracer or --diffuse-only.
+pub fn check_renderer(plan: Option<Plan>, pathtrace: bool, diffuse_only: bool) -> Result<()> {
+    if plan.is_some_and(|p| p.quantity == Quantity::Illuminance) && (pathtrace || diffuse_only) {
+        bail!("--falsecolor illuminance renders the irradiance of the two-pass solution at each pixel: not with --method pathtrace or --diffuse-only (use --falsecolor luminance there)");
+    }
+    Ok(())
+}
+
+/// The view's image for `plan`: the irradiance at each pixel
+/// (`Postprocess::render_irradiance`) for illuminance, else the render.
+pub fn render(
+    post: &Postprocess,
+    camera: &Camera,
+    plan: Option<Plan>,
+    progress: &dyn Progress,
+) -> twopass::Result<(Image, RenderReport)> {
+    match plan {
+        Some(p) if p.quantity == Quantity::Illuminance => post.render_irradiance(camera, progress),
+        _ => post.render(camera, progress),
+    }
 }
 
 impl Plan {
@@ -75,19 +106,32 @@ pub fn write(
             .write(output, exposure)
             .with_context(|| format!("cannot write {}", output.display()));
     };
-    let (canvas, _, scale) = falsecolor::luminance_picture(image, plan.scale, plan.decades)?;
+    let (canvas, _, scale) = match plan.quantity {
+        Quantity::Luminance => falsecolor::luminance_picture(image, plan.scale, plan.decades)?,
+        Quantity::Illuminance => falsecolor::illuminance_picture(image, plan.scale, plan.decades)?,
+    };
     canvas
         .write_png(output)
         .with_context(|| format!("cannot write {}", output.display()))?;
     if !quiet {
         eprintln!(
-            "{}: luminance in false colour, {}..{} cd/m2{}",
+            "{}: {} in false colour, {}..{} {}{}{}",
             output.display(),
+            match plan.quantity {
+                Quantity::Luminance => "luminance",
+                Quantity::Illuminance => "illuminance",
+            },
             scale.max() / 10f64.powf(scale.decades().unwrap_or(f64::INFINITY)),
             scale.max(),
+            plan.quantity.unit(),
             scale
                 .decades()
-                .map_or(String::new(), |d| format!(", log over {d} decades"))
+                .map_or(String::new(), |d| format!(", log over {d} decades")),
+            if plan.quantity == Quantity::Illuminance {
+                " (black: no surface)"
+            } else {
+                ""
+            }
         );
     }
     Ok(())

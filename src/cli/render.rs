@@ -104,6 +104,8 @@ pub fn render(a: &RenderArgs, progress: &Bar, quiet: bool) -> Result<()> {
     if falsecolor.is_some() && a.camera_path.is_some() {
         bail!("--falsecolor renders one view, not a --camera-path");
     }
+    let pathtrace = a.method == MethodArg::Pathtrace;
+    super::falsecolor::check_renderer(falsecolor, pathtrace, a.diffuse_only)?;
     if a.method == MethodArg::Pathtrace {
         let camera = camera.expect("a single view");
         let out = (output.as_path(), falsecolor);
@@ -158,7 +160,7 @@ fn render_view(
         };
         (image, rr)
     } else {
-        post.render(camera, progress)?
+        super::falsecolor::render(post, camera, falsecolor, progress)?
     };
     let t_write = Instant::now();
     super::falsecolor::write(&image, output, settings.render.exposure, falsecolor, quiet)?;

@@ -1,5 +1,6 @@
 //! False-colour pictures people read (issue 20, item 5): a rendered
-//! image's luminance (cd/m2), or a sensor grid's illuminance (lux), mapped
+//! image's luminance (cd/m2), an irradiance image's illuminance (lux,
+//! `render --falsecolor illuminance`), or a sensor grid's, mapped
 //! to a colour ramp with a legend beside it, as Radiance's `falsecolor`
 //! (Ward; Larson and Shakespeare, *Rendering with Radiance*, ch. 10)
 //! does for its pictures.
@@ -12,7 +13,8 @@
 //! - [`canvas`]: the 8-bit picture and its atomic PNG write.
 //!
 //! Luminance is [`crate::scene::units::luminous`] of each pixel's linear
-//! RGB radiance: 683 lm/W x (0.2126 R + 0.7152 G + 0.0722 B).
+//! RGB radiance: 683 lm/W x (0.2126 R + 0.7152 G + 0.0722 B); illuminance
+//! the same of its irradiance (W m^-2).
 
 pub mod canvas;
 pub mod contour;
@@ -69,16 +71,51 @@ pub fn luminance_picture(
     scale: Option<Scale>,
     decades: Option<f64>,
 ) -> crate::base::error::Result<(Canvas, Layout, Scale)> {
-    let lum = luminance(image);
+    picture(
+        image,
+        &luminance(image),
+        scale,
+        decades,
+        Quantity::Luminance,
+    )
+}
+
+/// An irradiance image's illuminance (lux, [`luminous`] of each pixel's
+/// W m^-2, `Postprocess::render_irradiance`) in false colour with the
+/// legend in lux. Pixels that are not finite (NaN: they see no surface,
+/// the sky or the back of a one-sided surface) are drawn black, not in
+/// the ramp's bottom colour (0 lux is viridis' dark violet), and left out
+/// of the automatic scale.
+pub fn illuminance_picture(
+    image: &Image,
+    scale: Option<Scale>,
+    decades: Option<f64>,
+) -> crate::base::error::Result<(Canvas, Layout, Scale)> {
+    let lux = luminance(image);
+    picture(image, &lux, scale, decades, Quantity::Illuminance)
+}
+
+/// `values` (one a pixel of `image`) in false colour with the legend of
+/// `quantity`; non-finite illuminance black.
+fn picture(
+    image: &Image,
+    values: &[f64],
+    scale: Option<Scale>,
+    decades: Option<f64>,
+    quantity: Quantity,
+) -> crate::base::error::Result<(Canvas, Layout, Scale)> {
     let scale = match scale {
         Some(s) => s,
-        None => Scale::auto(&lum, decades)?,
+        None => Scale::auto(values, decades)?,
     };
     let mut body = Canvas::new(image.width(), image.height(), [0; 3]);
-    for (i, &l) in lum.iter().enumerate() {
+    for (i, &l) in values.iter().enumerate() {
         let (x, y) = (i as u32 % image.width(), i as u32 / image.width());
-        body.set(x as i64, y as i64, ramp(scale.fraction(l)));
+        // (A luminance picture maps every value, NaN to the bottom.)
+        if l.is_finite() || quantity == Quantity::Luminance {
+            body.set(x as i64, y as i64, ramp(scale.fraction(l)));
+        }
     }
-    let (out, lay) = legend::with_legend(&body, &scale, Quantity::Luminance.unit());
+    let (out, lay) = legend::with_legend(&body, &scale, quantity.unit());
     Ok((out, lay, scale))
 }

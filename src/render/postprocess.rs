@@ -48,6 +48,7 @@ mod direct;
 mod display;
 mod edges;
 mod gather;
+mod irradiance;
 mod primary;
 mod specular;
 
@@ -68,7 +69,8 @@ use crate::visibility::accel::Bvh;
 
 use crate::render::direct::DirectLights;
 use display::DisplayElement;
-use primary::Primary;
+pub use irradiance::{IrradianceSettings, KD_MIN};
+use primary::{Primary, Shading};
 use specular::Specular;
 
 /// How the render went.
@@ -284,13 +286,40 @@ impl<'a> Postprocess<'a> {
         camera: &Camera,
         progress: &dyn Progress,
     ) -> Result<(Image, RenderReport)> {
+        self.render_showing(camera, progress, Shading::Radiance)
+    }
+
+    /// The irradiance H (W m^-2 per band) on the surface seen at each
+    /// pixel of `camera`, as Radiance's `rpict -i`: the same primary
+    /// samples, outline refinement and per-pixel direct light as
+    /// [`Postprocess::render`], each sample showing the irradiance of its
+    /// visible point (`irradiance`: the direct light by shadow rays plus
+    /// `(B_rest - E) / kd`, the gather on black surfaces) instead of the
+    /// radiance leaving it; no specular part (H does not depend on it).
+    /// A pixel is the mean over its samples that see the front of a
+    /// surface; one that sees none (only the sky, or backs of one-sided
+    /// surfaces) is NaN in every band: no surface, no value.
+    pub fn render_irradiance(
+        &self,
+        camera: &Camera,
+        progress: &dyn Progress,
+    ) -> Result<(Image, RenderReport)> {
+        self.render_showing(camera, progress, Shading::Irradiance)
+    }
+
+    fn render_showing(
+        &self,
+        camera: &Camera,
+        progress: &dyn Progress,
+        shading: Shading,
+    ) -> Result<(Image, RenderReport)> {
         camera.validate(&crate::base::error::Location::file(""))?;
         let t0 = Instant::now();
         self.frusta.store(0, Ordering::Relaxed);
         self.frustum_rays.store(0, Ordering::Relaxed);
         self.specular_nanos.store(0, Ordering::Relaxed);
         let view = camera.view();
-        let primary = Primary::new(self, view);
+        let primary = Primary::new(self, view).showing(shading);
         let settings = &self.settings;
         let s = grid_side(settings.spp).unwrap_or(1);
         let (w, h) = (camera.width, camera.height);

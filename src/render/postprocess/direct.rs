@@ -130,10 +130,55 @@ impl Postprocess<'_> {
         k: u32,
         tally: &mut Tally,
     ) -> Rgb {
+        if self.pixel_direct.is_none() {
+            return Rgb::BLACK;
+        }
+        let mesh = self.solution.mesh();
+        let h = self.direct_sum(el, p, w, plan, k, tally);
+        let kd = match el.textured {
+            true => mesh
+                .uv_at(e as usize, w)
+                .map(|uv| mesh.material_of(e as usize).kd_at(uv))
+                .unwrap_or_else(|| mesh.reflectance(e as usize)),
+            false => mesh.reflectance(e as usize),
+        };
+        kd * h * (std::f32::consts::FRAC_1_PI / plan.r as f32)
+    }
+
+    /// The direct irradiance at `p` of `el` (corner weights `w`): the
+    /// mean of carrier `k`'s `plan.r` estimates, what
+    /// [`Postprocess::direct_radiance`] shows times `kd / pi`. Black
+    /// unless the render computes direct light per pixel.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn direct_irradiance_sample(
+        &self,
+        el: &DisplayElement,
+        p: Vec3,
+        w: &[f32; 4],
+        plan: &DirectPlan,
+        k: u32,
+        tally: &mut Tally,
+    ) -> Rgb {
+        if self.pixel_direct.is_none() {
+            return Rgb::BLACK;
+        }
+        self.direct_sum(el, p, w, plan, k, tally) * (1.0 / plan.r as f32)
+    }
+
+    /// The sum of carrier `k`'s `plan.r` direct irradiance estimates at
+    /// `p` of `el` (the render computes direct light per pixel).
+    fn direct_sum(
+        &self,
+        el: &DisplayElement,
+        p: Vec3,
+        w: &[f32; 4],
+        plan: &DirectPlan,
+        k: u32,
+        tally: &mut Tally,
+    ) -> Rgb {
         let Some((lights, _)) = &self.pixel_direct else {
             return Rgb::BLACK;
         };
-        let mesh = self.solution.mesh();
         let ng = el.normal;
         let ns = self.shading_normal(el, w);
         let at = DirectPoint {
@@ -143,15 +188,7 @@ impl Postprocess<'_> {
             ns,
         };
         let numbers = |i| plan.numbers(k, i);
-        let h = lights.irradiance_sum(mesh, self, &at, plan.r, numbers, tally);
-        let kd = match el.textured {
-            true => mesh
-                .uv_at(e as usize, w)
-                .map(|uv| mesh.material_of(e as usize).kd_at(uv))
-                .unwrap_or_else(|| mesh.reflectance(e as usize)),
-            false => mesh.reflectance(e as usize),
-        };
-        kd * h * (std::f32::consts::FRAC_1_PI / plan.r as f32)
+        lights.irradiance_sum(self.solution.mesh(), self, &at, plan.r, numbers, tally)
     }
 
     /// The direct irradiance at surface point `p` (geometric normal `ng`,

@@ -67,10 +67,26 @@ pub(super) struct SampleHit {
     weights: [f32; 4],
 }
 
+/// What a sample shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Shading {
+    /// The radiance leaving the visible surface towards the eye.
+    Radiance,
+    /// The irradiance falling on the visible surface
+    /// ([`Postprocess::render_irradiance`]).
+    Irradiance,
+}
+
+/// Gather rays per sample for the irradiance of a surface whose
+/// reflectance holds no trace of it (`irradiance::KD_MIN`): 16 samples a
+/// pixel make 256 rays, `analysis`'s default per sensor.
+const BLACK_GATHER_RAYS: u32 = 16;
+
 /// Primary visibility of one view: the z-buffered image samples.
 pub(super) struct Primary<'p, 'a> {
     post: &'p Postprocess<'a>,
     view: View,
+    shading: Shading,
     /// Mesh vertices in view coordinates.
     view_positions: Vec<Vec3>,
     /// Item drawn for each element: its index, BACK, or NO_ITEM (skipped).
@@ -102,10 +118,16 @@ impl<'p, 'a> Primary<'p, 'a> {
         Primary {
             post,
             view,
+            shading: Shading::Radiance,
             view_positions,
             items,
             near: mesh.diagonal() * 1e-6,
         }
+    }
+
+    /// The same view showing `shading`.
+    pub(super) fn showing(self, shading: Shading) -> Primary<'p, 'a> {
+        Primary { shading, ..self }
     }
 
     pub(super) fn window(&self) -> Window {
@@ -328,10 +350,15 @@ impl<'p, 'a> Primary<'p, 'a> {
     /// estimates scatter about it).
     fn direct_part(&self, plan: &DirectPlan, carriers: &[(SampleHit, u32)]) -> Rgb {
         let post = self.post;
+        let irradiance = self.shading == Shading::Irradiance;
         let pass = |plan: &DirectPlan, tally: &mut Tally| {
             carriers.iter().fold(Rgb::BLACK, |acc, (h, k)| {
                 let el = &post.elements[h.element as usize];
-                acc + post.direct_radiance(h.element, el, h.point, &h.weights, plan, *k, tally)
+                acc + if irradiance {
+                    post.direct_irradiance_sample(el, h.point, &h.weights, plan, *k, tally)
+                } else {
+                    post.direct_radiance(h.element, el, h.point, &h.weights, plan, *k, tally)
+                }
             })
         };
         let mut tally = Tally::default();
@@ -348,7 +375,9 @@ impl<'p, 'a> Primary<'p, 'a> {
     /// Mean radiance of the `s x s` samples at `(x0, y0)` in `buf` (image
     /// pixel `pixel`), the numbers of those that see an emitter and that
     /// see the (non-black) sky, and the sample count; `glossy` is scratch
-    /// space.
+    /// space. Showing irradiance: the mean irradiance over the samples
+    /// that see the front of a surface (no specular part), NaN where none
+    /// does.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn shade_block(
         &self,
@@ -365,7 +394,9 @@ impl<'p, 'a> Primary<'p, 'a> {
         let mut emitters = 0;
         let mut skies = 0;
         glossy.clear();
-        let specular = post.settings.specular_depth > 0;
+        let irradiance = self.shading == Shading::Irradiance;
+        let mut surfaces = 0u32;
+        let specular = post.settings.specular_depth > 0 && !irradiance;
         let key = hash_u64(post.settings.seed ^ hash_u64(pixel));
         // Direct light at the pixel: estimates on a subset of the samples,
         // each standing for n / m of them.
@@ -386,7 +417,9 @@ impl<'p, 'a> Primary<'p, 'a> {
                     // No surface: the sky (its outlines are refined).
                     let sky = post.sky(dir);
                     if !sky.is_black() {
-                        sum += sky;
+                        if !irradiance {
+                            sum += sky;
+                        }
                         skies += 1;
                     }
                     continue;
@@ -403,7 +436,13 @@ impl<'p, 'a> Primary<'p, 'a> {
                 };
                 let point = self.view.eye + dir * t;
                 let weights = Postprocess::weights(el, point);
-                sum += post.diffuse_rest_with(item, el, &weights);
+                surfaces += 1;
+                sum += if irradiance {
+                    let k = hash_u64(key ^ 0x1bad ^ (((y * s + x) as u64) << 8));
+                    post.rest_or_gathered(item, el, &weights, point, BLACK_GATHER_RAYS, k)
+                } else {
+                    post.diffuse_rest_with(item, el, &weights)
+                };
                 if let Some(k) = plan.and_then(|p| p.carrier(x - x0, y - y0)) {
                     carriers.push((
                         SampleHit {
@@ -455,6 +494,11 @@ impl<'p, 'a> Primary<'p, 'a> {
                 sum += spec * (m as f32 / k as f32);
             }
         }
-        (sum / (s * s) as f32, emitters, skies, s * s)
+        let value = match (irradiance, surfaces) {
+            (false, _) => sum / (s * s) as f32,
+            (true, 0) => Rgb::splat(f32::NAN),
+            (true, n) => sum / n as f32,
+        };
+        (value, emitters, skies, s * s)
     }
 }
