@@ -132,6 +132,17 @@ struct ExportArgs {
     /// Leave the scene's camera out of the glTF (by default a node after the objects' nodes holds it).
     #[arg(long)]
     no_camera: bool,
+    /// What the vertex colours show: the diffuse radiance, or the illuminance (lux) on the surface, in false colour (viridis on --scale/--log; the scale in asset.extras.twopass.illuminance) with the lux in `_ILLUMINANCE` (PLY: `illuminance`).
+    #[arg(long, value_enum, default_value_t = QuantityArg::Radiance)]
+    quantity: QuantityArg,
+    #[command(flatten)]
+    scale: ScaleArgs,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum QuantityArg {
+    Radiance,
+    Illuminance,
 }
 
 #[derive(Args)]

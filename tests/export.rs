@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 
 use export_read::*;
 use twopass::base::progress::Silent;
-use twopass::output::export::{self, ExportOptions};
+use twopass::output::export::{self, ExportOptions, Quantity};
 use twopass::{Image, Scene, Settings, Solution};
 
 /// The Cornell box at 100 mm elements (quick), with its camera.
@@ -404,6 +404,88 @@ fn the_khronos_validator_finds_no_errors() {
         export::write(&path, s, &ExportOptions::default()).unwrap();
         skip::assert_valid_gltf(&validator, &path);
     }
+    // Illuminance exports (COLOR_0 the false colour, _ILLUMINANCE SCALAR,
+    // the scale in asset.extras).
+    let lux = ExportOptions {
+        quantity: Quantity::Illuminance {
+            scale: None,
+            decades: Some(2.0),
+        },
+        ..Default::default()
+    };
+    for (name, s) in [
+        ("cornell-lux.glb", cornell()),
+        ("textured-lux.gltf", textured()),
+    ] {
+        let path = dir.path().join(name);
+        export::write(&path, s, &lux).unwrap();
+        skip::assert_valid_gltf(&validator, &path);
+    }
+}
+
+/// `--quantity illuminance`: a plane of reflectance 0.5 (and 0: the gather
+/// stands in for B / kd) under a point light of I W/sr at height h and a
+/// uniform sky of radiance L has, at every exported vertex, `_ILLUMINANCE`
+/// = 683 (I cos^3 / h^2 + pi L) lux (closed form at the vertex's position),
+/// within 0.2 % (the direct light's shadow ray starts a thousandth of the
+/// way from the vertex to its element's centre), with both preprocesses on
+/// a mesh far too coarse to interpolate the falloff; COLOR_0 is the
+/// false colour of that lux on the scale `asset.extras.twopass.illuminance`
+/// states, and the primitive is untextured white.
+#[test]
+fn illuminance_per_vertex_is_the_closed_form() {
+    let (h, intensity, l) = (2.0f64, 40.0f64, 0.05f64);
+    for kd in [0.5, 0.0] {
+        for method in [
+            twopass::scene::settings::Method::Hemicube,
+            twopass::scene::settings::Method::Raycast,
+        ] {
+            let text = format!(
+                "[materials]\nfloor = {{ kd = {kd} }}\n[mesh]\nmax_patch_size = 1.5\nmax_element_size = 1.5\nadaptive_passes = 0\n\
+                 [[objects]]\nname = \"floor\"\nmaterial = \"floor\"\npolygon = [[-3, 0, -3], [-3, 0, 3], [3, 0, 3], [3, 0, -3]]\n\
+                 [[light]]\nposition = [0, {h}, 0]\nintensity = {intensity}\n[sky]\nradiance = {l}\n"
+            );
+            let mut f = twopass::scene::file::parse(&text, Path::new("lux.toml")).unwrap();
+            f.settings.solver.method = method;
+            f.settings.solver.threshold = 1e-6;
+            let s = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+            let opts = ExportOptions {
+                quantity: Quantity::Illuminance {
+                    scale: Some(10000.0),
+                    decades: None,
+                },
+                ..Default::default()
+            };
+            let (doc, _, nodes) = read_glb(&export::glb(&s, &opts).unwrap());
+            let extras: serde_json::Value =
+                serde_json::from_str(doc.as_json().asset.extras.as_ref().unwrap().get()).unwrap();
+            let e = &extras["twopass"]["illuminance"];
+            assert_eq!(e["scale_max"], 10000.0);
+            assert!(e["scale_decades"].is_null() && e["unit"] == "lux", "{e}");
+            let scale = twopass::output::falsecolor::Scale::new(10000.0, None).unwrap();
+            let (mut worst, mut n) = (0f64, 0);
+            for p in nodes.iter().flat_map(|n| &n.prims) {
+                assert!(p.texture.is_none() && p.base_colour == [1.0; 3]);
+                let lux = p.illuminance.as_ref().expect("an _ILLUMINANCE attribute");
+                for (i, q) in p.positions.iter().enumerate() {
+                    let (u, v) = (q[0] as f64, q[2] as f64);
+                    let cos = h / (h * h + u * u + v * v).sqrt();
+                    let want =
+                        683.0 * (intensity * cos.powi(3) / (h * h) + std::f64::consts::PI * l);
+                    worst = worst.max((lux[i] as f64 - want).abs() / want);
+                    let c = export::gltf::false_colour(&scale, lux[i]);
+                    assert_eq!(p.colours[i], c, "COLOR_0 at {q:?}");
+                    n += 1;
+                }
+            }
+            eprintln!("kd {kd} {method:?}: {n} vertices, worst {worst:.2e}");
+            assert!(n == 25, "{n} vertices");
+            assert!(
+                worst < 2e-3,
+                "kd {kd} {method:?}: _ILLUMINANCE off the closed form by {worst}"
+            );
+        }
+    }
 }
 
 fn twopass(args: &[&std::ffi::OsStr]) -> std::process::Output {
@@ -532,6 +614,40 @@ fn the_export_command_writes_or_fails_cleanly() {
             ],
             "no/such/dir",
         ),
+        (
+            vec![
+                sol.clone().into(),
+                "-o".into(),
+                d.join("x.glb").into(),
+                "--quantity".into(),
+                "illuminance".into(),
+                "--scale".into(),
+                "0".into(),
+            ],
+            "--scale",
+        ),
+        (
+            vec![
+                sol.clone().into(),
+                "-o".into(),
+                d.join("x.glb").into(),
+                "--quantity".into(),
+                "illuminance".into(),
+                "--log".into(),
+                "-2".into(),
+            ],
+            "--log",
+        ),
+        (
+            vec![
+                sol.clone().into(),
+                "-o".into(),
+                d.join("x.glb").into(),
+                "--scale".into(),
+                "100".into(),
+            ],
+            "--quantity illuminance",
+        ),
     ];
     for (args, names) in cases {
         let args: Vec<&std::ffi::OsStr> = std::iter::once("export".as_ref())
@@ -546,6 +662,32 @@ fn the_export_command_writes_or_fails_cleanly() {
         );
         assert_eq!(listing(d), before, "{args:?} left a file");
     }
+    // An illuminance export: the command writes what the library makes.
+    let lux = d.join("lux.glb");
+    let o = twopass(&[
+        "export".as_ref(),
+        sol.as_os_str(),
+        "-o".as_ref(),
+        lux.as_os_str(),
+        "--quantity".as_ref(),
+        "illuminance".as_ref(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success() && err.contains("illuminance (lux)"),
+        "{err}"
+    );
+    let opts = ExportOptions {
+        quantity: Quantity::Illuminance {
+            scale: None,
+            decades: None,
+        },
+        ..Default::default()
+    };
+    assert_eq!(
+        std::fs::read(&lux).unwrap(),
+        export::glb(cornell(), &opts).unwrap()
+    );
     let help = String::from_utf8_lossy(&twopass(&["export".as_ref(), "--help".as_ref()]).stdout)
         .into_owned();
     for word in [

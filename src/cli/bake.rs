@@ -57,6 +57,7 @@ pub fn bake(a: &BakeArgs, progress: &Bar, quiet: bool) -> Result<()> {
             exposure: a.exposure.unwrap_or(ExportOptions::default().exposure),
             camera: !a.no_camera,
             seal: true,
+            ..Default::default()
         },
         seed: 0,
     };

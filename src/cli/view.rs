@@ -113,6 +113,7 @@ fn bake(solution: &Solution, exposure: f32) -> Result<Vec<u8>> {
         exposure,
         camera: false,
         seal: true,
+        ..Default::default()
     };
     twopass::output::export::glb(solution, &options).context("baking the solution to GLB")
 }

@@ -14,6 +14,8 @@ pub struct Prim {
     pub normals: Vec<[f32; 3]>,
     pub colours: Vec<[f32; 3]>,
     pub radiance: Vec<[f32; 3]>,
+    /// `_ILLUMINANCE` (float SCALAR, lux), when the export has it.
+    pub illuminance: Option<Vec<f32>>,
     pub uvs: Option<Vec<[f32; 2]>>,
     pub triangles: Vec<[u32; 3]>,
     /// The material's base colour factor (RGB) and texture index, and
@@ -61,6 +63,15 @@ fn read_prim(p: &gltf::Primitive, blob: &[u8], raw: &serde_json::Value) -> Prim 
     let radiance: Vec<[f32; 3]> = gltf::accessor::Iter::new(radiance_acc, |_| Some(blob))
         .expect("readable")
         .collect();
+    let illuminance = p
+        .get(&gltf::Semantic::Extras("ILLUMINANCE".into()))
+        .map(|a| {
+            assert_eq!(a.data_type(), gltf::accessor::DataType::F32);
+            assert_eq!(a.dimensions(), gltf::accessor::Dimensions::Scalar);
+            gltf::accessor::Iter::<f32>::new(a, |_| Some(blob))
+                .expect("readable")
+                .collect()
+        });
     let indices: Vec<u32> = r.read_indices().expect("indexed").into_u32().collect();
     assert_eq!(indices.len() % 3, 0);
     let m = p.material();
@@ -74,6 +85,7 @@ fn read_prim(p: &gltf::Primitive, blob: &[u8], raw: &serde_json::Value) -> Prim 
             _ => panic!("COLOR_0 must be float VEC3"),
         },
         radiance,
+        illuminance,
         uvs: r.read_tex_coords(0).map(|t| t.into_f32().collect()),
         triangles: indices.chunks(3).map(|t| [t[0], t[1], t[2]]).collect(),
         base_colour: [f[0], f[1], f[2]],

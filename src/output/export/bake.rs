@@ -69,6 +69,8 @@ pub struct BakedPrimitive {
     /// Outgoing radiance L = B / pi (untextured), or the irradiance part
     /// H / pi (textured), W sr^-1 m^-2, unscaled.
     pub radiance: Vec<[f32; 3]>,
+    /// Illuminance bakes only ([`bake_lux`]): each vertex's lux.
+    pub illuminance: Vec<f32>,
     /// UVs (glTF convention: (0, 0) the image's top-left), textured only.
     pub uvs: Vec<[f32; 2]>,
     /// Triangles, counter-clockwise about the element's surface normal.
@@ -158,6 +160,18 @@ pub fn bake_with(solution: &Solution, with_textures: bool, seal: bool) -> Baked 
     bake_charted(solution, with_textures, seal, None)
 }
 
+/// As [`bake_with`], with each vertex's illuminance taken from `lux`
+/// (one value per mesh vertex; T-junction and fan-centre vertices
+/// interpolated as the radiance is) when given.
+pub fn bake_lux(
+    solution: &Solution,
+    with_textures: bool,
+    seal: bool,
+    lux: Option<&[f32]>,
+) -> Baked {
+    bake_all(solution, with_textures, seal, None, lux)
+}
+
 /// As [`bake_with`], for a light map: with `page_of_surface`, vertices are
 /// not shared between surfaces (each is its own chart), each primitive
 /// holds the surfaces of one atlas page, and each vertex records its
@@ -167,6 +181,16 @@ pub fn bake_charted(
     with_textures: bool,
     seal: bool,
     page_of_surface: Option<&[u32]>,
+) -> Baked {
+    bake_all(solution, with_textures, seal, page_of_surface, None)
+}
+
+fn bake_all(
+    solution: &Solution,
+    with_textures: bool,
+    seal: bool,
+    page_of_surface: Option<&[u32]>,
+    lux: Option<&[f32]>,
 ) -> Baked {
     let mesh = solution.mesh();
     let b = solution.vertex_radiosity();
@@ -221,6 +245,12 @@ pub fn bake_charted(
             let corner_uv = uv.map(|u| u[k]);
             let at = seal.position(mesh, v);
             local[k] = builder.vertex(solution, v, corner_uv, surface.normal, b, at);
+            if let Some(lux) = lux {
+                let p = &mut builder.prim;
+                if p.illuminance.len() < p.positions.len() {
+                    p.illuminance.push(lux[v as usize]);
+                }
+            }
         }
         // The boundary with the T-junctions on it (`seal`).
         let n = ids.len();
@@ -293,6 +323,7 @@ impl Builder {
                 positions: vec![],
                 normals: vec![],
                 radiance: vec![],
+                illuminance: vec![],
                 uvs: vec![],
                 indices: vec![],
                 surfaces: vec![],
@@ -324,6 +355,10 @@ impl Builder {
         q.normals.push(n.to_array());
         let l = lerp3(q.radiance[a], q.radiance[b]);
         q.radiance.push(l);
+        if !q.illuminance.is_empty() {
+            let (ea, eb) = (q.illuminance[a], q.illuminance[b]);
+            q.illuminance.push(ea + (eb - ea) * t);
+        }
         if !q.uvs.is_empty() {
             let (ua, ub) = (q.uvs[a], q.uvs[b]);
             q.uvs
@@ -349,6 +384,14 @@ impl Builder {
             .try_normalize()
             .unwrap_or(Vec3::from(q.normals[corners[0] as usize]));
         let l = mean3(&q.radiance);
+        if !q.illuminance.is_empty() {
+            let e = corners
+                .iter()
+                .map(|&j| q.illuminance[j as usize])
+                .sum::<f32>()
+                / k;
+            q.illuminance.push(e);
+        }
         q.positions.push(pos);
         q.normals.push(n.to_array());
         q.radiance.push(l);

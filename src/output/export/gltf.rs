@@ -9,7 +9,10 @@
 //! [`super::bake`]. Attributes are tightly packed float arrays, each in a
 //! buffer view of its own: `POSITION`, `NORMAL`, `COLOR_0` (the exposed,
 //! clamped radiance), `_RADIANCE` (unscaled) and, on textured primitives,
-//! `TEXCOORD_0`; indices are unsigned 32-bit. Textures are embedded as PNG
+//! `TEXCOORD_0`; an illuminance export (`Quantity::Illuminance`) has
+//! `COLOR_0` the false colour of each vertex's lux and `_ILLUMINANCE`
+//! (float SCALAR) the lux, with the scale in `asset.extras.twopass`
+//! (`illuminance`) for a viewer's legend; indices are unsigned 32-bit. Textures are embedded as PNG
 //! (re-encoded from the decoded texels, sRGB as glTF wants), sampled
 //! bilinearly without mipmaps, as the renderer samples them.
 
@@ -18,6 +21,7 @@ use serde_json::{json, Value};
 use super::bake::{Baked, BakedMaterial, BakedPrimitive, BakedTexture};
 use super::ExportOptions;
 use crate::base::error::{Error, Location, Result};
+use crate::output::falsecolor::{ramp, Scale};
 use crate::scene::texture::Wrap;
 use crate::Solution;
 use glam::{Mat3, Quat, Vec3};
@@ -128,13 +132,14 @@ struct PageMaterials {
 }
 
 /// The document of `baked` (from `solution`, for its camera) under
-/// `options`.
+/// `options`; with `lux`, an illuminance export on that scale.
 pub(super) fn document(
     solution: &Solution,
     baked: &Baked,
     options: &ExportOptions,
+    lux: Option<Scale>,
 ) -> Result<Document> {
-    document_lit(solution, baked, options, &[])
+    document_all(solution, baked, options, &[], lux)
 }
 
 /// As [`document`], with light-map `pages` (empty: none): primitives with
@@ -146,6 +151,16 @@ pub fn document_lit(
     baked: &Baked,
     options: &ExportOptions,
     pages: &[PagePngs],
+) -> Result<Document> {
+    document_all(solution, baked, options, pages, None)
+}
+
+fn document_all(
+    solution: &Solution,
+    baked: &Baked,
+    options: &ExportOptions,
+    pages: &[PagePngs],
+    lux: Option<Scale>,
 ) -> Result<Document> {
     let scale = options.scale();
     let mut buf = Buffers::default();
@@ -166,7 +181,7 @@ pub fn document_lit(
             let prims: Vec<Value> = obj
                 .primitives
                 .iter()
-                .map(|p| primitive(p, scale, &mut buf, &mut materials, &lit))
+                .map(|p| primitive(p, (scale, lux), &mut buf, &mut materials, &lit))
                 .collect();
             node["mesh"] = json!(meshes.len());
             meshes.push(json!({ "name": obj.name, "primitives": prims }));
@@ -204,6 +219,16 @@ pub fn document_lit(
         "materials": materials,
         "buffers": [{ "byteLength": buf.bin.len() }],
     });
+    if let Some(s) = lux {
+        json["asset"]["extras"]["twopass"]["illuminance"] = json!({
+            "unit": "lux",
+            "scale_max": s.max(),
+            "scale_decades": s.decades(),
+            "ramp": "viridis",
+            "COLOR_0": "viridis(t) sRGB-decoded to linear, t = lux / scale_max (linear scale: scale_decades null) or 1 + log10(lux / scale_max) / scale_decades, clamped to [0, 1]",
+            "_ILLUMINANCE": "illuminance on the surface at the vertex, lux (683 lm/W x BT.709 luminance of the irradiance)",
+        });
+    }
     let put = |json: &mut Value, key: &str, v: Vec<Value>| {
         if !v.is_empty() {
             json[key] = Value::Array(v);
@@ -240,22 +265,29 @@ fn unlit_material(name: &str, kd: [f32; 3], texture: Option<usize>) -> Value {
 /// (added to `materials` if textured).
 fn primitive(
     p: &BakedPrimitive,
-    scale: f32,
+    (scale, lux): (f32, Option<Scale>),
     buf: &mut Buffers,
     materials: &mut Vec<Value>,
     lit: &PageMaterials,
 ) -> Value {
-    let colour: Vec<[f32; 3]> = p
-        .radiance
-        .iter()
-        .map(|l| l.map(|v| (v * scale).clamp(0.0, 1.0)))
-        .collect();
+    let colour: Vec<[f32; 3]> = match lux {
+        Some(s) => p.illuminance.iter().map(|&e| false_colour(&s, e)).collect(),
+        None => p
+            .radiance
+            .iter()
+            .map(|l| l.map(|v| (v * scale).clamp(0.0, 1.0)))
+            .collect(),
+    };
     let mut attributes = json!({
         "POSITION": buf.floats(&p.positions, "VEC3", true),
         "NORMAL": buf.floats(&p.normals, "VEC3", false),
         "COLOR_0": buf.floats(&colour, "VEC3", false),
         "_RADIANCE": buf.floats(&p.radiance, "VEC3", false),
     });
+    if lux.is_some() {
+        let e: Vec<[f32; 1]> = p.illuminance.iter().map(|&e| [e]).collect();
+        attributes["_ILLUMINANCE"] = json!(buf.floats(&e, "SCALAR", false));
+    }
     let page = p.page.filter(|_| !p.uv1.is_empty()).map(|g| g as usize);
     if page.is_some() {
         attributes["TEXCOORD_1"] = json!(buf.floats(&p.uv1, "VEC2", false));
@@ -291,6 +323,12 @@ fn primitive(
         "material": material,
         "mode": 4,
     })
+}
+
+/// The linear `COLOR_0` of `lux` on `scale`: the ramp's sRGB colour
+/// decoded.
+pub fn false_colour(scale: &Scale, lux: f32) -> [f32; 3] {
+    ramp(scale.fraction(lux as f64)).map(|c| crate::base::color::srgb_to_linear(c as f32 / 255.0))
 }
 
 /// The light map's reference in a material's extras.

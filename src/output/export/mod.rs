@@ -31,8 +31,27 @@ pub mod seal;
 use std::path::Path;
 
 use crate::base::error::{Error, Location, Result};
+use crate::output::falsecolor::Scale;
 use crate::Solution;
 pub use bake::{bake, Baked};
+
+/// What the vertex colours show.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Quantity {
+    /// The outgoing diffuse radiance (the default; see the module).
+    #[default]
+    Radiance,
+    /// The illuminance (lux) on the surface at each vertex
+    /// ([`crate::render::postprocess::Postprocess::vertex_irradiance`] x
+    /// 683, `scene::units::luminous`): `COLOR_0` its false colour (viridis
+    /// on `scale`, the automatic one when `None`, linear or over
+    /// `decades`), `_ILLUMINANCE` (float SCALAR; PLY `illuminance`) the
+    /// lux; every element baked untextured (H does not show the texture).
+    Illuminance {
+        scale: Option<f64>,
+        decades: Option<f64>,
+    },
+}
 
 /// How to export.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,6 +67,8 @@ pub struct ExportOptions {
     /// ([`seal`]); the default. Off, each element is its own
     /// `corners - 2` triangles (the counts [`bake`] documents).
     pub seal: bool,
+    /// What the vertex colours show ([`Quantity::Radiance`] by default).
+    pub quantity: Quantity,
 }
 
 impl Default for ExportOptions {
@@ -56,6 +77,7 @@ impl Default for ExportOptions {
             exposure: crate::scene::settings::RenderSettings::default().exposure,
             camera: true,
             seal: true,
+            quantity: Quantity::Radiance,
         }
     }
 }
@@ -66,8 +88,28 @@ impl ExportOptions {
         2f32.powf(self.exposure)
     }
 
-    /// A finite exposure within render's range, [-64, 64] stops.
+    /// The false-colour scale of an illuminance export of `lux` (the
+    /// given top, or the automatic one); `None` for radiance.
+    pub fn illuminance_scale(&self, lux: &[f32]) -> Result<Option<Scale>> {
+        let Quantity::Illuminance { scale, decades } = self.quantity else {
+            return Ok(None);
+        };
+        match scale {
+            Some(m) => Scale::new(m, decades).map(Some),
+            None => {
+                let v: Vec<f64> = lux.iter().map(|&l| l as f64).collect();
+                Scale::auto(&v, decades).map(Some)
+            }
+        }
+    }
+
+    /// A finite exposure within render's range, [-64, 64] stops; an
+    /// illuminance scale's top and decades as `render --falsecolor` takes
+    /// them.
     pub fn validate(&self) -> Result<()> {
+        if let Quantity::Illuminance { scale, decades } = self.quantity {
+            Scale::new(scale.unwrap_or(1.0), decades)?;
+        }
         if !(self.exposure.is_finite() && self.exposure.abs() <= 64.0) {
             return Err(Error::setting(
                 "exposure",
@@ -140,14 +182,48 @@ pub fn encode(
     format: Format,
 ) -> Result<(Vec<u8>, usize, usize)> {
     options.validate()?;
-    // PLY has no textures: it takes every element untextured (B / pi).
-    let baked = bake::bake_with(solution, format != Format::Ply, options.seal);
+    let lux = match options.quantity {
+        Quantity::Radiance => None,
+        Quantity::Illuminance { .. } => Some(vertex_lux(solution)?),
+    };
+    // PLY has no textures: it takes every element untextured (B / pi);
+    // nor does illuminance, which the texture does not change.
+    let textures = format != Format::Ply && lux.is_none();
+    let baked = bake::bake_lux(solution, textures, options.seal, lux.as_deref());
+    let scale = match &lux {
+        Some(_) => {
+            let all: Vec<f32> = baked
+                .primitives()
+                .flat_map(|p| p.illuminance.iter().copied())
+                .collect();
+            options.illuminance_scale(&all)?
+        }
+        None => None,
+    };
     let bytes = match format {
-        Format::Glb => gltf::pack_glb(&gltf::document(solution, &baked, options)?)?,
-        Format::Gltf => gltf::pack_gltf(&gltf::document(solution, &baked, options)?),
-        Format::Ply => ply::encode(&baked, options),
+        Format::Glb => gltf::pack_glb(&gltf::document(solution, &baked, options, scale)?)?,
+        Format::Gltf => gltf::pack_gltf(&gltf::document(solution, &baked, options, scale)?),
+        Format::Ply => ply::encode(&baked, options, scale),
     };
     Ok((bytes, baked.n_vertices(), baked.n_triangles()))
+}
+
+/// The illuminance (lux) at every mesh vertex of `solution`:
+/// [`crate::render::postprocess::Postprocess::vertex_irradiance`] at its
+/// defaults (16 direct estimates, 256 gather rays on black surfaces, as
+/// `twopass illuminance`'s sensors), x 683 by the luminance weights.
+pub fn vertex_lux(solution: &Solution) -> Result<Vec<f32>> {
+    use crate::render::postprocess::{IrradianceSettings, Postprocess};
+    let render = crate::scene::settings::RenderSettings {
+        direct: crate::scene::settings::DirectLighting::Pixel,
+        ..Default::default()
+    };
+    let post = Postprocess::new(solution, &render)?;
+    Ok(post
+        .vertex_irradiance(&IrradianceSettings::default())
+        .into_iter()
+        .map(|h| crate::scene::units::luminous(h) as f32)
+        .collect())
 }
 
 /// Writes the solution to `path` in the format its extension names,

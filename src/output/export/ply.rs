@@ -6,14 +6,18 @@
 //! Vertex: `float x y z nx ny nz`, `uchar red green blue` (the radiance
 //! times 2^exposure, sRGB-encoded as `twopass render`'s PNG output is:
 //! `Image::to_srgb8`), and `float radiance_r radiance_g radiance_b` (the
-//! unscaled radiance L = B / pi). Face: `list uchar int vertex_indices`,
+//! unscaled radiance L = B / pi); an illuminance export has the colours of
+//! each vertex's lux on the false-colour scale (sRGB, as the ramp is) and
+//! `float illuminance` (lux) after them. Face: `list uchar int vertex_indices`,
 //! triangles wound counter-clockwise about their surface's normal.
 
 use super::bake::Baked;
 use super::ExportOptions;
+use crate::output::falsecolor::{ramp, Scale};
 
-/// The PLY bytes of `baked` (baked untextured).
-pub(super) fn encode(baked: &Baked, options: &ExportOptions) -> Vec<u8> {
+/// The PLY bytes of `baked` (baked untextured); with `lux`, an
+/// illuminance export on that scale.
+pub(super) fn encode(baked: &Baked, options: &ExportOptions, lux: Option<Scale>) -> Vec<u8> {
     let scale = options.scale();
     let (nv, nf) = (baked.n_vertices(), baked.n_triangles());
     let mut header = String::from("ply\nformat binary_little_endian 1.0\n");
@@ -42,6 +46,17 @@ pub(super) fn encode(baked: &Baked, options: &ExportOptions) -> Vec<u8> {
     for p in ["radiance_r", "radiance_g", "radiance_b"] {
         header += &format!("property float {p}\n");
     }
+    if let Some(s) = &lux {
+        header = header.replace(
+            "comment red green blue: sRGB of radiance",
+            &format!(
+                "comment red green blue: viridis of illuminance (lux) on a scale to {} lux{}, not sRGB of radiance",
+                s.max(),
+                s.decades().map_or(String::new(), |d| format!(" over {d} decades"))
+            ),
+        );
+        header += "property float illuminance\n";
+    }
     header += &format!("element face {nf}\nproperty list uchar int vertex_indices\nend_header\n");
     let mut out = header.into_bytes();
     out.reserve(nv * 39 + nf * 13);
@@ -50,11 +65,19 @@ pub(super) fn encode(baked: &Baked, options: &ExportOptions) -> Vec<u8> {
             for c in p.positions[i].iter().chain(&p.normals[i]) {
                 out.extend_from_slice(&c.to_le_bytes());
             }
-            for c in p.radiance[i] {
-                out.push((crate::base::color::srgb_encode(c * scale) * 255.0 + 0.5) as u8);
+            match &lux {
+                Some(s) => out.extend(ramp(s.fraction(p.illuminance[i] as f64))),
+                None => {
+                    for c in p.radiance[i] {
+                        out.push((crate::base::color::srgb_encode(c * scale) * 255.0 + 0.5) as u8);
+                    }
+                }
             }
             for c in p.radiance[i] {
                 out.extend_from_slice(&c.to_le_bytes());
+            }
+            if lux.is_some() {
+                out.extend_from_slice(&p.illuminance[i].to_le_bytes());
             }
         }
     }
