@@ -701,3 +701,67 @@ fn the_export_command_writes_or_fails_cleanly() {
         assert!(help.contains(word), "help lacks {word}: {help}");
     }
 }
+
+/// The luminaire room (tests/data/lighting/room.toml, grey 0.5, two
+/// downlights): each floor vertex's `_ILLUMINANCE` (away from the walls,
+/// where a sensor's gather grazes them) agrees with `twopass
+/// illuminance`'s sensor lying there (the same direct estimator, the rest
+/// by a 1024-ray gather of the solution instead of B_rest / kd), in the
+/// mean and per vertex, with both preprocesses.
+#[test]
+fn vertex_illuminance_agrees_with_sensors_on_the_surface() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/lighting/room.toml");
+    let f = twopass::scene::file::load(&path).unwrap();
+    for method in [
+        twopass::scene::settings::Method::Hemicube,
+        twopass::scene::settings::Method::Raycast,
+    ] {
+        let mut settings = f.settings.clone();
+        settings.solver.method = method;
+        let s = Solution::compute(&f.scene, &settings, &Silent).unwrap();
+        let opts = ExportOptions {
+            quantity: Quantity::Illuminance {
+                scale: None,
+                decades: None,
+            },
+            seal: false,
+            ..Default::default()
+        };
+        let (_, _, nodes) = read_glb(&export::glb(&s, &opts).unwrap());
+        let (mut sensors, mut baked) = (Vec::new(), Vec::new());
+        for p in nodes.iter().flat_map(|n| &n.prims) {
+            let lux = p.illuminance.as_ref().unwrap();
+            for (i, q) in p.positions.iter().enumerate() {
+                let floor = q[1].abs() < 1e-4 && p.normals[i][1] > 0.99;
+                if floor && (0.3..5.7).contains(&q[0]) && (0.3..3.7).contains(&q[2]) {
+                    sensors.push(twopass::analysis::Sensor {
+                        position: (*q).into(),
+                        direction: [0.0, 1.0, 0.0].into(),
+                    });
+                    baked.push(lux[i] as f64);
+                }
+            }
+        }
+        let ss = twopass::analysis::SensorSettings {
+            gather_rays: 1024,
+            ..Default::default()
+        };
+        let want = twopass::analysis::illuminance(&s, &sensors, &ss).unwrap();
+        let (mut a, mut b, mut worst) = (0.0, 0.0, 0f64);
+        for (e, w) in baked.iter().zip(&want) {
+            a += e;
+            b += w;
+            worst = worst.max((e - w).abs() / w);
+        }
+        let mean = (a - b) / b;
+        eprintln!(
+            "{method:?}: {} floor vertices, baked mean {:.1} lux vs sensors ({mean:+.2e}); worst {worst:.2e}",
+            want.len(),
+            a / want.len() as f64
+        );
+        assert!(want.len() > 100, "{} vertices", want.len());
+        // Measured: -0.07 % / -0.08 % in the mean, 0.21 % / 0.65 % worst.
+        assert!(mean.abs() < 5e-3, "{method:?}: means differ by {mean}");
+        assert!(worst < 0.02, "{method:?}: a vertex differs by {worst}");
+    }
+}

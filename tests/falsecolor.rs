@@ -409,3 +409,69 @@ fn cli_illuminance_picture() {
         );
     }
 }
+
+/// The luminaire room (tests/data/lighting/room.toml: two RAB downlights,
+/// grey 0.5 walls, so most of the floor's light after the first bounce is
+/// interreflected): the floor's illuminance image, seen from above,
+/// agrees with `twopass illuminance`'s sensors lying on the floor at the
+/// pixel centres (direct by the same shadow rays, the rest by a 1024-ray
+/// gather of the solution where the image reads (B_rest - E) / kd), in
+/// the mean and per pixel, with both preprocesses.
+#[test]
+fn the_image_agrees_with_sensors_on_the_surface() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/lighting/room.toml");
+    let mut f = file::load(&path).unwrap();
+    let (w, half, eye_h) = (24u32, 1.8f32, 2.9f32);
+    let vfov = 2.0 * (half / eye_h).atan().to_degrees();
+    f.camera = Some(
+        serde_json::from_value(serde_json::json!({
+            "eye": [3.0, eye_h, 2.0], "target": [3.0, 0.0, 2.0], "up": [0.0, 0.0, -1.0],
+            "vfov_deg": vfov, "width": w, "height": w,
+        }))
+        .unwrap(),
+    );
+    for method in [Method::Hemicube, Method::Raycast] {
+        let mut f = f.clone();
+        f.settings.solver.method = method;
+        let sol = Solution::compute(&f.scene, &f.settings, &Silent).unwrap();
+        f.settings.render.direct_samples = f.settings.render.spp;
+        let post = Postprocess::new(&sol, &f.settings.render).unwrap();
+        let img = post
+            .render_irradiance(f.camera.as_ref().unwrap(), &Silent)
+            .unwrap()
+            .0;
+        let mut sensors = Vec::new();
+        for y in 0..w {
+            for x in 0..w {
+                let u = ((x as f32 + 0.5) / w as f32 * 2.0 - 1.0) * half;
+                let v = ((y as f32 + 0.5) / w as f32 * 2.0 - 1.0) * half;
+                sensors.push(twopass::analysis::Sensor {
+                    position: [3.0 + u, 0.0, 2.0 + v].into(),
+                    direction: [0.0, 1.0, 0.0].into(),
+                });
+            }
+        }
+        let s = twopass::analysis::SensorSettings {
+            gather_rays: 1024,
+            ..Default::default()
+        };
+        let lux = twopass::analysis::illuminance(&sol, &sensors, &s).unwrap();
+        let (mut sum_i, mut sum_s, mut worst) = (0.0, 0.0, 0f64);
+        for (k, &e) in lux.iter().enumerate() {
+            let got = luminous(img.get(k as u32 % w, k as u32 / w));
+            sum_i += got;
+            sum_s += e;
+            worst = worst.max((got - e).abs() / e);
+        }
+        let mean = (sum_i - sum_s) / sum_s;
+        eprintln!(
+            "{method:?}: image mean {:.1} lux, sensors {:.1} lux ({mean:+.2e}); worst pixel {worst:.2e}",
+            sum_i / lux.len() as f64,
+            sum_s / lux.len() as f64
+        );
+        // Measured: -0.09 % / -0.10 % in the mean, 0.25 % / 0.49 % worst.
+        assert!(mean.abs() < 5e-3, "{method:?}: means differ by {mean}");
+        assert!(worst < 0.02, "{method:?}: a pixel differs by {worst}");
+    }
+}
