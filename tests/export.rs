@@ -716,7 +716,7 @@ fn vertex_illuminance_agrees_with_sensors_on_the_surface() {
         twopass::scene::settings::Method::Hemicube,
         twopass::scene::settings::Method::Raycast,
     ] {
-        let mut settings = f.settings.clone();
+        let mut settings = f.settings;
         settings.solver.method = method;
         let s = Solution::compute(&f.scene, &settings, &Silent).unwrap();
         let opts = ExportOptions {
