@@ -765,3 +765,57 @@ fn vertex_illuminance_agrees_with_sensors_on_the_surface() {
         assert!(worst < 0.02, "{method:?}: a vertex differs by {worst}");
     }
 }
+
+/// An illuminance PLY: the header declares `float illuminance` after the
+/// radiance and names the scale; each vertex's lux is the GLB's
+/// `_ILLUMINANCE` (the same bake, the same order) and its colour the
+/// ramp's sRGB code at that lux on the GLB's stated scale.
+#[test]
+fn illuminance_ply_matches_the_glb() {
+    let s = cornell();
+    let opts = ExportOptions {
+        quantity: Quantity::Illuminance {
+            scale: None,
+            decades: Some(2.0),
+        },
+        ..Default::default()
+    };
+    let (doc, _, nodes) = read_glb(&export::glb(s, &opts).unwrap());
+    let extras: serde_json::Value =
+        serde_json::from_str(doc.as_json().asset.extras.as_ref().unwrap().get()).unwrap();
+    let max = extras["twopass"]["illuminance"]["scale_max"]
+        .as_f64()
+        .unwrap();
+    assert_eq!(extras["twopass"]["illuminance"]["scale_decades"], 2.0);
+    let scale = twopass::output::falsecolor::Scale::new(max, Some(2.0)).unwrap();
+    let lux: Vec<f32> = nodes
+        .iter()
+        .flat_map(|n| &n.prims)
+        .flat_map(|p| p.illuminance.clone().unwrap())
+        .collect();
+    let bytes = export::ply(s, &opts).unwrap();
+    let end = b"end_header\n";
+    let at = bytes.windows(end.len()).position(|w| w == end).unwrap() + end.len();
+    let header = String::from_utf8_lossy(&bytes[..at]);
+    assert!(
+        header.contains("property float radiance_b\nproperty float illuminance\n")
+            && header.contains("viridis of illuminance (lux)"),
+        "{header}"
+    );
+    const STRIDE: usize = 24 + 3 + 12 + 4;
+    for (i, &e) in lux.iter().enumerate() {
+        let v = &bytes[at + i * STRIDE..at + (i + 1) * STRIDE];
+        let got = f32::from_le_bytes(v[39..43].try_into().unwrap());
+        assert_eq!(got, e, "vertex {i}");
+        assert_eq!(
+            v[24..27],
+            twopass::output::falsecolor::ramp(scale.fraction(e as f64))
+        );
+    }
+    let nf = nodes
+        .iter()
+        .flat_map(|n| &n.prims)
+        .map(|p| p.triangles.len())
+        .sum::<usize>();
+    assert_eq!(bytes.len(), at + lux.len() * STRIDE + nf * 13);
+}
