@@ -164,6 +164,17 @@ struct ExportArgs {
     /// Leave the scene's camera out of the glTF (by default a node after the objects' nodes holds it).
     #[arg(long)]
     no_camera: bool,
+    /// What the vertex colours show: the diffuse radiance, or the illuminance (lux) on the surface, in false colour (viridis on --scale/--log; the scale in asset.extras.twopass.illuminance) with the lux in `_ILLUMINANCE` (PLY: `illuminance`).
+    #[arg(long, value_enum, default_value_t = QuantityArg::Radiance)]
+    quantity: QuantityArg,
+    #[command(flatten)]
+    scale: ScaleArgs,
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum QuantityArg {
+    Radiance,
+    Illuminance,
 }
 
 #[derive(Args)]
@@ -314,7 +325,7 @@ struct RenderArgs {
     /// Leave these objects out of the image (a cut-away view; they still light the scene and show in reflections).
     #[arg(long, value_delimiter = ',')]
     hide: Vec<String>,
-    /// Write the image's luminance (cd/m2) in false colour with a legend (viridis; a .png) instead of the display image; `illuminance` is not available from `render` yet (use `twopass illuminance --plot`).
+    /// Write a false-colour picture with a legend (viridis; a .png) instead of the display image: `luminance`, the image's cd/m2; `illuminance`, the lux falling on the surface seen at each pixel (as `rpict -i`; black where no surface is seen).
     #[arg(long, value_enum, value_name = "QUANTITY")]
     falsecolor: Option<FalseColorArg>,
     #[command(flatten)]
