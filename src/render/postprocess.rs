@@ -52,6 +52,8 @@ mod irradiance;
 mod primary;
 mod specular;
 
+pub use gather::{GatherHit, GatherRay};
+
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::OnceLock;
 use std::time::Instant;
