@@ -91,6 +91,97 @@ fn the_side_lit_rooms_year_agrees_with_radiance() {
     }
 }
 
+/// Linearity: an hour of the annual result is the point-in-time
+/// `illuminance --weather --time` of that hour (the sun at the middle of
+/// the hour in both), at 4096 gather rays in both; the overcast hour
+/// (03-31, record 12: no sun) differs only by the patches' discretisation
+/// and the two gathers' noise, the intermediate one (03-14, record 13)
+/// also by the sun's interreflected part, which the annual run spreads
+/// over the sun's patch while the point-in-time solve lights the floor
+/// with the sun itself. Bounds on the mean and the per-sensor RMS
+/// relative difference, the measured figures beside each.
+#[test]
+fn an_annual_hour_is_the_point_in_time_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("annual");
+    let (scene, weather, points) = (
+        data("sidelit.toml"),
+        data("chicago_ohare_tmy3.epw"),
+        data("sidelit.pts"),
+    );
+    let args = |extra: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+        v.extend(
+            [
+                scene.to_str().unwrap(),
+                "--weather",
+                weather.to_str().unwrap(),
+                "--points",
+                points.to_str().unwrap(),
+                "--rays",
+                "4096",
+                "-q",
+            ]
+            .iter()
+            .map(|s| s.to_string()),
+        );
+        v
+    };
+    let a: Vec<String> = args(&["annual"])
+        .into_iter()
+        .chain(["-o".into(), out.to_str().unwrap().into()])
+        .collect();
+    let o = twopass(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("illuminance.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    for (label, time, mean_bound, rms_bound) in [
+        // Measured: -0.42 % and 0.76 % RMS.
+        ("03-31 12", "03-31 11:30", 0.01, 0.02),
+        // Measured: -0.21 % and 1.53 % RMS.
+        ("03-14 13", "03-14 12:30", 0.01, 0.04),
+    ] {
+        let col = head
+            .iter()
+            .position(|h| *h == label)
+            .expect("the hour's column");
+        let annual: Vec<f64> = rows.iter().map(|r| r[col].parse().unwrap()).collect();
+        let e = dir.path().join("e.csv");
+        let p: Vec<String> = args(&["illuminance"])
+            .into_iter()
+            .chain([
+                "--time".into(),
+                time.into(),
+                "-o".into(),
+                e.to_str().unwrap().into(),
+            ])
+            .collect();
+        let o = twopass(&p.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let point: Vec<f64> = std::fs::read_to_string(&e)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+            .collect();
+        assert_eq!(point.len(), annual.len());
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        let (ma, mp) = (mean(&annual), mean(&point));
+        let rms = (annual
+            .iter()
+            .zip(&point)
+            .map(|(a, p)| ((a - p) / p).powi(2))
+            .sum::<f64>()
+            / point.len() as f64)
+            .sqrt();
+        eprintln!("{label}: annual mean {ma:.1} lx, point-in-time {mp:.1} lx ({:+.2} %), per-sensor RMS {:.2} %", 100.0 * (ma / mp - 1.0), 100.0 * rms);
+        assert!((ma / mp - 1.0).abs() <= mean_bound, "{label}: {ma} vs {mp}");
+        assert!(rms <= rms_bound, "{label}: RMS {rms}");
+    }
+}
+
 /// Bad flags and files are refused with a reason naming them, before any
 /// work, and nothing is written.
 #[test]

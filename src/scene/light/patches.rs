@@ -253,21 +253,35 @@ impl SkyPatches {
     /// direction towards the sky), by `n x n` stratified directions per
     /// bin, uniform in solid angle: any sky as a sky vector.
     pub fn mean_radiance(&self, f: impl Fn(Vec3) -> f32, n: usize) -> Vec<f32> {
-        (0..self.len())
-            .map(|b| {
-                let mut sum = 0.0f64;
-                for i in 0..n {
-                    for j in 0..n {
-                        let d = self.sample(
-                            b,
-                            (i as f64 + 0.5) / n as f64,
-                            (j as f64 + 0.5) / n as f64,
-                        );
-                        sum += f(d) as f64;
-                    }
+        self.mean_over(&self.sample_directions(n), f)
+    }
+
+    /// The `n x n` stratified directions of every bin, bin after bin (what
+    /// [`SkyPatches::mean_over`] averages over), so a year of skies makes
+    /// them once.
+    pub fn sample_directions(&self, n: usize) -> Vec<Vec3> {
+        let n = n.max(1);
+        let mut out = Vec::with_capacity(self.len() * n * n);
+        for b in 0..self.len() {
+            for i in 0..n {
+                for j in 0..n {
+                    out.push(self.sample(
+                        b,
+                        (i as f64 + 0.5) / n as f64,
+                        (j as f64 + 0.5) / n as f64,
+                    ));
                 }
-                (sum / (n * n) as f64) as f32
-            })
+            }
+        }
+        out
+    }
+
+    /// The mean of `f` over each bin's share of `dirs` (from
+    /// [`SkyPatches::sample_directions`]).
+    pub fn mean_over(&self, dirs: &[Vec3], f: impl Fn(Vec3) -> f32) -> Vec<f32> {
+        let per = (dirs.len() / self.len()).max(1);
+        dirs.chunks(per)
+            .map(|c| (c.iter().map(|&d| f(d) as f64).sum::<f64>() / c.len() as f64) as f32)
             .collect()
     }
 

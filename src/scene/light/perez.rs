@@ -432,13 +432,23 @@ fn samples_per_side(m: u32) -> usize {
 /// unit radiance) multiplies, and differs from the centre value mainly
 /// next to the sun.
 pub fn sky_vector(patches: &SkyPatches, sky: &Sky, sun: Option<&Sun>) -> PatchSky {
+    sky_vector_over(
+        patches,
+        &patches.sample_directions(samples_per_side(patches.m())),
+        sky,
+        sun,
+    )
+}
+
+/// [`sky_vector`] over directions made once (`SkyPatches::sample_directions`).
+fn sky_vector_over(patches: &SkyPatches, dirs: &[Vec3], sky: &Sky, sun: Option<&Sun>) -> PatchSky {
     if sky.uniform_radiance() == Some(Rgb::BLACK) {
         return PatchSky {
             radiance: vec![0.0; patches.len()],
             sun: sun.map(|s| (s.direction, s.irradiance.0[1])),
         };
     }
-    let radiance = patches.mean_radiance(|d| sky.radiance(d).0[1], samples_per_side(patches.m()));
+    let radiance = patches.mean_over(dirs, |d| sky.radiance(d).0[1]);
     PatchSky {
         radiance,
         sun: sun.map(|s| (s.direction, s.irradiance.0[1])),
@@ -460,12 +470,13 @@ pub fn sky_hours(
         north: horizon.north,
         ..*site
     };
+    let dirs = patches.sample_directions(samples_per_side(patches.m()));
     weather
         .records
         .par_iter()
         .map(|r| {
             let (sky, sun) = record_lights(r, &site, horizon.up, middle_of(&r.stamp));
-            (r.stamp, sky_vector(patches, &sky, sun.as_ref()))
+            (r.stamp, sky_vector_over(patches, &dirs, &sky, sun.as_ref()))
         })
         .collect()
 }
