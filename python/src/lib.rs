@@ -1,11 +1,12 @@
 //! `twopass._twopass`, the Python module: a thin layer over the Rust
 //! library, which stays the one implementation. Python sees scenes,
-//! solutions, cameras and view factors; settings go in as keyword
+//! solutions, cameras, view factors and the annual daylight simulation; settings go in as keyword
 //! arguments named as the scene file's keys (`settings`); images and
 //! matrices come out as numpy arrays made from the library's own buffers
 //! (no copy); long work releases the GIL; errors are `twopass.Error` with
 //! the file and line the library names.
 
+mod annual;
 mod camera;
 mod settings;
 mod solution;
@@ -87,10 +88,12 @@ fn _twopass(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solution::Solution>()?;
     m.add_class::<camera::Camera>()?;
     m.add_class::<viewfactors::ViewFactors>()?;
+    m.add_class::<annual::AnnualResult>()?;
     m.add_function(wrap_pyfunction!(solution::load, m)?)?;
     m.add_function(wrap_pyfunction!(solution::load_solution, m)?)?;
     m.add_function(wrap_pyfunction!(camera::load_camera, m)?)?;
     m.add_function(wrap_pyfunction!(camera::load_camera_path, m)?)?;
     m.add_function(wrap_pyfunction!(viewfactors::view_factors, m)?)?;
+    m.add_function(wrap_pyfunction!(annual::annual, m)?)?;
     Ok(())
 }

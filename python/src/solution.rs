@@ -24,7 +24,7 @@ use crate::{settings, OrRaise};
 /// defaults for OBJ and glTF).
 #[pyclass(module = "twopass", frozen)]
 pub struct Scene {
-    input: Input,
+    pub(crate) input: Input,
 }
 
 /// Loads a scene: a `.toml` scene file, a `.gltf`/`.glb` file, a
@@ -184,7 +184,7 @@ fn gather_values(a: &Bound<'_, PyAny>) -> PyResult<Vec<GatherValue>> {
 
 /// The scene's repair warnings on stderr, as the CLI prints them (the
 /// first 20).
-fn twopass_warnings(scene: &twopass::Scene) {
+pub(crate) fn twopass_warnings(scene: &twopass::Scene) {
     for w in scene.warnings().iter().take(20) {
         eprintln!("warning: {w}");
     }

@@ -125,3 +125,51 @@ def test_illuminance_is_the_clis(cli, cornell_tpsol, tmp_path):
         twopass.load_solution(cornell_tpsol).illuminance(points[:, :2], normals[:, :2])
     with pytest.raises(twopass.Error, match="sensor 1"):
         twopass.load_solution(cornell_tpsol).illuminance(points, np.array([[0, 1, 0], [0, 0, 0], [1, 0, 0]], float))
+
+
+DAYLIGHT = ROOT / "tests" / "data" / "daylight"
+
+
+def test_annual_is_the_clis(cli, tmp_path):
+    scene, epw, pts = DAYLIGHT / "sidelit.toml", DAYLIGHT / "chicago_ohare_tmy3.epw", DAYLIGHT / "sidelit.pts"
+    out = tmp_path / "annual"
+    subprocess.run([cli, "annual", scene, "--weather", epw, "--points", pts, "-o", out, "--quiet"], check=True)
+    want = json.loads((out / "metrics.json").read_text())
+    year = twopass.annual(twopass.load(scene), epw, pts, quiet=True)
+    n_hours = want["hours"]
+    assert year.illuminance.shape == year.direct_sun.shape == (100, n_hours)
+    assert year.illuminance.dtype == year.direct_sun.dtype == np.float32
+    assert year.illuminance.flags.c_contiguous and year.direct_sun.flags.c_contiguous
+    for key in ["DA300", "UDI100_2000", "direct_sun_hours", "sDA300_50", "ASE1000_250", "occupied_hours", "blinds"]:
+        assert year.metrics[key] == want[key], key
+    assert year.basis["n_bins"] == want["sky_bins"]
+    lines = (out / "illuminance.csv").read_text().splitlines()
+    assert lines[0].split(",")[4:] == year.hours
+    assert year.hours[0] == "01-01 01"
+    rows = [line.split(",")[4:] for line in lines[1:]]
+    assert rows == [[f"{e:.1f}" for e in row.tolist()] for row in year.illuminance]
+    print(
+        f"annual: {year.illuminance.shape}, sDA300/50 {year.metrics['sDA300_50']} %, "
+        f"ASE1000,250 {year.metrics['ASE1000_250']} %, occupied {year.metrics['occupied_hours']} h, "
+        f"mean {year.illuminance.mean():.1f} lx"
+    )
+    # The sensors as an (n, 6) array and the scene as its path: the same year.
+    again = twopass.annual(scene, epw, np.loadtxt(pts), quiet=True)
+    assert np.array_equal(again.illuminance, year.illuminance)
+    assert np.array_equal(again.direct_sun, year.direct_sun)
+
+
+def test_annual_errors_name_the_file_and_line(tmp_path):
+    scene, epw = DAYLIGHT / "sidelit.toml", DAYLIGHT / "chicago_ohare_tmy3.epw"
+    bad = tmp_path / "bad.pts"
+    bad.write_text("0 1 0 0 1 0\n0 1 0 0 1\n")
+    with pytest.raises(twopass.Error) as e:
+        twopass.annual(scene, epw, bad, quiet=True)
+    assert (e.value.path, e.value.line) == (str(bad), 2)
+    with pytest.raises(twopass.Error) as e:
+        twopass.annual(scene, tmp_path / "missing.epw", DAYLIGHT / "sidelit.pts", quiet=True)
+    assert e.value.path == str(tmp_path / "missing.epw")
+    with pytest.raises(twopass.Error, match="sky_subdivision"):
+        twopass.annual(scene, epw, DAYLIGHT / "sidelit.pts", sky_subdivision=3)
+    with pytest.raises(ValueError, match=r"\(n, 6\)"):
+        twopass.annual(scene, epw, np.zeros((2, 3)))

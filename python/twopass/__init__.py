@@ -14,17 +14,20 @@ Settings are keyword arguments named as the scene file's keys
 (docs/scene-format.md): ``scene.solve(method="raycast", threshold=1e-4)``,
 or a table as a dict: ``solution.render(render={"seed": 2})``. Errors are
 ``twopass.Error``, whose ``path`` and ``line`` name the file at fault.
+``twopass.annual`` runs the annual daylight simulation of ``twopass annual``.
 ``twopass.dask`` spreads camera paths over a Dask cluster or any
 ``concurrent.futures`` executor.
 """
 
 from ._twopass import (
+    AnnualResult,
     Camera,
     Error,
     Scene,
     Solution,
     ViewFactors,
     __version__,
+    annual,
     load,
     load_camera,
     load_camera_path,
@@ -33,12 +36,14 @@ from ._twopass import (
 )
 
 __all__ = [
+    "AnnualResult",
     "Camera",
     "Error",
     "Scene",
     "Solution",
     "ViewFactors",
     "__version__",
+    "annual",
     "load",
     "load_camera",
     "load_camera_path",

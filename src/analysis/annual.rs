@@ -338,6 +338,12 @@ impl Annual {
     pub fn direct_sun(&self, s: usize) -> &[f32] {
         &self.direct_sun[s * self.n_hours..(s + 1) * self.n_hours]
     }
+
+    /// The two matrices, moved out: `(lux, direct_sun)`, sensor-major
+    /// (`n_sensors x n_hours` each), as `from_matrices` takes them.
+    pub fn into_matrices(self) -> (Vec<f32>, Vec<f32>) {
+        (self.lux, self.direct_sun)
+    }
 }
 
 /// `A B^T` for row-major `A` (`m x k`) and `B` (`n x k`): `m x n`,
