@@ -355,7 +355,7 @@ fn the_sun_arrives_by_its_shadow_ray() {
 /// hour's sun (30 deg up, 20 deg west of south): the patch spreads the
 /// sun over 12 x 12 degrees, which moves where its light lands. Measured
 /// over the 20 sensors: the sum of their indirect illuminance 3.1 %
-/// apart, the worst sensor 27 % (bounds 8 % and 40 %).
+/// apart, the worst sensor 27 % (bounds 5 % and 32 %).
 #[test]
 fn the_suns_patch_stands_for_the_sun_indirectly() {
     let (scene, settings) = sidelit(0.5);
@@ -402,7 +402,7 @@ fn the_suns_patch_stands_for_the_sun_indirectly() {
     }
     let mean = (sum_got / sum_want - 1.0).abs();
     eprintln!("sun indirect: mean {mean:.4}, worst {worst:.4}");
-    assert!(mean < 0.08 && worst < 0.40, "mean {mean}, worst {worst}");
+    assert!(mean < 0.05 && worst < 0.32, "mean {mean}, worst {worst}");
 }
 
 /// Metrics of a hand-made matrix: 3 sensors, 10 hours of which 8 are

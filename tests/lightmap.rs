@@ -393,7 +393,8 @@ fn charts_never_share_a_texel_or_its_padding() {
         lm.atlas.charts.len(),
         lm.fill_ratio()
     );
-    assert!(lm.fill_ratio() >= 0.5, "fill {}", lm.fill_ratio());
+    // Above the 0.633 of shelves, so a fall back to them fails.
+    assert!(lm.fill_ratio() >= 0.68, "fill {}", lm.fill_ratio());
 }
 
 /// The Khronos validator on the baked Cornell box and the textured

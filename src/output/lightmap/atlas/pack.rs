@@ -190,6 +190,19 @@ fn best_drop(sky: &[u32], p: &Profile, side: u32) -> Option<(u32, u32, u32)> {
     best
 }
 
+/// The best of a chart's four turns dropped onto `sky`: `(turn, x, y)`.
+fn best_turn(sky: &[u32], turns: &[Profile; 4], side: u32) -> Option<(u32, u32, u32)> {
+    let mut best: Option<((u32, u32, u32), u32)> = None;
+    for (k, p) in turns.iter().enumerate() {
+        if let Some(d) = best_drop(sky, p, side) {
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d, k as u32));
+            }
+        }
+    }
+    best.map(|((_, y, x), k)| (k, x, y))
+}
+
 /// Packs `frames` at `density` into pages of `side` by their profiles:
 /// `None` if one does not fit a page, or (with `one_page`) if they need
 /// more than one.
@@ -226,39 +239,20 @@ pub(super) fn pack(
         frames.len()
     ];
     for &i in &order {
-        let mut placed = None;
-        for (g, sky) in skies.iter().enumerate() {
-            let mut best: Option<((u32, u32, u32), u32)> = None;
-            for (k, p) in profiles[i].iter().enumerate() {
-                if let Some(d) = best_drop(sky, p, side) {
-                    if best.is_none_or(|b| d < b.0) {
-                        best = Some((d, k as u32));
-                    }
-                }
-            }
-            if let Some(((_, y, x), k)) = best {
-                placed = Some((g, k, x, y));
-                break;
-            }
-        }
-        let (g, k, x, y) = match placed {
+        let placed = skies
+            .iter()
+            .enumerate()
+            .find_map(|(g, sky)| best_turn(sky, &profiles[i], side).map(|b| (g, b)));
+        let (g, (k, x, y)) = match placed {
             Some(p) => p,
             None => {
                 if one_page {
                     return None;
                 }
                 let sky = vec![0; side as usize];
-                let mut best: Option<((u32, u32, u32), u32)> = None;
-                for (k, p) in profiles[i].iter().enumerate() {
-                    if let Some(d) = best_drop(&sky, p, side) {
-                        if best.is_none_or(|b| d < b.0) {
-                            best = Some((d, k as u32));
-                        }
-                    }
-                }
-                let ((_, y, x), k) = best?;
+                let b = best_turn(&sky, &profiles[i], side)?;
                 skies.push(sky);
-                (skies.len() - 1, k, x, y)
+                (skies.len() - 1, b)
             }
         };
         let p = &profiles[i][k as usize];
