@@ -29,9 +29,19 @@
 //! within the patches' discretisation; one lit patch is the solve with
 //! only that patch lit.
 //!
-//! Left out: the sky seen through mirror and filter windows is not binned
-//! by patch (it is reported, [`BasisReport::sky_through_windows`]); the
-//! ray-cast preprocess has no sky basis (refused).
+//! The ray-cast preprocess (a scene whose factors would not fit, or
+//! `--preprocess raycast`) gives the same basis another way
+//! ([`crate::radiosity::raycast::solve_sky_basis`]): the rays that escape
+//! in its cluster transport and in its final gather are binned by patch,
+//! the cluster system is solved once per patch, and the gather is traced
+//! once for every patch. Its representative solution is the ray-cast
+//! point-in-time one under the CIE overcast sky, bitwise (tests in
+//! `tests/raycast_basis.rs`).
+//!
+//! Left out: with the hemi-cube, the sky seen through mirror and filter
+//! windows is not binned by patch (it is reported,
+//! [`BasisReport::sky_through_windows`]; the ray-cast basis follows rays
+//! through windows and bins them where they leave).
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -43,6 +53,7 @@ use crate::base::error::{Error, Result};
 use crate::base::progress::Progress;
 use crate::mesh::Mesh;
 use crate::radiosity::hemicube::{solve_keeping_factors, solve_sky_basis};
+use crate::radiosity::raycast;
 use crate::radiosity::vertex::vertex_radiosity_linear;
 use crate::scene::light::patches::SkyPatches;
 use crate::scene::settings::{Method, Settings, AUTO_HEMICUBE_PAIRS};
@@ -66,7 +77,8 @@ pub struct BasisReport {
     pub max_residual: f64,
     pub unconverged: usize,
     /// The largest factor of an element to sky seen through mirror or
-    /// filter windows, which the basis leaves out (0 without windows).
+    /// filter windows, which the hemi-cube basis leaves out (0 without
+    /// windows, and 0 for the ray-cast basis, which bins those rays).
     pub sky_through_windows: f64,
 }
 
@@ -90,9 +102,10 @@ impl DaylightCoefficients {
     /// The sky basis of `scene` over `patches` (their horizon should be
     /// the scene's): the scene's own lights and emission are left out;
     /// the mesh is built and, as `settings` say, refined under a CIE
-    /// overcast sky. The hemi-cube preprocess only: a scene the settings
-    /// give the ray-cast preprocess (`--preprocess raycast`, or `auto`
-    /// where the factors would not fit) is refused.
+    /// overcast sky. The preprocess is the one the settings pick
+    /// (`auto`: the hemi-cube while its factors fit); the ray-cast one
+    /// refuses adaptive subdivision, as it does for a point-in-time
+    /// solution.
     pub fn compute(
         scene: &Scene,
         settings: &Settings,
@@ -115,15 +128,14 @@ impl DaylightCoefficients {
             m => m,
         };
         if method == Method::Raycast {
-            return Err(Error::setting(
-                "preprocess",
-                "raycast",
-                format!(
-                    "daylight coefficients come from the hemi-cube preprocess only (the ray-cast preprocess has no sky basis yet); this mesh has {} elements x {} patches: use --preprocess hemicube, or larger patches or elements",
-                    mesh.elements().len(),
-                    mesh.patches().len()
-                ),
-            ));
+            return DaylightCoefficients::by_raycast(
+                mesh,
+                settings,
+                t0,
+                seconds_mesh,
+                patches,
+                progress,
+            );
         }
         let n_bins = patches.len();
         let arc = Arc::new(patches);
@@ -171,6 +183,43 @@ impl DaylightCoefficients {
             solution: Solution::from_preprocessed(p),
             patches,
             vertex,
+            report,
+        })
+    }
+
+    /// [`DaylightCoefficients::compute`] by the ray-cast preprocess
+    /// ([`raycast::solve_sky_basis`]: the escaping rays of the transport
+    /// and of the final gather binned by patch, the cluster system solved
+    /// once per patch); its representative solution is the ray-cast
+    /// point-in-time one under the CIE overcast sky, bitwise.
+    fn by_raycast(
+        mesh: Mesh,
+        settings: &Settings,
+        t0: Instant,
+        seconds_mesh: f64,
+        patches: SkyPatches,
+        progress: &dyn Progress,
+    ) -> Result<DaylightCoefficients> {
+        let (p, basis) =
+            raycast::solve_sky_basis(mesh, settings, t0, seconds_mesh, &patches, progress)?;
+        let seconds_preprocess = t0.elapsed().as_secs_f64() - seconds_mesh - basis.seconds_basis;
+        let report = BasisReport {
+            n_bins: basis.n_bins,
+            n_elements: p.mesh.elements().len(),
+            n_vertices: p.mesh.n_vertices(),
+            seconds_mesh,
+            seconds_preprocess,
+            seconds_basis: basis.seconds_basis,
+            max_residual: basis.max_residual,
+            unconverged: basis.unconverged,
+            // Rays pass on through mirror and filter windows and are
+            // binned where they leave: nothing is left out.
+            sky_through_windows: 0.0,
+        };
+        Ok(DaylightCoefficients {
+            solution: Solution::from_preprocessed(p),
+            patches,
+            vertex: basis.vertex,
             report,
         })
     }

@@ -464,7 +464,8 @@ fn the_occupied_year_has_3650_hours() {
 
 /// Bad arguments are errors with a reason, never panics: a sky vector of
 /// the wrong length, flags that do not match the hours, no rays, no
-/// occupied hour, mismatched matrices, and the ray-cast preprocess.
+/// occupied hour, mismatched matrices, and the ray-cast preprocess with
+/// adaptive subdivision.
 #[test]
 fn bad_arguments_are_refused() {
     let (scene, settings) = sidelit(1.0);
@@ -490,8 +491,12 @@ fn bad_arguments_are_refused() {
     assert!(AnnualMetrics::compute(&a, &[false, false]).is_err());
     assert!(Annual::from_matrices(2, 2, vec![0.0; 3], vec![0.0; 3]).is_err());
 
+    // The ray-cast preprocess has a sky basis (tests/raycast_basis.rs),
+    // but not with adaptive subdivision, which it refuses as it does for
+    // a point-in-time solution.
     let mut raycast = settings;
     raycast.solver.method = Method::Raycast;
+    raycast.mesh.adaptive_passes = 1;
     let patches = SkyPatches::tregenza(Horizon::default());
     let e = DaylightCoefficients::compute(&scene, &raycast, patches, &Silent).unwrap_err();
     assert!(e.to_string().contains("hemi-cube"), "{e}");

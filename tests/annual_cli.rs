@@ -102,6 +102,39 @@ fn the_side_lit_rooms_year_agrees_with_radiance() {
 /// relative difference, the measured figures beside each.
 #[test]
 fn an_annual_hour_is_the_point_in_time_result() {
+    an_annual_hour_against_point_in_time(
+        &[],
+        &[
+            // Measured: -0.42 % and 0.76 % RMS.
+            ("03-31 12", "03-31 11:30", 0.01, 0.02),
+            // Measured: -0.21 % and 1.53 % RMS.
+            ("03-14 13", "03-14 12:30", 0.01, 0.04),
+        ],
+    );
+}
+
+/// The same through the ray-cast preprocess's sky basis
+/// (`--preprocess raycast`, both commands): the annual hour against the
+/// point-in-time ray-cast solution, which lights the room with the sun
+/// itself and refines its receivers along the sun patch's edges. The
+/// hemi-cube test's bounds; measured beside each.
+#[test]
+fn an_annual_hour_is_the_point_in_time_result_by_raycast() {
+    an_annual_hour_against_point_in_time(
+        &["--preprocess", "raycast"],
+        &[
+            // Measured: -0.42 % and 0.79 % RMS.
+            ("03-31 12", "03-31 11:30", 0.01, 0.02),
+            // Measured: -0.12 % and 1.87 % RMS.
+            ("03-14 13", "03-14 12:30", 0.01, 0.04),
+        ],
+    );
+}
+
+/// Runs `twopass annual` and `twopass illuminance --time` on the side-lit
+/// room with `flags`, and bounds each of `hours` (annual column, time,
+/// mean bound, per-sensor RMS bound) as the tests above say.
+fn an_annual_hour_against_point_in_time(flags: &[&str], hours: &[(&str, &str, f64, f64)]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("annual");
     let (scene, weather, points) = (
@@ -111,6 +144,7 @@ fn an_annual_hour_is_the_point_in_time_result() {
     );
     let args = |extra: &[&str]| -> Vec<String> {
         let mut v: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+        v.extend(flags.iter().map(|s| s.to_string()));
         v.extend(
             [
                 scene.to_str().unwrap(),
@@ -137,12 +171,7 @@ fn an_annual_hour_is_the_point_in_time_result() {
     let mut lines = csv.lines();
     let head: Vec<&str> = lines.next().unwrap().split(',').collect();
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-    for (label, time, mean_bound, rms_bound) in [
-        // Measured: -0.42 % and 0.76 % RMS.
-        ("03-31 12", "03-31 11:30", 0.01, 0.02),
-        // Measured: -0.21 % and 1.53 % RMS.
-        ("03-14 13", "03-14 12:30", 0.01, 0.04),
-    ] {
+    for &(label, time, mean_bound, rms_bound) in hours {
         let col = head
             .iter()
             .position(|h| *h == label)

@@ -48,16 +48,19 @@ use crate::radiosity::report::{
     MethodReport, PreprocessReport, Preprocessed, RaycastReport, SolveReport,
 };
 use crate::radiosity::tracer::{self, Tracer};
+use crate::scene::light::patches::SkyPatches;
 use crate::scene::settings::{Mode, Settings};
 
 pub mod cluster;
 mod receivers;
 mod refine;
+mod sky_basis;
 mod transport;
 
 use cluster::Clusters;
 pub use receivers::RECEIVER_INSET;
 use receivers::{DirectLight, Field, Receivers};
+pub use sky_basis::{solve_sky_basis, SkyBasis};
 
 /// Emitters are sampled by shadow rays unless they cover more than this
 /// share of the scene's area (a furnace), where the gather finds them well.
@@ -202,8 +205,9 @@ fn run(
     let stages = Stages::new(mesh, settings, started, progress);
     let mut report = stages.report();
     let level = stages.clusters(&mut report);
-    let columns = stages.transport(&level, &mut report);
-    let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
+    let columns = stages.transport(&level, None, &mut report);
+    let (sources, light) = stages.cluster_solve(&level, &columns, &mut report);
+    drop(columns);
     let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
     let refined = stages.refine(&level.tracer, &direct, &mut report);
     let gathered = match gather {
@@ -282,8 +286,9 @@ pub fn gather_range(
     let stages = Stages::new(mesh, settings, Instant::now(), progress);
     let mut report = stages.report();
     let level = stages.clusters(&mut report);
-    let columns = stages.transport(&level, &mut report);
-    let (sources, light) = stages.cluster_solve(&level, columns, &mut report);
+    let columns = stages.transport(&level, None, &mut report);
+    let (sources, light) = stages.cluster_solve(&level, &columns, &mut report);
+    drop(columns);
     let (receivers, direct) = stages.direct_light(&level.tracer, sources.len(), &mut report);
     if range.start > range.end || range.end > receivers.len() {
         return Err(Error::setting(
@@ -367,8 +372,14 @@ impl<'a> Stages<'a> {
         }
     }
 
-    /// The transport between the clusters ([`transport::transport`]).
-    fn transport(&self, level: &ClusterLevel, report: &mut RaycastReport) -> transport::Columns {
+    /// The transport between the clusters ([`transport::transport`]),
+    /// with the sky binned by `patches` if given.
+    fn transport(
+        &self,
+        level: &ClusterLevel,
+        patches: Option<&SkyPatches>,
+        report: &mut RaycastReport,
+    ) -> transport::Columns {
         let t = Instant::now();
         let m = self.settings.raycast.transport_rays;
         let columns = transport::transport(
@@ -378,6 +389,7 @@ impl<'a> Stages<'a> {
             &level.open_area,
             m,
             self.seed,
+            patches,
             self.progress,
         );
         report.transport_rays = level.clusters.len() as u64 * m as u64;
@@ -386,11 +398,11 @@ impl<'a> Stages<'a> {
     }
 
     /// The clusters' light-source irradiance and the cluster solve
-    /// ([`transport::solve`]); the columns are freed within its time.
+    /// ([`transport::solve`]).
     fn cluster_solve(
         &self,
         level: &ClusterLevel,
-        columns: transport::Columns,
+        columns: &transport::Columns,
         report: &mut RaycastReport,
     ) -> (Vec<Rgb>, transport::ClusterLight) {
         // The cluster solve is cheap; leave most of a time limit to the gather.
@@ -403,7 +415,7 @@ impl<'a> Stages<'a> {
         let (tracer, clusters, buried) = (&level.tracer, &level.clusters, &level.buried);
         let sources = transport::cluster_sources(tracer, clusters, buried, self.seed);
         let system = transport::ClusterSystem {
-            columns: &columns,
+            columns,
             clusters,
             open_area: &level.open_area,
             buried,
@@ -412,13 +424,13 @@ impl<'a> Stages<'a> {
         };
         let light = transport::solve(
             &system,
+            &columns.sky,
             &sources,
             &self.settings.solver,
             self.direct_only,
             deadline,
             self.progress,
         );
-        drop(columns);
         report.seconds_solve = t.elapsed().as_secs_f64();
         (sources, light)
     }

@@ -126,6 +126,12 @@ impl Receivers {
         self.element.len()
     }
 
+    /// The element that stands for vertex `v` (its material and side);
+    /// `None` for a vertex no element uses.
+    pub fn element(&self, v: usize) -> Option<usize> {
+        (self.element[v] != u32::MAX).then(|| self.element[v] as usize)
+    }
+
     /// Where vertex `v` receives; `None` for a vertex no element uses.
     pub fn origin(&self, v: usize) -> Option<Vec3> {
         (self.element[v] != u32::MAX).then(|| self.origin[v])
@@ -298,7 +304,7 @@ impl Field<'_> {
     /// the shadow rays did not count, plus kd times the direct light
     /// interpolated there and the cluster's indirect light, plus td times
     /// the light on the other face.
-    fn at(&self, tracer: &Tracer, materials: &Materials, l: &Landing) -> Rgb {
+    pub fn at(&self, tracer: &Tracer, materials: &Materials, l: &Landing) -> Rgb {
         let e = l.element as usize;
         let mut b = Rgb::BLACK;
         if !materials.light[e] || l.through_window {
@@ -339,7 +345,6 @@ pub(super) fn gather(
     let mesh = tracer.mesh;
     let n_v = range.end;
     progress.start("gather", range.len() as u64);
-    let side = (rays as f64).sqrt() as u32;
     let out = range
         .into_par_iter()
         .with_min_len(CHUNK)
@@ -355,38 +360,17 @@ pub(super) fn gather(
                 let c = field.clusters.of(e as usize) as usize;
                 return (field.cluster_indirect[c], false);
             }
-            let frame = Frame::from_normal(mesh.normals()[v]);
-            let mut rng = stream(seed, 0x9a7, v as u64);
-            let (mut sum, mut valid, mut backs) = (Rgb::BLACK, 0u32, 0u32);
             let sky = mesh.lights().sky;
-            for k in 0..rays {
-                let (a, b) = if k < side * side {
-                    (
-                        ((k % side) as f32 + rng.uniform()) / side as f32,
-                        ((k / side) as f32 + rng.uniform()) / side as f32,
-                    )
-                } else {
-                    (rng.uniform(), rng.uniform())
-                };
-                let d = cosine_direction(&frame, a, b);
-                let mut near_back = false;
-                let mut first = true;
-                let escape = tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
-                    if first && l.back {
-                        backs += 1;
-                        near_back = l.t < receivers.near[v];
-                    }
-                    first = false;
-                    if !l.back {
-                        sum += field.at(tracer, materials, &l);
-                    }
-                });
-                valid += !near_back as u32;
+            let mut sum = Rgb::BLACK;
+            let (valid, backs) = gather_at(tracer, receivers, v, rays, seed, |ray| match ray {
+                Ray::Lands(l) => sum += field.at(tracer, materials, l),
                 // An escaping ray sees the sky: B = pi L for the mean.
-                if let (Some((d, w)), Some(sky)) = (escape, sky) {
-                    sum += sky.radiance(d) * w * std::f32::consts::PI;
+                Ray::Escapes(d, w) => {
+                    if let Some(sky) = sky {
+                        sum += sky.radiance(d) * w * std::f32::consts::PI;
+                    }
                 }
-            }
+            });
             (
                 sum * (1.0 / valid.max(1) as f32),
                 backs * 2 > rays || valid == 0,
@@ -395,6 +379,59 @@ pub(super) fn gather(
         .collect();
     progress.finish();
     out
+}
+
+/// Where a gather ray went: onto a front face, or out of the scene (its
+/// last direction and throughput).
+pub(super) enum Ray<'a> {
+    Lands(&'a Landing),
+    Escapes(Vec3, Rgb),
+}
+
+/// Receiver `v`'s `rays` gather rays (cosine-distributed about its
+/// normal, stratified, seeded by `v` alone), each landing on a front face
+/// and each escape given to `visit`. Returns how many rays count (those not starting under
+/// a back beside the receiver) and how many first met a back.
+pub(super) fn gather_at(
+    tracer: &Tracer,
+    receivers: &Receivers,
+    v: usize,
+    rays: u32,
+    seed: u64,
+    mut visit: impl FnMut(Ray),
+) -> (u32, u32) {
+    let frame = Frame::from_normal(tracer.mesh.normals()[v]);
+    let side = (rays as f64).sqrt() as u32;
+    let mut rng = stream(seed, 0x9a7, v as u64);
+    let (mut valid, mut backs) = (0u32, 0u32);
+    for k in 0..rays {
+        let (a, b) = if k < side * side {
+            (
+                ((k % side) as f32 + rng.uniform()) / side as f32,
+                ((k / side) as f32 + rng.uniform()) / side as f32,
+            )
+        } else {
+            (rng.uniform(), rng.uniform())
+        };
+        let d = cosine_direction(&frame, a, b);
+        let mut near_back = false;
+        let mut first = true;
+        let out = tracer.follow(receivers.origin[v], d, rng.uniform(), |l| {
+            if first && l.back {
+                backs += 1;
+                near_back = l.t < receivers.near[v];
+            }
+            first = false;
+            if !l.back {
+                visit(Ray::Lands(&l));
+            }
+        });
+        valid += !near_back as u32;
+        if let Some((d, w)) = out {
+            visit(Ray::Escapes(d, w));
+        }
+    }
+    (valid, backs)
 }
 
 /// Vertex radiosity B = E + kd H + td H(twin) from the irradiance `h` on

@@ -22,14 +22,18 @@ use crate::base::progress::Progress;
 use crate::radiosity::direct_light::at_point;
 use crate::radiosity::report::SolveReport;
 use crate::radiosity::tracer::{cosine_direction, near_distance, stream, Tracer};
+use crate::scene::light::patches::SkyPatches;
 use crate::scene::settings::SolverSettings;
 
 /// Per shooter, `(receiver, F_ij per band)`, and each cluster's
-/// irradiance from the sky its rays that escape see (empty without a sky).
+/// irradiance from the sky its rays that escape see (empty without a sky);
+/// with sky patches, also by patch at unit radiance (`sky_bins[c * n_bins
+/// + b]`, the same rays: [`super::sky_basis`]).
 pub(super) struct Columns {
     start: Vec<usize>,
     entries: Vec<(u32, [f32; 3])>,
     pub sky: Vec<Rgb>,
+    pub sky_bins: Vec<Rgb>,
 }
 
 impl Columns {
@@ -43,7 +47,9 @@ type Row = Vec<(u32, [f32; 3])>;
 
 /// Traces `rays` cosine-distributed rays from the unburied elements of
 /// every cluster (stratified by area) and returns the transport by
-/// reciprocity (see the module doc).
+/// reciprocity (see the module doc); with `patches`, the escaping rays
+/// are binned by the patch they leave through as well.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn transport(
     tracer: &Tracer,
     clusters: &Clusters,
@@ -51,39 +57,50 @@ pub(super) fn transport(
     open_area: &[f64],
     rays: u32,
     seed: u64,
+    patches: Option<&SkyPatches>,
     progress: &dyn Progress,
 ) -> Columns {
     let n_c = clusters.len();
     progress.start("transport", n_c as u64);
     // Rows: what each cluster sees, in fractions of its rays.
     let sky = tracer.mesh.lights().sky;
-    let rows: Vec<(Row, Rgb)> = (0..n_c)
+    let n_bins = patches.map_or(0, |p| p.len());
+    let rows: Vec<(Row, Rgb, Vec<Rgb>)> = (0..n_c)
         .into_par_iter()
         .map(|c| {
             let picks = clusters.area_sampler(c, tracer.mesh, buried);
             progress.advance(1);
             if picks.total() <= 0.0 {
-                return (Vec::new(), Rgb::BLACK);
+                return (Vec::new(), Rgb::BLACK, vec![Rgb::BLACK; n_bins]);
             }
-            trace_row(tracer, clusters, &picks, c, rays, seed)
+            trace_row(tracer, clusters, &picks, c, rays, seed, patches)
         })
         .collect();
     let sky_irradiance = match sky {
         Some(_) => rows.iter().map(|r| r.1).collect(),
         None => Vec::new(),
     };
-    let rows: Vec<Row> = rows.into_iter().map(|r| r.0).collect();
+    let mut sky_bins = Vec::with_capacity(n_c * n_bins);
+    let rows: Vec<Row> = rows
+        .into_iter()
+        .map(|r| {
+            sky_bins.extend(r.2);
+            r.0
+        })
+        .collect();
     progress.finish();
     let (start, entries) = by_reciprocity(&rows, open_area);
     Columns {
         start,
         entries,
         sky: sky_irradiance,
+        sky_bins,
     }
 }
 
-/// Cluster `c`'s row and the sky irradiance its escaping rays see: the
-/// per-cluster work of [`transport`], run in parallel over the clusters.
+/// Cluster `c`'s row, the sky irradiance its escaping rays see and, with
+/// `patches`, that per patch at unit radiance: the per-cluster work of
+/// [`transport`], run in parallel over the clusters.
 fn trace_row(
     tracer: &Tracer,
     clusters: &Clusters,
@@ -91,10 +108,12 @@ fn trace_row(
     c: usize,
     rays: u32,
     seed: u64,
-) -> (Row, Rgb) {
+    patches: Option<&SkyPatches>,
+) -> (Row, Rgb, Vec<Rgb>) {
     let mesh = tracer.mesh;
     let sky = mesh.lights().sky;
     let mut sky_sum = Rgb::BLACK;
+    let mut bins = vec![Rgb::BLACK; patches.map_or(0, |p| p.len())];
     let mut hits: Vec<(u32, [f32; 3])> = Vec::with_capacity(rays as usize);
     let mut rng = stream(seed, 0x7a5, c as u64);
     let mut valid = 0u32;
@@ -118,11 +137,16 @@ fn trace_row(
         valid += !rejected as u32;
         if let (Some((d, w)), Some(sky), false) = (escape, sky, rejected) {
             sky_sum += sky.radiance(d) * w;
+            if let Some(p) = patches {
+                bins[p.bin(d)] += w;
+            }
         }
     }
     let share = 1.0 / valid.max(1) as f32;
     // Cosine-distributed rays: H = pi mean(L).
     let sky_h = sky_sum * (std::f32::consts::PI * share);
+    bins.iter_mut()
+        .for_each(|h| *h *= std::f32::consts::PI * share);
     hits.sort_unstable_by_key(|h| h.0);
     let mut row: Vec<(u32, [f32; 3])> = Vec::new();
     for (to, w) in hits {
@@ -132,7 +156,7 @@ fn trace_row(
             _ => row.push((to, w)),
         }
     }
-    (row, sky_h)
+    (row, sky_h, bins)
 }
 
 /// The rows turned into columns (`start`, `entries`) by reciprocity:
@@ -318,9 +342,12 @@ pub(super) struct ClusterSystem<'a> {
 /// Progressive refinement on the clusters: the sampled emitters' own light
 /// first (the direct light), then sweeps over every cluster with unshot
 /// power until the residual falls below the threshold, the shot cap or
-/// `deadline`; the ambient term fills in what is left if asked.
+/// `deadline`; the ambient term fills in what is left if asked. `sky` is
+/// each cluster's irradiance straight from the sky (`Columns::sky`, or
+/// one patch's `Columns::sky_bins`), `sources` from the light sources.
 pub(super) fn solve(
     system: &ClusterSystem,
+    sky: &[Rgb],
     sources: &[Rgb],
     settings: &SolverSettings,
     direct_only: bool,
@@ -333,7 +360,7 @@ pub(super) fn solve(
         ..Default::default()
     };
     system.check_delivery(&mut report);
-    let input = sh.first_bounce(sources, &lights, direct_only, &mut report);
+    let input = sh.first_bounce(sky, sources, &lights, direct_only, &mut report);
     sh.sweeps(settings, input, deadline, progress, &mut report);
     sh.into_light(settings, report)
 }
@@ -450,13 +477,14 @@ impl Shooter<'_> {
     /// that the residual is measured against.
     fn first_bounce(
         &mut self,
+        sky: &[Rgb],
         sources: &[Rgb],
         lights: &[bool],
         direct_only: bool,
         report: &mut SolveReport,
     ) -> f64 {
-        let (n_c, columns) = (self.unshot.len(), self.columns);
-        self.receive_daylight(&columns.sky, sources, !direct_only, report);
+        let n_c = self.unshot.len();
+        self.receive_daylight(sky, sources, !direct_only, report);
         let input = report.input_power();
         for c in (0..n_c).filter(|&c| lights[c]) {
             self.shoot(c, true, !direct_only);
