@@ -33,7 +33,11 @@ reference's mean).
 
 STATUS (2026-12-20): not validated. The first reference hour (clear)
 gave a mean of 3.2 lx where twopass annual has 1732 lx; the cause is
-not found (see BENCHMARKS.md, "A real scene: Sibenik"), so no
+not verified; the likely one is REF_ARGS's `-aa 0`, which cuts each
+bounce's divisions by the ray weight, so light needing several bounces
+to reach the floor is lost (one sensor, overcast: 0 / 0 / 0.54 lx at
+-ab 1 / 3 / 6 against twopass's 986 lx; BENCHMARKS.md, "A real scene:
+Sibenik"). Use the ambient cache or Mitsuba 3 for the reference. No
 reference file is committed and the two-phase step has not been run.
 """
 
