@@ -680,3 +680,42 @@ fn three_hours_against_radiance() {
         assert!(rel_pct < rel_bound, "{name}: per-sensor RMS {rel_pct} %");
     }
 }
+
+#[test]
+fn runs_of_sensors_in_any_order_give_the_whole_grids_year() {
+    // Issue 23: the year spread over processes in runs of sensors. Each
+    // sensor is seeded by its index in the whole grid, and its year needs
+    // no other sensor, so the runs' rows are the whole grid's, bitwise.
+    let (scene, settings) = sidelit(1.0);
+    let patches = SkyPatches::tregenza(Horizon::default());
+    let overcast = patches.mean_radiance(cie, 4);
+    let dc = DaylightCoefficients::compute(&scene, &settings, patches, &Silent).unwrap();
+    let sensors = room_sensors();
+    let south = Vec3::new(0.2, 0.5f32.sin(), 0.5f32.cos()).normalize();
+    let hours: Vec<(u32, PatchSky)> = (0..4)
+        .map(|h| {
+            let radiance = overcast.iter().map(|l| l * (1.0 + h as f32)).collect();
+            let sun = (h % 2 == 0).then_some((south, 300.0 * h as f32 + 100.0));
+            (h, PatchSky { radiance, sun })
+        })
+        .collect();
+    let (rays, seed) = (64, 11);
+    let c = SensorCoefficients::compute(&dc, &sensors, rays, seed, &Silent).unwrap();
+    let whole = Annual::compute(&dc, &c, &sensors, &hours, &Silent).unwrap();
+    for r in [12..20, 0..5, 5..12, 19..20] {
+        let run = &sensors[r.clone()];
+        let cr = SensorCoefficients::compute_from(&dc, run, r.start, rays, seed, &Silent).unwrap();
+        let year = Annual::compute(&dc, &cr, run, &hours, &Silent).unwrap();
+        for (k, s) in r.clone().enumerate() {
+            assert_eq!(cr.direct(k), c.direct(s), "sensor {s}");
+            assert_eq!(cr.interreflected(k), c.interreflected(s), "sensor {s}");
+            assert_eq!(year.lux(k), whole.lux(s), "sensor {s} of run {r:?}");
+            assert_eq!(year.direct_sun(k), whole.direct_sun(s), "sensor {s}");
+        }
+    }
+    // Seeded by the run instead of the grid, a run's gathers differ.
+    let run = &sensors[5..12];
+    let by_run = SensorCoefficients::compute(&dc, run, rays, seed, &Silent).unwrap();
+    let year = Annual::compute(&dc, &by_run, run, &hours, &Silent).unwrap();
+    assert!((0..run.len()).any(|k| year.lux(k) != whole.lux(5 + k)));
+}

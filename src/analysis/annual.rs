@@ -93,6 +93,22 @@ impl SensorCoefficients {
         seed: u64,
         progress: &dyn Progress,
     ) -> Result<SensorCoefficients> {
+        SensorCoefficients::compute_from(dc, sensors, 0, rays, seed, progress)
+    }
+
+    /// As [`compute`](Self::compute) for a run of a larger grid whose
+    /// first sensor is sensor `first` of the whole: each sensor is seeded
+    /// by its index in the whole grid (`first + i`), so any split into
+    /// runs gives the whole grid's coefficients bitwise (work shared out
+    /// over processes or machines, issue 23).
+    pub fn compute_from(
+        dc: &DaylightCoefficients,
+        sensors: &[Sensor],
+        first: usize,
+        rays: u32,
+        seed: u64,
+        progress: &dyn Progress,
+    ) -> Result<SensorCoefficients> {
         if rays == 0 {
             return Err(Error::setting(
                 "rays",
@@ -108,7 +124,7 @@ impl SensorCoefficients {
             .par_iter()
             .enumerate()
             .map(|(i, q)| {
-                let key = seed ^ (i as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+                let key = seed ^ ((first + i) as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
                 let mut escaped = vec![0u32; nb];
                 let mut inter = vec![Rgb::BLACK; nb];
                 post.gather_with(q.position, q.direction, rays, key, |ray| match ray {

@@ -21,6 +21,8 @@
 
 pub mod exact;
 
+use std::ops::Range;
+
 use serde::Serialize;
 
 use crate::visibility::accel::Bvh;
@@ -166,20 +168,116 @@ impl ViewFactors {
     }
 }
 
-/// Computes the view factors between the scene's objects.
+/// Computes the view factors between the scene's objects: the whole
+/// matrix as one share of rows ([`compute_rows`], [`assemble`]).
 pub fn compute(
     scene: &Scene,
     settings: &ViewFactorSettings,
     progress: &dyn Progress,
 ) -> Result<ViewFactors> {
+    let part = compute_rows(scene, settings, 0..scene.objects().len(), progress)?;
+    assemble(scene, settings, vec![part])
+}
+
+/// What the rows `rows` (surfaces by index) contribute to the matrix, as
+/// [`compute_rows`] finds it; [`assemble`] makes the matrix from shares
+/// that cover every row once, in any order, bitwise equal to
+/// [`compute`]'s (issue 23: rows spread over processes or machines).
+///
+/// A share holds what its rows computed, not the finished rows, because
+/// the rows are coupled: the hemi-cube mode's reciprocity rule mixes
+/// `F_ij` with `F_ji`, and the exact mode integrates each pair of
+/// polygons once for both directions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RowsPart {
+    pub rows: Range<usize>,
+    /// Hemi-cube mode: every surface's area (the front elements'), and the
+    /// rows' factors before the reciprocity rule, `rows.len()` x n,
+    /// row-major. Exact mode: no areas, and for each polygon of the rows'
+    /// surfaces in polygon order, `A_p F_pq` with every later polygon `q`.
+    pub area: Vec<f64>,
+    pub values: Vec<f64>,
+}
+
+/// The share of rows `rows` of the view factors of `scene` (a part of
+/// [`compute`]'s work: the hemi-cubes of the rows' elements, or the exact
+/// integrals of pairs whose first polygon is the rows').
+pub fn compute_rows(
+    scene: &Scene,
+    settings: &ViewFactorSettings,
+    rows: Range<usize>,
+    progress: &dyn Progress,
+) -> Result<RowsPart> {
+    let n = scene.objects().len();
+    if rows.start > rows.end || rows.end > n {
+        return Err(Error::setting(
+            "rows",
+            format!("{}..{}", rows.start, rows.end),
+            format!("the model has {n} surfaces"),
+        ));
+    }
+    match settings.accuracy {
+        Accuracy::Hemicube => {
+            let (area, values) = hemicube(scene, settings, rows.clone(), progress)?;
+            Ok(RowsPart { rows, area, values })
+        }
+        Accuracy::Exact => {
+            let e = Exact::new(scene);
+            let pairs = e.pairs_from(&rows);
+            let values =
+                exact::pair_products(&e.polys, &e.bvh, &pairs, scene.diagonal() as f64, progress);
+            Ok(RowsPart {
+                rows,
+                area: Vec::new(),
+                values,
+            })
+        }
+    }
+}
+
+/// The view-factor matrix of `scene` from shares of rows that cover every
+/// surface once, in any order, made with the same `settings`: bitwise the
+/// matrix [`compute`] gives.
+pub fn assemble(
+    scene: &Scene,
+    settings: &ViewFactorSettings,
+    mut parts: Vec<RowsPart>,
+) -> Result<ViewFactors> {
+    let n = scene.objects().len();
+    if let Some(p) = parts
+        .iter()
+        .find(|p| p.rows.is_empty() && !p.values.is_empty())
+    {
+        return Err(mismatch(p, "it has values but no rows"));
+    }
+    parts.retain(|p| !p.rows.is_empty());
+    parts.sort_by_key(|p| (p.rows.start, p.rows.end));
+    let mut next = 0;
+    for p in &parts {
+        if p.rows.start != next || p.rows.end < p.rows.start {
+            return Err(Error::setting(
+                "rows",
+                format!("{}..{}", p.rows.start, p.rows.end),
+                format!("the shares must cover the {n} surfaces once each (row {next} is next)"),
+            ));
+        }
+        next = p.rows.end;
+    }
+    if next != n {
+        return Err(Error::setting(
+            "rows",
+            next,
+            format!("the shares end at row {next}: the model has {n} surfaces"),
+        ));
+    }
     let (area, f, reciprocity) = match settings.accuracy {
         Accuracy::Hemicube => {
-            let (area, mut f) = hemicube(scene, settings, progress)?;
+            let (area, mut f) = hemicube_matrix(n, &parts)?;
             let r = make_reciprocal(&area, &mut f);
             (area, f, r)
         }
         Accuracy::Exact => {
-            let (area, f) = exact_factors(scene, progress);
+            let (area, f) = Exact::new(scene).matrix(n, &parts)?;
             let r = (
                 0.0,
                 None,
@@ -210,6 +308,33 @@ pub fn compute(
             pair: pair.map(|(i, j): (usize, usize)| (names[i].clone(), names[j].clone())),
         },
     })
+}
+
+/// A share's values that do not fit the model.
+fn mismatch(p: &RowsPart, what: &str) -> Error {
+    Error::setting(
+        "rows",
+        format!("{}..{}", p.rows.start, p.rows.end),
+        format!("{what}: the share was made of another model or with other settings"),
+    )
+}
+
+/// The hemi-cube mode's matrix (before the reciprocity rule) from its
+/// shares, with the areas (every share's).
+fn hemicube_matrix(n: usize, parts: &[RowsPart]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+    let area = parts.first().map(|p| p.area.clone()).unwrap_or_default();
+    let mut f = Vec::with_capacity(n);
+    for p in parts {
+        if p.area != area || area.len() != n {
+            return Err(mismatch(p, "its surface areas differ"));
+        }
+        if p.values.len() != p.rows.len() * n {
+            return Err(mismatch(p, "its factors are not rows x surfaces"));
+        }
+        f.extend(p.values.chunks(n.max(1)).map(|r| r.to_vec()));
+    }
+    f.truncate(n);
+    Ok((area, f))
 }
 
 /// Applies [`RECIPROCITY_RULE`]; returns the largest relative correction,
@@ -244,57 +369,92 @@ fn make_reciprocal(area: &[f64], f: &mut [Vec<f64>]) -> (f64, Option<(usize, usi
     (worst, at, RECIPROCITY_RULE.to_string())
 }
 
-/// The exact mode: areas and factors of the scene's objects.
-fn exact_factors(scene: &Scene, progress: &dyn Progress) -> (Vec<f64>, Vec<Vec<f64>>) {
-    let n = scene.objects().len();
-    let polys: Vec<exact::Poly> = scene
-        .polygons()
-        .iter()
-        .map(|p| exact::Poly::new(&p.vertices))
-        .collect();
-    let owner: Vec<usize> = scene
-        .polygons()
-        .iter()
-        .map(|p| p.object.0 as usize)
-        .collect();
-    let mut tris = Vec::new();
-    let mut ids = Vec::new();
-    for (k, p) in scene.polygons().iter().enumerate() {
-        for t in 1..p.vertices.len().saturating_sub(1) {
-            tris.push([p.vertices[0], p.vertices[t], p.vertices[t + 1]]);
-            ids.push(k as u32);
-        }
-    }
-    let bvh = Bvh::build(&tris, &ids);
-    let m = polys.len() as u32;
-    let pairs: Vec<(u32, u32)> = (0..m)
-        .flat_map(|i| (i + 1..m).map(move |j| (i, j)))
-        .collect();
-    let products = exact::pair_products(&polys, &bvh, &pairs, scene.diagonal() as f64, progress);
-    let mut area = vec![0f64; n];
-    for (p, &o) in polys.iter().zip(&owner) {
-        area[o] += p.area;
-    }
-    let mut f = vec![vec![0f64; n]; n];
-    for (&(i, j), g) in pairs.iter().zip(products) {
-        let (a, b) = (owner[i as usize], owner[j as usize]);
-        f[a][b] += g;
-        f[b][a] += g;
-    }
-    for (i, row) in f.iter_mut().enumerate() {
-        if area[i] > 0.0 {
-            row.iter_mut().for_each(|v| *v /= area[i]);
-        }
-    }
-    (area, f)
+/// The exact mode's polygons (each one of an object: `owner`) and the
+/// ray-casting structure of their triangles.
+struct Exact {
+    polys: Vec<exact::Poly>,
+    owner: Vec<usize>,
+    bvh: Bvh,
 }
 
-/// The hemi-cube mode: areas and factors (not yet reciprocal).
-fn hemicube(
-    scene: &Scene,
-    settings: &ViewFactorSettings,
-    progress: &dyn Progress,
-) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+impl Exact {
+    fn new(scene: &Scene) -> Exact {
+        let polys: Vec<exact::Poly> = scene
+            .polygons()
+            .iter()
+            .map(|p| exact::Poly::new(&p.vertices))
+            .collect();
+        let owner: Vec<usize> = scene
+            .polygons()
+            .iter()
+            .map(|p| p.object.0 as usize)
+            .collect();
+        let mut tris = Vec::new();
+        let mut ids = Vec::new();
+        for (k, p) in scene.polygons().iter().enumerate() {
+            for t in 1..p.vertices.len().saturating_sub(1) {
+                tris.push([p.vertices[0], p.vertices[t], p.vertices[t + 1]]);
+                ids.push(k as u32);
+            }
+        }
+        let bvh = Bvh::build(&tris, &ids);
+        Exact { polys, owner, bvh }
+    }
+
+    /// The pairs `(p, q)`, `p < q`, whose first polygon `p` belongs to a
+    /// surface of `rows`, in order.
+    fn pairs_from(&self, rows: &Range<usize>) -> Vec<(u32, u32)> {
+        let m = self.polys.len() as u32;
+        (0..m)
+            .filter(|&p| rows.contains(&self.owner[p as usize]))
+            .flat_map(|p| (p + 1..m).map(move |q| (p, q)))
+            .collect()
+    }
+
+    /// The areas and factors of the scene's `n` objects from the shares'
+    /// pair integrals, added in the order of all pairs.
+    fn matrix(&self, n: usize, parts: &[RowsPart]) -> Result<(Vec<f64>, Vec<Vec<f64>>)> {
+        let m = self.polys.len();
+        // Each polygon's integrals with the later polygons, from its share.
+        let mut later: Vec<&[f64]> = vec![&[]; m];
+        for part in parts {
+            let mut rest = part.values.as_slice();
+            for p in (0..m).filter(|&p| part.rows.contains(&self.owner[p])) {
+                let k = m - p - 1;
+                if rest.len() < k {
+                    return Err(mismatch(part, "it has too few pair integrals"));
+                }
+                let (mine, tail) = rest.split_at(k);
+                later[p] = mine;
+                rest = tail;
+            }
+            if !rest.is_empty() {
+                return Err(mismatch(part, "it has too many pair integrals"));
+            }
+        }
+        let mut area = vec![0f64; n];
+        for (p, &o) in self.polys.iter().zip(&self.owner) {
+            area[o] += p.area;
+        }
+        let mut f = vec![vec![0f64; n]; n];
+        for (p, values) in later.iter().enumerate() {
+            for (q, &g) in (p + 1..m).zip(values.iter()) {
+                let (a, b) = (self.owner[p], self.owner[q]);
+                f[a][b] += g;
+                f[b][a] += g;
+            }
+        }
+        for (i, row) in f.iter_mut().enumerate() {
+            if area[i] > 0.0 {
+                row.iter_mut().for_each(|v| *v /= area[i]);
+            }
+        }
+        Ok((area, f))
+    }
+}
+
+/// The hemi-cube mode's mesh and hemi-cube settings.
+fn hemicube_mesh(scene: &Scene, settings: &ViewFactorSettings) -> Result<(Mesh, HemicubeSettings)> {
     if !(1..=1024).contains(&settings.subdivisions) {
         return Err(Error::setting(
             "subdivisions",
@@ -343,10 +503,29 @@ fn hemicube(
         m.max_patch_size = Some(f32::MAX);
         m.max_element_size = Some((l / settings.subdivisions as f32).max(f32::MIN_POSITIVE));
     }
-    let mesh = Mesh::build(&scene, &MeshSettings::default())?;
-    let ff = FormFactors::compute(&mesh, &hemicube, Mode::Diffuse, progress);
+    Ok((Mesh::build(&scene, &MeshSettings::default())?, hemicube))
+}
+
+/// The hemi-cube mode: every surface's area and the factors of `rows`
+/// (not yet reciprocal, row-major), from the hemi-cubes of the rows'
+/// front elements; each row's sum runs over its elements in mesh order,
+/// whatever the range.
+fn hemicube(
+    scene: &Scene,
+    settings: &ViewFactorSettings,
+    rows: Range<usize>,
+    progress: &dyn Progress,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (mesh, hemicube) = hemicube_mesh(scene, settings)?;
     let n = scene.objects().len();
-    let mut f = vec![vec![0f64; n]; n];
+    let front: Vec<usize> = (0..mesh.elements().len())
+        .filter(|&e| {
+            let s = mesh.surface_of(e);
+            !s.is_back && rows.contains(&(s.object.0 as usize))
+        })
+        .collect();
+    let factors = FormFactors::element_rows(&mesh, &hemicube, Mode::Diffuse, &front, progress);
+    let mut f = vec![0f64; rows.len() * n];
     let mut area = vec![0f64; n];
     let patch_object: Vec<usize> = mesh
         .patches()
@@ -355,20 +534,21 @@ fn hemicube(
         .collect();
     for (e, el) in mesh.elements().iter().enumerate() {
         let s = mesh.surface_of(e);
-        if s.is_back {
-            continue;
-        }
-        let i = s.object.0 as usize;
-        area[i] += el.area;
-        for &(p, v) in ff.row(e) {
-            f[i][patch_object[p as usize]] += el.area * v as f64;
+        if !s.is_back {
+            area[s.object.0 as usize] += el.area;
         }
     }
-    for i in 0..n {
-        if area[i] > 0.0 {
-            for v in &mut f[i] {
-                *v /= area[i];
-            }
+    for (&e, row) in front.iter().zip(&factors) {
+        let el = &mesh.elements()[e];
+        let i = mesh.surface_of(e).object.0 as usize - rows.start;
+        for &(p, v) in row {
+            f[i * n + patch_object[p as usize]] += el.area * v as f64;
+        }
+    }
+    for (i, row) in f.chunks_mut(n.max(1)).enumerate() {
+        let a = area[rows.start + i];
+        if a > 0.0 {
+            row.iter_mut().for_each(|v| *v /= a);
         }
     }
     Ok((area, f))

@@ -174,72 +174,44 @@ impl FormFactors {
         sky_patches: Option<&Arc<SkyPatches>>,
         progress: &dyn Progress,
     ) -> FormFactors {
-        let occluders = occluders(mesh);
-        let delta = Arc::new(DeltaFormFactors::new(settings.resolution));
-        let near = mesh.diagonal() * 1e-5;
-        let depth = if mode == Mode::Full {
-            settings.mirror_depth
-        } else {
-            0
-        };
-        let mirrors = if depth > 0 {
-            mesh.mirror_surfaces(settings.mirror_spread)
-        } else {
-            Vec::new()
-        };
-        let window_list: Vec<MirrorWindow> = mirrors
-            .iter()
-            .map(|m| MirrorWindow {
-                point: m.point,
-                normal: m.normal,
-                items: m.patches.clone(),
-                reflect: m.reflect,
-            })
-            .collect();
-        let windows = Windows {
-            list: &window_list,
-            depth,
-        };
         let n = mesh.elements().len();
+        let all: Vec<usize> = (0..n).collect();
         let reused =
             |e: usize| previous.and_then(|(ff, origin)| origin[e].map(|o| (ff, o as usize)));
         progress.start("form factors", n as u64);
-        let chunk = 64;
-        let sky = mesh.lights().sky;
-        let results: Vec<Vec<Row>> = (0..n.div_ceil(chunk))
-            .into_par_iter()
-            .map(|c| {
-                let mut hemicube = Hemicube::new(delta.clone());
-                hemicube.set_sky(sky);
-                hemicube.set_sky_patches(sky_patches.cloned());
-                let lo = c * chunk;
-                let hi = (lo + chunk).min(n);
-                let rows = (lo..hi)
-                    .map(|e| match reused(e) {
-                        Some((ff, o)) => ff.reused_row(o),
-                        None => element_row(
-                            mesh,
-                            settings,
-                            &mut hemicube,
-                            &occluders,
-                            &windows,
-                            near,
-                            e,
-                        ),
-                    })
-                    .collect();
-                progress.advance((hi - lo) as u64);
-                rows
-            })
-            .collect();
+        let reuse = |e: usize| reused(e).map(|(ff, o)| ff.reused_row(o));
+        let (results, mirrors) = rows_of(mesh, settings, mode, sky_patches, &all, &reuse, progress);
         progress.finish();
-        let mut ff =
-            FormFactors::assemble(results, n, sky.is_some(), mirrors, mesh.patches().len());
+        let mut ff = FormFactors::assemble(
+            results,
+            n,
+            mesh.lights().sky.is_some(),
+            mirrors,
+            mesh.patches().len(),
+        );
         if sky_patches.is_none() {
             ff.sky_patches_start.clear();
             ff.sky_patches.clear();
         }
         ff
+    }
+
+    /// The factor rows of the listed `elements` alone, each bitwise its
+    /// [`row`](Self::row) in [`compute`](Self::compute) (each hemi-cube's
+    /// rotation is seeded by its element's index): the unit a share of the
+    /// work computes when the rows are spread over processes or machines
+    /// (`viewfactors::compute_rows`, issue 23).
+    pub fn element_rows(
+        mesh: &Mesh,
+        settings: &HemicubeSettings,
+        mode: Mode,
+        elements: &[usize],
+        progress: &dyn Progress,
+    ) -> Vec<Vec<(u32, f32)>> {
+        progress.start("form factors", elements.len() as u64);
+        let (results, _) = rows_of(mesh, settings, mode, None, elements, &|_| None, progress);
+        progress.finish();
+        results.into_iter().flatten().map(|r| r.0).collect()
     }
 
     /// Element `o`'s row as a refinement that left it unchanged copies it.
@@ -413,6 +385,66 @@ impl FormFactors {
         }
         (count, out)
     }
+}
+
+/// The hemi-cube rows of `elements`, in the list's order, in chunks of 64
+/// in parallel (a row `reuse` gives is taken as it is), and the mirror
+/// surfaces the rows' chains refer to.
+fn rows_of(
+    mesh: &Mesh,
+    settings: &HemicubeSettings,
+    mode: Mode,
+    sky_patches: Option<&Arc<SkyPatches>>,
+    elements: &[usize],
+    reuse: &(dyn Fn(usize) -> Option<Row> + Sync),
+    progress: &dyn Progress,
+) -> (Vec<Vec<Row>>, Vec<MirrorSurface>) {
+    let occluders = occluders(mesh);
+    let delta = Arc::new(DeltaFormFactors::new(settings.resolution));
+    let near = mesh.diagonal() * 1e-5;
+    let depth = if mode == Mode::Full {
+        settings.mirror_depth
+    } else {
+        0
+    };
+    let mirrors = if depth > 0 {
+        mesh.mirror_surfaces(settings.mirror_spread)
+    } else {
+        Vec::new()
+    };
+    let window_list: Vec<MirrorWindow> = mirrors
+        .iter()
+        .map(|m| MirrorWindow {
+            point: m.point,
+            normal: m.normal,
+            items: m.patches.clone(),
+            reflect: m.reflect,
+        })
+        .collect();
+    let windows = Windows {
+        list: &window_list,
+        depth,
+    };
+    let sky = mesh.lights().sky;
+    let results: Vec<Vec<Row>> = elements
+        .par_chunks(64)
+        .map(|chunk| {
+            let mut hemicube = Hemicube::new(delta.clone());
+            hemicube.set_sky(sky);
+            hemicube.set_sky_patches(sky_patches.cloned());
+            let rows = chunk
+                .iter()
+                .map(|&e| {
+                    reuse(e).unwrap_or_else(|| {
+                        element_row(mesh, settings, &mut hemicube, &occluders, &windows, near, e)
+                    })
+                })
+                .collect();
+            progress.advance(chunk.len() as u64);
+            rows
+        })
+        .collect();
+    (results, mirrors)
 }
 
 /// A new element's row: its hemi-cube at its centre, turned by a hashed
