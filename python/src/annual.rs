@@ -4,6 +4,13 @@
 //! as sky vectors, their product with the sun's shadow rays, the LM-83
 //! metrics) with the GIL released, and gives the year as numpy arrays
 //! moved from the library's buffers.
+//!
+//! The same steps in shares, for `twopass.dask.annual` (issue 23):
+//! `annual_basis(scene, weather)` is the part every share needs (the sky
+//! basis and the sky vectors), `AnnualBasis.sensors(points, first=)` the
+//! year at a run of sensors (each seeded by its index in the whole grid,
+//! so any split gives the whole grid's rows bitwise), and
+//! `AnnualBasis.result` the metrics of the rows put together.
 
 use std::path::PathBuf;
 
@@ -16,9 +23,12 @@ use twopass::analysis::{parse_points, Sensor};
 use twopass::base::error::Location;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Bar;
+use twopass::daylight::BasisReport;
 use twopass::daylight::DaylightCoefficients;
+use twopass::scene::light::patches::PatchSky;
 use twopass::scene::light::patches::SkyPatches;
 use twopass::scene::light::perez::sky_hours;
+use twopass::scene::weather::RecordStamp;
 use twopass::Error;
 
 use crate::solution::Scene;
@@ -62,6 +72,41 @@ impl AnnualResult {
     #[getter]
     fn basis<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         self.basis.bind(py).clone()
+    }
+
+    /// The result of a grid's year put together from shares
+    /// (`AnnualBasis.sensors`, rows in sensor order): `hours` and `basis`
+    /// as `AnnualBasis` gives them; the metrics over the occupied hours
+    /// (LM-83: the records ending 09:00 through 18:00).
+    #[staticmethod]
+    fn from_year(
+        py: Python<'_>,
+        illuminance: &Bound<'_, PyAny>,
+        direct_sun: &Bound<'_, PyAny>,
+        hours: Vec<String>,
+        basis: &Bound<'_, PyAny>,
+    ) -> PyResult<AnnualResult> {
+        let nh = hours.len();
+        let (ns, lux) = matrix_of(illuminance, "illuminance", nh)?;
+        let (nd, sun) = matrix_of(direct_sun, "direct_sun", nh)?;
+        if ns != nd || ns == 0 {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "illuminance ({ns} sensors) and direct_sun ({nd}) must be the same sensors, at least one"
+            )));
+        }
+        let occupied = hours
+            .iter()
+            .map(|label| {
+                let hour = label.rsplit(' ').next().and_then(|h| h.parse().ok());
+                hour.map(occupied_epw_hour).ok_or_else(|| {
+                    pyo3::exceptions::PyValueError::new_err(format!(
+                        "hour {label:?}: give \"MM-DD HH\" as AnnualBasis.hours has them"
+                    ))
+                })
+            })
+            .collect::<PyResult<Vec<bool>>>()?;
+        let year = Annual::from_matrices(ns, nh, lux, sun).or_raise(py)?;
+        result_of(py, year, &occupied, hours, basis.clone().unbind())
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
@@ -109,42 +154,53 @@ fn sensors(py: Python<'_>, points: &Bound<'_, PyAny>) -> PyResult<Vec<Sensor>> {
     parse_points(&text, &path).or_raise(py)
 }
 
-/// The annual simulation of `twopass annual`: `scene` (a `Scene` or a
-/// scene file) under every hour of `weather` (an EPW or WEA file) at the
-/// sensors `points` (a `.pts` file or an (n, 6) array), `rays` gather rays
-/// a sensor, a Reinhart sky of `sky_subdivision` 1, 2 or 4, the scene's
-/// settings with `settings` over them. GIL released; progress on stderr
-/// unless `quiet`.
-#[pyfunction]
-#[pyo3(signature = (scene, weather, points, *, rays = 1024, seed = 0, sky_subdivision = 1, quiet = false, **settings))]
-#[allow(clippy::too_many_arguments)]
-pub fn annual(
+/// The part of the annual simulation every share of sensors needs: the
+/// scene's sky basis (`DaylightCoefficients`, its report) and the weather
+/// file's year as sky vectors, with the hours' labels and occupancy.
+#[pyclass(module = "twopass", frozen)]
+pub struct AnnualBasis {
+    dc: DaylightCoefficients,
+    hours: Vec<(RecordStamp, PatchSky)>,
+    labels: Vec<String>,
+    occupied: Vec<bool>,
+    report: BasisReport,
+}
+
+fn check_sky_subdivision(py: Python<'_>, sky_subdivision: u32) -> PyResult<()> {
+    if matches!(sky_subdivision, 1 | 2 | 4) {
+        return Ok(());
+    }
+    Err(crate::raise(
+        py,
+        Error::setting(
+            "sky_subdivision",
+            sky_subdivision,
+            "give 1 (Tregenza, 146 bins), 2 (578) or 4 (2306)",
+        ),
+    ))
+}
+
+fn check_rays(py: Python<'_>, rays: u32) -> PyResult<()> {
+    if rays > 0 {
+        return Ok(());
+    }
+    Err(crate::raise(
+        py,
+        Error::setting("rays", 0, "the sensors need at least one gather ray"),
+    ))
+}
+
+/// The sky basis of `scene` (a `Scene` or a scene file) under the year of
+/// `weather`, as `annual` makes it.
+fn basis(
     py: Python<'_>,
     scene: &Bound<'_, PyAny>,
     weather: PathBuf,
-    points: &Bound<'_, PyAny>,
-    rays: u32,
-    seed: u64,
     sky_subdivision: u32,
     quiet: bool,
     settings: Option<&Bound<'_, PyDict>>,
-) -> PyResult<AnnualResult> {
-    if !matches!(sky_subdivision, 1 | 2 | 4) {
-        return Err(crate::raise(
-            py,
-            Error::setting(
-                "sky_subdivision",
-                sky_subdivision,
-                "give 1 (Tregenza, 146 bins), 2 (578) or 4 (2306)",
-            ),
-        ));
-    }
-    if rays == 0 {
-        return Err(crate::raise(
-            py,
-            Error::setting("rays", 0, "the sensors need at least one gather ray"),
-        ));
-    }
+) -> PyResult<AnnualBasis> {
+    check_sky_subdivision(py, sky_subdivision)?;
     let loaded;
     let input = match scene.cast::<Scene>() {
         Ok(s) => &s.get().input,
@@ -154,10 +210,6 @@ pub fn annual(
             &loaded
         }
     };
-    let sensors = sensors(py, points)?;
-    if sensors.is_empty() {
-        return Err(crate::Error::new_err("points: no sensors"));
-    }
     let s = settings::apply(&input.settings, settings, &[])?;
     let scene = &input.scene;
     if !quiet {
@@ -186,34 +238,75 @@ pub fn annual(
         let patches = SkyPatches::reinhart(sky_subdivision, horizon)
             .map_err(|e| Error::setting("sky_subdivision", sky_subdivision, e))?;
         let hours = sky_hours(&weather_data, &site, &patches);
-        let progress = Bar::new(quiet);
-        let dc = DaylightCoefficients::compute(scene, &s, patches, &progress)?;
-        let basis = *dc.report();
-        if basis.sky_through_windows > 0.0 && !quiet {
+        let dc = DaylightCoefficients::compute(scene, &s, patches, &Bar::new(quiet))?;
+        let report = *dc.report();
+        if report.sky_through_windows > 0.0 && !quiet {
             eprintln!(
                 "warning: sky seen through mirror or filter windows (factor up to {:.3}) is left out of the daylight coefficients",
-                basis.sky_through_windows
+                report.sky_through_windows
             );
         }
-        let coeffs = SensorCoefficients::compute(&dc, &sensors, rays, seed, &progress)?;
-        let year = Annual::compute(&dc, &coeffs, &sensors, &hours, &progress)?;
-        let occupied: Vec<bool> = hours
+        let occupied = hours
             .iter()
             .map(|(s, _)| occupied_epw_hour(s.hour))
             .collect();
-        let metrics = AnnualMetrics::compute(&year, &occupied)?;
-        let labels: Vec<String> = hours
+        let labels = hours
             .iter()
             .map(|(s, _)| format!("{:02}-{:02} {:02}", s.month, s.day, s.hour))
             .collect();
-        Ok((year, metrics, labels, basis))
+        Ok(AnnualBasis {
+            dc,
+            hours,
+            labels,
+            occupied,
+            report,
+        })
     };
-    let (year, metrics, hours, basis) = crate::run(py, work).or_raise(py)?;
-    let json = |v: serde_json::Result<serde_json::Value>| {
-        v.map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))
-    };
-    let metrics = settings::from_json(py, &json(serde_json::to_value(&metrics))?)?.unbind();
-    let basis = settings::from_json(py, &json(serde_json::to_value(basis))?)?.unbind();
+    crate::run(py, work).or_raise(py)
+}
+
+impl AnnualBasis {
+    /// The year at `sensors`, the run of the whole grid that starts at
+    /// sensor `first` (GIL released).
+    fn year(
+        &self,
+        py: Python<'_>,
+        sensors: &[Sensor],
+        first: usize,
+        rays: u32,
+        seed: u64,
+        quiet: bool,
+    ) -> PyResult<Annual> {
+        check_rays(py, rays)?;
+        let work = || {
+            let progress = Bar::new(quiet);
+            let c =
+                SensorCoefficients::compute_from(&self.dc, sensors, first, rays, seed, &progress)?;
+            Annual::compute(&self.dc, &c, sensors, &self.hours, &progress)
+        };
+        crate::run(py, work).or_raise(py)
+    }
+
+    /// The result of a whole grid's year.
+    fn finish(&self, py: Python<'_>, year: Annual) -> PyResult<AnnualResult> {
+        let basis = self.basis(py)?.unbind();
+        result_of(py, year, &self.occupied, self.labels.clone(), basis)
+    }
+}
+
+/// The result of a grid's year: its metrics over the `occupied` hours,
+/// the matrices moved into numpy.
+fn result_of(
+    py: Python<'_>,
+    year: Annual,
+    occupied: &[bool],
+    hours: Vec<String>,
+    basis: Py<PyAny>,
+) -> PyResult<AnnualResult> {
+    let metrics = AnnualMetrics::compute(&year, occupied).or_raise(py)?;
+    let metrics = serde_json::to_value(&metrics)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    let metrics = settings::from_json(py, &metrics)?.unbind();
     let (ns, nh) = (year.n_sensors(), year.n_hours());
     let (lux, direct_sun) = year.into_matrices();
     let matrix = |v: Vec<f32>| -> PyResult<Py<PyArray2<f32>>> {
@@ -226,4 +319,139 @@ pub fn annual(
         metrics,
         basis,
     })
+}
+
+/// A (sensors, hours) float32 matrix as the library's sensor-major vector.
+fn matrix_of(a: &Bound<'_, PyAny>, name: &str, n_hours: usize) -> PyResult<(usize, Vec<f32>)> {
+    let a: PyReadonlyArray2<'_, f32> = a.extract()?;
+    let a = a.as_array();
+    if a.ncols() != n_hours {
+        return Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "{name} must be (sensors, {n_hours}) float32, not {:?}",
+            a.shape()
+        )));
+    }
+    Ok((a.nrows(), a.iter().copied().collect()))
+}
+
+#[pymethods]
+impl AnnualBasis {
+    /// The hours as "MM-DD HH" (the weather file's hour ending).
+    #[getter]
+    fn hours(&self) -> Vec<String> {
+        self.labels.clone()
+    }
+
+    /// The sky basis report (as `AnnualResult.basis`).
+    #[getter]
+    fn basis<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(self.report)
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+        settings::from_json(py, &v)
+    }
+
+    /// The year at sensors `start..end` (default: all) of the grid
+    /// `points` (a `.pts` file or an (n, 6) array): `(illuminance,
+    /// direct_sun)`, float32 (end - start, hours), bitwise those rows of
+    /// `annual` over the whole grid with the same `rays` and `seed` (each
+    /// sensor is seeded by its index in the grid).
+    #[pyo3(signature = (points, *, start = 0, end = None, rays = 1024, seed = 0, quiet = true))]
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    fn sensors<'py>(
+        &self,
+        py: Python<'py>,
+        points: &Bound<'py, PyAny>,
+        start: usize,
+        end: Option<usize>,
+        rays: u32,
+        seed: u64,
+        quiet: bool,
+    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<f32>>)> {
+        let grid = sensors(py, points)?;
+        let end = end.unwrap_or(grid.len());
+        if start > end || end > grid.len() {
+            return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                "sensors {start}..{end}: the grid has {}",
+                grid.len()
+            )));
+        }
+        let year = self.year(py, &grid[start..end], start, rays, seed, quiet)?;
+        let (ns, nh) = (year.n_sensors(), year.n_hours());
+        let (lux, direct_sun) = year.into_matrices();
+        Ok((
+            PyArray1::from_vec(py, lux).reshape([ns, nh])?,
+            PyArray1::from_vec(py, direct_sun).reshape([ns, nh])?,
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<twopass.AnnualBasis: {} sky bins x {} hours, {} elements>",
+            self.report.n_bins,
+            self.hours.len(),
+            self.report.n_elements
+        )
+    }
+}
+
+/// The part every share of sensors needs: `scene`'s sky basis under the
+/// year of `weather` (as `annual` makes it), for `AnnualBasis.sensors`.
+#[pyfunction]
+#[pyo3(signature = (scene, weather, *, sky_subdivision = 1, quiet = false, **settings))]
+pub fn annual_basis(
+    py: Python<'_>,
+    scene: &Bound<'_, PyAny>,
+    weather: PathBuf,
+    sky_subdivision: u32,
+    quiet: bool,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<AnnualBasis> {
+    basis(py, scene, weather, sky_subdivision, quiet, settings)
+}
+
+/// The annual simulation of `twopass annual`: `scene` (a `Scene` or a
+/// scene file) under every hour of `weather` (an EPW or WEA file) at the
+/// sensors `points` (a `.pts` file or an (n, 6) array), `rays` gather rays
+/// a sensor, a Reinhart sky of `sky_subdivision` 1, 2 or 4, the scene's
+/// settings with `settings` over them. GIL released; progress on stderr
+/// unless `quiet`.
+#[pyfunction]
+#[pyo3(signature = (scene, weather, points, *, rays = 1024, seed = 0, sky_subdivision = 1, quiet = false, **settings))]
+#[allow(clippy::too_many_arguments)]
+pub fn annual(
+    py: Python<'_>,
+    scene: &Bound<'_, PyAny>,
+    weather: PathBuf,
+    points: &Bound<'_, PyAny>,
+    rays: u32,
+    seed: u64,
+    sky_subdivision: u32,
+    quiet: bool,
+    settings: Option<&Bound<'_, PyDict>>,
+) -> PyResult<AnnualResult> {
+    check_sky_subdivision(py, sky_subdivision)?;
+    check_rays(py, rays)?;
+    let sensors = sensors(py, points)?;
+    if sensors.is_empty() {
+        return Err(crate::Error::new_err("points: no sensors"));
+    }
+    let b = basis(py, scene, weather, sky_subdivision, quiet, settings)?;
+    let year = b.year(py, &sensors, 0, rays, seed, quiet)?;
+    b.finish(py, year)
+}
+
+/// The sensors of a `.pts` file (`x y z dx dy dz` a line, `#` comments)
+/// as an (n, 6) float64 array, the directions made unit as `annual` reads
+/// them; errors name the file and line.
+#[pyfunction]
+pub fn load_points<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let grid = sensors(py, &path.into_pyobject(py)?.into_any())?;
+    let flat: Vec<f64> = grid
+        .iter()
+        .flat_map(|s| {
+            let (p, d) = (s.position, s.direction);
+            [p.x, p.y, p.z, d.x, d.y, d.z].map(f64::from)
+        })
+        .collect();
+    PyArray1::from_vec(py, flat).reshape([grid.len(), 6])
 }

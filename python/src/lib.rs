@@ -89,11 +89,17 @@ fn _twopass(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<camera::Camera>()?;
     m.add_class::<viewfactors::ViewFactors>()?;
     m.add_class::<annual::AnnualResult>()?;
+    m.add_class::<annual::AnnualBasis>()?;
     m.add_function(wrap_pyfunction!(solution::load, m)?)?;
     m.add_function(wrap_pyfunction!(solution::load_solution, m)?)?;
     m.add_function(wrap_pyfunction!(camera::load_camera, m)?)?;
     m.add_function(wrap_pyfunction!(camera::load_camera_path, m)?)?;
     m.add_function(wrap_pyfunction!(viewfactors::view_factors, m)?)?;
+    m.add_function(wrap_pyfunction!(viewfactors::view_factor_rows, m)?)?;
+    m.add_function(wrap_pyfunction!(viewfactors::view_factor_surfaces, m)?)?;
+    m.add_function(wrap_pyfunction!(viewfactors::view_factors_from_rows, m)?)?;
     m.add_function(wrap_pyfunction!(annual::annual, m)?)?;
+    m.add_function(wrap_pyfunction!(annual::annual_basis, m)?)?;
+    m.add_function(wrap_pyfunction!(annual::load_points, m)?)?;
     Ok(())
 }

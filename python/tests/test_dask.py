@@ -143,3 +143,86 @@ def test_a_sensor_grid_split_in_chunks_is_the_single_process_result(client, corn
     for per_task in (37, 400):
         lux = twopass.dask.illuminance(client, cornell_tpsol, points, normals, sensors_per_task=per_task, rays=64)
         assert np.array_equal(lux, single)
+
+
+DAYLIGHT = ROOT / "tests" / "data" / "daylight"
+# The side-lit room with larger elements and fewer rays than the defaults:
+# the split is what is tested (each worker makes the sky basis once).
+ANNUAL = dict(rays=64, seed=5, mesh={"max_element_size": 0.5})
+
+
+@pytest.fixture(scope="module")
+def annual_single():
+    scene, epw, pts = DAYLIGHT / "sidelit.toml", DAYLIGHT / "chicago_ohare_tmy3.epw", DAYLIGHT / "sidelit.pts"
+    return twopass.annual(scene, epw, pts, quiet=True, **ANNUAL)
+
+
+def same_year(got, want):
+    assert got.illuminance.shape == want.illuminance.shape == (100, 8760)
+    assert got.illuminance.dtype == got.direct_sun.dtype == np.float32
+    assert np.array_equal(got.illuminance, want.illuminance)
+    assert np.array_equal(got.direct_sun, want.direct_sun)
+    assert got.metrics == want.metrics
+    assert got.hours == want.hours
+    assert got.basis["n_elements"] == want.basis["n_elements"]
+
+
+def test_the_annual_study_split_in_sensor_shares_is_twopass_annual(client, annual_single):
+    scene, epw, pts = DAYLIGHT / "sidelit.toml", DAYLIGHT / "chicago_ohare_tmy3.epw", DAYLIGHT / "sidelit.pts"
+    assert annual_single.metrics["occupied_hours"] == 3650
+    # The sun reaches some sensors for more than 250 occupied hours, not all.
+    assert 0 < annual_single.metrics["ASE1000_250"] < 100
+    for per_task in (37, 100):
+        got = twopass.dask.annual(client, scene, epw, pts, sensors_per_task=per_task, **ANNUAL)
+        same_year(got, annual_single)
+    # The sensors as an array, shares in another size: the same year.
+    got = twopass.dask.annual(client, scene, epw, twopass.load_points(pts), sensors_per_task=9, **ANNUAL)
+    same_year(got, annual_single)
+    bad = twopass.dask.annual
+    with pytest.raises(twopass.Error) as e:
+        bad(client, scene, epw, DAYLIGHT / "sidelit.toml", **ANNUAL)
+    assert e.value.path.endswith("sidelit.toml") and e.value.line is not None
+
+
+CORNELL_OBJS = sorted((ROOT / "examples" / "cornell-box").glob("*.obj"))
+VF = dict(subdivisions=8, resolution=64, seed=2)
+
+
+def same_factors(got, want):
+    assert got.names == want.names
+    assert np.array_equal(got.matrix, want.matrix) and got.matrix.dtype == np.float64
+    assert np.array_equal(got.areas, want.areas)
+    assert np.array_equal(got.closure, want.closure)
+    assert got.to_json() == want.to_json()
+
+
+def test_a_view_factor_matrix_split_in_rows_is_the_single_process_one(client):
+    want = twopass.view_factors(CORNELL_OBJS, **VF)
+    assert len(want.names) == 6
+    # The box is closed but for its open front: rows sum to under 1.
+    assert np.all(want.closure < 1) and np.all(want.closure > 0.5)
+    for per_task in (1, 4):
+        got = twopass.dask.viewfactors(client, CORNELL_OBJS, rows_per_task=per_task, **VF)
+        same_factors(got, want)
+
+
+def test_an_exact_view_factor_matrix_split_in_rows_is_the_single_process_one(client):
+    # The box without its blocks (9 polygons, one surface of 6 of them:
+    # its row adds several polygons' integrals), so exact mode is quick.
+    objs = [p for p in CORNELL_OBJS if "block" not in p.name]
+    want = twopass.view_factors(objs, accuracy="exact")
+    assert len(want.names) == 4
+    # Reciprocity holds by construction: A_i F_ij = A_j F_ji.
+    g = want.areas[:, None] * want.matrix
+    assert np.allclose(g, g.T, rtol=1e-12, atol=0)
+    for per_task in (1, 3):
+        got = twopass.dask.viewfactors(client, objs, rows_per_task=per_task, accuracy="exact")
+        same_factors(got, want)
+
+
+def test_annual_and_view_factors_on_a_process_pool_are_the_same(annual_single):
+    scene, epw, pts = DAYLIGHT / "sidelit.toml", DAYLIGHT / "chicago_ohare_tmy3.epw", DAYLIGHT / "sidelit.pts"
+    want = twopass.view_factors(CORNELL_OBJS, **VF)
+    with concurrent.futures.ProcessPoolExecutor(max_workers=2) as ex:
+        same_year(twopass.dask.annual(ex, scene, epw, pts, sensors_per_task=50, **ANNUAL), annual_single)
+        same_factors(twopass.dask.viewfactors(ex, CORNELL_OBJS, rows_per_task=3, **VF), want)

@@ -15,11 +15,14 @@ Settings are keyword arguments named as the scene file's keys
 or a table as a dict: ``solution.render(render={"seed": 2})``. Errors are
 ``twopass.Error``, whose ``path`` and ``line`` name the file at fault.
 ``twopass.annual`` runs the annual daylight simulation of ``twopass annual``.
-``twopass.dask`` spreads camera paths over a Dask cluster or any
-``concurrent.futures`` executor.
+``twopass.dask`` spreads camera paths, sensor grids, the ray-cast gather,
+annual sensors and view-factor rows over a Dask cluster or any
+``concurrent.futures`` executor (``annual_basis``, ``view_factor_rows`` and
+``view_factors_from_rows`` are the shares it computes).
 """
 
 from ._twopass import (
+    AnnualBasis,
     AnnualResult,
     Camera,
     Error,
@@ -28,14 +31,20 @@ from ._twopass import (
     ViewFactors,
     __version__,
     annual,
+    annual_basis,
     load,
     load_camera,
     load_camera_path,
+    load_points,
     load_solution,
+    view_factor_rows,
+    view_factor_surfaces,
     view_factors,
+    view_factors_from_rows,
 )
 
 __all__ = [
+    "AnnualBasis",
     "AnnualResult",
     "Camera",
     "Error",
@@ -44,9 +53,14 @@ __all__ = [
     "ViewFactors",
     "__version__",
     "annual",
+    "annual_basis",
     "load",
     "load_camera",
     "load_camera_path",
+    "load_points",
     "load_solution",
+    "view_factor_rows",
+    "view_factor_surfaces",
     "view_factors",
+    "view_factors_from_rows",
 ]

@@ -115,11 +115,37 @@ class AnnualResult:
     def metrics(self) -> dict[str, Any]: ...
     @property
     def basis(self) -> dict[str, Any]: ...
+    @staticmethod
+    def from_year(
+        illuminance: npt.NDArray[np.float32],
+        direct_sun: npt.NDArray[np.float32],
+        hours: list[str],
+        basis: dict[str, Any],
+    ) -> AnnualResult: ...
+
+class AnnualBasis:
+    """The part of ``annual`` every share of sensors needs (the sky basis
+    and the year's sky vectors)."""
+    @property
+    def hours(self) -> list[str]: ...
+    @property
+    def basis(self) -> dict[str, Any]: ...
+    def sensors(
+        self,
+        points: npt.ArrayLike | _Path,
+        *,
+        start: int = 0,
+        end: int | None = None,
+        rays: int = 1024,
+        seed: int = 0,
+        quiet: bool = True,
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]: ...
 
 def load(path: _Path | Sequence[_Path]) -> Scene: ...
 def load_solution(path: _Path) -> Solution: ...
 def load_camera(path: _Path) -> Camera: ...
 def load_camera_path(path: _Path) -> list[Camera]: ...
+def load_points(path: _Path) -> npt.NDArray[np.float64]: ...
 def view_factors(
     path: _Path | Sequence[_Path],
     *,
@@ -128,6 +154,27 @@ def view_factors(
     subdivisions: int = 24,
     seed: int = 0,
     quiet: bool = True,
+) -> ViewFactors: ...
+def view_factor_rows(
+    path: _Path | Sequence[_Path],
+    start: int,
+    end: int,
+    *,
+    accuracy: str = "hemicube",
+    resolution: int = 256,
+    subdivisions: int = 24,
+    seed: int = 0,
+    quiet: bool = True,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def view_factor_surfaces(path: _Path | Sequence[_Path]) -> list[str]: ...
+def view_factors_from_rows(
+    path: _Path | Sequence[_Path],
+    parts: Sequence[tuple[int, int, npt.NDArray[np.float64], npt.NDArray[np.float64]]],
+    *,
+    accuracy: str = "hemicube",
+    resolution: int = 256,
+    subdivisions: int = 24,
+    seed: int = 0,
 ) -> ViewFactors: ...
 def annual(
     scene: Scene | _Path,
@@ -140,3 +187,11 @@ def annual(
     quiet: bool = False,
     **settings: Any,
 ) -> AnnualResult: ...
+def annual_basis(
+    scene: Scene | _Path,
+    weather: _Path,
+    *,
+    sky_subdivision: int = 1,
+    quiet: bool = False,
+    **settings: Any,
+) -> AnnualBasis: ...

@@ -1,6 +1,7 @@
 """Work spread over a Dask cluster (or any ``concurrent.futures`` executor):
-camera-path frames (``render_path``), sensor grids (``illuminance``) and
-the ray-cast preprocess's final gather (``solve``).
+camera-path frames (``render_path``), sensor grids (``illuminance``), the
+ray-cast preprocess's final gather (``solve``), the annual daylight
+simulation's sensors (``annual``) and view-factor rows (``viewfactors``).
 
 The parts of twopass that are embarrassingly parallel are split into
 tasks that each load the saved solution once per worker process (a small
@@ -23,6 +24,7 @@ a worker that dies).
 from __future__ import annotations
 
 import functools
+import json
 import os
 from typing import Any, Sequence
 
@@ -30,7 +32,7 @@ import numpy as np
 
 import twopass
 
-__all__ = ["render_path", "render_cameras", "solve", "illuminance"]
+__all__ = ["render_path", "render_cameras", "solve", "illuminance", "annual", "viewfactors"]
 
 
 @functools.lru_cache(maxsize=4)
@@ -186,3 +188,127 @@ def illuminance(
     if not futures:
         return np.zeros(0, dtype=np.float64)
     return np.concatenate([f.result() for f in futures])
+
+
+def _stamp(path: str) -> tuple[str, int, int]:
+    st = os.stat(path)
+    return (path, st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=2)
+def _cached_basis(scene: tuple, weather: tuple, sky_subdivision: int, settings: str) -> twopass.AnnualBasis:
+    return twopass.annual_basis(
+        scene[0], weather[0], sky_subdivision=sky_subdivision, quiet=True, **json.loads(settings)
+    )
+
+
+def _annual_part(
+    scene: str, weather: str, points: Any, start: int, end: int, options: dict, settings: str
+) -> tuple[np.ndarray, np.ndarray, list[str], dict]:
+    """One task: the year at sensors ``start..end`` of the grid ``points``,
+    the sky basis made once per worker process (again if a file changes)."""
+    basis = _cached_basis(_stamp(scene), _stamp(weather), options["sky_subdivision"], settings)
+    lux, sun = basis.sensors(points, start=start, end=end, rays=options["rays"], seed=options["seed"])
+    return lux, sun, basis.hours, basis.basis
+
+
+def annual(
+    executor: Any,
+    scene: str | os.PathLike,
+    weather: str | os.PathLike,
+    points: Any,
+    *,
+    sensors_per_task: int = 250,
+    rays: int = 1024,
+    seed: int = 0,
+    sky_subdivision: int = 1,
+    quiet: bool = False,
+    **settings: Any,
+) -> twopass.AnnualResult:
+    """The annual daylight simulation of the scene file ``scene`` under the
+    year of ``weather`` at the sensors ``points`` (a ``.pts`` file or an
+    (n, 6) array), in shares of ``sensors_per_task`` sensors on
+    ``executor``; bitwise ``twopass.annual(scene, weather, points, rays=,
+    seed=, sky_subdivision=, **settings)`` (each sensor is seeded by its
+    index in the whole grid).
+
+    The shares are sensors, not hours or sky patches: a sensor's year (its
+    gather over the sky basis, the product with the 8760 sky vectors, its
+    shadow rays to the sun) needs no other sensor, while an hour needs
+    every sensor's coefficients and a patch's solve every element's form
+    factors. Each worker process makes the sky basis and the sky vectors
+    once (cached by the files' path, size and modification time and the
+    settings): on the side-lit room about 2 s of basis and 2 s of sky
+    vectors, against about 2 ms a sensor (BENCHMARKS.md). The metrics are
+    computed here from the rows put together. ``quiet`` is accepted for
+    ``twopass.annual``'s signature; the workers are always quiet."""
+    if sensors_per_task < 1:
+        raise ValueError(f"sensors_per_task {sensors_per_task}: give 1 or more")
+    scene = os.path.abspath(os.fspath(scene))
+    weather = os.path.abspath(os.fspath(weather))
+    for p in (scene, weather):
+        if not os.path.isfile(p):
+            raise twopass.Error(f"{p}: no such file")
+    if isinstance(points, (str, os.PathLike)):
+        points = os.path.abspath(os.fspath(points))
+        n = len(twopass.load_points(points))  # errors name the file and line here
+    else:
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        if points.ndim != 2 or points.shape[1] != 6:
+            raise ValueError(f"points must be (n, 6) (x y z dx dy dz), not {points.shape}")
+        n = len(points)
+    if n == 0:
+        raise twopass.Error("points: no sensors")
+    options = dict(rays=rays, seed=seed, sky_subdivision=sky_subdivision)
+    key = json.dumps(settings, sort_keys=True)
+    futures = [
+        executor.submit(_annual_part, scene, weather, points, a, min(a + sensors_per_task, n), options, key)
+        for a in range(0, n, sensors_per_task)
+    ]
+    parts = [f.result() for f in futures]
+    lux = np.concatenate([p[0] for p in parts])
+    sun = np.concatenate([p[1] for p in parts])
+    return twopass.AnnualResult.from_year(lux, sun, parts[0][2], parts[0][3])
+
+
+def _viewfactor_part(model: Any, start: int, end: int, options: dict) -> tuple[int, int, np.ndarray, np.ndarray]:
+    """One task: the share of rows ``start..end`` of the view factors."""
+    area, values = twopass.view_factor_rows(model, start, end, **options)
+    return start, end, area, values
+
+
+def viewfactors(
+    executor: Any,
+    model: str | os.PathLike | Sequence[str | os.PathLike],
+    *,
+    rows_per_task: int = 8,
+    accuracy: str = "hemicube",
+    resolution: int = 256,
+    subdivisions: int = 24,
+    seed: int = 0,
+) -> twopass.ViewFactors:
+    """The view factors between the objects of ``model`` (an OBJ or glTF
+    file, or a list of OBJ files), ``rows_per_task`` surfaces' rows a task
+    on ``executor``; bitwise ``twopass.view_factors(model, ...)`` with the
+    same options (matrix, names, areas, closure), in either accuracy.
+
+    A task returns what its rows computed (the hemi-cubes of the rows'
+    elements, or the exact integrals of the pairs whose first polygon is
+    the rows'), and the matrix is put together here: the rows are coupled
+    by reciprocity (hemi-cube mode) and by integrating each pair once
+    (exact mode). Each task loads the model (the hemi-cube mode also
+    meshes it), which is small next to its share."""
+    if rows_per_task < 1:
+        raise ValueError(f"rows_per_task {rows_per_task}: give 1 or more")
+    if isinstance(model, (str, os.PathLike)):
+        model = os.path.abspath(os.fspath(model))
+    else:
+        model = [os.path.abspath(os.fspath(p)) for p in model]
+    n = len(twopass.view_factor_surfaces(model))
+    options = dict(accuracy=accuracy, resolution=resolution, subdivisions=subdivisions, seed=seed)
+    futures = [
+        executor.submit(_viewfactor_part, model, a, min(a + rows_per_task, n), options)
+        for a in range(0, n, rows_per_task)
+    ]
+    parts = [f.result() for f in futures]
+    return twopass.view_factors_from_rows(model, parts, **options)
