@@ -121,6 +121,9 @@ pub fn view_factors(
     Ok(ViewFactors { inner })
 }
 
+/// A share of rows as Python sees it: `(areas, values)`.
+type Share<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The share of rows `start..end` (surfaces by index) of the view factors
 /// of `path`, as `view_factors` with the same options would compute it:
 /// `(areas, values)`, float64 arrays for `view_factors_from_rows` (what a
@@ -138,7 +141,7 @@ pub fn view_factor_rows<'py>(
     subdivisions: u32,
     seed: u64,
     quiet: bool,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<Share<'py>> {
     let paths = model_paths(path)?;
     let settings = settings_of(accuracy, resolution, subdivisions, seed)?;
     let part = crate::run(py, || {
