@@ -7,10 +7,10 @@
 //!
 //! The same steps in shares, for `twopass.dask.annual` (issue 23):
 //! `annual_basis(scene, weather)` is the part every share needs (the sky
-//! basis and the sky vectors), `AnnualBasis.sensors(points, first=)` the
+//! basis and the sky vectors), `AnnualBasis.sensors(points, start=, end=)` the
 //! year at a run of sensors (each seeded by its index in the whole grid,
 //! so any split gives the whole grid's rows bitwise), and
-//! `AnnualBasis.result` the metrics of the rows put together.
+//! `AnnualResult.from_year` the metrics of the rows put together.
 
 use std::path::PathBuf;
 
