@@ -386,7 +386,8 @@ struct VfSettingsArgs {
     seed: u64,
     /// hemicube: hemi-cubes at element centres, made reciprocal (fast);
     /// exact: exact contour integrals, adaptively area-integrated, with
-    /// ray-cast obstruction (--resolution and --subdivisions unused).
+    /// obstruction by the blockers' projections (each pair to 1e-4;
+    /// --resolution and --subdivisions unused).
     #[arg(long, value_enum, default_value_t = VfAccuracy::Hemicube)]
     accuracy: VfAccuracy,
 }

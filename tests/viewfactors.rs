@@ -214,3 +214,67 @@ fn an_enclosure_with_an_obstacle_closes_in_exact_mode() {
     let again = viewfactors::compute(&scene_of(&polys), &EXACT, &Silent).unwrap();
     assert_eq!(vf, again, "deterministic");
 }
+
+/// The rectangle on the plane `axis = at` over `[a0, a1] x [b0, b1]` of the
+/// other two axes (in cyclic order), facing `+axis` when `up`.
+fn face(axis: usize, at: f64, a: (f64, f64), b: (f64, f64), up: bool) -> Vec<[f64; 3]> {
+    let p = |u: f64, v: f64| {
+        let mut r = [0.0; 3];
+        r[axis] = at;
+        r[(axis + 1) % 3] = u;
+        r[(axis + 2) % 3] = v;
+        r
+    };
+    let mut c = vec![p(a.0, b.0), p(a.1, b.0), p(a.1, b.1), p(a.0, b.1)];
+    if !up {
+        c.reverse();
+    }
+    c
+}
+
+#[test]
+fn the_hundred_surface_room_closes_to_a_thousandth_in_exact_mode() {
+    // `cargo bench --bench viewfactors`'s room: 5 x 4 x 3 in 1 m squares
+    // (94 surfaces, inward) and a 1 x 1 x 0.8 box 0.1 above the floor (6,
+    // outward): 4950 pairs, many partly hidden by the box, most of them
+    // small (F < 0.05). Every row of a closed enclosure sums to 1, so the
+    // closure is an exact check of the obstructed factors' sum. The issue
+    // asks for 0.1 %: bound 1e-3 on every row (before, with the one-level
+    // estimator on small obstructed pairs: 3.7e-3; measured in the output).
+    let mut polys: Vec<(String, Vec<Vec<[f64; 3]>>)> = Vec::new();
+    let size = [5.0, 4.0, 3.0];
+    for axis in 0..3 {
+        let (ua, va) = ((axis + 1) % 3, (axis + 2) % 3);
+        for (side, at) in [(0, 0.0), (1, size[axis])] {
+            for i in 0..size[ua] as usize {
+                for j in 0..size[va] as usize {
+                    let (u, v) = (i as f64, j as f64);
+                    let c = face(axis, at, (u, u + 1.0), (v, v + 1.0), side == 0);
+                    polys.push((format!("w{axis}{side}_{i}_{j}"), vec![c]));
+                }
+            }
+        }
+    }
+    let (lo, hi) = ([2.0, 1.5, 0.1], [3.0, 2.5, 0.9]);
+    for axis in 0..3 {
+        let (ua, va) = ((axis + 1) % 3, (axis + 2) % 3);
+        for (side, at, up) in [(0, lo[axis], false), (1, hi[axis], true)] {
+            let c = face(axis, at, (lo[ua], hi[ua]), (lo[va], hi[va]), up);
+            polys.push((format!("box{axis}{side}"), vec![c]));
+        }
+    }
+    assert_eq!(polys.len(), 100);
+    let t = std::time::Instant::now();
+    let vf = viewfactors::compute(&scene_of(&polys), &EXACT, &Silent).unwrap();
+    let worst = vf
+        .closure
+        .iter()
+        .map(|s| (s - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "100-surface room: worst |row sum - 1| {worst:.2e} in {:.2} s",
+        t.elapsed().as_secs_f64()
+    );
+    assert!(worst < 1e-3, "{}", vf.summary());
+    assert_reciprocal(&vf, 1e-12);
+}

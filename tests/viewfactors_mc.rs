@@ -10,7 +10,9 @@
 //!
 //! Bounds: the issue's targets plus three standard errors of the
 //! reference: exact mode 0.1 % with obstruction, default (hemi-cube) mode
-//! 1 %. Measured figures are printed and stated beside each bound.
+//! 1 %. Measured figures are printed and stated beside each bound. The
+//! small obstructed pairs have their own seeds (the script's
+//! `--only-small`).
 
 mod common;
 
@@ -101,11 +103,13 @@ fn long_strips_in_both_modes_and_the_reference_script() {
 #[test]
 fn the_cornell_room_with_its_blocks_in_both_modes() {
     // Pairs with the blocks between them (the floor under the blocks sees
-    // nothing). Measured, exact mode (tolerance 1e-3 on large obstructed
-    // pairs): floor -> ceiling -6.9e-5, floor -> light +7.8e-4, left ->
-    // right -7.2e-4, short block -> ceiling +1.4e-4 (before issue 22,
-    // obstructed pairs refined one level: floor -> ceiling -3.9 %).
-    // Default mode: within 4.5e-4 on all four.
+    // nothing), and smaller pairs (F 0.03 to 0.12) each partly hidden by
+    // the other block (`cornell_room_small`; standard errors 5e-4 of F,
+    // floor -> tall block 6e-3: the block stands on the floor, an
+    // unbounded integrand for the Monte Carlo estimate). Exact mode: every obstructed
+    // pair integrated to 1e-4 with exact visibility at each point
+    // (measured in the output; before issue 22, obstructed pairs refined
+    // one level: floor -> ceiling -3.9 %). Default mode within 1 %.
     let r = reference();
     let scene = cornell_room();
     let exact = viewfactors::compute(
@@ -120,7 +124,12 @@ fn the_cornell_room_with_its_blocks_in_both_modes() {
     let default = viewfactors::compute(&scene, &ViewFactorSettings::default(), &Silent).unwrap();
     let mut report = String::new();
     let mut failed = false;
-    for case in r["cornell_room"].as_array().unwrap() {
+    let cases = r["cornell_room"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .chain(r["cornell_room_small"].as_array().unwrap());
+    for case in cases {
         let (from, to) = (case["from"].as_str().unwrap(), case["to"].as_str().unwrap());
         let (mc, se) = (
             case["F"].as_f64().unwrap(),

@@ -13,30 +13,22 @@
 //! shared edge or a small gap (a log singularity), where the refinement
 //! concentrates. The result is reciprocal by construction.
 //!
-//! Obstruction. Triangles of other polygons whose bounds meet the bounds of
-//! the pair and that are not entirely behind (or in) the plane of `p` or of
-//! `q` are candidate blockers. Without candidates the contour integral is
-//! used as it is (exact). With them, the visible factor `F_v(x -> q)` at
-//! each integration point is found by any-hit rays through the BVH:
-//!
-//! - a screen of 28 Gauss points per triangle of `q`: all visible gives the
-//!   contour integral, all hidden 0;
-//! - otherwise (`x` sees `q` partly) `q`'s triangles are subdivided
-//!   adaptively: every one until its unoccluded factor is below
-//!   [`MIN_SPLIT_FACTOR`] (a blocker's shadow can fall between a large
-//!   triangle's test points: without this the Cornell room's floor saw
-//!   3.9 % too much ceiling), then a
-//!   sub-triangle whose 7 Gauss points and 3 (inset) corners are all
-//!   visible takes its own exact contour integral, all hidden 0, and a
-//!   mixed one is split again until its unoccluded factor is below
-//!   [`POINT_REL_TOL`] of `F(x -> q)` or [`MAX_INNER_DEPTH`]; a mixed leaf
-//!   takes its factor times its kernel-weighted visible fraction, so the
-//!   error is a fraction of the leaves along the shadow's outline;
-//! - the outer integral over `p` is refined adaptively like the
-//!   unobstructed one, to [`OBSTRUCTED_REL_TOL`] of the pair's product
-//!   (the visible factor has kinks along penumbrae, so the tolerance is
-//!   looser than the unobstructed [`REL_TOL`]), at most
-//!   [`MAX_DEPTH_OBSTRUCTED`] levels.
+//! Obstruction. Polygons whose bounds meet the bounds of the pair and
+//! that are not entirely behind (or in) the plane of `p` or of `q` are
+//! candidate blockers. Without candidates the contour integral is used as
+//! it is (exact). With them, the visible factor `F_v(x -> q)` at each
+//! integration point is the contour integral of the part of `q` that `x`
+//! sees, `q` minus the blockers' projections from `x`
+//! ([`super::shadow`]): exact at each point, so the only error left is the
+//! outer quadrature's. `F_v` has kinks along the penumbrae (and the pair
+//! is often small), so the outer integral of a pair with candidates is
+//! refined globally: each triangle's error estimate is the change its
+//! split into four makes, and the triangle with the largest is split next
+//! until their sum is below [`OBSTRUCTED_REL_TOL`] of the pair's product
+//! (plus the absolute floor), or [`OBSTRUCTED_BUDGET`] rule evaluations,
+//! or [`MAX_DEPTH`] levels. (A local, area-shared tolerance, as for the
+//! smooth unobstructed integrand, would demand far deeper refinement along
+//! a kink line than its share of the error needs.)
 //!
 //! Measured against an independent Monte Carlo estimate with obstruction
 //! (`tests/data/viewfactors/make_mc_reference.py`) in `tests/viewfactors_mc.rs`.
@@ -44,8 +36,12 @@
 //! Surfaces are one-sided (front faces emit and receive). Work is spread
 //! over all cores by pair; sums are taken in a fixed order (deterministic).
 
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
 use rayon::prelude::*;
 
+use super::shadow::Target;
 use crate::base::math::{DVec3, Vec3};
 use crate::base::progress::Progress;
 use crate::radiosity::hemicube::exact::point_to_polygon_f64;
@@ -72,24 +68,14 @@ const ORBITS: [(f64, f64, f64); 2] = [
 /// (on `F`, times the integration area).
 pub const REL_TOL: f64 = 2e-6;
 const ABS_TOL: f64 = 1e-9;
-/// Relative tolerance of an obstructed pair's integral.
-pub const OBSTRUCTED_REL_TOL: f64 = 1e-3;
-/// Relative tolerance of a point's visible factor: where a mixed
-/// sub-triangle's unoccluded factor falls below it (times `F(x -> q)`),
-/// its visible fraction is estimated instead of refined.
-pub const POINT_REL_TOL: f64 = 1e-4;
-/// Deepest refinement (4^depth triangles): unobstructed, obstructed
-/// (outer) and of the visibility on the seen polygon (inner).
-const MAX_DEPTH: u32 = 12;
-pub const MAX_DEPTH_OBSTRUCTED: u32 = 3;
-pub const MAX_INNER_DEPTH: u32 = 6;
-/// An inner sub-triangle whose unoccluded factor from `x` is above this
-/// is split whatever its test points say (a blocker's shadow can fall
-/// between them); about three levels on the Cornell room's floor.
-pub const MIN_SPLIT_FACTOR: f64 = 2e-3;
-/// Obstructed pairs whose coarse factor `F(outer -> inner)` is below this
-/// are integrated cheaply (see `Pair::fine`).
-pub const FINE_PAIR_FACTOR: f64 = 0.05;
+/// Relative tolerance of an obstructed pair's integral (the sum of its
+/// triangles' error estimates): a tenth of the 0.1 % the mode promises.
+pub const OBSTRUCTED_REL_TOL: f64 = 1e-4;
+/// The most rule evaluations (7 points each) an obstructed pair may take
+/// before its refinement stops where it stands.
+pub const OBSTRUCTED_BUDGET: usize = 40_000;
+/// Deepest refinement (4^depth triangles).
+pub const MAX_DEPTH: u32 = 12;
 
 /// The 7 Gauss points and weights (summing to 1) of a triangle.
 fn gauss(t: &[DVec3; 3]) -> [(DVec3, f64); 7] {
@@ -131,8 +117,10 @@ pub struct Poly {
     pub area: f64,
     /// Its fan triangles.
     tris: Vec<[DVec3; 3]>,
-    /// Inner-rule points of the obstructed case: (point, weight x area).
-    inner: Vec<(DVec3, f64)>,
+    /// Itself when convex, else its fan triangles: its parts as a blocker.
+    convex: Vec<Vec<DVec3>>,
+    /// Itself as the seen polygon of an obstructed pair.
+    target: Target,
     lo: DVec3,
     hi: DVec3,
 }
@@ -146,14 +134,12 @@ impl Poly {
         let tris: Vec<[DVec3; 3]> = (1..v.len().saturating_sub(1))
             .map(|k| [v[0], v[k], v[k + 1]])
             .collect();
-        let inner = tris
-            .iter()
-            .flat_map(|t| split(t).into_iter())
-            .flat_map(|t| {
-                let a = tri_area(&t);
-                gauss(&t).into_iter().map(move |(p, w)| (p, w * a))
-            })
-            .collect();
+        let convex = if is_convex(&v, normal) {
+            vec![v.clone()]
+        } else {
+            tris.iter().map(|t| t.to_vec()).collect()
+        };
+        let target = Target::new(&v, normal);
         let lo = v.iter().fold(DVec3::INFINITY, |a, &b| a.min(b));
         let hi = v.iter().fold(DVec3::NEG_INFINITY, |a, &b| a.max(b));
         Poly {
@@ -161,7 +147,8 @@ impl Poly {
             normal,
             area,
             tris,
-            inner,
+            convex,
+            target,
             lo,
             hi,
         }
@@ -178,20 +165,50 @@ impl Poly {
     }
 }
 
+/// Whether a planar polygon turns the same way at every corner.
+fn is_convex(v: &[DVec3], normal: DVec3) -> bool {
+    let m = v.len();
+    (0..m).all(|i| {
+        let (a, b, c) = (v[i], v[(i + 1) % m], v[(i + 2) % m]);
+        (b - a).cross(c - b).dot(normal) >= 0.0
+    })
+}
+
 /// What integrating one pair needs.
 struct Pair<'a> {
     /// Integrated over (the smaller).
     outer: &'a Poly,
     /// Seen (the contour).
     inner: &'a Poly,
-    bvh: &'a Bvh,
-    obstructed: bool,
-    /// Obstructed and large (coarse factor at least [`FINE_PAIR_FACTOR`]):
-    /// refined as the module doc says; small obstructed pairs keep the
-    /// cheap ratio estimator and one level (a tessellated sphere's 2500
-    /// facet pairs would otherwise take minutes).
-    fine: bool,
+    /// Convex parts of the candidate blockers (empty: unobstructed).
+    blockers: Vec<Vec<DVec3>>,
     eps: f64,
+}
+
+/// A triangle of an obstructed pair's outer refinement: its four
+/// children's rule values, and the change they make (its error estimate).
+struct Cell {
+    t: [DVec3; 3],
+    depth: u32,
+    kids: [f64; 4],
+    err: f64,
+}
+
+impl PartialEq for Cell {
+    fn eq(&self, other: &Self) -> bool {
+        self.err.total_cmp(&other.err) == Ordering::Equal
+    }
+}
+impl Eq for Cell {}
+impl PartialOrd for Cell {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Cell {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.err.total_cmp(&other.err)
+    }
 }
 
 impl Pair<'_> {
@@ -200,115 +217,19 @@ impl Pair<'_> {
         if self.inner.height(x) <= 0.0 {
             return 0.0;
         }
-        let f = point_to_polygon_f64(x, self.outer.normal, &self.inner.vertices);
-        if !self.obstructed || f == 0.0 {
+        let n = self.outer.normal;
+        let f = point_to_polygon_f64(x, n, &self.inner.vertices);
+        if self.blockers.is_empty() || f == 0.0 {
             return f;
         }
-        let (mut seen, mut hidden) = (false, false);
-        for &(y, w) in &self.inner.inner {
-            if self.kernel(x, y, w) == 0.0 {
-                continue;
-            }
-            if self.visible(x, y) {
-                seen = true;
-            } else {
-                hidden = true;
-            }
-            if seen && hidden {
-                break;
-            }
+        match self
+            .inner
+            .target
+            .visible_pieces(x, n, &self.blockers, self.eps)
+        {
+            None => f,
+            Some(pieces) => pieces.iter().map(|p| point_to_polygon_f64(x, n, p)).sum(),
         }
-        match (seen, hidden) {
-            (_, false) => f,
-            (false, true) => 0.0,
-            (true, true) if !self.fine => {
-                // The ratio estimator: the visible share of the kernel.
-                let (mut vis, mut all) = (0.0, 0.0);
-                for &(y, w) in &self.inner.inner {
-                    let k = self.kernel(x, y, w);
-                    if k > 0.0 {
-                        all += k;
-                        if self.visible(x, y) {
-                            vis += k;
-                        }
-                    }
-                }
-                if all > 0.0 {
-                    f * vis / all
-                } else {
-                    f
-                }
-            }
-            (true, true) => {
-                let tol = POINT_REL_TOL * f;
-                self.inner
-                    .tris
-                    .iter()
-                    .map(|t| {
-                        let ft = point_to_polygon_f64(x, self.outer.normal, t);
-                        self.visible_part(x, t, ft, tol, 0)
-                    })
-                    .sum()
-            }
-        }
-    }
-
-    /// The kernel `cos cos / r^4 (r^2 folded)` of the ray x -> y, times `w`.
-    fn kernel(&self, x: DVec3, y: DVec3, w: f64) -> f64 {
-        let d = y - x;
-        let r2 = d.length_squared();
-        w * d.dot(self.outer.normal).max(0.0) * (-d).dot(self.inner.normal).max(0.0) / (r2 * r2)
-    }
-
-    /// Whether the segment x -> y is free (stopping short of both ends).
-    fn visible(&self, x: DVec3, y: DVec3) -> bool {
-        let d = y - x;
-        let t0 = (self.eps / d.length()).min(0.25) as f32;
-        !self.bvh.occluded(x.as_vec3(), d.as_vec3(), t0, 1.0 - t0)
-    }
-
-    /// The visible part of the factor `ft` from `x` to the triangle `t` of
-    /// the inner polygon, by adaptive subdivision (module doc).
-    fn visible_part(&self, x: DVec3, t: &[DVec3; 3], ft: f64, tol: f64, depth: u32) -> f64 {
-        if ft == 0.0 {
-            return 0.0;
-        }
-        let (mut seen, mut all) = (0.0, 0.0);
-        let (mut any_seen, mut any_hidden) = (false, false);
-        for (y, w) in gauss(t) {
-            let k = self.kernel(x, y, w);
-            let v = self.visible(x, y);
-            (any_seen, any_hidden) = (any_seen || v, any_hidden || !v);
-            all += k;
-            if v {
-                seen += k;
-            }
-        }
-        let centre = (t[0] + t[1] + t[2]) / 3.0;
-        for &c in t {
-            let v = self.visible(x, c + (centre - c) * 0.02);
-            (any_seen, any_hidden) = (any_seen || v, any_hidden || !v);
-        }
-        // Below the minimum depth a triangle is split whatever its test
-        // points say: a blocker's shadow can fall between them.
-        if ft <= MIN_SPLIT_FACTOR || depth >= MAX_INNER_DEPTH {
-            if !any_hidden {
-                return ft;
-            }
-            if !any_seen {
-                return 0.0;
-            }
-        }
-        if ft <= tol || depth >= MAX_INNER_DEPTH {
-            return if all > 0.0 { ft * seen / all } else { ft };
-        }
-        split(t)
-            .iter()
-            .map(|k| {
-                let fk = point_to_polygon_f64(x, self.outer.normal, k);
-                self.visible_part(x, k, fk, tol, depth + 1)
-            })
-            .sum()
     }
 
     fn rule(&self, t: &[DVec3; 3]) -> f64 {
@@ -320,19 +241,13 @@ impl Pair<'_> {
             * a
     }
 
-    /// Adaptive integral over `t` to within `tol`, given its coarse estimate.
+    /// Adaptive integral over `t` to within `tol`, given its coarse
+    /// estimate (unobstructed pairs: a smooth integrand).
     fn adapt(&self, t: &[DVec3; 3], coarse: f64, tol: f64, depth: u32) -> f64 {
         let kids = split(t);
         let fine: [f64; 4] = kids.map(|k| self.rule(&k));
         let sum: f64 = fine.iter().sum();
-        let limit = if self.fine {
-            MAX_DEPTH_OBSTRUCTED
-        } else if self.obstructed {
-            1
-        } else {
-            MAX_DEPTH
-        };
-        if (sum - coarse).abs() <= tol || depth >= limit {
+        if (sum - coarse).abs() <= tol || depth >= MAX_DEPTH {
             return sum;
         }
         kids.iter()
@@ -341,22 +256,75 @@ impl Pair<'_> {
             .sum()
     }
 
-    /// `A_outer F(outer -> inner)`.
-    fn integrate(mut self) -> f64 {
-        let mut coarse: Vec<f64> = self.outer.tris.iter().map(|t| self.rule(t)).collect();
-        let mut total: f64 = coarse.iter().sum();
-        if self.obstructed && total >= FINE_PAIR_FACTOR * self.outer.area {
-            self.fine = true;
-            coarse = self.outer.tris.iter().map(|t| self.rule(t)).collect();
-            total = coarse.iter().sum();
+    fn cell(&self, t: [DVec3; 3], coarse: f64, depth: u32) -> Cell {
+        let kids = split(&t).map(|k| self.rule(&k));
+        let err = (kids.iter().sum::<f64>() - coarse).abs();
+        Cell {
+            t,
+            depth,
+            kids,
+            err,
         }
-        let rel = if self.fine {
-            OBSTRUCTED_REL_TOL
-        } else {
-            REL_TOL
+    }
+
+    /// The obstructed pair's integral by global refinement (module doc):
+    /// (value, the sum of the leaves' error estimates, converged).
+    fn refine_globally(&self) -> (f64, f64, bool) {
+        let mut heap: BinaryHeap<Cell> = self
+            .outer
+            .tris
+            .iter()
+            .map(|t| self.cell(*t, self.rule(t), 0))
+            .collect();
+        let mut rules = heap.len() * 5;
+        let mut done: Vec<Cell> = Vec::new();
+        let value = |h: &BinaryHeap<Cell>, d: &[Cell]| -> f64 {
+            h.iter().chain(d).map(|c| c.kids.iter().sum::<f64>()).sum()
         };
-        let tol = rel * total.abs() + ABS_TOL * self.outer.area;
-        self.outer
+        let mut total = value(&heap, &done);
+        let mut err: f64 = heap.iter().map(|c| c.err).sum();
+        loop {
+            let tol = OBSTRUCTED_REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+            if err <= tol {
+                break;
+            }
+            if rules >= OBSTRUCTED_BUDGET {
+                let err = heap.iter().chain(&done).map(|c| c.err).sum();
+                return (value(&heap, &done), err, false);
+            }
+            let Some(c) = heap.pop() else { break };
+            if c.depth >= MAX_DEPTH {
+                done.push(c);
+                if heap.is_empty() {
+                    break;
+                }
+                continue;
+            }
+            err -= c.err;
+            total -= c.kids.iter().sum::<f64>();
+            for (k, v) in split(&c.t).into_iter().zip(c.kids) {
+                let kid = self.cell(k, v, c.depth + 1);
+                err += kid.err;
+                total += kid.kids.iter().sum::<f64>();
+                heap.push(kid);
+            }
+            rules += 16;
+        }
+        let err: f64 = heap.iter().chain(&done).map(|c| c.err).sum();
+        let tol = OBSTRUCTED_REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+        (value(&heap, &done), err, err <= tol)
+    }
+
+    /// `A_outer F(outer -> inner)`: (value, error estimate, converged).
+    fn integrate(self) -> (f64, f64, bool) {
+        if !self.blockers.is_empty() {
+            return self.refine_globally();
+        }
+        let coarse: Vec<f64> = self.outer.tris.iter().map(|t| self.rule(t)).collect();
+        let total: f64 = coarse.iter().sum();
+        let tol = REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+        let v = self
+            .outer
             .tris
             .iter()
             .zip(coarse)
@@ -364,27 +332,36 @@ impl Pair<'_> {
                 let share = tri_area(t) / self.outer.area.max(f64::MIN_POSITIVE);
                 self.adapt(t, c, tol * share, 0)
             })
-            .sum()
+            .sum();
+        (v, tol, true)
     }
+}
+
+/// One pair's product `A_p F_pq`, the estimate of its error, and whether
+/// the refinement met its tolerance within its budget.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairProduct {
+    pub value: f64,
+    pub error: f64,
+    pub converged: bool,
 }
 
 /// The products `A_p F_pq` (= `A_q F_qp`) for the given pairs of `polys`,
 /// `p < q`; `bvh` holds the triangles of every polygon, with the polygon's
-/// index as id, for the obstruction tests.
+/// index as id, for finding the candidate blockers.
 pub fn pair_products(
     polys: &[Poly],
     bvh: &Bvh,
     pairs: &[(u32, u32)],
     scale: f64,
     progress: &dyn Progress,
-) -> Vec<f64> {
+) -> Vec<PairProduct> {
     let eps = 1e-6 * scale;
     progress.start("exact view factors", pairs.len() as u64);
     let out = pairs
         .par_iter()
         .map(|&(i, j)| {
-            let (p, q) = (&polys[i as usize], &polys[j as usize]);
-            let v = pair(p, q, i, j, bvh, eps);
+            let v = pair(polys, i, j, bvh, eps);
             progress.advance(1);
             v
         })
@@ -393,29 +370,40 @@ pub fn pair_products(
     out
 }
 
-fn pair(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> f64 {
+fn pair(polys: &[Poly], i: u32, j: u32, bvh: &Bvh, eps: f64) -> PairProduct {
+    let (p, q) = (&polys[i as usize], &polys[j as usize]);
     if p.area <= 0.0
         || q.area <= 0.0
         || p.all_behind(&q.vertices, eps)
         || q.all_behind(&p.vertices, eps)
     {
-        return 0.0;
+        return PairProduct {
+            value: 0.0,
+            error: 0.0,
+            converged: true,
+        };
     }
-    let obstructed = has_blocker(p, q, i, j, bvh, eps);
+    let blockers = candidate_blockers(p, q, i, j, bvh, eps)
+        .into_iter()
+        .flat_map(|k| polys[k as usize].convex.iter().cloned())
+        .collect();
     let (outer, inner) = if p.area <= q.area { (p, q) } else { (q, p) };
-    Pair {
+    let (value, error, converged) = Pair {
         outer,
         inner,
-        bvh,
-        obstructed,
-        fine: false,
+        blockers,
         eps,
     }
-    .integrate()
+    .integrate();
+    PairProduct {
+        value,
+        error,
+        converged,
+    }
 }
 
-/// Whether any triangle other than `p`'s and `q`'s may lie between them.
-fn has_blocker(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> bool {
+/// The polygons other than `p` and `q` that may lie between them (sorted).
+fn candidate_blockers(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> Vec<u32> {
     let (lo, hi) = (p.lo.min(q.lo) + eps, p.hi.max(q.hi) - eps);
     let (lo, hi) = (lo.min(hi), hi.max(lo));
     let mut planes = vec![
@@ -433,7 +421,10 @@ fn has_blocker(p: &Poly, q: &Poly, i: u32, j: u32, bvh: &Bvh, eps: f64) -> bool 
     }
     let mut ids = Vec::new();
     bvh.cull(&planes, &mut ids);
-    ids.iter().any(|&id| id != i && id != j)
+    ids.retain(|&id| id != i && id != j);
+    ids.sort_unstable();
+    ids.dedup();
+    ids
 }
 
 #[cfg(test)]

@@ -20,6 +20,7 @@
 //! largest reciprocity correction made.
 
 pub mod exact;
+mod shadow;
 
 use serde::Serialize;
 
@@ -275,11 +276,23 @@ fn exact_factors(scene: &Scene, progress: &dyn Progress) -> (Vec<f64>, Vec<Vec<f
     for (p, &o) in polys.iter().zip(&owner) {
         area[o] += p.area;
     }
+    let unconverged: Vec<&exact::PairProduct> = products.iter().filter(|g| !g.converged).collect();
+    if !unconverged.is_empty() {
+        let worst = unconverged
+            .iter()
+            .map(|g| g.error / g.value.abs().max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        log::warn!(
+            "exact view factors: {} obstructed pairs stopped at their budget of {} rule evaluations; largest estimated relative error {worst:.1e}",
+            unconverged.len(),
+            exact::OBSTRUCTED_BUDGET
+        );
+    }
     let mut f = vec![vec![0f64; n]; n];
     for (&(i, j), g) in pairs.iter().zip(products) {
         let (a, b) = (owner[i as usize], owner[j as usize]);
-        f[a][b] += g;
-        f[b][a] += g;
+        f[a][b] += g.value;
+        f[b][a] += g.value;
     }
     for (i, row) in f.iter_mut().enumerate() {
         if area[i] > 0.0 {

@@ -17,10 +17,20 @@ error is A_j std(w) / sqrt(N). V is an any-hit test of the segment x-y
 object (Moller-Trumbore, float64). Pairs are chosen so the integrand is
 bounded (no shared edges). Seeded (numpy PCG64, seed 22), so the file is
 reproducible: `/work/venv/bin/python make_mc_reference.py` (about ten
-minutes on two cores).
+minutes on two cores; `--only-small`: the small pairs alone).
 
 The parallel strips (Howell C-11, 20 x 1 at distance 1) are estimated by the
 same code and compared with the closed form, to check the estimator itself.
+
+Smaller obstructed pairs (added for issue 22's exact mode everywhere; F
+from 0.03 to 0.12, each partly hidden by the other block): each from its
+own generator (PCG64, seed 22 * 1000 + its index), after the others, so
+the values above are unchanged and `--only-small` recomputes just these
+(merging them into the existing file; 2e7 samples a pair, standard errors
+5e-4 relative). `floor -> tall_block` is the exception to "no shared
+edges": the block stands on the floor, the integrand is unbounded along
+its base, and its standard error is 6e-3 relative (a weak check, kept as
+such).
 """
 
 import json
@@ -172,9 +182,39 @@ def c11(a, b, c):
     )
 
 
+SMALL_PAIRS = [
+    ("left", "short_block"),
+    ("right", "tall_block"),
+    ("back", "short_block"),
+    ("floor", "tall_block"),
+]
+
+
+def blockers_of(surfaces, i, j):
+    return [t for name, polys in surfaces.items() if name not in (i, j) for t in triangles(polys)]
+
+
+def small_pairs(surfaces):
+    out = []
+    for k, (i, j) in enumerate(SMALL_PAIRS):
+        rng = np.random.Generator(np.random.PCG64(SEED * 1000 + k))
+        f, se = estimate(surfaces[i], surfaces[j], blockers_of(surfaces, i, j), rng)
+        print(f"{i} -> {j}: F = {f:.6f} +- {se:.2e} ({se / f:.2e} relative)", flush=True)
+        out.append({"from": i, "to": j, "F": f, "standard_error": se, "seed": SEED * 1000 + k})
+    return out
+
+
 def main():
-    rng = np.random.Generator(np.random.PCG64(SEED))
+    import sys
+
     surfaces = cornell_surfaces()
+    if "--only-small" in sys.argv:
+        path = HERE / "mc_reference.json"
+        out = json.loads(path.read_text())
+        out["cornell_room_small"] = small_pairs(surfaces)
+        path.write_text(json.dumps(out, indent=2) + "\n")
+        return
+    rng = np.random.Generator(np.random.PCG64(SEED))
     write_obj(surfaces, HERE / "cornell_room.obj")
     pairs = [
         ("floor", "ceiling"),
@@ -189,7 +229,7 @@ def main():
         "cornell_room": [],
     }
     for i, j in pairs:
-        blockers = [t for name, polys in surfaces.items() if name not in (i, j) for t in triangles(polys)]
+        blockers = blockers_of(surfaces, i, j)
         f, se = estimate(surfaces[i], surfaces[j], blockers, rng)
         print(f"{i} -> {j}: F = {f:.6f} +- {se:.2e} ({se / f:.2e} relative)", flush=True)
         out["cornell_room"].append({"from": i, "to": j, "F": f, "standard_error": se})
@@ -200,6 +240,7 @@ def main():
     exact = c11(20, 1, 1)
     print(f"strips: F = {f:.6f} +- {se:.2e}, closed form {exact:.6f} ({(f - exact) / se:+.2f} sigma)")
     out["strips_20x1_d1"] = {"F": f, "standard_error": se, "closed_form_c11": exact}
+    out["cornell_room_small"] = small_pairs(surfaces)
     (HERE / "mc_reference.json").write_text(json.dumps(out, indent=2) + "\n")
 
 
