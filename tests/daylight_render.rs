@@ -257,7 +257,14 @@ fn path_tracer_point_light_over_a_plane_falls_off_as_cos_cubed() {
         let to = q - spot.position;
         let r2 = to.length_squared();
         let cos = h / r2.sqrt();
-        rho * spot.intensity_towards(to.normalize()) * (cos / (PI * r2))
+        // glTF KHR_lights_punctual's reference falloff (its README), not
+        // twopass's own `intensity_towards`.
+        let s = spot.spot.unwrap();
+        let scale = 1.0 / 0.001f32.max(s.inner_cone.cos() - s.outer_cone.cos());
+        let offset = -s.outer_cone.cos() * scale;
+        let cd = to.normalize().dot(s.direction);
+        let att = (cd * scale + offset).clamp(0.0, 1.0).powi(2);
+        rho * spot.intensity * (att * cos / (PI * r2))
     });
 }
 

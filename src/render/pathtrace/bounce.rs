@@ -113,7 +113,7 @@ impl Tracer<'_> {
         };
         let shape = Lobe::new(spread);
         if let Some(shape) = &shape {
-            let g = self.glint(p + n * (self.eps * side), axis, n * side, shape, rng);
+            let g = self.glint(p, axis, n * side, shape, rng);
             if !g.is_black() {
                 path.l += path.throughput * k * g / p_lobe;
             }

@@ -32,14 +32,18 @@ impl Tracer<'_> {
     }
 
     /// Next-event estimation of the suns and point lights through a glossy
-    /// lobe `shape` about `axis`, from `o` on the side `side_n` (unit): the
+    /// lobe `shape` about `axis`, at `p` on the side `side_n` (unit): the
     /// lobe's density towards each light times its irradiance there, the
     /// postprocess's glint (a lobe sampled exactly reflects
     /// `k * pdf(w) * L(w) dw`, so a delta light of irradiance E gives
     /// `k * pdf * E`). Ideal mirrors (no lobe) never see a delta light.
+    /// The lights are sampled from the surface point `p` itself and only
+    /// the shadow ray leaves from the offset origin: a point light's
+    /// direction from the offset point is off by up to `eps / r`, which the
+    /// narrow lobes of shiny finishes turn into percents (issue 22).
     pub(super) fn glint(
         &self,
-        o: Vec3,
+        p: Vec3,
         axis: Vec3,
         side_n: Vec3,
         shape: &Lobe,
@@ -47,9 +51,10 @@ impl Tracer<'_> {
     ) -> Rgb {
         let mut sum = Rgb::BLACK;
         let axis = axis.normalize();
+        let o = p + side_n * self.eps;
         for l in self
             .daylight
-            .sample_all(o, &mut || (rng.uniform(), rng.uniform()))
+            .sample_all(p, &mut || (rng.uniform(), rng.uniform()))
         {
             let pdf = shape.pdf(l.direction.dot(axis) as f64) as f32;
             if pdf > 0.0 && l.direction.dot(side_n) > 0.0 {

@@ -204,7 +204,10 @@ impl Postprocess<'_> {
     /// window panes). A frustum's pixels cannot see a delta light,
     /// so this is its share of the lobe integral (the path tracer adds the
     /// same); an ideal mirror (no lobe) sees none. A disc sun counts as a
-    /// point sun here.
+    /// point sun here. The lights are sampled from `p` itself, the shadow
+    /// rays leave from the offset origin (a point light's direction from
+    /// the offset point would be off by up to `eps / r`, percents in a
+    /// narrow lobe: issue 22, `tests/punctual_refs.rs`).
     fn glint(&self, p: Vec3, ng: Vec3, axis: Vec3, side: f32, spread: f32) -> Rgb {
         let lights = self.solution.mesh().lights();
         if lights.sources().is_empty() {
@@ -217,7 +220,7 @@ impl Postprocess<'_> {
         let axis = axis.normalize();
         let mut sum = Rgb::BLACK;
         // (0, 0) is the disc's centre: a disc sun counts as a point sun.
-        for l in lights.sample_all(origin, &mut || (0.0, 0.0)) {
+        for l in lights.sample_all(p, &mut || (0.0, 0.0)) {
             let pdf = lobe.pdf(l.direction.dot(axis) as f64) as f32;
             if pdf > 0.0 && l.direction.dot(ng) * side > 0.0 {
                 sum += l.irradiance * self.transmittance(origin, l.direction, l.distance) * pdf;

@@ -56,17 +56,24 @@ impl Light for PointLight {
         point_sample(self.position, p, |d| self.intensity_towards(d))
     }
 
-    /// `4 pi I`; a spot's cone integrated as pbrt-v4's `SpotLight::Phi`
-    /// does: the full cone to the mean of the two half-angles.
+    /// `4 pi I`; a spot's `I int t^2 d omega` over its falloff
+    /// ([`PointLight::intensity_towards`]), in closed form: `t` is linear
+    /// in the cosine `c` and reaches 1 at `c1 = min(cos_outer + s, 1)`
+    /// (`s` the falloff's width in cosine), so the integral is `2 pi ((1 -
+    /// c1) + (c1 - cos_outer)^3 / (3 s^2))`. (Before issue 22 this took
+    /// pbrt's full cone to the mean half-angle, 10 % high for cones of 20
+    /// and 30 degrees.)
     fn power(&self, _scene_radius: f32) -> Rgb {
         let sr = match self.spot {
-            None => 4.0 * std::f32::consts::PI,
+            None => 4.0 * std::f64::consts::PI,
             Some(s) => {
-                let c = (0.5 * (s.inner_cone + s.outer_cone)).cos();
-                std::f32::consts::TAU * (1.0 - c)
+                let (ci, co) = (s.inner_cone.cos() as f64, s.outer_cone.cos() as f64);
+                let w = (ci - co).max(1e-3);
+                let c1 = (co + w).min(1.0);
+                std::f64::consts::TAU * ((1.0 - c1) + (c1 - co).powi(3) / (3.0 * w * w))
             }
         };
-        self.intensity * sr
+        self.intensity * sr as f32
     }
 
     fn describe(&self) -> String {
