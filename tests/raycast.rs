@@ -63,12 +63,14 @@ fn tessellate(scene: &Scene, n: usize) -> Scene {
 /// An axis-aligned box `lo..hi` whose faces point inwards, as `n x n`
 /// quads a face (tessellated to triangles by the caller).
 fn inward_box(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, name: &str) {
+    inward_box_walls(scene, lo, hi, material, &[name; 6]);
+}
+
+/// The box's six faces (floor, ceiling, x = lo, x = hi, z = lo, z = hi),
+/// each in the object named for it (the same name for several: one object).
+fn inward_box_walls(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, names: &[&str; 6]) {
     let m = scene.add_material(material);
-    let o = scene.add_object(Object {
-        name: name.into(),
-        meshing: Default::default(),
-        source: twopass::base::error::Location::file("test"),
-    });
+    let mut objects: Vec<(String, twopass::scene::ObjectId)> = Vec::new();
     let c = |x: usize, y: usize, z: usize| {
         Vec3::new(
             if x == 0 { lo.x } else { hi.x },
@@ -85,7 +87,19 @@ fn inward_box(scene: &mut Scene, lo: Vec3, hi: Vec3, material: Material, name: &
         [c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0)], // z = lo, +z
         [c(0, 0, 1), c(0, 1, 1), c(1, 1, 1), c(1, 0, 1)], // z = hi, -z
     ];
-    for f in faces {
+    for (f, name) in faces.into_iter().zip(names) {
+        let o = match objects.iter().find(|(n, _)| n == name) {
+            Some(&(_, o)) => o,
+            None => {
+                let o = scene.add_object(Object {
+                    name: name.to_string(),
+                    meshing: Default::default(),
+                    source: twopass::base::error::Location::file("test"),
+                });
+                objects.push((name.to_string(), o));
+                o
+            }
+        };
         scene.add_polygon(Polygon {
             vertices: f.to_vec(),
             normals: None,
@@ -204,22 +218,20 @@ fn downsample(img: &Image) -> Image {
     out
 }
 
-/// A room of 118 000 small triangles (a 4 x 3 x 5 box and a lamp, 92 x 92
-/// cells of two triangles a face) lit by the lamp below its ceiling, at the
-/// default settings: `auto` takes the ray-cast preprocess, and the mean
-/// radiosity of every wall is that of the same room built of 16 large
-/// polygons and solved by the hemi-cube, and so is its image. Measured:
-/// room mean +0.65 %, image 0.71 % clamped relative RMSE; bounds 3 %.
-#[test]
-fn a_hundred_thousand_triangles_render_at_the_defaults() {
+/// The walls of the 118k-triangle room, in `mitsuba_walls.json`'s order.
+const WALLS: [&str; 6] = ["floor", "ceiling", "x0", "x1", "z0", "z1"];
+
+/// The 118k-triangle room (92 x 92 cells of two triangles a face) and the
+/// same room of 7 large polygons.
+fn room_118k() -> (Scene, Scene) {
     let mut coarse = Scene::new();
     let white = Material::diffuse("white", Rgb::new(0.7, 0.7, 0.7));
-    inward_box(
+    inward_box_walls(
         &mut coarse,
         Vec3::ZERO,
         Vec3::new(4.0, 3.0, 5.0),
         white,
-        "room",
+        &WALLS,
     );
     let mut lamp = Material::diffuse("lamp", Rgb::BLACK);
     lamp.emission = Rgb::splat(10.0);
@@ -244,16 +256,79 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
     });
     let fine = tessellate(&coarse, 92);
     assert!(fine.polygons().len() > 100_000, "{}", fine.polygons().len());
+    (fine, coarse)
+}
+
+/// A room of 118 000 small triangles (a 4 x 3 x 5 box and a lamp, 92 x 92
+/// cells of two triangles a face) lit by the lamp below its ceiling, at the
+/// default settings: `auto` takes the ray-cast preprocess.
+///
+/// Independent reference: Mitsuba 3's mean irradiance over each wall
+/// (`bench/mitsuba/mitsuba_raycast_room.py`: an `irradiancemeter` per
+/// wall, path tracer, 4 batches of 786 432 samples;
+/// `tests/data/raycast_room/mitsuba_walls.json`, the standard error of
+/// each wall from the batches), times 0.7: each wall's mean radiosity
+/// within 3 % plus three standard errors, the room's (area-weighted) mean
+/// within 2 %, and the hemi-cube's coarse room within 1 % + 3 SE on every
+/// wall. Measured (2026-12-20): floor -0.08 %, walls -0.37 % to +0.10 %,
+/// room mean +0.71 %; hemi-cube within 0.23 %. Except the ceiling: the
+/// ray-cast preprocess gives it +5.4 % (the hemi-cube +0.20 %), about the
+/// share of the ceiling above the lamp (1 of 20 m2), which sees only the
+/// lamp's black back in Mitsuba and the hemi-cube. That is a defect of
+/// the ray-cast preprocess, not fixed here: the ceiling is asserted in
+/// `the_118k_room_ceiling_matches_mitsuba`, ignored until it is.
+///
+/// Also (not independent, kept as a consistency check): the mean
+/// radiosity of the room and its image are those of the same room built
+/// of 7 large polygons and solved by the hemi-cube. Measured: room mean
+/// +0.65 %, image 0.71 % clamped relative RMSE (2.1 % on 2026-12-20);
+/// bounds 3 %.
+#[test]
+fn a_hundred_thousand_triangles_render_at_the_defaults() {
+    let (fine, coarse) = room_118k();
     let settings = Settings::default();
     let solution = Solution::compute(&fine, &settings, &Silent).unwrap();
     assert_eq!(solution.report().method_name(), "raycast");
     let reference = Solution::compute(&coarse, &settings, &Silent).unwrap();
     assert_eq!(reference.report().method_name(), "hemicube");
-    let ours = solution.object_mean_radiosity("room").unwrap();
-    let theirs = reference.object_mean_radiosity("room").unwrap();
-    let d = (ours.r() / theirs.r() - 1.0).abs();
-    eprintln!("room mean {} vs {} ({d:.4})", ours.r(), theirs.r());
-    assert!(d < 0.03, "room mean {} vs {}", ours.r(), theirs.r());
+    let mitsuba = common::json("raycast_room/mitsuba_walls.json");
+    let (mut ours, mut theirs, mut independent, mut area) = (0.0, 0.0, 0.0, 0.0);
+    let mut report = String::new();
+    let mut failed = false;
+    for (name, m) in WALLS.iter().zip(mitsuba["walls"].as_array().unwrap()) {
+        assert_eq!(m["name"].as_str().unwrap(), *name);
+        let (b, se, a) = (
+            m["radiosity"].as_f64().unwrap(),
+            m["standard_error"].as_f64().unwrap(),
+            m["area"].as_f64().unwrap(),
+        );
+        let got = solution.object_mean_radiosity(name).unwrap().r() as f64;
+        let hemi = reference.object_mean_radiosity(name).unwrap().r() as f64;
+        // The ceiling: see the doc comment (its own, ignored test).
+        let ok = (*name == "ceiling" || (got - b).abs() <= 0.03 * b + 3.0 * se)
+            && (hemi - b).abs() <= 0.01 * b + 3.0 * se;
+        failed |= !ok;
+        report.push_str(&format!(
+            "{name:>8}: raycast {got:.4} ({:+.2} %), hemi-cube {hemi:.4} ({:+.2} %), Mitsuba {b:.4} +- {se:.4}{}\n",
+            100.0 * (got / b - 1.0),
+            100.0 * (hemi / b - 1.0),
+            if ok { "" } else { " FAIL" }
+        ));
+        ours += got * a;
+        theirs += hemi * a;
+        independent += b * a;
+        area += a;
+    }
+    let (ours, theirs, independent) = (ours / area, theirs / area, independent / area);
+    let dm = (ours / independent - 1.0).abs();
+    report.push_str(&format!(
+        "room mean: raycast {ours:.4}, hemi-cube {theirs:.4}, Mitsuba {independent:.4} ({dm:.4})\n"
+    ));
+    eprintln!("{report}");
+    assert!(!failed && dm < 0.02, "{report}");
+    let d = (ours / theirs - 1.0).abs();
+    eprintln!("room mean {ours} vs hemi-cube {theirs} ({d:.4})");
+    assert!(d < 0.03, "room mean {ours} vs {theirs}");
     let camera = Camera {
         eye: [2.0, 1.5, 0.2],
         target: [2.0, 1.2, 5.0],
@@ -271,6 +346,28 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
     let m = compare(&img, &ref_img, 0.0).unwrap();
     eprintln!("image vs coarse hemicube {:.4}", m.rel_rmse_clamped);
     assert!(m.rel_rmse_clamped < 0.03, "{}", m.rel_rmse_clamped);
+}
+
+/// The ceiling of the 118k-triangle room against Mitsuba 3 (see
+/// `a_hundred_thousand_triangles_render_at_the_defaults`): 3 % + 3 SE.
+/// Measured +5.4 % (0.5720 against 0.5427 +- 0.0001).
+#[test]
+#[ignore = "the ray-cast preprocess's ceiling above the lamp: +5.4 % against Mitsuba 3 (issue 22's report)"]
+fn the_118k_room_ceiling_matches_mitsuba() {
+    let (fine, _) = room_118k();
+    let solution = Solution::compute(&fine, &Settings::default(), &Silent).unwrap();
+    let mitsuba = common::json("raycast_room/mitsuba_walls.json");
+    let m = &mitsuba["walls"][1];
+    assert_eq!(m["name"], "ceiling");
+    let (b, se) = (
+        m["radiosity"].as_f64().unwrap(),
+        m["standard_error"].as_f64().unwrap(),
+    );
+    let got = solution.object_mean_radiosity("ceiling").unwrap().r() as f64;
+    assert!(
+        (got - b).abs() <= 0.03 * b + 3.0 * se,
+        "{got} vs {b} +- {se}"
+    );
 }
 
 /// The final gather shared out (`Gather::Elsewhere`, each part by

@@ -107,7 +107,7 @@ impl Target {
         let mut poly: Vec<DVec3> = b.to_vec();
         // Above q's plane, below x's height (strictly: a point at x's
         // height projects to infinity), in front of x's tangent plane.
-        poly = clip(&poly, |p| height(p));
+        poly = clip(&poly, height);
         poly = clip(&poly, |p| hx * (1.0 - 1e-9) - height(p));
         poly = clip(&poly, |p| (p - x).dot(nx) - eps);
         if poly.len() < 3 {
@@ -244,7 +244,7 @@ mod tests {
             .iter()
             .map(|p| {
                 crate::base::math::newell(&p.iter().map(|v| v.as_vec3()).collect::<Vec<_>>())
-                    .length() as f64
+                    .length()
                     / 2.0
             })
             .sum()
