@@ -20,6 +20,7 @@
 //! largest reciprocity correction made.
 
 pub mod exact;
+mod shadow;
 
 use std::ops::Range;
 
@@ -224,8 +225,10 @@ pub fn compute_rows(
         Accuracy::Exact => {
             let e = Exact::new(scene);
             let pairs = e.pairs_from(&rows);
-            let values =
+            let products =
                 exact::pair_products(&e.polys, &e.bvh, &pairs, scene.diagonal() as f64, progress);
+            warn_unconverged(&products);
+            let values = products.iter().map(|g| g.value).collect();
             Ok(RowsPart {
                 rows,
                 area: Vec::new(),
@@ -233,6 +236,25 @@ pub fn compute_rows(
             })
         }
     }
+}
+
+/// Says how many obstructed pairs stopped at their budget
+/// ([`exact::OBSTRUCTED_BUDGET`]) before their error estimate met the
+/// tolerance, and the largest estimated relative error among them.
+fn warn_unconverged(products: &[exact::PairProduct]) {
+    let unconverged: Vec<&exact::PairProduct> = products.iter().filter(|g| !g.converged).collect();
+    if unconverged.is_empty() {
+        return;
+    }
+    let worst = unconverged
+        .iter()
+        .map(|g| g.error / g.value.abs().max(f64::MIN_POSITIVE))
+        .fold(0.0, f64::max);
+    log::warn!(
+        "exact view factors: {} obstructed pairs stopped at their budget of {} rule evaluations; largest estimated relative error {worst:.1e}",
+        unconverged.len(),
+        exact::OBSTRUCTED_BUDGET
+    );
 }
 
 /// The view-factor matrix of `scene` from shares of rows that cover every
