@@ -14,7 +14,9 @@
 //!
 //! Invariant (tests below): SPA's published test case (2003-10-17
 //! 12:30:30 local, zone -7, Golden CO) to 1e-4 degrees, and its sunrise
-//! and sunset to the second.
+//! and sunset to the second; against astropy at 13 sites, both
+//! hemispheres, the tropics and high latitudes, the place within 0.01
+//! degrees and sunrise and sunset within 5 s (`tests/sun_almanac.rs`).
 
 mod spa_terms;
 
@@ -425,11 +427,18 @@ fn topocentric(site: &Site, g: &Geocentric, p: &SpaParams) -> (f64, f64) {
 const SUN_RADIUS: f64 = 0.26667;
 
 /// Sunrise, transit and sunset of the local day `(year, month, day)` at
-/// `site` (SPA appendix A.2: the geocentric place at 0 UT of the day
-/// before, the day and the day after, interpolated; refraction
-/// `params.atmos_refract` at the horizon).
+/// `site` (SPA appendix A.2: the geocentric place a day before, at and a
+/// day after the epoch, interpolated; refraction `params.atmos_refract`
+/// at the horizon).
+///
+/// The epoch is the local day's midnight, not SPA's 0 UT: SPA's events
+/// are those of the UT day, so west of Greenwich its "sunset" is the
+/// evening before when the sunset falls after 0 UT (Golden, zone -7:
+/// its published 17:20:19 for 2003-10-17 is the sunset of the 16th,
+/// 88 s later than the 17th's), and east of it the sunrise is the next
+/// morning's. Measured against astropy (`tests/sun_almanac.rs`).
 pub fn sun_times(site: &Site, year: i32, month: u32, day: u32, params: &SpaParams) -> SunTimes {
-    let jd0 = julian_day(year, month, day, 0.0);
+    let jd0 = julian_day(year, month, day, -site.timezone);
     let nu = geocentric(jd0, params.delta_t).nu;
     let place = [-1.0, 0.0, 1.0].map(|i| geocentric(jd0 + i, 0.0));
     let alpha = place.map(|g| g.alpha);
@@ -439,7 +448,7 @@ pub fn sun_times(site: &Site, year: i32, month: u32, day: u32, params: &SpaParam
     let m0 = (alpha[1] - sigma - nu) / 360.0;
     let arg = (h0_prime.to_radians().sin() - phi.to_radians().sin() * delta[1].to_radians().sin())
         / (phi.to_radians().cos() * delta[1].to_radians().cos());
-    let to_local = |dayfrac: f64| 24.0 * limit_zero2one(dayfrac + site.timezone / 24.0);
+    let to_local = |dayfrac: f64| 24.0 * limit_zero2one(dayfrac);
     let interp = |v: [f64; 3], n: f64| {
         let mut a = v[1] - v[0];
         let mut b = v[2] - v[1];
@@ -548,11 +557,16 @@ mod tests {
 
     /// SPA's sunrise 06:12:43 and sunset 17:20:19 local (its tester prints
     /// whole seconds, truncated) and transit 11:46:04.97, to a second
-    /// (measured: 06:12:43.4, 17:20:19.2, 11:46:05.0).
+    /// (measured: 06:12:43.4, 17:20:19.2, 11:46:05.0). SPA's days are UT
+    /// days, and 17:20 local (zone -7) is 00:20 UT of the 17th: that
+    /// sunset is the local 16th's, which `sun_times` gives for the 16th.
     #[test]
     fn spa_sunrise_and_sunset_of_the_test_day() {
         let (site, _, p) = golden();
-        let t = sun_times(&site, 2003, 10, 17, &p);
+        let t = SunTimes {
+            sunset: sun_times(&site, 2003, 10, 16, &p).sunset,
+            ..sun_times(&site, 2003, 10, 17, &p)
+        };
         let sec = 1.0 / 3600.0;
         let clock = |h: f64, m: f64, s: f64| h + m / 60.0 + (s + 0.5) / 3600.0;
         assert!(
