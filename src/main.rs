@@ -200,6 +200,9 @@ struct BakeArgs {
     /// Leave the scene's camera out of the glTF.
     #[arg(long)]
     no_camera: bool,
+    /// Chart the surfaces anew even where the input (glTF) has its own light-map UVs (TEXCOORD_1), which are otherwise kept as the atlas.
+    #[arg(long)]
+    rechart: bool,
     #[command(flatten)]
     pass: PassArgs,
 }

@@ -25,6 +25,7 @@
 //! refinement).
 
 mod lattice;
+pub mod light_uv;
 mod pieces;
 pub mod subdivide;
 mod texture;
@@ -146,6 +147,12 @@ pub struct Mesh {
     /// element is textured ([`Mesh::element_uvs`]).
     #[serde(default)]
     element_uvs: Vec<Option<[Vec2; 4]>>,
+    /// Each surface's light-map UVs from the input (`TEXCOORD_1`); empty
+    /// when the input has none ([`Mesh::light_uv`]).
+    #[serde(default)]
+    light_uvs: Vec<Option<light_uv::LightUv>>,
+    #[serde(default)]
+    light_uv_input: light_uv::LightUvInput,
     /// The mean reflectance of each textured element ([`Mesh::reflectance`]);
     /// empty when no element is textured.
     #[serde(default)]
@@ -233,6 +240,7 @@ impl Mesh {
             mesh.mesh_surface(surface, ps, sizes, &mut welder);
         }
         mesh.welder = welder;
+        (mesh.light_uvs, mesh.light_uv_input) = light_uv::maps(scene, &mesh.surfaces);
         mesh.update_reflectances(None);
         Ok(mesh)
     }
@@ -254,6 +262,8 @@ impl Mesh {
             welder: Welder::new(diagonal),
             hanging: Vec::new(),
             element_uvs: Vec::new(),
+            light_uvs: Vec::new(),
+            light_uv_input: light_uv::LightUvInput::default(),
             element_reflectance: Vec::new(),
             vertex_reflectance: Vec::new(),
             vertex_inv_reflectance: Vec::new(),
@@ -493,6 +503,7 @@ mod tests {
                 vertices: p.clone(),
                 normals: None,
                 uvs: None,
+                light_uvs: None,
                 material: mid,
                 object: oid,
                 source: Location::file("t"),

@@ -70,6 +70,10 @@ pub struct Polygon {
     /// Per-corner texture coordinates (see [`crate::scene::texture`] for the
     /// convention), when the file gives them.
     pub uvs: Option<Vec<Vec2>>,
+    /// Per-corner light-map coordinates (glTF `TEXCOORD_1`, in [0, 1] with
+    /// (0, 0) the image's top-left), when the file gives them: `twopass
+    /// bake` keeps them as its atlas (`mesh::light_uv`).
+    pub light_uvs: Option<Vec<Vec2>>,
     pub material: MaterialId,
     pub object: ObjectId,
     /// Where it was defined (file and line of the face).
@@ -316,6 +320,7 @@ mod tests {
             vertices: vs.iter().map(|v| Vec3::from(*v)).collect(),
             normals: None,
             uvs: None,
+            light_uvs: None,
             material: m,
             object: o,
             source: Location::line("t.obj", 7),

@@ -144,6 +144,7 @@ fn square_scene() -> Scene {
         vertices: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
         normals: None,
         uvs: None,
+        light_uvs: None,
         material: m,
         object: o,
         source: Location::file("t"),

@@ -51,6 +51,7 @@ fn cornell_obj_triangulated() -> Scene {
                 vertices: pick(&p.vertices),
                 normals: p.normals.as_deref().map(pick),
                 uvs: None,
+                light_uvs: None,
                 ..p.clone()
             });
         }

@@ -60,6 +60,7 @@ pub fn bake(a: &BakeArgs, progress: &Bar, quiet: bool) -> Result<()> {
             ..Default::default()
         },
         seed: 0,
+        rechart: a.rechart,
     };
     options.export.validate().context("--exposure")?;
     let lm = lightmap::bake(&solution, &options, progress)
@@ -82,6 +83,22 @@ pub fn bake(a: &BakeArgs, progress: &Bar, quiet: bool) -> Result<()> {
             at.charts.len(),
             lm.fill_ratio(),
         );
+        match &at.input {
+            Some(_) => eprintln!(
+                "  atlas: the input's own TEXCOORD_1 ({} islands), scaled to {} x {} (--rechart to chart anew)",
+                at.charts.len(),
+                at.size,
+                at.size
+            ),
+            None => eprintln!("  atlas: charted and packed"),
+        }
+        if at.overlapping_texels > 0 {
+            eprintln!(
+                "warning: {}: the input's TEXCOORD_1 overlaps itself at {} texel centres (two surfaces share them; each shows their mean): give --rechart for an atlas without overlaps",
+                a.inputs[0].display(),
+                at.overlapping_texels
+            );
+        }
         for (p, bytes) in &written.files[1..] {
             eprintln!("  {}: {:.2} MB", p.display(), *bytes as f64 / 1e6);
         }

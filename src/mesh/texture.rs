@@ -275,6 +275,7 @@ mod tests {
                 vertices: p.clone(),
                 normals: None,
                 uvs: Some(p.iter().map(|v| Vec2::new(v.x / 2.0, 1.0 - v.y)).collect()),
+                light_uvs: None,
                 material: mid,
                 object: oid,
                 source: Location::file("t"),

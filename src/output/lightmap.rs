@@ -45,6 +45,9 @@ pub struct LightmapOptions {
     /// The GLB's exposure (stops) and camera node, as `export`'s.
     pub export: ExportOptions,
     pub seed: u64,
+    /// Chart the surfaces even where the input has its own light-map UVs
+    /// (`TEXCOORD_1`), which are otherwise kept as the atlas.
+    pub rechart: bool,
 }
 
 impl Default for LightmapOptions {
@@ -54,6 +57,7 @@ impl Default for LightmapOptions {
             samples: 3,
             export: ExportOptions::default(),
             seed: 0,
+            rechart: false,
         }
     }
 }
@@ -92,7 +96,13 @@ pub fn bake(
     options.export.validate()?;
     let t0 = std::time::Instant::now();
     let mesh = solution.mesh();
-    let atlas = Atlas::build(mesh, options.size)?;
+    let keep_input = !options.rechart && mesh.light_uv_input().n_surfaces > 0;
+    let atlas = match options.size {
+        AtlasSize::Side(side) | AtlasSize::Density { side, .. } if keep_input => {
+            Atlas::from_input(mesh, side)?
+        }
+        size => Atlas::build(mesh, size)?,
+    };
     let seconds_atlas = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let lighting = texels::Lighting::new(solution, options.samples, options.seed)?;
@@ -107,17 +117,30 @@ pub fn bake(
     let mut irradiance = vec![vec![Rgb::BLACK; n]; pages];
     let mut covered_mask = vec![vec![false; n]; pages];
     let mut covered = 0u64;
+    // A texel two charts light (input islands that touch: charted ones
+    // never do) takes their mean.
+    let mut shared: Vec<(usize, usize)> = Vec::new();
+    let mut count = vec![vec![0u32; n]; pages];
     for (c, texels) in atlas.charts.iter().zip(&lit) {
         let g = c.page as usize;
         for &(x, y, l, m) in texels {
             let i = (y * side + x) as usize;
-            radiance[g][i] = l;
-            irradiance[g][i] = m;
+            radiance[g][i] += l;
+            irradiance[g][i] += m;
+            count[g][i] += 1;
+            if count[g][i] == 2 {
+                shared.push((g, i));
+            }
             if !covered_mask[g][i] {
                 covered_mask[g][i] = true;
                 covered += 1;
             }
         }
+    }
+    for (g, i) in shared {
+        let inv = 1.0 / count[g][i] as f32;
+        radiance[g][i] = radiance[g][i] * inv;
+        irradiance[g][i] = irradiance[g][i] * inv;
     }
     for g in 0..pages {
         dilate(

@@ -7,7 +7,8 @@
 //! per node. Every triangle becomes a [`Polygon`] whose location names the
 //! file, mesh, primitive and triangle (`scene.glb: mesh `Chair` primitive 0
 //! triangle 12`); `NORMAL` is kept as per-corner shading normals and
-//! `TEXCOORD_0` as UVs (glTF's convention is [`crate::scene::texture`]'s).
+//! `TEXCOORD_0` as UVs (glTF's convention is [`crate::scene::texture`]'s),
+//! `TEXCOORD_1` as light-map UVs (`twopass bake` keeps them as its atlas).
 //!
 //! | glTF                        | twopass                                  |
 //! |-----------------------------|------------------------------------------|
@@ -294,7 +295,7 @@ impl Loader {
                 "has morph targets, which twopass does not support",
             ));
         }
-        let (positions, normals, uvs, indices) = self.read(prim, &at)?;
+        let (positions, normals, uvs, light_uvs, indices) = self.read(prim, &at)?;
         let n = positions.len();
         if let Some(i) = indices.iter().find(|&&i| i as usize >= n) {
             return Err(Error::invalid(
@@ -322,6 +323,7 @@ impl Loader {
                         .as_ref()
                         .map(|ns| (normal_matrix * ns[i]).normalize_or_zero()),
                     uv: uvs.as_ref().map(|uv| uv[i]),
+                    uv1: light_uvs.as_ref().map(|uv| uv[i]),
                 })
                 .collect();
             self.tally
@@ -330,14 +332,21 @@ impl Loader {
         Ok(())
     }
 
-    /// The primitive's positions, normals, UVs and indices (empty when
-    /// not indexed), each accessor checked to lie inside its buffer.
+    /// The primitive's positions, normals, UVs, light-map UVs
+    /// (`TEXCOORD_1`) and indices (empty when not indexed), each accessor
+    /// checked to lie inside its buffer.
     #[allow(clippy::type_complexity)]
     fn read(
         &mut self,
         prim: &::gltf::Primitive,
         at: &Location,
-    ) -> Result<(Vec<Vec3>, Option<Vec<Vec3>>, Option<Vec<Vec2>>, Vec<u32>)> {
+    ) -> Result<(
+        Vec<Vec3>,
+        Option<Vec<Vec3>>,
+        Option<Vec<Vec2>>,
+        Option<Vec<Vec2>>,
+        Vec<u32>,
+    )> {
         let f32s = [DataType::F32];
         let Some(pos) = prim.get(&Semantic::Positions) else {
             return Err(Error::invalid(at.clone(), "has no POSITION attribute"));
@@ -359,10 +368,13 @@ impl Loader {
             same_count(acc, "NORMAL")?;
         }
         let uv = prim.get(&Semantic::TexCoords(0));
-        if let Some(acc) = &uv {
-            let kinds = [DataType::F32, DataType::U8, DataType::U16];
-            data::check_accessor(acc, "TEXCOORD_0", Dimensions::Vec2, &kinds, at)?;
-            same_count(acc, "TEXCOORD_0")?;
+        let uv1 = prim.get(&Semantic::TexCoords(1));
+        for (acc, name) in [(&uv, "TEXCOORD_0"), (&uv1, "TEXCOORD_1")] {
+            if let Some(acc) = acc {
+                let kinds = [DataType::F32, DataType::U8, DataType::U16];
+                data::check_accessor(acc, name, Dimensions::Vec2, &kinds, at)?;
+                same_count(acc, name)?;
+            }
         }
         if let Some(acc) = prim.indices() {
             let kinds = [DataType::U8, DataType::U16, DataType::U32];
@@ -386,17 +398,16 @@ impl Loader {
             ),
             None => None,
         };
-        let uvs = match uv {
-            Some(_) => Some(
-                reader
-                    .read_tex_coords(0)
-                    .ok_or_else(short)?
-                    .into_f32()
-                    .map(Vec2::from)
-                    .collect(),
-            ),
-            None => None,
+        let tex_coords = |set: u32| -> Result<Vec<Vec2>> {
+            Ok(reader
+                .read_tex_coords(set)
+                .ok_or_else(short)?
+                .into_f32()
+                .map(Vec2::from)
+                .collect())
         };
+        let uvs = uv.map(|_| tex_coords(0)).transpose()?;
+        let light_uvs = uv1.map(|_| tex_coords(1)).transpose()?;
         let indices = match prim.indices() {
             Some(_) => reader
                 .read_indices()
@@ -405,7 +416,7 @@ impl Loader {
                 .collect(),
             None => Vec::new(),
         };
-        Ok((positions, normals, uvs, indices))
+        Ok((positions, normals, uvs, light_uvs, indices))
     }
 
     /// The first perspective camera becomes the default view.

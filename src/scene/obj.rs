@@ -383,6 +383,7 @@ fn corners(
             position: positions[vi],
             normal,
             uv,
+            uv1: None,
         });
     }
     Ok(corners)

@@ -35,11 +35,18 @@ pub(super) struct Corner {
     pub position: Vec3,
     pub normal: Option<Vec3>,
     pub uv: Option<Vec2>,
+    /// The light-map UV (glTF `TEXCOORD_1`).
+    pub uv1: Option<Vec2>,
 }
 
 /// A repaired polygon: its corners' positions and, when every corner has
-/// them, normals and UVs.
-pub(super) type Loop = (Vec<Vec3>, Option<Vec<Vec3>>, Option<Vec<Vec2>>);
+/// them, normals, UVs and light-map UVs.
+pub(super) type Loop = (
+    Vec<Vec3>,
+    Option<Vec<Vec3>>,
+    Option<Vec<Vec2>>,
+    Option<Vec<Vec2>>,
+);
 
 /// What the loader does to a face it cannot take as it is. Each kind gives
 /// one warning per file, with its count and the first face's line.
@@ -104,11 +111,12 @@ impl Tally {
                 for r in repairs {
                     self.count(r, at);
                 }
-                for (vertices, normals, uvs) in polygons {
+                for (vertices, normals, uvs, light_uvs) in polygons {
                     scene.add_polygon(crate::scene::Polygon {
                         vertices,
                         normals,
                         uvs,
+                        light_uvs,
                         material,
                         object,
                         source: at.clone(),
@@ -182,7 +190,7 @@ pub(super) fn repair_face(corners: Vec<Corner>) -> Repaired {
         if l.len() < 3 {
             continue;
         }
-        let (vertices, normals, uvs) = split(&l);
+        let (vertices, normals, uvs, light_uvs) = split(&l);
         let Some(normal) = solid_normal(&vertices) else {
             continue;
         };
@@ -209,11 +217,14 @@ pub(super) fn repair_face(corners: Vec<Corner>) -> Repaired {
                         .as_ref()
                         .map(|ns| t.iter().map(|&k| ns[k]).collect());
                     let tu = uvs.as_ref().map(|us| t.iter().map(|&k| us[k]).collect());
-                    kept.push((tv, tn, tu));
+                    let tl = light_uvs
+                        .as_ref()
+                        .map(|us| t.iter().map(|&k| us[k]).collect());
+                    kept.push((tv, tn, tu, tl));
                 }
             }
         } else {
-            kept.push((vertices, normals, uvs));
+            kept.push((vertices, normals, uvs, light_uvs));
         }
     }
     if kept.is_empty() {
@@ -238,12 +249,13 @@ fn solid_normal(vertices: &[Vec3]) -> Option<Vec3> {
     math::polygon_normal(vertices)
 }
 
-/// Positions, and normals and UVs when every corner has one.
+/// Positions, and normals, UVs and light-map UVs when every corner has one.
 fn split(corners: &[Corner]) -> Loop {
     let vertices = corners.iter().map(|c| c.position).collect();
     let normals = corners.iter().map(|c| c.normal).collect();
     let uvs = corners.iter().map(|c| c.uv).collect();
-    (vertices, normals, uvs)
+    let light_uvs = corners.iter().map(|c| c.uv1).collect();
+    (vertices, normals, uvs, light_uvs)
 }
 
 /// The simple loops of a face: consecutive repeats of a position removed
@@ -284,6 +296,7 @@ mod tests {
                 position: Vec3::from(p),
                 normal: None,
                 uv: None,
+                uv1: None,
             })
             .collect()
     }

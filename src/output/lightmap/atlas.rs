@@ -22,10 +22,12 @@
 //! profiles, every chart's padded rectangle lies inside its page, and a
 //! point of a surface maps inside its chart.
 
+mod input;
 mod pack;
 
 use crate::base::error::{Error, Result};
 use crate::base::math::Vec3;
+use crate::mesh::light_uv::LightUv;
 use crate::mesh::Mesh;
 
 /// Texels of padding on each side of a chart: 2 between neighbours, one
@@ -65,6 +67,11 @@ pub struct Atlas {
     pub charts: Vec<Chart>,
     /// Each surface's chart (`u32::MAX`: the surface has no elements).
     pub chart_of_surface: Vec<u32>,
+    /// The input's own light-map UVs per surface, when the atlas is theirs
+    /// ([`Atlas::from_input`]) rather than charted.
+    pub input: Option<Vec<Option<LightUv>>>,
+    /// Texel centres inside two surfaces' input UVs (0 when charted).
+    pub overlapping_texels: u64,
 }
 
 /// How big the atlas is to be.
@@ -124,7 +131,23 @@ impl Atlas {
             n_pages,
             charts,
             chart_of_surface,
+            input: None,
+            overlapping_texels: 0,
         })
+    }
+
+    /// The atlas of the light-map UVs `mesh`'s input already has (glTF
+    /// `TEXCOORD_1`) on one page of `side` texels ([`input`]): an error
+    /// naming the first polygon where they leave [0, 1] or are missing.
+    pub fn from_input(mesh: &Mesh, side: u32) -> Result<Atlas> {
+        if !(4..=MAX_SIZE).contains(&side) {
+            return Err(Error::setting(
+                "lightmap",
+                side,
+                format!("the atlas side must lie in [4, {MAX_SIZE}] texels"),
+            ));
+        }
+        input::build(mesh, side)
     }
 
     /// The chart of surface `s`, if it has one.
@@ -134,7 +157,8 @@ impl Atlas {
     }
 
     /// Point `p` of chart `c` in its page's texel coordinates (texel
-    /// centres at half-integers, (0, 0) the page's top-left).
+    /// centres at half-integers, (0, 0) the page's top-left), by its
+    /// plane frame (a charted atlas; [`Atlas::texel_at`] for any).
     pub fn texel_of(&self, c: &Chart, p: Vec3) -> [f32; 2] {
         let d = p - c.origin;
         let s = [d.dot(c.u) - c.min[0], d.dot(c.v) - c.min[1]];
@@ -151,10 +175,23 @@ impl Atlas {
         c.origin + c.u * s + c.v * t
     }
 
-    /// Point `p` of surface `s` as a glTF UV of its page ((0, 0) top-left).
+    /// Point `p` of surface `s` in its page's texel coordinates, from the
+    /// input's UVs or its chart's frame.
+    pub fn texel_at(&self, s: u32, p: Vec3) -> Option<[f32; 2]> {
+        if let Some(maps) = &self.input {
+            let uv = maps.get(s as usize)?.as_ref()?.at(p);
+            return Some([uv.x * self.size as f32, uv.y * self.size as f32]);
+        }
+        Some(self.texel_of(self.chart(s)?, p))
+    }
+
+    /// Point `p` of surface `s` as a glTF UV of its page ((0, 0) top-left):
+    /// the input's own where the atlas is theirs.
     pub fn uv(&self, s: u32, p: Vec3) -> Option<[f32; 2]> {
-        let c = self.chart(s)?;
-        let x = self.texel_of(c, p);
+        if let Some(maps) = &self.input {
+            return maps.get(s as usize)?.as_ref().map(|m| m.at(p).to_array());
+        }
+        let x = self.texel_of(self.chart(s)?, p);
         Some([x[0] / self.size as f32, x[1] / self.size as f32])
     }
 }

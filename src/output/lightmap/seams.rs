@@ -70,7 +70,10 @@ pub fn seam_points(mesh: &Mesh, atlas: &Atlas) -> Vec<SeamPoint> {
             let p = pa.lerp(pb, i as f32 / n as f32);
             out.push(SeamPoint {
                 page: [ca.page, cb.page],
-                at: [atlas.texel_of(ca, p), atlas.texel_of(cb, p)],
+                at: [
+                    atlas.texel_at(surfaces[0], p).unwrap_or([0.0; 2]),
+                    atlas.texel_at(surfaces[1], p).unwrap_or([0.0; 2]),
+                ],
             });
         }
     }

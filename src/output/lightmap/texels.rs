@@ -125,17 +125,17 @@ impl<'a> Lighting<'a> {
         let (w, h) = (c.size[0] + 2 * PADDING, c.size[1] + 2 * PADDING);
         let mut subs: Vec<Vec<Sub>> = vec![Vec::new(); (w * h) as usize];
         let mut taken = vec![false; (w * h * s * s) as usize];
-        let patches = c
-            .surfaces
-            .iter()
-            .flat_map(|&sf| mesh.surfaces()[sf as usize].patches.clone());
-        for p in patches {
+        let patches = c.surfaces.iter().flat_map(|&sf| {
+            let ps = mesh.surfaces()[sf as usize].patches.clone();
+            ps.map(move |p| (sf, p))
+        });
+        for (sf, p) in patches {
             for e in mesh.patches()[p as usize].elements.clone() {
                 let (corners, n) = mesh.element_corners(e as usize);
                 let t: Vec<[f32; 2]> = corners[..n]
                     .iter()
                     .map(|&q| {
-                        let x = atlas.texel_of(c, q);
+                        let x = atlas.texel_at(sf, q).unwrap_or([0.0; 2]);
                         [x[0] - c.at[0] as f32, x[1] - c.at[1] as f32]
                     })
                     .collect();

@@ -163,6 +163,7 @@ fn add_primitive(
                     vertices: vs,
                     normals,
                     uvs: None,
+                    light_uvs: None,
                     material: mid,
                     object: oid,
                     source: at.clone(),
