@@ -7,12 +7,20 @@
 //!
 //!     cargo bench --bench lightmap              # both, best of 2
 //!     cargo bench --bench lightmap -- cornell 3 # one scene, best of 3
+//!     cargo bench --bench lightmap -- atlas     # the atlas alone, unsolved
+//!
+//! `atlas` builds only the mesh (as meshed before any refinement: the
+//! charts are its surfaces, so the fill is the bake's) and the atlas, and
+//! says where the page's texels go: covered (a sub-point on a surface),
+//! the ring of padding around covered ones, the rest of the charts'
+//! rectangles, and what lies outside every rectangle (packing gaps).
 
 use std::path::Path;
 use std::time::Instant;
 
 use twopass::base::progress::Silent;
-use twopass::output::lightmap::{self, AtlasSize, LightmapOptions};
+use twopass::output::lightmap::atlas::{Atlas, PADDING};
+use twopass::output::lightmap::{self, texels, AtlasSize, LightmapOptions};
 use twopass::Solution;
 
 fn main() {
@@ -34,6 +42,10 @@ fn main() {
         };
         let f = twopass::scene::file::load(&root.join("examples").join(dir).join("scene.toml"))
             .expect("the example loads");
+        if args.iter().any(|a| a == "atlas") {
+            atlas_alone(name, &f, side);
+            continue;
+        }
         let t = Instant::now();
         let s = Solution::compute(&f.scene, &f.settings, &Silent).expect("it solves");
         let solve = t.elapsed().as_secs_f64();
@@ -66,4 +78,59 @@ fn main() {
             rayon::current_num_threads(),
         );
     }
+}
+
+/// The atlas alone at `side` (module docs), with where its texels go.
+fn atlas_alone(name: &str, f: &twopass::scene::file::SceneFile, side: u32) {
+    let mesh = twopass::mesh::Mesh::build(&f.scene, &f.settings.mesh).expect("it meshes");
+    let t = Instant::now();
+    let atlas = Atlas::build(&mesh, AtlasSize::Side(side)).expect("it packs");
+    let secs = t.elapsed().as_secs_f64();
+    let pages = texels::covered(&mesh, &atlas, 3);
+    let (s, p) = (side as i64, PADDING as i64);
+    let total = (atlas.n_pages as u64 * (side as u64).pow(2)) as f64;
+    let (mut covered, mut ring, mut rect) = (0u64, 0u64, 0u64);
+    for (g, page) in pages.iter().enumerate() {
+        let mut in_rect = vec![false; page.len()];
+        for c in atlas.charts.iter().filter(|c| c.page as usize == g) {
+            for y in c.at[1]..c.at[1] + c.size[1] + 2 * PADDING {
+                for x in c.at[0]..c.at[0] + c.size[0] + 2 * PADDING {
+                    in_rect[(y * side + x) as usize] = true;
+                }
+            }
+        }
+        for y in 0..s {
+            for x in 0..s {
+                let i = (y * s + x) as usize;
+                if page[i] {
+                    covered += 1;
+                    continue;
+                }
+                let near = (-p..=p).any(|dy| {
+                    (-p..=p).any(|dx| {
+                        let (nx, ny) = (x + dx, y + dy);
+                        nx >= 0 && ny >= 0 && nx < s && ny < s && page[(ny * s + nx) as usize]
+                    })
+                });
+                if near {
+                    ring += 1;
+                } else if in_rect[i] {
+                    rect += 1;
+                }
+            }
+        }
+    }
+    let gaps = total as u64 - covered - ring - rect;
+    println!(
+        "{name} {side} x {side} atlas alone: {secs:.2} s, {} charts, {} page(s), {:.3} texels per unit; \
+         of the texels: covered {:.3} (the fill ratio), padding ring {:.3}, \
+         rest of the charts' rectangles {:.3}, outside every rectangle {:.3}",
+        atlas.charts.len(),
+        atlas.n_pages,
+        atlas.density,
+        covered as f64 / total,
+        ring as f64 / total,
+        rect as f64 / total,
+        gaps as f64 / total,
+    );
 }

@@ -397,6 +397,48 @@ fn charts_never_share_a_texel_or_its_padding() {
     assert!(lm.fill_ratio() >= 0.68, "fill {}", lm.fill_ratio());
 }
 
+/// The texel stretch the charts allow: a chart grows over neighbours
+/// within 20 degrees of its seed (`atlas::charts::MAX_ANGLE`) and is
+/// projected along the seed's normal, so each element's texel area is its
+/// 3D area times the density squared times the cosine of its tilt, in
+/// [cos 20 deg, 1] (to 1e-3 for f32 rounding); on a sphere of 384 facets
+/// (16 stacks, 24 slices: 11.25 and 15 degrees apart) charts do join facets.
+#[test]
+fn chart_texels_keep_their_area_within_the_stated_stretch() {
+    let sphere = solve(
+        "[materials.white]\nkd = 0.5\n\
+         [[objects]]\nname = \"ball\"\nsphere = { center = [0, 0, 0], radius = 1, stacks = 16, slices = 24 }\nmaterial = \"white\"\n\
+         [sun]\ndirection = [0.3, 1, 0.2]\nirradiance = 10\n",
+    );
+    let lm = bake(&sphere, 256, 1);
+    let mesh = sphere.mesh();
+    let d2 = lm.atlas.density * lm.atlas.density;
+    let cos_max = 20f32.to_radians().cos();
+    let (mut lo, mut hi) = (f32::INFINITY, 0f32);
+    for e in 0..mesh.elements().len() {
+        let s = mesh.patch_of(e).surface;
+        let (c, k) = mesh.element_corners(e);
+        for j in 1..k - 1 {
+            let (a, b, d) = (c[0], c[j], c[j + 1]);
+            let area = (b - a).cross(d - a).length() / 2.0;
+            let t = |p| lm.atlas.texel_at(s, p).expect("charted");
+            let (ta, tb, td) = (t(a), t(b), t(d));
+            let texels =
+                ((tb[0] - ta[0]) * (td[1] - ta[1]) - (td[0] - ta[0]) * (tb[1] - ta[1])).abs() / 2.0;
+            let ratio = texels / (area * d2);
+            lo = lo.min(ratio);
+            hi = hi.max(ratio);
+        }
+    }
+    eprintln!(
+        "{} charts of {} surfaces; texel area / (3D area x density^2) in [{lo:.4}, {hi:.4}]",
+        lm.atlas.charts.len(),
+        mesh.surfaces().len()
+    );
+    assert!(lm.atlas.charts.len() < mesh.surfaces().len(), "charts grow");
+    assert!(lo >= cos_max - 1e-3 && hi <= 1.0 + 1e-3, "[{lo}, {hi}]");
+}
+
 /// The Khronos validator on the baked Cornell box and the textured
 /// Cornell box: no errors, no warnings. Skips (printing why) without node
 /// or tests/npm/node_modules unless TWOPASS_REQUIRE_TOOLS=1.

@@ -1,11 +1,13 @@
 //! The light-map atlas: a second UV set in which no two surfaces overlap.
 //!
-//! Charts are the mesh's surfaces (one side of one scene polygon), joined
-//! where neighbours (sharing a welded vertex) lie in one plane: a wall
-//! that a model cuts into many triangles is one chart. Each is planar, so
-//! it unfolds without distortion by projecting onto its plane, in the
+//! Charts are the mesh's surfaces (one side of one scene polygon) grown
+//! over neighbours within [`charts::MAX_ANGLE`] of the seed's normal
+//! ([`charts`]): a wall that a model cuts into many triangles, or a gently
+//! curved vault, is one chart. Each unfolds by projecting along its seed's
+//! normal (flat parts exactly, tilted ones with a bounded stretch), in the
 //! frame (among its first patches' edge directions) whose bounding box is
-//! smallest. Charts are padded by [`PADDING`] texels on every side (room
+//! smallest. Or the input's own light-map UVs are the atlas ([`input`]).
+//! Charts are padded by [`PADDING`] texels on every side (room
 //! for bilinear filtering and the dilation) and packed into square pages
 //! by their outline, in any of four quarter turns ([`pack`]: a skyline of
 //! the charts' column profiles, so triangles interlock where shelves of
@@ -14,14 +16,16 @@
 //!
 //! Why not xatlas: the only Rust bindings on crates.io (`xatlas-rs` 0.1.3,
 //! 2019) build (14 s on one core) but bind an xatlas of that year and do
-//! not expose the atlas's size, which its texel UVs need, and the mesh's
-//! surfaces are already planar pieces: a planar chart needs no
-//! parametrisation.
+//! not expose the atlas's size, which its texel UVs need. Current xatlas
+//! (PyPI `xatlas`, `bench/xatlas/sibenik_fill.py`) on Sibenik's triangles
+//! at 2048 with 1 texel of padding: 6 240 charts, fill 0.622 by this
+//! module's count, against 0.49 here (BENCHMARKS.md).
 //!
 //! Invariant (`tests/lightmap.rs`): no texel is in two charts' padded
 //! profiles, every chart's padded rectangle lies inside its page, and a
 //! point of a surface maps inside its chart.
 
+pub mod charts;
 mod input;
 mod pack;
 
@@ -209,61 +213,6 @@ struct Frame {
     polygons: Vec<Vec<[f32; 2]>>,
 }
 
-/// The surfaces joined into charts: neighbours (sharing a welded vertex)
-/// whose planes agree (normals within 1e-5, offsets within 1e-6 of the
-/// scene's diagonal), by union-find; each chart's members ascending, the
-/// charts in the order of their first surface.
-fn coplanar_groups(mesh: &Mesh, used: &[bool]) -> Vec<Vec<u32>> {
-    let n = mesh.surfaces().len();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
-    fn root(parent: &mut [u32], mut i: u32) -> u32 {
-        while parent[i as usize] != i {
-            let up = parent[parent[i as usize] as usize];
-            parent[i as usize] = up;
-            i = up;
-        }
-        i
-    }
-    let mut first_user: Vec<u32> = vec![u32::MAX; mesh.n_vertices()];
-    let tol = 1e-6 * mesh.diagonal();
-    for (e, el) in mesh.elements().iter().enumerate() {
-        let s = mesh.patch_of(e).surface;
-        for &v in el.vertex_ids() {
-            let f = first_user[v as usize];
-            if f == u32::MAX {
-                first_user[v as usize] = s;
-                continue;
-            }
-            if f == s {
-                continue;
-            }
-            let (a, b) = (&mesh.surfaces()[f as usize], &mesh.surfaces()[s as usize]);
-            let coplanar =
-                a.normal.dot(b.normal) > 1.0 - 1e-5 && a.normal.dot(b.point - a.point).abs() <= tol;
-            if coplanar {
-                let (ra, rb) = (root(&mut parent, f), root(&mut parent, s));
-                if ra != rb {
-                    parent[ra.max(rb) as usize] = ra.min(rb);
-                }
-            }
-        }
-    }
-    let mut groups: Vec<Vec<u32>> = Vec::new();
-    let mut index: Vec<u32> = vec![u32::MAX; n];
-    for s in 0..n as u32 {
-        if !used[s as usize] {
-            continue;
-        }
-        let r = root(&mut parent, s) as usize;
-        if index[r] == u32::MAX {
-            index[r] = groups.len() as u32;
-            groups.push(Vec::new());
-        }
-        groups[index[r] as usize].push(s);
-    }
-    groups
-}
-
 /// Each chart: the frame of smallest bounding box among its first
 /// patches' edge directions.
 fn frames(mesh: &Mesh) -> Vec<Frame> {
@@ -271,9 +220,12 @@ fn frames(mesh: &Mesh) -> Vec<Frame> {
     for e in 0..mesh.elements().len() {
         elements[mesh.patch_of(e).surface as usize].push(e);
     }
-    let used: Vec<bool> = elements.iter().map(|c| !c.is_empty()).collect();
     let mut out = Vec::new();
-    for group in coplanar_groups(mesh, &used) {
+    for charts::Group {
+        surfaces: group,
+        normal: n,
+    } in charts::grow(mesh, &elements)
+    {
         let polys: Vec<Vec<Vec3>> = group
             .iter()
             .flat_map(|&g| elements[g as usize].iter())
@@ -283,8 +235,6 @@ fn frames(mesh: &Mesh) -> Vec<Frame> {
             })
             .collect();
         let pts: Vec<Vec3> = polys.iter().flatten().copied().collect();
-        let s = &mesh.surfaces()[group[0] as usize];
-        let n = s.normal;
         let mut dirs: Vec<Vec3> = Vec::new();
         let patches = group
             .iter()

@@ -120,63 +120,8 @@ impl<'a> Lighting<'a> {
 
     /// One chart: its elements' sub-points binned by texel, each texel lit.
     fn light_chart(&self, atlas: &Atlas, index: u32, c: &Chart) -> Lit {
-        let mesh = self.mesh();
-        let s = self.samples;
-        let (w, h) = (c.size[0] + 2 * PADDING, c.size[1] + 2 * PADDING);
-        let mut subs: Vec<Vec<Sub>> = vec![Vec::new(); (w * h) as usize];
-        let mut taken = vec![false; (w * h * s * s) as usize];
-        let patches = c.surfaces.iter().flat_map(|&sf| {
-            let ps = mesh.surfaces()[sf as usize].patches.clone();
-            ps.map(move |p| (sf, p))
-        });
-        for (sf, p) in patches {
-            for e in mesh.patches()[p as usize].elements.clone() {
-                let (corners, n) = mesh.element_corners(e as usize);
-                let t: Vec<[f32; 2]> = corners[..n]
-                    .iter()
-                    .map(|&q| {
-                        let x = atlas.texel_at(sf, q).unwrap_or([0.0; 2]);
-                        [x[0] - c.at[0] as f32, x[1] - c.at[1] as f32]
-                    })
-                    .collect();
-                for k in 1..n - 1 {
-                    let tri = [t[0], t[k], t[k + 1]];
-                    let lo = |a: usize| tri.iter().map(|v| v[a]).fold(f32::INFINITY, f32::min);
-                    let hi = |a: usize| tri.iter().map(|v| v[a]).fold(f32::NEG_INFINITY, f32::max);
-                    let x0 = (lo(0).floor().max(0.0) as u32).min(w - 1);
-                    let x1 = (hi(0).ceil().max(0.0) as u32).min(w);
-                    let y0 = (lo(1).floor().max(0.0) as u32).min(h - 1);
-                    let y1 = (hi(1).ceil().max(0.0) as u32).min(h);
-                    for y in y0..y1 {
-                        for x in x0..x1 {
-                            for q in 0..s * s {
-                                let pt = [
-                                    x as f32 + ((q % s) as f32 + 0.5) / s as f32,
-                                    y as f32 + ((q / s) as f32 + 0.5) / s as f32,
-                                ];
-                                let slot = ((y * w + x) * s * s + q) as usize;
-                                if taken[slot] {
-                                    continue;
-                                }
-                                let Some(b) = barycentric(tri, pt) else {
-                                    continue;
-                                };
-                                taken[slot] = true;
-                                let mut wts = [0.0; 4];
-                                wts[0] = b[0];
-                                wts[k] = b[1];
-                                wts[k + 1] = b[2];
-                                subs[(y * w + x) as usize].push(Sub {
-                                    element: e,
-                                    w: wts,
-                                    q,
-                                });
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let w = c.size[0] + 2 * PADDING;
+        let subs = bin(self.mesh(), atlas, c, self.samples);
         let mut lit = Vec::new();
         for (i, list) in subs.iter().enumerate() {
             if list.is_empty() {
@@ -316,6 +261,95 @@ impl<'a> Lighting<'a> {
         }));
         (l, m)
     }
+}
+
+/// Chart `c`'s elements' sub-points (`samples` x `samples` per texel)
+/// binned by the texel of its padded rectangle they fall in (row-major),
+/// each sub-point in one element only.
+fn bin(mesh: &Mesh, atlas: &Atlas, c: &Chart, samples: u32) -> Vec<Vec<Sub>> {
+    let s = samples;
+    let (w, h) = (c.size[0] + 2 * PADDING, c.size[1] + 2 * PADDING);
+    let mut subs: Vec<Vec<Sub>> = vec![Vec::new(); (w * h) as usize];
+    let mut taken = vec![false; (w * h * s * s) as usize];
+    let patches = c.surfaces.iter().flat_map(|&sf| {
+        let ps = mesh.surfaces()[sf as usize].patches.clone();
+        ps.map(move |p| (sf, p))
+    });
+    for (sf, p) in patches {
+        for e in mesh.patches()[p as usize].elements.clone() {
+            let (corners, n) = mesh.element_corners(e as usize);
+            let t: Vec<[f32; 2]> = corners[..n]
+                .iter()
+                .map(|&q| {
+                    let x = atlas.texel_at(sf, q).unwrap_or([0.0; 2]);
+                    [x[0] - c.at[0] as f32, x[1] - c.at[1] as f32]
+                })
+                .collect();
+            for k in 1..n - 1 {
+                let tri = [t[0], t[k], t[k + 1]];
+                let lo = |a: usize| tri.iter().map(|v| v[a]).fold(f32::INFINITY, f32::min);
+                let hi = |a: usize| tri.iter().map(|v| v[a]).fold(f32::NEG_INFINITY, f32::max);
+                let x0 = (lo(0).floor().max(0.0) as u32).min(w - 1);
+                let x1 = (hi(0).ceil().max(0.0) as u32).min(w);
+                let y0 = (lo(1).floor().max(0.0) as u32).min(h - 1);
+                let y1 = (hi(1).ceil().max(0.0) as u32).min(h);
+                for y in y0..y1 {
+                    for x in x0..x1 {
+                        for q in 0..s * s {
+                            let pt = [
+                                x as f32 + ((q % s) as f32 + 0.5) / s as f32,
+                                y as f32 + ((q / s) as f32 + 0.5) / s as f32,
+                            ];
+                            let slot = ((y * w + x) * s * s + q) as usize;
+                            if taken[slot] {
+                                continue;
+                            }
+                            let Some(b) = barycentric(tri, pt) else {
+                                continue;
+                            };
+                            taken[slot] = true;
+                            let mut wts = [0.0; 4];
+                            wts[0] = b[0];
+                            wts[k] = b[1];
+                            wts[k + 1] = b[2];
+                            subs[(y * w + x) as usize].push(Sub {
+                                element: e,
+                                w: wts,
+                                q,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    subs
+}
+
+/// Per page, the texels with a sub-point on a surface (those [`Lighting`]
+/// lights; their count is the fill ratio's numerator), found without
+/// lighting them.
+pub fn covered(mesh: &Mesh, atlas: &Atlas, samples: u32) -> Vec<Vec<bool>> {
+    let side = atlas.size;
+    let per: Vec<Vec<(u32, u32)>> = atlas
+        .charts
+        .par_iter()
+        .map(|c| {
+            let w = c.size[0] + 2 * PADDING;
+            let subs = bin(mesh, atlas, c, samples.clamp(1, 8));
+            (0..subs.len() as u32)
+                .filter(|&i| !subs[i as usize].is_empty())
+                .map(|i| (c.at[0] + i % w, c.at[1] + i / w))
+                .collect()
+        })
+        .collect();
+    let mut pages = vec![vec![false; (side * side) as usize]; atlas.n_pages as usize];
+    for (c, texels) in atlas.charts.iter().zip(per) {
+        for (x, y) in texels {
+            pages[c.page as usize][(y * side + x) as usize] = true;
+        }
+    }
+    pages
 }
 
 /// A chart's padded texels (the progress unit).
