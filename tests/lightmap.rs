@@ -333,8 +333,9 @@ fn texels_facing_each_other_across_seams_agree() {
 /// The packing: every chart's padded rectangle inside its page, and no
 /// two charts' lit texels closer than 2 x PADDING (Chebyshev), so each
 /// dilated texel reads one chart; on a sphere of triangles and quads,
-/// which interlock turned (fill measured 0.705 with profiles against
-/// 0.633 with shelves of bounding boxes at this size).
+/// which interlock turned (fill measured 0.705 with profiles of single
+/// facets, 0.681 with charts grown within 20 degrees (63 of 96 facets),
+/// against 0.633 with shelves of bounding boxes at this size).
 #[test]
 fn charts_never_share_a_texel_or_its_padding() {
     let sphere = solve(

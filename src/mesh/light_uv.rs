@@ -64,7 +64,7 @@ impl LightUv {
         }
         let det = xx[0][0] * xx[1][1] - xx[0][1] * xx[1][0];
         let scale = xx[0][0] + xx[1][1];
-        if !(det > 1e-12 * scale * scale) {
+        if det.is_nan() || det <= 1e-12 * scale * scale {
             return None;
         }
         let inv = [

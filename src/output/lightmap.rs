@@ -139,8 +139,8 @@ pub fn bake(
     }
     for (g, i) in shared {
         let inv = 1.0 / count[g][i] as f32;
-        radiance[g][i] = radiance[g][i] * inv;
-        irradiance[g][i] = irradiance[g][i] * inv;
+        radiance[g][i] *= inv;
+        irradiance[g][i] *= inv;
     }
     for g in 0..pages {
         dilate(

@@ -323,7 +323,7 @@ mod tests {
         };
         assert_eq!(ps.len(), 2, "{ps:?}");
         assert_eq!(rs, vec![Repair::RepeatedVertices]);
-        for (vs, _, _) in &ps {
+        for (vs, _, _, _) in &ps {
             assert_eq!(vs.len(), 3);
             assert!(math::polygon_normal(vs).unwrap().dot(Vec3::Z) > 0.99);
         }
@@ -366,9 +366,9 @@ mod tests {
                 .collect::<Vec<_>>(),
         )
         .unwrap();
-        let area: f64 = ps.iter().map(|(vs, _, _)| math::polygon_area(vs)).sum();
+        let area: f64 = ps.iter().map(|(vs, _, _, _)| math::polygon_area(vs)).sum();
         assert!(area > 1.0 && area < 1.1, "{area}");
-        for (vs, _, _) in &ps {
+        for (vs, _, _, _) in &ps {
             assert!(math::polygon_normal(vs).unwrap().dot(n) > 0.9);
         }
         // Nearly planar (1e-4 of its size): left whole, for the mesh.
