@@ -3,8 +3,8 @@
 //!
 //! A chart grows from its largest surface over neighbours (surfaces with
 //! two element corners at one place: welded or not, since real models such
-//! as Sibenik's mouldings repeat their vertices per face) whose normal lies
-//! within [`MAX_ANGLE`] of the seed's, largest neighbours first, as long
+//! as Sibenik's mouldings repeat their vertices per face) of its material
+//! whose normal lies within [`MAX_ANGLE`] of the seed's, largest neighbours first, as long
 //! as its elements projected along the seed's normal do not overlap one
 //! another. The chart is then unfolded by that orthographic projection
 //! (`atlas::frames`): exact on the flat parts, and on a tilted element a
@@ -166,7 +166,7 @@ pub(super) fn grow(mesh: &Mesh, elements: &[Vec<usize>]) -> Vec<Group> {
             continue;
         }
         let id = groups.len() as u32;
-        let normal = mesh.surfaces()[seed].normal;
+        let (normal, material) = (mesh.surfaces()[seed].normal, mesh.surfaces()[seed].material);
         let mut foot = Footprint::new(normal, cell);
         let tris = |foot: &Footprint, s: usize| -> Vec<[[f32; 2]; 3]> {
             let mut out = Vec::new();
@@ -205,7 +205,9 @@ pub(super) fn grow(mesh: &Mesh, elements: &[Vec<usize>]) -> Vec<Group> {
                 continue;
             }
             let sf = &mesh.surfaces()[s];
-            if sf.normal.dot(normal) < cos_max {
+            // A material's edge is an edge of the light (L / kd, emission):
+            // one chart would filter one side's texels into the other's.
+            if sf.normal.dot(normal) < cos_max || sf.material != material {
                 rejected[s] = id;
                 continue;
             }
