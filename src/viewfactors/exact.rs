@@ -25,7 +25,7 @@
 //! refined globally: each triangle's error estimate is the change its
 //! split into four makes, and the triangle with the largest is split next
 //! until their sum is below [`OBSTRUCTED_REL_TOL`] of the pair's product
-//! (plus the absolute floor), or [`OBSTRUCTED_BUDGET`] rule evaluations,
+//! plus [`OBSTRUCTED_ABS_TOL`] of the smaller polygon's area, or [`OBSTRUCTED_BUDGET`] rule evaluations,
 //! or [`MAX_DEPTH`] levels. (A local, area-shared tolerance, as for the
 //! smooth unobstructed integrand, would demand far deeper refinement along
 //! a kink line than its share of the error needs.)
@@ -71,6 +71,13 @@ const ABS_TOL: f64 = 1e-9;
 /// Relative tolerance of an obstructed pair's integral (the sum of its
 /// triangles' error estimates): a tenth of the 0.1 % the mode promises.
 pub const OBSTRUCTED_REL_TOL: f64 = 1e-4;
+/// The absolute floor of an obstructed pair's error, as a share of the
+/// outer (smaller) polygon's area: a polygon's products with all others
+/// sum to its area, so pairs far below the row's scale (a tessellated
+/// sphere's facets, each hidden in part by an inner sphere) stop at a
+/// hundred-thousandth of the row instead of a ten-thousandth of their own
+/// small value, which took the concentric-spheres case 8 min of CPU.
+pub const OBSTRUCTED_ABS_TOL: f64 = 1e-5;
 /// The most rule evaluations (7 points each) an obstructed pair may take
 /// before its refinement stops where it stands.
 pub const OBSTRUCTED_BUDGET: usize = 40_000;
@@ -284,7 +291,7 @@ impl Pair<'_> {
         let mut total = value(&heap, &done);
         let mut err: f64 = heap.iter().map(|c| c.err).sum();
         loop {
-            let tol = OBSTRUCTED_REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+            let tol = OBSTRUCTED_REL_TOL * total.abs() + OBSTRUCTED_ABS_TOL * self.outer.area;
             if err <= tol {
                 break;
             }
@@ -311,7 +318,7 @@ impl Pair<'_> {
             rules += 16;
         }
         let err: f64 = heap.iter().chain(&done).map(|c| c.err).sum();
-        let tol = OBSTRUCTED_REL_TOL * total.abs() + ABS_TOL * self.outer.area;
+        let tol = OBSTRUCTED_REL_TOL * total.abs() + OBSTRUCTED_ABS_TOL * self.outer.area;
         (value(&heap, &done), err, err <= tol)
     }
 
