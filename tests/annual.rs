@@ -5,6 +5,8 @@
 //! under a uniform sky, each patch's projected solid angle), the sun
 //! arrives by its shadow ray, and the metrics of hand-made matrices.
 
+mod sidelit_hours;
+
 use twopass::analysis::annual::{
     illuminance_csv, occupied_epw_hour, Annual, AnnualMetrics, SensorCoefficients,
 };
@@ -615,74 +617,28 @@ fn three_hours_against_radiance() {
     let patches = SkyPatches::tregenza(Horizon::default());
     let dc = DaylightCoefficients::compute(&scene, &settings, patches, &Silent).unwrap();
     let coeffs = SensorCoefficients::compute(&dc, &sensors, 4096, 0, &Silent).unwrap();
-    let skies = data("gendaymtx_hours.csv");
-    let sky_of = |row: &str| -> Vec<f32> {
-        let line = skies
-            .lines()
-            .find(|l| l.starts_with(&format!("{row},sky,")))
-            .unwrap();
-        line.split(',')
-            .skip(5)
-            .map(|v| v.parse::<f32>().unwrap() * 179.0 / 683.0)
-            .collect()
-    };
-    let hours = [
-        (
-            "clear",
-            "1763",
-            Some((Vec3::new(0.134035, 0.702867, 0.698579), 96927.3f32)),
-        ),
-        (
-            "intermediate",
-            "1740",
-            Some((Vec3::new(-0.125440, 0.698761, 0.704271), 35050.5)),
-        ),
-        ("overcast", "2147", None),
-    ];
-    let reference = data("radiance_hours.csv");
-    for (name, row, sun) in hours {
-        let sky = PatchSky {
-            radiance: sky_of(row),
-            sun: sun.map(|(d, lux)| (d.normalize(), lux / 683.0)),
-        };
-        let a = Annual::compute(&dc, &coeffs, &sensors, &[(0, sky)], &Silent).unwrap();
-        let rows: Vec<Vec<&str>> = reference
-            .lines()
-            .filter(|l| l.starts_with(&format!("{name},")))
-            .map(|l| l.split(',').collect())
-            .collect();
-        assert_eq!(rows.len(), sensors.len(), "{name}");
-        let (mut sq, mut sum_ref, mut bias, mut worst_sun) = (0f64, 0f64, 0f64, 0f64);
-        let (mut sq_rel, mut worst_rel) = (0f64, 0f64);
-        for (s, r) in rows.iter().enumerate() {
-            let lux: f64 = r[8].parse().unwrap();
-            let sun_lux: f64 = r[10].parse().unwrap();
-            let got = a.lux(s)[0] as f64;
-            sq += (got - lux).powi(2);
-            sum_ref += lux;
-            bias += got - lux;
-            worst_sun = worst_sun.max((a.direct_sun(s)[0] as f64 - sun_lux).abs());
-            let rel = got / lux - 1.0;
-            sq_rel += rel * rel;
-            worst_rel = worst_rel.max(rel.abs());
-        }
-        let n = rows.len() as f64;
-        let rms_pct = 100.0 * (sq / n).sqrt() / (sum_ref / n);
-        let bias_pct = 100.0 * bias / sum_ref;
-        let rel_pct = 100.0 * (sq_rel / n).sqrt();
-        eprintln!(
-            "{name}: RMS {rms_pct:.2} % of the mean {:.0} lx, bias {bias_pct:+.2} %, per sensor RMS {rel_pct:.2} %, worst {:.2} %, direct sun worst {worst_sun:.2} lx",
-            sum_ref / n,
-            100.0 * worst_rel
+    for h in sidelit_hours::score(&dc, &coeffs, &sensors) {
+        let name = h.name;
+        assert!(
+            h.worst_sun_lux < 1.0,
+            "{name}: direct sun {} lx apart",
+            h.worst_sun_lux
         );
-        assert!(worst_sun < 1.0, "{name}: direct sun {worst_sun} lx apart");
         let (rms_bound, rel_bound) = match name {
             "clear" => (2.0, 8.0),
             "intermediate" => (4.0, 8.0),
             _ => (5.0, 8.0),
         };
-        assert!(rms_pct < rms_bound, "{name}: RMS {rms_pct} % of the mean");
-        assert!(rel_pct < rel_bound, "{name}: per-sensor RMS {rel_pct} %");
+        assert!(
+            h.rms_pct < rms_bound,
+            "{name}: RMS {} % of the mean",
+            h.rms_pct
+        );
+        assert!(
+            h.rel_pct < rel_bound,
+            "{name}: per-sensor RMS {} %",
+            h.rel_pct
+        );
     }
 }
 

@@ -5,12 +5,14 @@
 //! an open plane is the closed form, its sensors agree with Radiance at
 //! three hours of the side-lit room, and it is deterministic.
 
-use twopass::analysis::annual::{Annual, SensorCoefficients};
+mod sidelit_hours;
+
+use twopass::analysis::annual::SensorCoefficients;
 use twopass::base::color::Rgb;
 use twopass::base::math::Vec3;
 use twopass::base::progress::Silent;
 use twopass::daylight::DaylightCoefficients;
-use twopass::scene::light::patches::{Horizon, PatchSky, SkyPatches};
+use twopass::scene::light::patches::{Horizon, SkyPatches};
 use twopass::scene::light::perez::{perez_params, sky_vector};
 use twopass::scene::light::Sky;
 use twopass::scene::settings::{Method, Settings};
@@ -235,58 +237,27 @@ fn three_hours_against_radiance_by_the_raycast_basis() {
     let patches = SkyPatches::tregenza(Horizon::default());
     let dc = DaylightCoefficients::compute(&scene, &settings, patches, &Silent).unwrap();
     let coeffs = SensorCoefficients::compute(&dc, &sensors, 4096, 0, &Silent).unwrap();
-    let skies = data("gendaymtx_hours.csv");
-    let sky_of = |row: &str| -> Vec<f32> {
-        let line = skies
-            .lines()
-            .find(|l| l.starts_with(&format!("{row},sky,")))
-            .unwrap();
-        line.split(',')
-            .skip(5)
-            .map(|v| v.parse::<f32>().unwrap() * 179.0 / 683.0)
-            .collect()
-    };
-    let hours = [
-        (
-            "clear",
-            "1763",
-            Some((Vec3::new(0.134035, 0.702867, 0.698579), 96927.3f32)),
-            (2.0, 8.0),
-        ),
-        (
-            "intermediate",
-            "1740",
-            Some((Vec3::new(-0.125440, 0.698761, 0.704271), 35050.5)),
-            (4.0, 8.0),
-        ),
-        ("overcast", "2147", None, (5.0, 8.0)),
-    ];
-    let reference = data("radiance_hours.csv");
-    for (name, row, sun, (rms_bound, rel_bound)) in hours {
-        let sky = PatchSky {
-            radiance: sky_of(row),
-            sun: sun.map(|(d, lux)| (d.normalize(), lux / 683.0)),
+    for h in sidelit_hours::score(&dc, &coeffs, &sensors) {
+        let name = h.name;
+        assert!(
+            h.worst_sun_lux < 1.0,
+            "{name}: direct sun {} lx apart",
+            h.worst_sun_lux
+        );
+        let (rms_bound, rel_bound) = match name {
+            "clear" => (2.0, 8.0),
+            "intermediate" => (4.0, 8.0),
+            _ => (5.0, 8.0),
         };
-        let a = Annual::compute(&dc, &coeffs, &sensors, &[(0, sky)], &Silent).unwrap();
-        let rows: Vec<Vec<&str>> = reference
-            .lines()
-            .filter(|l| l.starts_with(&format!("{name},")))
-            .map(|l| l.split(',').collect())
-            .collect();
-        assert_eq!(rows.len(), sensors.len(), "{name}");
-        let (mut sq, mut sum_ref, mut sq_rel) = (0f64, 0f64, 0f64);
-        for (s, r) in rows.iter().enumerate() {
-            let lux: f64 = r[8].parse().unwrap();
-            let got = a.lux(s)[0] as f64;
-            sq += (got - lux).powi(2);
-            sum_ref += lux;
-            sq_rel += (got / lux - 1.0).powi(2);
-        }
-        let n = rows.len() as f64;
-        let rms_pct = 100.0 * (sq / n).sqrt() / (sum_ref / n);
-        let rel_pct = 100.0 * (sq_rel / n).sqrt();
-        eprintln!("{name}: RMS {rms_pct:.2} % of the mean, per sensor RMS {rel_pct:.2} %");
-        assert!(rms_pct < rms_bound, "{name}: RMS {rms_pct} % of the mean");
-        assert!(rel_pct < rel_bound, "{name}: per-sensor RMS {rel_pct} %");
+        assert!(
+            h.rms_pct < rms_bound,
+            "{name}: RMS {} % of the mean",
+            h.rms_pct
+        );
+        assert!(
+            h.rel_pct < rel_bound,
+            "{name}: per-sensor RMS {} %",
+            h.rel_pct
+        );
     }
 }
