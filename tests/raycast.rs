@@ -277,8 +277,17 @@ fn room_118k() -> (Scene, Scene) {
 /// room mean +0.71 %; hemi-cube within 0.23 %. Except the ceiling: the
 /// ray-cast preprocess gives it +5.4 % (the hemi-cube +0.20 %), about the
 /// share of the ceiling above the lamp (1 of 20 m2), which sees only the
-/// lamp's black back in Mitsuba and the hemi-cube. That is a defect of
-/// the ray-cast preprocess, not fixed here: the ceiling is asserted in
+/// lamp's black back in Mitsuba and the hemi-cube. The likely cause (read
+/// from the code, not yet shown by experiment): the lamp
+/// hangs 1 mm below the ceiling, nearer than `tracer::near_distance`
+/// (twice a ceiling cell's size), so almost every gather ray of a ceiling
+/// vertex over it meets the lamp's back at once; such rays are left out
+/// and the vertex counts as buried (`receivers::gather_at`), and buried
+/// vertices take their neighbours' light (`vertex::fill_from_neighbours`),
+/// the rule for geometry standing on a surface (a column on a floor). No
+/// camera sees that patch of ceiling, so images are unaffected, but a
+/// surface's mean radiosity (lux over a surface, thermal exchange) counts
+/// it lit. Not fixed here: the ceiling is asserted in
 /// `the_118k_room_ceiling_matches_mitsuba`, ignored until it is.
 ///
 /// Also (not independent, kept as a consistency check): the mean
@@ -355,7 +364,7 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
 /// `a_hundred_thousand_triangles_render_at_the_defaults`): 3 % + 3 SE.
 /// Measured +5.4 % (0.5720 against 0.5427 +- 0.0001).
 #[test]
-#[ignore = "the ray-cast preprocess's ceiling above the lamp: +5.4 % against Mitsuba 3 (issue 22's report)"]
+#[ignore = "the ray-cast preprocess fills the ceiling hidden 1 mm above the lamp from its lit neighbours (buried receivers): +5.4 % against Mitsuba 3"]
 fn the_118k_room_ceiling_matches_mitsuba() {
     let (fine, _) = room_118k();
     let solution = Solution::compute(&fine, &Settings::default(), &Silent).unwrap();
