@@ -277,17 +277,17 @@ fn room_118k() -> (Scene, Scene) {
 /// room mean +0.71 %; hemi-cube within 0.23 %. Except the ceiling: the
 /// ray-cast preprocess gives it +5.4 % (the hemi-cube +0.20 %), about the
 /// share of the ceiling above the lamp (1 of 20 m2), which sees only the
-/// lamp's black back in Mitsuba and the hemi-cube. The likely cause (read
-/// from the code, not yet shown by experiment): the lamp
-/// hangs 1 mm below the ceiling, nearer than `tracer::near_distance`
-/// (twice a ceiling cell's size), so almost every gather ray of a ceiling
-/// vertex over it meets the lamp's back at once; such rays are left out
-/// and the vertex counts as buried (`receivers::gather_at`), and buried
-/// vertices take their neighbours' light (`vertex::fill_from_neighbours`),
-/// the rule for geometry standing on a surface (a column on a floor). No
-/// camera sees that patch of ceiling, so images are unaffected, but a
-/// surface's mean radiosity (lux over a surface, thermal exchange) counts
-/// it lit. Not fixed here: the ceiling is asserted in
+/// lamp's black back in Mitsuba and the hemi-cube. The lamp hangs 1 mm
+/// below the ceiling, nearer than `tracer::near_distance` (twice a
+/// ceiling cell's size), where `receivers::gather_at` leaves out rays that
+/// meet a back at once and counts a vertex buried (its neighbours' light,
+/// `vertex::fill_from_neighbours`: the rule for a column on a floor). But
+/// that is not the whole cause: with the lamp at 1 mm the solve has 437
+/// buried vertices against 356 with it 20 cm down (0.572 against 0.539 on
+/// the ceiling), 81 more where some 450 ceiling vertices lie over the
+/// lamp. Not found yet. No camera sees that patch, so images are
+/// unaffected, but a surface's mean radiosity (lux over a surface, thermal
+/// exchange) counts it lit. Not fixed here: the ceiling is asserted in
 /// `the_118k_room_ceiling_matches_mitsuba`, ignored until it is.
 ///
 /// Also (not independent, kept as a consistency check): the mean
@@ -364,7 +364,7 @@ fn a_hundred_thousand_triangles_render_at_the_defaults() {
 /// `a_hundred_thousand_triangles_render_at_the_defaults`): 3 % + 3 SE.
 /// Measured +5.4 % (0.5720 against 0.5427 +- 0.0001).
 #[test]
-#[ignore = "the ray-cast preprocess fills the ceiling hidden 1 mm above the lamp from its lit neighbours (buried receivers): +5.4 % against Mitsuba 3"]
+#[ignore = "the ray-cast preprocess lights the ceiling hidden 1 mm above the lamp: +5.4 % against Mitsuba 3; cause not found"]
 fn the_118k_room_ceiling_matches_mitsuba() {
     let (fine, _) = room_118k();
     let solution = Solution::compute(&fine, &Settings::default(), &Silent).unwrap();
