@@ -27,6 +27,7 @@ use rayon::prelude::*;
 
 use crate::base::color::Rgb;
 use crate::mesh::{Mesh, NO_TWIN};
+use crate::scene::material::Material;
 use crate::scene::texture::Vec2;
 
 impl Mesh {
@@ -71,15 +72,8 @@ impl Mesh {
     /// E + sum_k w_k (B_k - E) / rho_k x kd texel(uv) per band (a vertex of
     /// mean reflectance 0 counts 0). `None` on an untextured element.
     pub fn textured_radiosity(&self, e: usize, b: &[Rgb], w: &[f32; 4]) -> Option<Rgb> {
-        let corner_uv = self.element_uvs.get(e)?.as_ref()?;
+        let (corner_uv, material, emitted) = self.textured_element(e)?;
         let el = &self.elements[e];
-        let surface = self.surface_of(e);
-        let material = &self.materials[surface.material.0 as usize];
-        let emitted = if surface.is_back {
-            Rgb::BLACK
-        } else {
-            material.emitted_radiosity()
-        };
         let mut uv = Vec2::ZERO;
         let mut h = Rgb::BLACK;
         for (k, &v) in el.vertex_ids().iter().enumerate() {
@@ -96,15 +90,8 @@ impl Mesh {
     /// radiosity), for callers that interpolate many vertex arrays at one
     /// point (daylight coefficients). `None` on an untextured element.
     pub fn textured_weights(&self, e: usize, w: &[f32; 4]) -> Option<(Rgb, [Rgb; 4])> {
-        let corner_uv = self.element_uvs.get(e)?.as_ref()?;
+        let (corner_uv, material, emitted) = self.textured_element(e)?;
         let el = &self.elements[e];
-        let surface = self.surface_of(e);
-        let material = &self.materials[surface.material.0 as usize];
-        let emitted = if surface.is_back {
-            Rgb::BLACK
-        } else {
-            material.emitted_radiosity()
-        };
         let mut uv = Vec2::ZERO;
         for (k, _) in el.vertex_ids().iter().enumerate() {
             uv += corner_uv[k] * w[k];
@@ -117,6 +104,21 @@ impl Mesh {
             sum += c[k];
         }
         Some((emitted * (Rgb::WHITE - sum), c))
+    }
+
+    /// What the textured display of element `e` reads: its corner UVs, its
+    /// material, and the radiosity it emits (none on a back face); `None`
+    /// on an untextured element.
+    fn textured_element(&self, e: usize) -> Option<(&[Vec2; 4], &Material, Rgb)> {
+        let corner_uv = self.element_uvs.get(e)?.as_ref()?;
+        let surface = self.surface_of(e);
+        let material = &self.materials[surface.material.0 as usize];
+        let emitted = if surface.is_back {
+            Rgb::BLACK
+        } else {
+            material.emitted_radiosity()
+        };
+        Some((corner_uv, material, emitted))
     }
 
     /// The mean reflectance of textured element `e` over its UV footprint.
