@@ -237,27 +237,5 @@ fn three_hours_against_radiance_by_the_raycast_basis() {
     let patches = SkyPatches::tregenza(Horizon::default());
     let dc = DaylightCoefficients::compute(&scene, &settings, patches, &Silent).unwrap();
     let coeffs = SensorCoefficients::compute(&dc, &sensors, 4096, 0, &Silent).unwrap();
-    for h in sidelit_hours::score(&dc, &coeffs, &sensors) {
-        let name = h.name;
-        assert!(
-            h.worst_sun_lux < 1.0,
-            "{name}: direct sun {} lx apart",
-            h.worst_sun_lux
-        );
-        let (rms_bound, rel_bound) = match name {
-            "clear" => (2.0, 8.0),
-            "intermediate" => (4.0, 8.0),
-            _ => (5.0, 8.0),
-        };
-        assert!(
-            h.rms_pct < rms_bound,
-            "{name}: RMS {} % of the mean",
-            h.rms_pct
-        );
-        assert!(
-            h.rel_pct < rel_bound,
-            "{name}: per-sensor RMS {} %",
-            h.rel_pct
-        );
-    }
+    sidelit_hours::check(&dc, &coeffs, &sensors);
 }

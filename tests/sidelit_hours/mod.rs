@@ -118,3 +118,28 @@ pub fn score(
     }
     out
 }
+
+/// [`score`] held to the bounds both bases meet: RMS 2, 4 and 5 % of the
+/// mean (clear, intermediate, overcast), 8 % per sensor, the direct sun
+/// within 1 lx.
+pub fn check(dc: &DaylightCoefficients, coeffs: &SensorCoefficients, sensors: &[Sensor]) {
+    for h in score(dc, coeffs, sensors) {
+        let name = h.name;
+        assert!(
+            h.worst_sun_lux < 1.0,
+            "{name}: direct sun {} lx apart",
+            h.worst_sun_lux
+        );
+        let rms_bound = match name {
+            "clear" => 2.0,
+            "intermediate" => 4.0,
+            _ => 5.0,
+        };
+        assert!(
+            h.rms_pct < rms_bound,
+            "{name}: RMS {} % of the mean",
+            h.rms_pct
+        );
+        assert!(h.rel_pct < 8.0, "{name}: per-sensor RMS {} %", h.rel_pct);
+    }
+}
