@@ -52,6 +52,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import sidelit as S  # noqa: E402
+from sibenik import area, read_obj  # noqa: E402  (the same OBJ reading as the sensor benchmark)
 
 ROOT = S.ROOT
 OBJ = os.path.join(ROOT, "examples/sibenik/sibenik.obj")
@@ -88,28 +89,6 @@ sky_glow source sky
 0
 4 0 0 1 180
 """
-
-
-def read_obj(path):
-    verts, faces = [], []
-    with open(path) as f:
-        for line in f:
-            w = line.split()
-            if not w:
-                continue
-            if w[0] == "v":
-                verts.append(tuple(float(c) for c in w[1:4]))
-            elif w[0] == "f":
-                faces.append([int(c.split("/")[0]) - 1 for c in w[1:]])
-    return verts, faces
-
-
-def area(pts):
-    a = np.array(pts[0])
-    s = np.zeros(3)
-    for b, c in zip(pts[1:-1], pts[2:]):
-        s += np.cross(np.array(b) - a, np.array(c) - a)
-    return 0.5 * np.linalg.norm(s)
 
 
 def build(work, env):
